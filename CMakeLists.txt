@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(etdmpc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ETDMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ETDMPC_WERROR "Treat warnings as errors (on by default when the CI environment variable is set)" "$ENV{CI}")
+option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings for our own targets only (never for third-party headers).
+add_library(etdmpc_warnings INTERFACE)
+target_compile_options(etdmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(ETDMPC_WERROR)
+  target_compile_options(etdmpc_warnings INTERFACE -Werror)
+endif()
+if(ETDMPC_SANITIZE)
+  target_compile_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Records name the commit they were built from.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ETDMPC_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT ETDMPC_GIT_COMMIT)
+  set(ETDMPC_GIT_COMMIT "unknown")
+endif()
+configure_file(common/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/common/build_info.hpp @ONLY)
+
+# etdmpc_library(NAME SOURCES... DEPS...): one library target per folder, etdmpc::NAME.
+function(etdmpc_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(etdmpc_${name} ${ARG_SOURCES})
+  add_library(etdmpc::${name} ALIAS etdmpc_${name})
+  target_include_directories(etdmpc_${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(etdmpc_${name} PUBLIC ${ARG_DEPS} PRIVATE etdmpc_warnings)
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(solvers)
+add_subdirectory(problems)
+add_subdirectory(apps)
+
+if(ETDMPC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

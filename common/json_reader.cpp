@@ -1,0 +1,219 @@
+#include "common/json_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace etdmpc {
+
+using nlohmann::json;
+
+json parse_json_text(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message is multi-part; keep the byte position and the reason on one line.
+    std::string what = e.what();
+    if (const auto colon = what.find("parse error"); colon != std::string::npos) {
+      what = what.substr(colon);
+    }
+    throw InputError(source, "malformed JSON (" + what + "); fix the syntax");
+  }
+}
+
+json read_json_file(const std::string& file_name) {
+  std::ifstream in(file_name, std::ios::binary);
+  if (!in) throw InputError(file_name, "cannot open file; check the path");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_json_text(text.str(), file_name);
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(3, name.size() / 2) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(name, c);
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string join_path(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+std::string index_path(const std::string& path, std::size_t index) {
+  return path + "[" + std::to_string(index) + "]";
+}
+
+std::string describe_type(const json& value) {
+  switch (value.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::object: return "an object";
+    case json::value_t::array: return "an array";
+    case json::value_t::string: return "a string";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+double expect_finite_number(const json& value, const std::string& path) {
+  if (!value.is_number()) {
+    throw InputError(path, "expected a number, got " + describe_type(value));
+  }
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw InputError(path, "expected a finite number, got " + value.dump());
+  return x;
+}
+
+std::int64_t expect_integer(const json& value, const std::string& path) {
+  if (value.is_number_integer() || value.is_number_unsigned()) {
+    if (value.is_number_unsigned() &&
+        value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
+      throw InputError(path, "integer too large");
+    }
+    return value.get<std::int64_t>();
+  }
+  if (value.is_number_float()) {
+    const double x = value.get<double>();
+    if (std::isfinite(x) && x == std::floor(x) && std::abs(x) < 9e15) {
+      return static_cast<std::int64_t>(x);
+    }
+    throw InputError(path, "expected a whole number, got " + value.dump());
+  }
+  throw InputError(path, "expected a whole number, got " + describe_type(value));
+}
+
+std::string expect_string(const json& value, const std::string& path) {
+  if (!value.is_string()) throw InputError(path, "expected a string, got " + describe_type(value));
+  return value.get<std::string>();
+}
+
+const json& expect_array(const json& value, const std::string& path) {
+  if (!value.is_array()) throw InputError(path, "expected an array, got " + describe_type(value));
+  return value;
+}
+
+JsonObjectReader::JsonObjectReader(const json& value, std::string path)
+    : value_(value), path_(std::move(path)) {
+  if (!value_.is_object()) {
+    throw InputError(path_.empty() ? "(top level)" : path_,
+                     "expected an object, got " + describe_type(value_));
+  }
+}
+
+bool JsonObjectReader::has(std::string_view key) const {
+  return value_.contains(std::string(key));
+}
+
+const json& JsonObjectReader::require(std::string_view key) {
+  known_.emplace(key);
+  const auto it = value_.find(std::string(key));
+  if (it == value_.end()) {
+    throw InputError(join_path(path_, key), "missing required field");
+  }
+  return *it;
+}
+
+const json& JsonObjectReader::value(std::string_view key) { return require(key); }
+
+double JsonObjectReader::number(std::string_view key) {
+  return expect_finite_number(require(key), join_path(path_, key));
+}
+
+std::int64_t JsonObjectReader::integer(std::string_view key) {
+  return expect_integer(require(key), join_path(path_, key));
+}
+
+bool JsonObjectReader::boolean(std::string_view key) {
+  const json& v = require(key);
+  if (!v.is_boolean()) {
+    throw InputError(join_path(path_, key), "expected true or false, got " + describe_type(v));
+  }
+  return v.get<bool>();
+}
+
+std::string JsonObjectReader::string(std::string_view key) {
+  return expect_string(require(key), join_path(path_, key));
+}
+
+const json* JsonObjectReader::optional(std::string_view key) {
+  known_.emplace(key);
+  const auto it = value_.find(std::string(key));
+  return it == value_.end() ? nullptr : &*it;
+}
+
+double JsonObjectReader::number_or(std::string_view key, double fallback) {
+  return has(key) ? number(key) : (known_.emplace(key), fallback);
+}
+
+std::int64_t JsonObjectReader::integer_or(std::string_view key, std::int64_t fallback) {
+  return has(key) ? integer(key) : (known_.emplace(key), fallback);
+}
+
+bool JsonObjectReader::boolean_or(std::string_view key, bool fallback) {
+  return has(key) ? boolean(key) : (known_.emplace(key), fallback);
+}
+
+std::string JsonObjectReader::string_or(std::string_view key, std::string fallback) {
+  return has(key) ? string(key) : (known_.emplace(key), std::move(fallback));
+}
+
+std::vector<double> JsonObjectReader::numbers(std::string_view key, std::size_t expected_size) {
+  const std::string path = join_path(path_, key);
+  const json& array = expect_array(require(key), path);
+  if (array.size() != expected_size) {
+    throw InputError(path, "expected an array of " + std::to_string(expected_size) +
+                               " numbers, got " + std::to_string(array.size()));
+  }
+  std::vector<double> out;
+  out.reserve(expected_size);
+  for (std::size_t i = 0; i < array.size(); ++i) {
+    out.push_back(expect_finite_number(array[i], index_path(path, i)));
+  }
+  return out;
+}
+
+void JsonObjectReader::allow(std::string_view key) { known_.emplace(key); }
+
+void JsonObjectReader::finish() const {
+  for (const auto& [key, unused] : value_.items()) {
+    if (known_.count(key) != 0) continue;
+    const std::vector<std::string> candidates(known_.begin(), known_.end());
+    const std::string suggestion = nearest_name(key, candidates);
+    std::string what = "unknown field";
+    if (!suggestion.empty()) {
+      what += "; did you mean \"" + suggestion + "\"?";
+    } else {
+      std::string list;
+      for (const auto& c : candidates) list += (list.empty() ? "" : ", ") + c;
+      what += "; known fields: " + list;
+    }
+    throw InputError(join_path(path_, key), what);
+  }
+}
+
+}  // namespace etdmpc

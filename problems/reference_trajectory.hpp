@@ -1,0 +1,35 @@
+#pragma once
+// The formation centre's reference p_O^d(t): a straight line at constant velocity, or a
+// time-stamped polyline of waypoints, linear between them and extended along the first and
+// last segments outside their time span (a fixed-wing formation cannot stop at the end).
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace etdmpc::problems {
+
+struct Waypoint {
+  double t = 0.0;                     ///< s
+  Eigen::Vector2d position{0.0, 0.0};  ///< m
+};
+
+class ReferenceTrajectory {
+ public:
+  /// p(t) = start + velocity * t.
+  static ReferenceTrajectory line(const Eigen::Vector2d& start, const Eigen::Vector2d& velocity);
+  /// At least two waypoints with strictly increasing times (throws std::invalid_argument).
+  static ReferenceTrajectory polyline(std::vector<Waypoint> waypoints);
+
+  ReferenceTrajectory() : ReferenceTrajectory(line({0.0, 0.0}, {0.0, 0.0})) {}
+
+  Eigen::Vector2d position(double t) const;
+  bool is_line() const { return waypoints_.size() == 2 && is_line_; }
+  nlohmann::json to_json() const;
+
+ private:
+  std::vector<Waypoint> waypoints_;  ///< a line is stored as its points at t = 0 and t = 1
+  bool is_line_ = true;
+};
+
+}  // namespace etdmpc::problems

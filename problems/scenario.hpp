@@ -1,0 +1,97 @@
+#pragma once
+// A formation scenario: the agents and their initial states (Table 1), the communication
+// topology, the desired relative positions p_ij^d, the reference trajectory p_O^d(t), the no-fly
+// zones, the weights of the costs, the limits, the timing, and the solver and seed.
+// Read from JSON (see README, "Scenario files") with every field checked; a bad file throws
+// InputError naming the JSON path of the bad field.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "problems/reference_trajectory.hpp"
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::problems {
+
+struct AgentSpec {
+  int id = 0;                            ///< as written in the file (Table 1's UAV number)
+  UnicycleState<double> initial_state;   ///< z_i(t_0)
+  std::vector<int> neighbors;            ///< N_i, as indices into Scenario::agents
+  std::vector<Eigen::Vector2d> offsets;  ///< p_ij^d (desired p_i - p_j), one per neighbour
+};
+
+/// A circular no-fly zone, Section III.B: the penalty (28)-(29) acts inside d_safe of the centre.
+struct NoFlyZone {
+  Eigen::Vector2d center{0.0, 0.0};  ///< m
+  double radius = 0.0;               ///< R, m
+  double d_safe = 0.0;               ///< safe distance from the centre, m (>= R)
+};
+
+/// Weights of the running cost (21)/(16), the penalty (28) and our control-effort term.
+struct FormationWeights {
+  double alpha = 1.0;  ///< relative-position term
+  double beta = 1.0;   ///< formation-centre (centroid) term
+  double mu = 0.0;     ///< no-fly-zone penalty (28)
+  double gamma = 0.0;  ///< control effort: gamma * integral ((a/a_max)^2 + (omega/omega_max)^2)
+};
+
+struct Timing {
+  double prediction_horizon = 4.0;  ///< Tp, s
+  double update_period = 0.5;       ///< delta, s (controls are piecewise constant on it)
+  double duration = 108.0;          ///< flight time, s
+  int quadrature_substeps = 5;      ///< sub-steps per delta for the cost integral and penalty
+
+  /// K = Tp / delta (validated to be a whole number).
+  int intervals() const;
+  /// Sub-step length delta / substeps.
+  double substep() const { return update_period / quadrature_substeps; }
+  /// Update instants t_c = 0, delta, ... strictly before the duration.
+  int instants() const;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::vector<AgentSpec> agents;  ///< in file order
+  /// Formation slots s_i with p_ij^d = s_i - s_j for every given offset, centred on zero
+  /// (derived; exists because offsets are checked to be consistent around every cycle).
+  std::vector<Eigen::Vector2d> slots;
+  ReferenceTrajectory reference;
+  std::vector<NoFlyZone> zones;
+  FormationWeights weights;
+  UnicycleLimits limits;
+  Timing timing;
+  nlohmann::json solver;        ///< solver spec (validated by solvers::make_solver)
+  std::uint64_t seed = 1;
+  std::string controller;       ///< "centralized" | "distributed" | "event" (default "event")
+  nlohmann::json trigger;       ///< trigger policy spec (validated by mpc/)
+  nlohmann::json variants;      ///< named variants: [{"name", "description", "set": {...}}]
+
+  int num_agents() const { return static_cast<int>(agents.size()); }
+  /// Index of the agent with this id, or -1.
+  int index_of(int id) const;
+  /// Undirected edges (i, j), i < j, as indices: the set A of (16).
+  std::vector<std::pair<int, int>> edges() const;
+};
+
+/// Reads and validates a scenario. `source` names the origin (a file name) for messages.
+/// Throws InputError with the JSON path of the first problem found.
+Scenario scenario_from_json(const nlohmann::json& document);
+Scenario read_scenario_file(const std::string& file_name);
+
+/// The fully resolved scenario (every default filled in) as JSON in the same format: reading it
+/// back gives the same Scenario.
+nlohmann::json to_json(const Scenario& scenario);
+
+/// Applies one "path=value" override to a scenario document before it is read, e.g.
+/// "weights.gamma=0", "trigger.eps_o=40", "agents[0].state.v=140". The value is parsed as JSON
+/// (a bare word that is not JSON is taken as a string). Throws InputError for a malformed
+/// override or a path through a missing container.
+void apply_override(nlohmann::json& document, const std::string& assignment);
+/// Applies a {"path": value, ...} object of overrides (the "set" of a variant).
+void apply_overrides(nlohmann::json& document, const nlohmann::json& set, const std::string& path);
+
+}  // namespace etdmpc::problems

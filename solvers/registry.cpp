@@ -1,0 +1,55 @@
+#include "solvers/registry.hpp"
+
+#include <functional>
+#include <map>
+
+#include "common/json_reader.hpp"
+#include "solvers/pso/pso_solver.hpp"
+
+namespace etdmpc::solvers {
+namespace {
+
+using Factory = std::function<std::unique_ptr<Solver>(const nlohmann::json&, const std::string&)>;
+
+const std::map<std::string, Factory>& registry() {
+  static const std::map<std::string, Factory> factories{
+      {"pso", &make_pso_solver},
+  };
+  return factories;
+}
+
+}  // namespace
+
+std::vector<std::string> solver_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : registry()) names.push_back(name);
+  return names;
+}
+
+std::unique_ptr<Solver> make_solver(const nlohmann::json& spec, const std::string& path) {
+  if (!spec.is_object()) {
+    throw InputError(path, "expected a solver object such as {\"backend\":\"pso\"}, got " +
+                               describe_type(spec));
+  }
+  const auto backend = spec.find("backend");
+  if (backend == spec.end()) {
+    throw InputError(join_path(path, "backend"), "missing required field");
+  }
+  const std::string name = expect_string(*backend, join_path(path, "backend"));
+  const auto& factories = registry();
+  const auto it = factories.find(name);
+  if (it == factories.end()) {
+    const std::string near = nearest_name(name, solver_names());
+    std::string list;
+    for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
+    throw InputError(join_path(path, "backend"),
+                     "unknown backend \"" + name + "\"" +
+                         (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
+                         " (known: " + list + ")");
+  }
+  return it->second(spec, path);
+}
+
+nlohmann::json default_solver_spec() { return {{"backend", "pso"}}; }
+
+}  // namespace etdmpc::solvers

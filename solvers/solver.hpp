@@ -1,0 +1,71 @@
+#pragma once
+// The solver-agnostic interface: a Solver minimises a Problem within a Budget and returns a
+// Result. A numerical outcome (budget spent, no feasible point) is a Status, never an exception;
+// nothing a backend throws escapes solve().
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "solvers/problem.hpp"
+
+namespace etdmpc::solvers {
+
+enum class Status {
+  kConverged,       ///< the backend's own convergence test passed
+  kTargetReached,   ///< f <= Budget::target_cost
+  kMaxIterations,   ///< iteration budget spent (PSO's normal end: NIT iterations)
+  kMaxEvaluations,  ///< evaluation budget spent
+  kMaxTime,         ///< time budget spent
+  kInfeasible,      ///< no point satisfying the inequality constraints was found
+  kFailed,          ///< the backend failed (numerical error, exception); see Result::message
+};
+
+std::string to_string(Status status);
+/// Inverse of to_string; std::nullopt for an unknown name.
+std::optional<Status> status_from_string(const std::string& name);
+/// A usable answer: everything except kInfeasible and kFailed.
+bool is_usable(Status status);
+
+/// Limits on one solve. A zero or absent limit means "no limit of this kind".
+struct Budget {
+  std::int64_t max_evaluations = 0;  ///< cost evaluations (0: unlimited)
+  std::int64_t max_iterations = 0;   ///< backend iterations (0: backend default)
+  double max_seconds = 0.0;          ///< wall-clock seconds (0: unlimited)
+  double target_cost = -std::numeric_limits<double>::infinity();  ///< stop once f <= this
+};
+
+struct Result {
+  Eigen::VectorXd x;                                   ///< best point found
+  double cost = std::numeric_limits<double>::infinity();  ///< f(x)
+  Status status = Status::kFailed;
+  std::string message;          ///< the backend's own words, for records
+  std::int64_t evaluations = 0;  ///< cost evaluations
+  std::int64_t iterations = 0;
+  double seconds = 0.0;          ///< wall-clock time inside solve()
+};
+
+struct SolveRequest {
+  /// Points to start from (e.g. the shifted previous plan). Local backends use the first;
+  /// population backends put all of them in the initial population. May be empty.
+  std::vector<Eigen::VectorXd> starts;
+  /// Seed of this solve's random stream (the closed loop keys it by seed, agent and instant).
+  std::uint64_t seed = 0;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  /// Minimises `problem`. Never throws: failures come back as Status::kFailed with a message.
+  virtual Result solve(const Problem& problem, const SolveRequest& request) = 0;
+  /// The backend's name, e.g. "pso".
+  virtual std::string name() const = 0;
+  /// The fully resolved settings (every default filled in), for records.
+  virtual nlohmann::json settings() const = 0;
+};
+
+}  // namespace etdmpc::solvers

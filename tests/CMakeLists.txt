@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# etdmpc_test(NAME SOURCES... LIBS...): one test executable per component, mirroring the folders.
+function(etdmpc_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main etdmpc_warnings)
+  target_compile_definitions(${name} PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+etdmpc_test(common_test SOURCES common/json_reader_test.cpp LIBS etdmpc::common)
+etdmpc_test(solvers_test
+  SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
+  LIBS etdmpc::solvers)
+etdmpc_test(problems_test
+  SOURCES problems/unicycle_test.cpp problems/reference_trajectory_test.cpp
+          problems/scenario_test.cpp problems/no_fly_zone_test.cpp
+          problems/local_fhocp_test.cpp problems/central_fhocp_test.cpp
+  LIBS etdmpc::problems)
