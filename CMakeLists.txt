@@ -50,6 +50,8 @@ endfunction()
 add_subdirectory(common)
 add_subdirectory(solvers)
 add_subdirectory(problems)
+add_subdirectory(mpc)
+add_subdirectory(bench)
 add_subdirectory(apps)
 
 if(ETDMPC_BUILD_TESTS)

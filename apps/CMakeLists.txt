@@ -1,4 +1,8 @@
+add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp run_command.cpp
+            reproduce_command.cpp)
+target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11
+                      PRIVATE etdmpc_warnings)
 add_executable(etdmpc main.cpp)
-target_link_libraries(etdmpc PRIVATE etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11 etdmpc_warnings)
+target_link_libraries(etdmpc PRIVATE etdmpc_cli etdmpc_warnings)
 # The binary sits at the top of the build folder: build/release/etdmpc.
 set_target_properties(etdmpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -19,6 +19,14 @@ json parse_json_text(const std::string& text, const std::string& source) {
       what = what.substr(colon);
     }
     throw InputError(source, "malformed JSON (" + what + "); fix the syntax");
+  } catch (const json::out_of_range& e) {
+    // nlohmann refuses a number that overflows a double (1e999) with out_of_range, not
+    // parse_error; without this it would escape as a non-InputError.
+    std::string what = e.what();
+    if (const auto bracket = what.find("] "); bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    throw InputError(source, "malformed JSON (" + what + "); expected finite numbers");
   }
 }
 

@@ -1,1 +1,91 @@
-// placeholder: being written
+#include "problems/fhocp_builder.hpp"
+
+#include <stdexcept>
+
+#include "problems/prediction.hpp"
+
+namespace etdmpc::problems {
+namespace {
+
+std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_c) {
+  const Timing& timing = scenario.timing;
+  const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
+  std::vector<Eigen::Vector2d> reference(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n) reference[n] = scenario.reference.position(t_c + n * timing.substep());
+  return reference;
+}
+
+}  // namespace
+
+std::vector<AgentEstimate> initial_estimates(const Scenario& scenario) {
+  std::vector<AgentEstimate> estimates;
+  for (const AgentSpec& agent : scenario.agents) {
+    estimates.push_back({agent.initial_state, zero_plan(scenario.timing.intervals())});
+  }
+  return estimates;
+}
+
+LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
+                                const std::vector<AgentEstimate>& estimates) {
+  const int n_agents = scenario.num_agents();
+  if (agent < 0 || agent >= n_agents || static_cast<int>(estimates.size()) != n_agents) {
+    throw std::invalid_argument("local_fhocp_data: agent index or estimate count out of range");
+  }
+  const Timing& timing = scenario.timing;
+  LocalFhocpData d;
+  d.t_c = t_c;
+  d.state = estimates[agent].state;
+  d.intervals = timing.intervals();
+  d.delta = timing.update_period;
+  d.substeps = timing.quadrature_substeps;
+  d.limits = scenario.limits;
+  d.weights = scenario.weights;
+  d.num_agents = n_agents;
+  d.zones = scenario.zones;
+  d.reference = reference_nodes(scenario, t_c);
+  d.others_sum.assign(static_cast<std::size_t>(d.num_nodes()), Eigen::Vector2d::Zero());
+
+  const AgentSpec& me = scenario.agents[agent];
+  std::vector<std::vector<Eigen::Vector2d>> tracks(static_cast<std::size_t>(n_agents));
+  for (int j = 0; j < n_agents; ++j) {
+    if (j == agent) continue;
+    const AgentEstimate& e = estimates[j];
+    if (e.controls.size() != 2 * d.intervals) {
+      throw std::invalid_argument("local_fhocp_data: an estimate has the wrong number of controls");
+    }
+    tracks[j] = node_positions(e.state, e.controls.data(), d.intervals, d.delta, d.substeps);
+    for (int n = 0; n < d.num_nodes(); ++n) d.others_sum[n] += tracks[j][n];
+  }
+  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
+    d.neighbor_offsets.push_back(me.offsets[k]);
+    d.neighbor_positions.push_back(tracks[me.neighbors[k]]);
+  }
+  return d;
+}
+
+CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,
+                                    const std::vector<UnicycleState<double>>& states) {
+  const Timing& timing = scenario.timing;
+  CentralFhocpData d;
+  d.t_c = t_c;
+  d.states = states;
+  d.intervals = timing.intervals();
+  d.delta = timing.update_period;
+  d.substeps = timing.quadrature_substeps;
+  d.limits = scenario.limits;
+  d.weights = scenario.weights;
+  d.zones = scenario.zones;
+  d.reference = reference_nodes(scenario, t_c);
+  for (const auto& [i, j] : scenario.edges()) {
+    const AgentSpec& a = scenario.agents[i];
+    for (std::size_t k = 0; k < a.neighbors.size(); ++k) {
+      if (a.neighbors[k] == j) {
+        d.edges.emplace_back(i, j);
+        d.edge_offsets.push_back(a.offsets[k]);
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace etdmpc::problems

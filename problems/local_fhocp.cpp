@@ -1,1 +1,163 @@
-// placeholder: being written
+#include "problems/local_fhocp.hpp"
+
+#include <stdexcept>
+
+#include "problems/no_fly_zone.hpp"
+#include "problems/plan_terms.hpp"
+#include "problems/prediction.hpp"
+
+namespace etdmpc::problems {
+namespace {
+
+Eigen::VectorXd control_bounds(int intervals, const UnicycleLimits& limits, double sign) {
+  Eigen::VectorXd b(2 * intervals);
+  for (int k = 0; k < intervals; ++k) {
+    b[2 * k] = sign * limits.a_max;
+    b[2 * k + 1] = sign * limits.omega_max;
+  }
+  return b;
+}
+
+void check_size(std::size_t actual, std::size_t expected, const char* what) {
+  if (actual != expected) {
+    throw std::invalid_argument(std::string("LocalFhocpData: ") + what + " has " +
+                                std::to_string(actual) + " entries, expected " +
+                                std::to_string(expected));
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd zero_plan(int intervals) { return Eigen::VectorXd::Zero(2 * intervals); }
+
+LocalFhocp::LocalFhocp(LocalFhocpData data)
+    : solvers::Problem(control_bounds(data.intervals, data.limits, -1.0),
+                       control_bounds(data.intervals, data.limits, +1.0), 2 * data.intervals),
+      data_(std::move(data)) {
+  const auto nodes = static_cast<std::size_t>(data_.num_nodes());
+  const std::size_t neighbors = data_.neighbor_offsets.size();
+  check_size(data_.neighbor_positions.size(), neighbors, "neighbor_positions");
+  for (const auto& track : data_.neighbor_positions) check_size(track.size(), nodes, "a track");
+  check_size(data_.others_sum.size(), nodes, "others_sum");
+  check_size(data_.reference.size(), nodes, "reference");
+  if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
+    throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
+  }
+
+  // (21) at node n, with q_j = p^_j + p_ij^d and g = N p_O^d - sum_{j != i} p^_j:
+  //   F = alpha sum_j ||p - q_j||^2 + beta ||(p + sum_{j != i} p^_j)/N - p_O^d||^2
+  //     = alpha n ||p - q_mean||^2 + alpha spread + (beta/N^2) ||p - g||^2        (exact identity)
+  //     = A ||p - m||^2 + (A1 A2 / A) ||q_mean - g||^2 + alpha spread,
+  // with A1 = alpha n, A2 = beta / N^2, A = A1 + A2, m = (A1 q_mean + A2 g) / A: one quadratic
+  // per node, no cancellation (all differences are of nearby points).
+  const double n = static_cast<double>(neighbors);
+  const double big_n = static_cast<double>(data_.num_agents);
+  const double a1 = data_.weights.alpha * n;
+  const double a2 = data_.weights.beta / (big_n * big_n);
+  node_weight_ = a1 + a2;
+  const double h = data_.delta / data_.substeps;
+  quadrature_.assign(nodes, h);  // trapezoid
+  quadrature_.front() = quadrature_.back() = h / 2;
+
+  targets_.resize(nodes);
+  neighbor_mean_.resize(nodes);
+  neighbor_spread_.resize(nodes);
+  centroid_target_.resize(nodes);
+  const Eigen::Vector2d p0(data_.state.px, data_.state.py);
+  constant_cost_ = 0.0;
+  for (std::size_t k = 0; k < nodes; ++k) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (std::size_t j = 0; j < neighbors; ++j) {
+      mean += data_.neighbor_positions[j][k] + data_.neighbor_offsets[j];
+    }
+    if (neighbors > 0) mean /= n;
+    double spread = 0.0;
+    for (std::size_t j = 0; j < neighbors; ++j) {
+      spread += (data_.neighbor_positions[j][k] + data_.neighbor_offsets[j] - mean).squaredNorm();
+    }
+    const Eigen::Vector2d g = big_n * data_.reference[k] - data_.others_sum[k];
+    neighbor_mean_[k] = mean;
+    neighbor_spread_[k] = spread;
+    centroid_target_[k] = g;
+    double constant = data_.weights.alpha * spread;
+    if (node_weight_ > 0.0) {
+      targets_[k] = (a1 * mean + a2 * g) / node_weight_;
+      constant += a1 * a2 / node_weight_ * (mean - g).squaredNorm();
+    } else {
+      targets_[k].setZero();
+    }
+    constant_cost_ += quadrature_[k] * constant;
+  }
+  // Node 0 is the measured state: its running cost does not depend on the controls.
+  constant_cost_ += quadrature_[0] * node_weight_ * (p0 - targets_[0]).squaredNorm();
+}
+
+template <bool kSplit>
+LocalCostTerms LocalFhocp::evaluate(const double* x) const {
+  LocalCostTerms terms;
+  const double alpha_n = data_.weights.alpha * static_cast<double>(data_.neighbor_offsets.size());
+  const double beta_over_n2 =
+      data_.weights.beta / (static_cast<double>(data_.num_agents) * data_.num_agents);
+  if constexpr (kSplit) {
+    const Eigen::Vector2d p0(data_.state.px, data_.state.py);
+    terms.formation = quadrature_[0] * (alpha_n * (p0 - neighbor_mean_[0]).squaredNorm() +
+                                        data_.weights.alpha * neighbor_spread_[0]);
+    terms.centroid = quadrature_[0] * beta_over_n2 * (p0 - centroid_target_[0]).squaredNorm();
+  } else {
+    terms.formation = constant_cost_;
+  }
+  const bool has_zones = !data_.zones.empty();
+  rollout_nodes(data_.state, x, data_.intervals, data_.delta, data_.substeps,
+                [&](int node, const NodeState& s) {
+                  const Eigen::Vector2d p(s.px, s.py);
+                  if constexpr (kSplit) {
+                    terms.formation +=
+                        quadrature_[node] * (alpha_n * (p - neighbor_mean_[node]).squaredNorm() +
+                                             data_.weights.alpha * neighbor_spread_[node]);
+                    terms.centroid += quadrature_[node] * beta_over_n2 *
+                                      (p - centroid_target_[node]).squaredNorm();
+                  } else {
+                    terms.formation +=
+                        quadrature_[node] * node_weight_ * (p - targets_[node]).squaredNorm();
+                  }
+                  if (has_zones) {
+                    for (const NoFlyZone& zone : data_.zones) {
+                      terms.penalty += zone_penalty(s.px, s.py, s.cos_theta, s.sin_theta, zone,
+                                                    data_.weights.mu);
+                    }
+                  }
+                });
+  terms.control = control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
+  return terms;
+}
+
+double LocalFhocp::cost(const ConstVectorRef& x) const { return evaluate<false>(x.data()).total(); }
+
+LocalCostTerms LocalFhocp::cost_terms(const ConstVectorRef& x) const {
+  return evaluate<true>(x.data());
+}
+
+void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {
+  airspeed_constraints(data_.state.v, x.data(), data_.intervals, data_.delta, data_.limits,
+                       c.data());
+}
+
+void LocalFhocp::inequality_jacobian(const ConstVectorRef&, MatrixRef jacobian) const {
+  jacobian.setZero();
+  for (int k = 0; k < data_.intervals; ++k) {
+    for (int l = 0; l <= k; ++l) {
+      jacobian(2 * k, 2 * l) = -data_.delta;
+      jacobian(2 * k + 1, 2 * l) = data_.delta;
+    }
+  }
+}
+
+std::vector<UnicycleState<double>> LocalFhocp::predicted_states(const ConstVectorRef& x) const {
+  std::vector<UnicycleState<double>> states(static_cast<std::size_t>(data_.num_nodes()));
+  states[0] = data_.state;
+  rollout_nodes(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps,
+                [&](int node, const NodeState& s) { states[node] = {s.px, s.py, s.theta, s.v}; });
+  return states;
+}
+
+}  // namespace etdmpc::problems

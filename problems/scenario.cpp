@@ -1,1 +1,595 @@
-// placeholder: being written
+#include "problems/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <queue>
+#include <regex>
+#include <sstream>
+
+#include "common/input_error.hpp"
+#include "common/json_reader.hpp"
+
+namespace etdmpc::problems {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kSchema = "etdmpc.scenario/1";
+const std::vector<std::string> kControllers{"centralized", "distributed", "event"};
+
+// Message text; numbers with up to 15 significant digits (60, not 60.000000).
+template <typename... Args>
+std::string cat(const Args&... args) {
+  std::ostringstream out;
+  out.precision(15);
+  (out << ... << args);
+  return out.str();
+}
+
+template <typename... Args>
+[[noreturn]] void fail(const std::string& path, const Args&... args) {
+  throw InputError(path, cat(args...));
+}
+
+std::string vec_text(const Eigen::Vector2d& v) { return cat("[", v.x(), ", ", v.y(), "]"); }
+json vec_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
+
+template <typename T>
+std::string join(const std::vector<T>& items) {
+  std::string out;
+  for (const T& item : items) out += cat(out.empty() ? "" : ", ", item);
+  return out;
+}
+
+std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string nearest = nearest_name(name, candidates);
+  return nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?";
+}
+
+// Opens an object and rejects unknown fields before anything is read, so that a misspelt field
+// is reported with its "did you mean" rather than as the intended field being missing.
+JsonObjectReader open_object(const json& value, const std::string& path,
+                             std::initializer_list<std::string_view> fields) {
+  JsonObjectReader reader(value, path);
+  for (std::string_view f : fields) reader.allow(f);
+  reader.finish();
+  return reader;
+}
+
+Eigen::Vector2d read_vector(JsonObjectReader& r, std::string_view key) {
+  const std::vector<double> v = r.numbers(key, 2);
+  return {v[0], v[1]};
+}
+
+// A number that must be > 0 (or >= 0 when `zero_ok`); `fallback` makes the field optional.
+double bounded(JsonObjectReader& r, std::string_view key, bool zero_ok,
+               std::optional<double> fallback = std::nullopt) {
+  if (fallback && !r.has(key)) return *fallback;
+  const double x = r.number(key);
+  if (zero_ok ? x < 0.0 : x <= 0.0) {
+    fail(join_path(r.path(), key), x, zero_ok ? " must be >= 0" : " must be > 0");
+  }
+  return x;
+}
+
+Timing read_timing(const json& value) {
+  auto r =
+      open_object(value, "timing",
+                  {"prediction_horizon_s", "update_period_s", "duration_s", "quadrature_substeps"});
+  Timing t;
+  t.prediction_horizon = bounded(r, "prediction_horizon_s", false);
+  t.update_period = bounded(r, "update_period_s", false);
+  t.duration = bounded(r, "duration_s", false, 108.0);
+  // Controls are piecewise constant on delta, so Tp = K delta with a whole K >= 1 (Section II).
+  const double k = std::round(t.prediction_horizon / t.update_period);
+  if (k < 1.0 ||
+      std::abs(t.prediction_horizon - k * t.update_period) > 1e-9 * t.prediction_horizon) {
+    fail("timing.prediction_horizon_s", t.prediction_horizon,
+         " s is not a whole multiple of timing.update_period_s = ", t.update_period,
+         " s; expected Tp = K * delta with a whole K >= 1");
+  }
+  if (t.duration < t.update_period) {
+    fail("timing.duration_s", t.duration,
+         " s is shorter than timing.update_period_s = ", t.update_period,
+         " s; expected at least one period");
+  }
+  const std::int64_t substeps = r.integer_or("quadrature_substeps", 5);
+  if (substeps < 1 || substeps > 10000) {
+    fail("timing.quadrature_substeps", substeps, " is outside [1, 10000] (sub-steps per delta)");
+  }
+  t.quadrature_substeps = static_cast<int>(substeps);
+  return t;
+}
+
+UnicycleLimits read_limits(const json& value) {
+  auto r = open_object(value, "limits", {"a_max", "omega_max", "v_min", "v_max"});
+  UnicycleLimits l;
+  l.a_max = bounded(r, "a_max", false);
+  l.omega_max = bounded(r, "omega_max", false);
+  l.v_min = bounded(r, "v_min", true);
+  l.v_max = r.number("v_max");
+  if (!(l.v_max > l.v_min)) {
+    fail("limits.v_max", l.v_max, " must be greater than limits.v_min = ", l.v_min);
+  }
+  return l;
+}
+
+std::vector<NoFlyZone> read_zones(const json* value) {
+  std::vector<NoFlyZone> zones;
+  if (value == nullptr) return zones;
+  const json& array = expect_array(*value, "zones");
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    auto r = open_object(array[k], index_path("zones", k), {"center", "radius", "d_safe"});
+    NoFlyZone z;
+    z.center = read_vector(r, "center");
+    z.radius = bounded(r, "radius", false);
+    z.d_safe = r.number("d_safe");
+    if (z.d_safe < z.radius) {  // the penalty (28) must act before the boundary is reached
+      fail(r.path() + ".d_safe", z.d_safe, " is less than ", r.path(), ".radius = ", z.radius,
+           "; expected d_safe >= radius");
+    }
+    zones.push_back(z);
+  }
+  return zones;
+}
+
+FormationWeights read_weights(const json& value, bool has_zones) {
+  auto r = open_object(value, "weights", {"alpha", "beta", "mu", "gamma"});
+  FormationWeights w;
+  w.alpha = bounded(r, "alpha", true);
+  w.beta = bounded(r, "beta", true);
+  if (w.alpha == 0.0 && w.beta == 0.0) {
+    throw InputError("weights", "alpha and beta are both 0; at least one must be > 0 (cost (21))");
+  }
+  if (has_zones) {  // without mu the no-fly-zone penalty (28) would be switched off silently
+    if (!r.has("mu")) fail("weights.mu", "missing; required (> 0) because zones is non-empty");
+    w.mu = bounded(r, "mu", false);
+  } else {
+    w.mu = bounded(r, "mu", true, 0.0);
+  }
+  w.gamma = bounded(r, "gamma", true, 0.0);
+  return w;
+}
+
+// Reads ids and states; the neighbour lists come back as ids, resolved by resolve_neighbors.
+std::vector<std::vector<std::int64_t>> read_agents(const json& value, Scenario& s) {
+  const json& array = expect_array(value, "agents");
+  if (array.empty()) throw InputError("agents", "empty; expected at least one agent");
+  std::vector<std::vector<std::int64_t>> neighbor_ids;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string path = index_path("agents", k);
+    auto r = open_object(array[k], path, {"id", "state", "neighbors"});
+    const std::int64_t id = r.integer("id");
+    if (id < 1 || id > std::numeric_limits<int>::max()) {
+      fail(path + ".id", id, " is not a valid id; expected a positive integer");
+    }
+    if (const int other = s.index_of(static_cast<int>(id)); other >= 0) {
+      fail(path + ".id", "id ", id, " is already used by agents[", other, "]; ids must be unique");
+    }
+    auto state = open_object(r.value("state"), path + ".state", {"px", "py", "theta", "v"});
+    AgentSpec a;
+    a.id = static_cast<int>(id);
+    a.initial_state = {state.number("px"), state.number("py"), state.number("theta"),
+                       state.number("v")};
+    if (a.initial_state.v < s.limits.v_min || a.initial_state.v > s.limits.v_max) {
+      fail(path + ".state.v", a.initial_state.v, " is outside [limits.v_min, limits.v_max] = [",
+           s.limits.v_min, ", ", s.limits.v_max, "]");
+    }
+    const json& list = expect_array(r.value("neighbors"), path + ".neighbors");
+    neighbor_ids.emplace_back();
+    for (std::size_t n = 0; n < list.size(); ++n) {
+      neighbor_ids.back().push_back(expect_integer(list[n], index_path(path + ".neighbors", n)));
+    }
+    s.agents.push_back(a);
+  }
+  return neighbor_ids;
+}
+
+// The index of a referenced agent id, or an error naming the reference.
+int resolve_id(const Scenario& s, std::int64_t id, const std::string& path) {
+  const int index =
+      id < 1 || id > std::numeric_limits<int>::max() ? -1 : s.index_of(static_cast<int>(id));
+  if (index >= 0) return index;
+  std::vector<int> ids;
+  for (const AgentSpec& a : s.agents) ids.push_back(a.id);
+  fail(path, "agent ", id, " is not defined; known ids: ", join(ids));
+}
+
+// Resolves N_i from ids to indices: each a known agent other than i, listed once.
+void resolve_neighbors(Scenario& s, const std::vector<std::vector<std::int64_t>>& neighbor_ids) {
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    const std::string path = index_path("agents", a) + ".neighbors";
+    std::vector<int>& neighbors = s.agents[a].neighbors;
+    for (std::size_t n = 0; n < neighbor_ids[a].size(); ++n) {
+      const std::string entry = index_path(path, n);
+      const int b = resolve_id(s, neighbor_ids[a][n], entry);
+      if (b == static_cast<int>(a)) fail(entry, "agent ", s.agents[a].id, " lists itself");
+      if (std::find(neighbors.begin(), neighbors.end(), b) != neighbors.end()) {
+        fail(entry, "agent ", s.agents[b].id, " is listed twice");
+      }
+      neighbors.push_back(b);
+    }
+  }
+}
+
+// The information exchange (18)-(20) needs an undirected graph, and relaying estimates of
+// non-neighbours needs it connected.
+void check_topology(const Scenario& s) {
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    for (int b : s.agents[a].neighbors) {
+      const std::vector<int>& back = s.agents[b].neighbors;
+      if (std::find(back.begin(), back.end(), static_cast<int>(a)) != back.end()) continue;
+      const int i = s.agents[a].id, j = s.agents[b].id;
+      fail(index_path("agents", a) + ".neighbors", "agent ", i, " lists ", j,
+           " as a neighbour but agent ", j, " does not list ", i,
+           "; the topology must be undirected");
+    }
+  }
+  std::vector<bool> reached(s.agents.size(), false);
+  std::queue<int> queue;
+  reached[0] = true;
+  for (queue.push(0); !queue.empty(); queue.pop()) {
+    for (int b : s.agents[queue.front()].neighbors) {
+      if (!reached[b]) {
+        reached[b] = true;
+        queue.push(b);
+      }
+    }
+  }
+  std::vector<int> unreached;
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    if (!reached[a]) unreached.push_back(s.agents[a].id);
+  }
+  if (!unreached.empty()) {
+    fail("agents", "the topology is disconnected: agent(s) ", join(unreached),
+         " cannot be reached from agent ", s.agents[0].id, " through neighbours");
+  }
+}
+
+struct OffsetEntry {
+  int i, j;           // indices, i < j
+  Eigen::Vector2d p;  // p_ij^d for this orientation
+  std::size_t entry;  // position in desired_offsets
+  bool flipped;       // the file gave p_ji
+};
+
+std::string offset_name(const Scenario& s, int i, int j) {
+  const int a = s.agents[i].id, b = s.agents[j].id;
+  return cat("p_", a, a < 10 && b < 10 ? "" : ",", b);
+}
+
+std::vector<OffsetEntry> read_offset_entries(const json& value, const Scenario& s) {
+  const json& array = expect_array(value, "desired_offsets");
+  std::vector<OffsetEntry> entries;
+  std::map<std::pair<int, int>, std::size_t> by_pair;  // -> index into entries
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string path = index_path("desired_offsets", k);
+    auto r = open_object(array[k], path, {"i", "j", "p_ij"});
+    const int i = resolve_id(s, r.integer("i"), path + ".i");
+    const int j = resolve_id(s, r.integer("j"), path + ".j");
+    if (i == j) fail(path + ".j", "equals i; an offset relates two different agents");
+    const Eigen::Vector2d p = read_vector(r, "p_ij");
+    OffsetEntry e{std::min(i, j), std::max(i, j), i < j ? p : Eigen::Vector2d(-p), k, i > j};
+    const auto [it, inserted] = by_pair.try_emplace({e.i, e.j}, entries.size());
+    if (inserted) {
+      entries.push_back(e);
+      continue;
+    }
+    const OffsetEntry& first = entries[it->second];
+    const std::string first_path = index_path("desired_offsets", first.entry);
+    if (first.flipped == e.flipped) {
+      fail(path, "duplicate offset ", offset_name(s, i, j), "; already given at ", first_path);
+    }
+    if ((first.p - e.p).norm() > 1e-6) {  // p_ji must be -p_ij
+      fail(path + ".p_ij", offset_name(s, i, j), " = ", vec_text(p), " is not -",
+           offset_name(s, j, i), " = ", vec_text(i < j ? first.p : -first.p), " (", first_path,
+           "); expected p_ji = -p_ij");
+    }
+  }
+  return entries;
+}
+
+// Slot positions with p_ij^d = s_i - s_j, by BFS over all offsets; every offset off the BFS tree
+// closes a cycle and must agree with the slots (otherwise no formation satisfies them all).
+std::vector<Eigen::Vector2d> solve_slots(const Scenario& s,
+                                         const std::vector<OffsetEntry>& entries) {
+  const std::size_t n = s.agents.size();
+  std::vector<std::vector<std::pair<int, Eigen::Vector2d>>> adjacent(n);  // (other, p_self,other)
+  for (const OffsetEntry& e : entries) {
+    adjacent[e.i].emplace_back(e.j, e.p);
+    adjacent[e.j].emplace_back(e.i, -e.p);
+  }
+  std::vector<Eigen::Vector2d> slots(n, Eigen::Vector2d::Zero());
+  std::vector<bool> placed(n, false);
+  for (std::size_t root = 0; root < n; ++root) {
+    if (placed[root]) continue;
+    placed[root] = true;
+    std::queue<int> queue;
+    for (queue.push(static_cast<int>(root)); !queue.empty(); queue.pop()) {
+      const int u = queue.front();
+      for (const auto& [v, p_uv] : adjacent[u]) {
+        if (placed[v]) continue;
+        placed[v] = true;
+        slots[v] = slots[u] - p_uv;  // p_uv = s_u - s_v
+        queue.push(v);
+      }
+    }
+  }
+  for (const OffsetEntry& e : entries) {
+    const Eigen::Vector2d implied = slots[e.i] - slots[e.j];
+    const double mismatch = (implied - e.p).norm();
+    if (mismatch > 1e-6 * (1.0 + e.p.norm())) {
+      const int a = e.flipped ? e.j : e.i, b = e.flipped ? e.i : e.j;
+      const double sign = e.flipped ? -1.0 : 1.0;
+      fail(index_path("desired_offsets", e.entry), offset_name(s, a, b), " = ",
+           vec_text(sign * e.p), " disagrees by ", mismatch,
+           " m around a cycle with the other offsets, which give ", vec_text(sign * implied),
+           "; offsets around every cycle must sum to zero");
+    }
+  }
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& slot : slots) mean += slot / static_cast<double>(n);
+  for (auto& slot : slots) slot -= mean;
+  return slots;
+}
+
+void read_offsets(const json& value, Scenario& s) {
+  const std::vector<OffsetEntry> entries = read_offset_entries(value, s);
+  auto find = [&](int i, int j) {
+    return std::find_if(entries.begin(), entries.end(), [&](const OffsetEntry& e) {
+      return e.i == std::min(i, j) && e.j == std::max(i, j);
+    });
+  };
+  for (const auto& [i, j] : s.edges()) {
+    if (find(i, j) != entries.end()) continue;
+    const int a = s.agents[i].id, b = s.agents[j].id;
+    fail("desired_offsets", "no offset for the neighbours ", a, " and ", b, "; add {\"i\": ", a,
+         ", \"j\": ", b, ", \"p_ij\": [x, y]}");
+  }
+  s.slots = solve_slots(s, entries);
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    for (int b : s.agents[a].neighbors) {
+      const auto e = find(static_cast<int>(a), b);
+      s.agents[a].offsets.push_back(static_cast<int>(a) < b ? e->p : Eigen::Vector2d(-e->p));
+    }
+  }
+  const auto edges = s.edges();
+  for (const OffsetEntry& e : entries) {
+    if (std::find(edges.begin(), edges.end(), std::pair{e.i, e.j}) == edges.end()) {
+      s.non_edge_offsets.push_back({e.i, e.j, e.p});
+    }
+  }
+}
+
+// A spec stored as-is for another component, which validates it; here it must be an object.
+json read_spec(const json* value, const std::string& path, const json& fallback,
+               const char* required = nullptr) {
+  if (value == nullptr) return fallback;
+  JsonObjectReader r(*value, path);
+  if (required != nullptr) r.string(required);
+  return *value;
+}
+
+std::string read_controller(JsonObjectReader& top) {
+  const std::string controller = top.string_or("controller", "event");
+  if (std::find(kControllers.begin(), kControllers.end(), controller) == kControllers.end()) {
+    fail("controller", "unknown controller \"", controller, "\"", suggest(controller, kControllers),
+         " Expected one of: ", join(kControllers));
+  }
+  return controller;
+}
+
+json variant_document(json document, const json& variant, const std::string& path) {
+  if (const auto set = variant.find("set"); set != variant.end()) {
+    apply_overrides(document, *set, path + ".set");
+  }
+  if (const auto c = variant.find("controller"); c != variant.end()) document["controller"] = *c;
+  document.erase("variants");  // a variant's document is read without variants of its own
+  return document;
+}
+
+// Checks every variant by reading the document with it applied.
+json read_variants(const json& document, const json& value) {
+  const json& array = expect_array(value, "variants");
+  std::map<std::string, std::size_t> names;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string path = index_path("variants", k);
+    auto r = open_object(array[k], path, {"name", "description", "controller", "set"});
+    const std::string name = r.string("name");
+    if (name.empty()) fail(path + ".name", "empty; expected a name");
+    if (const auto [it, fresh] = names.emplace(name, k); !fresh) {
+      fail(path + ".name", "\"", name, "\" is already used by variants[", it->second, "]");
+    }
+    r.string_or("description", "");
+    try {
+      scenario_from_json(variant_document(document, array[k], path));
+    } catch (const InputError& e) {
+      if (e.path() == "controller" && r.has("controller")) fail(path + ".controller", e.reason());
+      if (e.path().rfind(path, 0) == 0) throw;  // already names the variant (a bad override)
+      throw InputError(path + ".set", e.what());
+    }
+  }
+  return array;
+}
+
+// Sets the value at "agents[0].state.v" (keys separated by '.', [n] indexes an array).
+void assign(json& document, const std::string& target, json value, const std::string& error_path,
+            const std::string& what) {
+  auto bad = [&](const auto&... why) { fail(error_path, "override \"", what, "\": ", why...); };
+  static const std::regex kPath(R"([^.\[\]]+(\[\d{1,9}\])*(\.[^.\[\]]+(\[\d{1,9}\])*)*)");
+  static const std::regex kToken(R"([^.\[\]]+|\[\d+\])");
+  if (!std::regex_match(target, kPath)) bad("malformed path; expected e.g. agents[0].state.v");
+  const std::vector<std::string> tokens(
+      std::sregex_token_iterator(target.begin(), target.end(), kToken), {});
+  json* node = &document;
+  std::string walked;
+  for (std::size_t k = 0; k < tokens.size(); ++k) {
+    const std::string where = walked.empty() ? "the document" : walked;
+    if (tokens[k][0] != '[') {
+      if (!node->is_object()) bad(where, " is ", describe_type(*node), ", not an object");
+      walked = join_path(walked, tokens[k]);
+      // Only the last key may be missing: it is created, and checked when the document is read.
+      if (k + 1 < tokens.size() && !node->contains(tokens[k])) bad(walked, " does not exist");
+      node = &(*node)[tokens[k]];
+    } else {
+      const std::size_t index = std::stoul(tokens[k].substr(1));
+      if (!node->is_array()) bad(where, " is ", describe_type(*node), ", not an array");
+      if (index >= node->size()) {
+        bad("index ", index, " is out of range; ", where, " has ", node->size(), " element(s)");
+      }
+      walked = index_path(walked, index);
+      node = &(*node)[index];
+    }
+  }
+  *node = std::move(value);
+}
+
+}  // namespace
+
+int Timing::intervals() const {
+  return static_cast<int>(std::lround(prediction_horizon / update_period));
+}
+
+int Timing::instants() const {
+  return static_cast<int>(std::ceil((duration - 1e-9) / update_period));
+}
+
+int Scenario::index_of(int id) const {
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    if (agents[k].id == id) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+std::vector<std::pair<int, int>> Scenario::edges() const {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    for (int b : agents[a].neighbors) {
+      if (static_cast<int>(a) < b) out.emplace_back(static_cast<int>(a), b);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Scenario scenario_from_json(const json& document) {
+  auto top = open_object(
+      document, "",
+      {"schema", "name", "description", "agents", "desired_offsets", "reference", "zones",
+       "weights", "limits", "timing", "solver", "seed", "controller", "trigger", "variants"});
+  if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
+    fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
+  }
+  Scenario s;
+  s.name = top.string("name");
+  if (s.name.empty()) fail("name", "empty; expected a non-empty name");
+  s.description = top.string_or("description", "");
+  s.limits = read_limits(top.value("limits"));
+  s.timing = read_timing(top.value("timing"));
+  s.zones = read_zones(top.optional("zones"));
+  s.weights = read_weights(top.value("weights"), !s.zones.empty());
+  s.reference = reference_from_json(top.value("reference"), "reference");
+  resolve_neighbors(s, read_agents(top.value("agents"), s));
+  check_topology(s);
+  read_offsets(top.value("desired_offsets"), s);
+  s.solver = read_spec(top.optional("solver"), "solver", {{"backend", "pso"}}, "backend");
+  const std::int64_t seed = top.integer_or("seed", 1);
+  if (seed < 0) fail("seed", seed, " is negative; expected an integer >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+  s.controller = read_controller(top);
+  s.trigger = read_spec(top.optional("trigger"), "trigger", {{"policy", "always"}});
+  const json* variants = top.optional("variants");
+  s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
+  return s;
+}
+
+Scenario read_scenario_file(const std::string& file_name) {
+  return scenario_from_json(read_json_file(file_name));
+}
+
+json to_json(const Scenario& s) {
+  json out = {{"schema", kSchema}, {"name", s.name}, {"description", s.description}};
+  json& agents = out["agents"] = json::array();
+  for (const AgentSpec& a : s.agents) {
+    json neighbors = json::array();
+    for (int b : a.neighbors) neighbors.push_back(s.agents[b].id);
+    const auto& z = a.initial_state;
+    const json state = {{"px", z.px}, {"py", z.py}, {"theta", z.theta}, {"v", z.v}};
+    agents.push_back({{"id", a.id}, {"state", state}, {"neighbors", neighbors}});
+  }
+  json& offsets = out["desired_offsets"] = json::array();
+  auto write_offset = [&](int i, int j, const Eigen::Vector2d& p) {
+    offsets.push_back({{"i", s.agents[i].id}, {"j", s.agents[j].id}, {"p_ij", vec_json(p)}});
+  };
+  for (const auto& [i, j] : s.edges()) {
+    const auto& n = s.agents[i].neighbors;
+    write_offset(i, j, s.agents[i].offsets[std::find(n.begin(), n.end(), j) - n.begin()]);
+  }
+  for (const DesiredOffset& o : s.non_edge_offsets) write_offset(o.i, o.j, o.p_ij);
+  out["reference"] = s.reference.to_json();
+  json& zones = out["zones"] = json::array();
+  for (const NoFlyZone& z : s.zones) {
+    zones.push_back({{"center", vec_json(z.center)}, {"radius", z.radius}, {"d_safe", z.d_safe}});
+  }
+  const FormationWeights& w = s.weights;
+  out["weights"] = {{"alpha", w.alpha}, {"beta", w.beta}, {"mu", w.mu}, {"gamma", w.gamma}};
+  const UnicycleLimits& l = s.limits;
+  out["limits"] = {{"a_max", l.a_max}, {"omega_max", l.omega_max}, {"v_min", l.v_min}};
+  out["limits"]["v_max"] = l.v_max;
+  const Timing& t = s.timing;
+  out["timing"] = {{"prediction_horizon_s", t.prediction_horizon},
+                   {"update_period_s", t.update_period}};
+  out["timing"]["duration_s"] = t.duration;
+  out["timing"]["quadrature_substeps"] = t.quadrature_substeps;
+  // A Scenario built in code may leave these unset: write the defaults the reader would use.
+  out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;
+  out["seed"] = s.seed;
+  out["controller"] = s.controller.empty() ? "event" : s.controller;
+  out["trigger"] = s.trigger.is_null() ? json{{"policy", "always"}} : s.trigger;
+  out["variants"] = s.variants.is_null() ? json::array() : s.variants;
+  return out;
+}
+
+Scenario scenario_variant(const Scenario& scenario, const std::string& variant_name) {
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
+    const json& variant = scenario.variants[k];
+    if (variant.value("name", "") != variant_name) {
+      names.push_back(variant.value("name", ""));
+      continue;
+    }
+    Scenario result =
+        scenario_from_json(variant_document(to_json(scenario), variant, index_path("variants", k)));
+    result.name = scenario.name + "/" + variant_name;
+    if (variant.contains("description"))
+      result.description = variant["description"].get<std::string>();
+    return result;
+  }
+  fail("variants", "no variant named \"", variant_name, "\"", suggest(variant_name, names),
+       " Known: ", names.empty() ? "(none)" : join(names));
+}
+
+void apply_override(json& document, const std::string& assignment) {
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos) {
+    fail(assignment, "override \"", assignment, "\" has no '='; expected path=value, e.g. a.b=1");
+  }
+  const std::string target = assignment.substr(0, equals), text = assignment.substr(equals + 1);
+  // A value that is not JSON is taken as a string, so that controller=distributed works.
+  json value = json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;
+  assign(document, target, std::move(value), target, assignment);
+}
+
+void apply_overrides(json& document, const json& set, const std::string& path) {
+  if (!set.is_object()) {
+    fail(path, "expected an object mapping override paths to values, got ", describe_type(set));
+  }
+  for (const auto& [target, value] : set.items()) assign(document, target, value, path, target);
+}
+
+}  // namespace etdmpc::problems

@@ -2,10 +2,11 @@
 // A formation scenario: the agents and their initial states (Table 1), the communication
 // topology, the desired relative positions p_ij^d, the reference trajectory p_O^d(t), the no-fly
 // zones, the weights of the costs, the limits, the timing, and the solver and seed.
-// Read from JSON (see README, "Scenario files") with every field checked; a bad file throws
+// Read from JSON (format: docs/scenario-format.md) with every field checked; a bad file throws
 // InputError naming the JSON path of the bad field.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,6 +22,14 @@ struct AgentSpec {
   UnicycleState<double> initial_state;   ///< z_i(t_0)
   std::vector<int> neighbors;            ///< N_i, as indices into Scenario::agents
   std::vector<Eigen::Vector2d> offsets;  ///< p_ij^d (desired p_i - p_j), one per neighbour
+};
+
+/// A desired relative position p_ij^d = desired p_i - p_j between two agents (indices into
+/// Scenario::agents), as the file gives it but oriented i < j.
+struct DesiredOffset {
+  int i = 0;
+  int j = 0;
+  Eigen::Vector2d p_ij{0.0, 0.0};  ///< m
 };
 
 /// A circular no-fly zone, Section III.B: the penalty (28)-(29) acts inside d_safe of the centre.
@@ -59,6 +68,9 @@ struct Scenario {
   /// Formation slots s_i with p_ij^d = s_i - s_j for every given offset, centred on zero
   /// (derived; exists because offsets are checked to be consistent around every cycle).
   std::vector<Eigen::Vector2d> slots;
+  /// Offsets between agents that are not neighbours (e.g. the paper's p_13): they only take part
+  /// in the cycle check and the slots; the neighbours' offsets are in AgentSpec::offsets.
+  std::vector<DesiredOffset> non_edge_offsets;
   ReferenceTrajectory reference;
   std::vector<NoFlyZone> zones;
   FormationWeights weights;
@@ -77,7 +89,7 @@ struct Scenario {
   std::vector<std::pair<int, int>> edges() const;
 };
 
-/// Reads and validates a scenario. `source` names the origin (a file name) for messages.
+/// Reads and validates a scenario (and each of its variants).
 /// Throws InputError with the JSON path of the first problem found.
 Scenario scenario_from_json(const nlohmann::json& document);
 Scenario read_scenario_file(const std::string& file_name);
@@ -86,12 +98,18 @@ Scenario read_scenario_file(const std::string& file_name);
 /// back gives the same Scenario.
 nlohmann::json to_json(const Scenario& scenario);
 
+/// The scenario with the named variant applied (its "set" overrides and its "controller"). The
+/// result is named "<scenario name>/<variant name>" and has no variants of its own. Throws
+/// InputError at "variants" for an unknown name, suggesting the nearest.
+Scenario scenario_variant(const Scenario& scenario, const std::string& variant_name);
+
 /// Applies one "path=value" override to a scenario document before it is read, e.g.
 /// "weights.gamma=0", "trigger.eps_o=40", "agents[0].state.v=140". The value is parsed as JSON
 /// (a bare word that is not JSON is taken as a string). Throws InputError for a malformed
 /// override or a path through a missing container.
 void apply_override(nlohmann::json& document, const std::string& assignment);
-/// Applies a {"path": value, ...} object of overrides (the "set" of a variant).
+/// Applies a {"path": value, ...} object of overrides (the "set" of a variant), in key order;
+/// errors are reported at `path` (where the set sits, e.g. "variants[1].set").
 void apply_overrides(nlohmann::json& document, const nlohmann::json& set, const std::string& path);
 
 }  // namespace etdmpc::problems

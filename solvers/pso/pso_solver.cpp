@@ -1,1 +1,438 @@
-// placeholder: being written
+#include "solvers/pso/pso_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "common/json_reader.hpp"
+#include "solvers/random.hpp"
+
+namespace etdmpc::solvers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A bad setting: the field's name relative to the solver spec (e.g. "budget.evaluations") and
+/// what is wrong with it.
+struct SettingError {
+  std::string field;
+  std::string message;
+};
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+std::optional<SettingError> first_invalid(const PsoSettings& s) {
+  if (s.particles < 1) {
+    return SettingError{"particles",
+                        "expected a whole number >= 1, got " + std::to_string(s.particles)};
+  }
+  if (s.iterations < 1) {
+    return SettingError{"iterations",
+                        "expected a whole number >= 1, got " + std::to_string(s.iterations)};
+  }
+  if (!std::isfinite(s.inertia)) {
+    return SettingError{"inertia", "expected a finite number, got " + number_text(s.inertia)};
+  }
+  if (!std::isfinite(s.inertia_end)) {
+    return SettingError{
+        "inertia_end",
+        "expected a finite number (< 0 for a constant inertia), got " + number_text(s.inertia_end)};
+  }
+  if (!std::isfinite(s.cognitive) || s.cognitive < 0.0) {
+    return SettingError{"cognitive",
+                        "expected a finite number >= 0, got " + number_text(s.cognitive)};
+  }
+  if (!std::isfinite(s.social) || s.social < 0.0) {
+    return SettingError{"social", "expected a finite number >= 0, got " + number_text(s.social)};
+  }
+  if (!std::isfinite(s.equality_penalty) || s.equality_penalty < 0.0) {
+    return SettingError{"equality_penalty",
+                        "expected a finite number >= 0, got " + number_text(s.equality_penalty)};
+  }
+  const Budget& b = s.budget;
+  // A budget below one swarm evaluation could not even evaluate the initial swarm; refusing it
+  // here means every solve returns an evaluated point.
+  if (b.max_evaluations != 0 && b.max_evaluations < s.particles) {
+    return SettingError{"budget.evaluations",
+                        "expected 0 (unlimited) or at least one swarm evaluation (particles = " +
+                            std::to_string(s.particles) + "), got " +
+                            std::to_string(b.max_evaluations)};
+  }
+  if (b.max_iterations < 0) {
+    return SettingError{"budget.iterations", "expected a whole number >= 0 (0: no cap), got " +
+                                                 std::to_string(b.max_iterations)};
+  }
+  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
+    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
+                                              number_text(b.max_seconds)};
+  }
+  // The target may be negative (costs may be); -inf is the "no target" default.
+  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
+    return SettingError{"budget.target",
+                        "expected a finite number, got " + number_text(b.target_cost)};
+  }
+  return std::nullopt;
+}
+
+int read_count(JsonObjectReader& reader, std::string_view key, int fallback) {
+  const std::int64_t value = reader.integer_or(key, fallback);
+  if (value < 1 || value > std::numeric_limits<int>::max()) {
+    throw InputError(join_path(reader.path(), key),
+                     "expected a whole number >= 1, got " + std::to_string(value));
+  }
+  return static_cast<int>(value);
+}
+
+/// Strict weak order of (fitness, violation) pairs: lower fitness first; among +inf fitness
+/// (infeasible or non-finite cost) the smaller inequality violation first. The tie-break is our
+/// choice where the paper is silent: with every particle infeasible it steers pbest/gbest
+/// towards the feasible set instead of towards an arbitrary infeasible point, and it never
+/// changes the ranking once a feasible finite-fitness point exists.
+bool better(double fitness, double violation, double than_fitness, double than_violation) {
+  if (fitness < than_fitness) return true;
+  return fitness == kInf && than_fitness == kInf && violation < than_violation;
+}
+
+}  // namespace
+
+std::string PsoSettings::validation_error() const {
+  const auto error = first_invalid(*this);
+  return error ? error->field + ": " + error->message : std::string();
+}
+
+PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
+  JsonObjectReader reader(spec, path);
+  if (reader.has("backend")) {
+    const std::string backend = reader.string("backend");
+    if (backend != "pso") {
+      throw InputError(join_path(path, "backend"),
+                       "expected \"pso\" for PSO settings, got \"" + backend + "\"");
+    }
+  } else {
+    reader.allow("backend");
+  }
+  PsoSettings s;
+  s.particles = read_count(reader, "particles", s.particles);
+  s.iterations = read_count(reader, "iterations", s.iterations);
+  s.inertia = reader.number_or("inertia", s.inertia);
+  s.inertia_end = reader.number_or("inertia_end", s.inertia_end);
+  s.cognitive = reader.number_or("cognitive", s.cognitive);
+  s.social = reader.number_or("social", s.social);
+  s.equality_penalty = reader.number_or("equality_penalty", s.equality_penalty);
+  if (const nlohmann::json* budget = reader.optional("budget")) {
+    JsonObjectReader b(*budget, join_path(path, "budget"));
+    s.budget.max_evaluations = b.integer_or("evaluations", s.budget.max_evaluations);
+    s.budget.max_iterations = b.integer_or("iterations", s.budget.max_iterations);
+    s.budget.max_seconds = b.number_or("seconds", s.budget.max_seconds);
+    s.budget.target_cost = b.number_or("target", s.budget.target_cost);
+    b.finish();
+  }
+  reader.finish();
+  if (const auto error = first_invalid(s)) {
+    throw InputError(join_path(path, error->field), error->message);
+  }
+  return s;
+}
+
+nlohmann::json PsoSettings::to_json() const {
+  nlohmann::json budget_json{{"evaluations", budget.max_evaluations},
+                             {"seconds", budget.max_seconds}};
+  // JSON has no infinity: the default "no target" (-inf) and "no cap" (0) are left out, which
+  // from_json reads back as the same defaults.
+  if (std::isfinite(budget.target_cost)) budget_json["target"] = budget.target_cost;
+  if (budget.max_iterations > 0) budget_json["iterations"] = budget.max_iterations;
+  return {{"backend", "pso"},           {"particles", particles},
+          {"iterations", iterations},   {"inertia", inertia},
+          {"inertia_end", inertia_end}, {"cognitive", cognitive},
+          {"social", social},           {"equality_penalty", equality_penalty},
+          {"budget", budget_json}};
+}
+
+PsoSolver::PsoSolver(PsoSettings settings) : settings_(std::move(settings)) {
+  if (const std::string error = settings_.validation_error(); !error.empty()) {
+    throw std::invalid_argument("PsoSettings: " + error);
+  }
+}
+
+void PsoSolver::prepare(const Problem& problem) {
+  // Eigen's resize() keeps the storage when the size is unchanged, so after the first solve of a
+  // given (dimension, M, constraint counts) none of this allocates.
+  const Eigen::Index n = problem.dimension();
+  const Eigen::Index m = settings_.particles;
+  Swarm& s = swarm_;
+  s.position.resize(n, m);
+  s.velocity.resize(n, m);
+  s.best_position.resize(n, m);
+  s.raw_cost.resize(m);
+  s.fitness.resize(m);
+  s.violation.resize(m);
+  s.best_fitness.resize(m);
+  s.best_cost.resize(m);
+  s.best_violation.resize(m);
+  s.r1.resize(n, m);
+  s.r2.resize(n, m);
+  s.lower_box.resize(n, m);
+  s.upper_box.resize(n, m);
+  s.span_box.resize(n, m);
+  s.inequality.resize(problem.num_inequalities());
+  s.equality.resize(problem.num_equalities());
+  // The limits of (11), precomputed once per solve and laid out like the swarm so that the
+  // update is plain element-wise array arithmetic: la <= x <= lb and |v| <= |lb - la|.
+  s.lower_box.colwise() = problem.lower();
+  s.upper_box.colwise() = problem.upper();
+  s.span_box = s.upper_box - s.lower_box;
+}
+
+void PsoSolver::evaluate(const Problem& problem) {
+  Swarm& s = swarm_;
+  // One batch call per iteration: problems evaluate several candidates per SIMD register.
+  problem.cost_batch(s.position, s.raw_cost);
+  const bool has_inequalities = problem.num_inequalities() > 0;
+  const bool has_equalities = problem.num_equalities() > 0;
+  const double zeta = settings_.equality_penalty;
+  for (Eigen::Index k = 0; k < s.position.cols(); ++k) {
+    double violation = 0.0;
+    if (has_inequalities) {
+      problem.inequalities(s.position.col(k), s.inequality);
+      for (const double c : s.inequality) {
+        if (c > 0.0) {
+          violation += c;
+        } else if (!(c <= 0.0)) {
+          violation = kInf;  // NaN: count it as violated, and worst among violations
+        }
+      }
+    }
+    s.violation[k] = violation;
+    if (violation > 0.0) {
+      // End of II.C: a particle violating an inequality gets J = +inf, and its velocity is set
+      // to zero so that its next move (12) follows only the cognitive and social terms.
+      s.fitness[k] = kInf;
+      s.velocity.col(k).setZero();
+      continue;
+    }
+    double fitness = s.raw_cost[k];
+    if (has_equalities) {
+      // (14): J' = J + sum_p zeta_p |d_p(x)|, one weight zeta for every equality.
+      problem.equalities(s.position.col(k), s.equality);
+      fitness += zeta * s.equality.cwiseAbs().sum();
+    }
+    // NaN ranks as the worst value; otherwise every comparison with it would be false and a
+    // NaN could never be replaced as pbest, or could hide as gbest.
+    s.fitness[k] = std::isnan(fitness) ? kInf : fitness;
+  }
+}
+
+Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto elapsed = [&started] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  Result result;
+  Swarm& s = swarm_;
+  Eigen::Index global = -1;    // index of gbest among the pbests, once the swarm is evaluated
+  std::int64_t iteration = 0;  // iterations completed (swarm evaluated)
+  try {
+    const Eigen::Index n = problem.dimension();
+    const int particles = settings_.particles;
+    const Budget& budget = settings_.budget;
+    const std::int64_t nit =
+        budget.max_iterations > 0
+            ? std::min<std::int64_t>(settings_.iterations, budget.max_iterations)
+            : settings_.iterations;
+    for (std::size_t k = 0; k < request.starts.size(); ++k) {
+      const Eigen::VectorXd& start = request.starts[k];
+      if (start.size() != n) {
+        result.status = Status::kFailed;
+        result.message = "pso: start " + std::to_string(k) + " has " +
+                         std::to_string(start.size()) + " values, the problem has " +
+                         std::to_string(n) + " variables";
+        result.seconds = elapsed();
+        return result;
+      }
+      if (!start.allFinite()) {
+        result.status = Status::kFailed;
+        result.message = "pso: start " + std::to_string(k) + " has a non-finite value";
+        result.seconds = elapsed();
+        return result;
+      }
+    }
+
+    prepare(problem);
+    const Eigen::VectorXd& lower = problem.lower();
+    const Eigen::VectorXd& upper = problem.upper();
+    // The raw seed: callers key it (stream_seed(seed, agent, instant)) before it gets here.
+    Xoshiro256pp rng(request.seed);
+
+    // Initial swarm: positions uniform in the box (8), velocities zero (the paper gives no
+    // initial velocity; zero keeps the first move (12) purely cognitive/social and inside (11)).
+    // Every particle draws its position, even one replaced by a start below, so that the random
+    // stream and the other particles do not depend on how many starts were given.
+    for (Eigen::Index k = 0; k < particles; ++k) {
+      for (Eigen::Index i = 0; i < n; ++i) s.position(i, k) = rng.uniform(lower[i], upper[i]);
+    }
+    const std::size_t used_starts =
+        std::min(request.starts.size(), static_cast<std::size_t>(particles));
+    for (std::size_t k = 0; k < used_starts; ++k) {
+      s.position.col(static_cast<Eigen::Index>(k)) =
+          request.starts[k].cwiseMax(lower).cwiseMin(upper);
+    }
+    s.velocity.setZero();
+    s.best_fitness.setConstant(kInf);
+    s.best_violation.setConstant(kInf);
+    s.best_cost.setConstant(kInf);
+    s.best_position = s.position;
+
+    // Linearly varying inertia: NIT iterations have NIT - 1 velocity updates, the first with
+    // `inertia` and the last with `inertia_end`.
+    const bool varying_inertia = settings_.inertia_end >= 0.0;
+    const double inertia_step =
+        varying_inertia && nit > 2
+            ? (settings_.inertia_end - settings_.inertia) / static_cast<double>(nit - 2)
+            : 0.0;
+    const double c1 = settings_.cognitive;
+    const double c2 = settings_.social;
+
+    Status stop = Status::kMaxIterations;
+    while (true) {
+      if (iteration > 0) {
+        // Move the swarm: iteration j + 1 from iteration j. The random numbers are drawn first,
+        // particle by particle and dimension by dimension (r1 then r2), so that the arithmetic
+        // below runs as whole-array operations that the compiler vectorises.
+        const double w = settings_.inertia + inertia_step * static_cast<double>(iteration - 1);
+        for (Eigen::Index k = 0; k < particles; ++k) {
+          for (Eigen::Index i = 0; i < n; ++i) {
+            s.r1(i, k) = rng.uniform();
+            s.r2(i, k) = rng.uniform();
+          }
+        }
+        auto x = s.position.array();
+        auto v = s.velocity.array();
+        // (12): v^(j+1) = w v^(j) + c1 r1 (pbest - x^(j)) + c2 r2 (gbest - x^(j)), written with
+        // -(x - gbest) so that gbest broadcasts over the columns without a temporary.
+        v = w * v + c1 * s.r1.array() * (s.best_position.array() - x) -
+            c2 * s.r2.array() * (x.colwise() - s.best_position.col(global).array());
+        // (11): |v_i| <= |lb_i - la_i|. With the absorbing wall below this limit rarely binds
+        // (a larger |v_i| would leave the box from anywhere and be zeroed); it differs only
+        // when a particle on one wall jumps exactly onto the other. Kept because (11) says so.
+        v = v.min(s.span_box.array()).max(-s.span_box.array());
+        // (13) prints x^(j+1) = x^(j) + v^(j); like the standard algorithm (Kennedy & Eberhart,
+        // Shi & Eberhart) we move by the velocity just computed, v^(j+1): with v^(j) the new
+        // velocity would act one iteration late and the first move of a zero-velocity swarm
+        // would be no move at all.
+        x += v;
+        // (11): la_i <= x_i <= lb_i. A particle that hits a wall stops there in that coordinate
+        // (absorbing wall, our choice): keeping the velocity would push it into the wall again
+        // on the next update.
+        v = (x < s.lower_box.array() || x > s.upper_box.array()).select(0.0, v);
+        x = x.max(s.lower_box.array()).min(s.upper_box.array());
+      }
+
+      // Counted once the batch is back: a batch that throws is not counted.
+      evaluate(problem);
+      ++iteration;
+      result.evaluations += particles;
+
+      // pbest(m) and gbest, ranked by (fitness, violation) as in better().
+      for (Eigen::Index k = 0; k < particles; ++k) {
+        if (better(s.fitness[k], s.violation[k], s.best_fitness[k], s.best_violation[k])) {
+          s.best_position.col(k) = s.position.col(k);
+          s.best_fitness[k] = s.fitness[k];
+          s.best_violation[k] = s.violation[k];
+          s.best_cost[k] = s.raw_cost[k];
+        }
+      }
+      if (global < 0) global = 0;
+      for (Eigen::Index k = 0; k < particles; ++k) {
+        if (better(s.best_fitness[k], s.best_violation[k], s.best_fitness[global],
+                   s.best_violation[global])) {
+          global = k;
+        }
+      }
+
+      // Stopping tests, between iterations: the target (on J'), NIT, then the other budgets.
+      if (s.best_fitness[global] <= budget.target_cost) {
+        stop = Status::kTargetReached;
+        break;
+      }
+      if (iteration >= nit) {
+        stop = Status::kMaxIterations;
+        break;
+      }
+      if (budget.max_evaluations > 0 && result.evaluations + particles > budget.max_evaluations) {
+        stop = Status::kMaxEvaluations;
+        break;
+      }
+      if (budget.max_seconds > 0.0 && elapsed() >= budget.max_seconds) {
+        stop = Status::kMaxTime;
+        break;
+      }
+    }
+
+    result.x = s.best_position.col(global);
+    const std::string size_text =
+        std::to_string(particles) + " particles x " + std::to_string(iteration) + " iterations";
+    std::string why;
+    switch (stop) {
+      case Status::kTargetReached:
+        why = "target " + number_text(budget.target_cost) + " reached after " + size_text;
+        break;
+      case Status::kMaxEvaluations:
+        why = "evaluation budget " + std::to_string(budget.max_evaluations) + " spent after " +
+              size_text;
+        break;
+      case Status::kMaxTime:
+        why = "time budget " + number_text(budget.max_seconds) + " s spent after " + size_text;
+        break;
+      default:
+        why = size_text;
+        break;
+    }
+    if (s.best_fitness[global] < kInf) {
+      result.status = stop;
+      result.cost = s.best_cost[global];
+      result.message = why;
+      if (problem.num_equalities() > 0) {
+        result.message += "; penalised cost J' (14) = " + number_text(s.best_fitness[global]);
+      }
+    } else if (s.best_violation[global] > 0.0) {
+      result.status = Status::kInfeasible;
+      result.cost = kInf;
+      result.message = "no point satisfying the inequality constraints found in " + why +
+                       "; x is the least-violating position seen (total violation " +
+                       number_text(s.best_violation[global]) + ")";
+    } else {
+      result.status = Status::kFailed;
+      result.cost = kInf;
+      result.message = "every feasible point evaluated had a non-finite cost (" + why + ")";
+    }
+  } catch (const std::exception& e) {
+    result.status = Status::kFailed;
+    result.message = std::string("pso: ") + e.what();
+  } catch (...) {
+    result.status = Status::kFailed;
+    result.message = "pso: unknown exception";
+  }
+  if (result.status == Status::kFailed && global >= 0 && result.x.size() == 0) {
+    // Best point of the iterations completed before the failure, for the record; not usable.
+    result.x = s.best_position.col(global);
+  }
+  result.iterations = iteration;
+  result.seconds = elapsed();
+  return result;
+}
+
+std::unique_ptr<Solver> make_pso_solver(const nlohmann::json& spec, const std::string& path) {
+  return std::make_unique<PsoSolver>(PsoSettings::from_json(spec, path));
+}
+
+}  // namespace etdmpc::solvers

@@ -7,26 +7,43 @@
 //  - a particle violating an inequality constraint gets fitness +inf and zero velocity;
 //  - equality constraints d(x) = 0 enter through the penalty (14): J' = J + zeta * sum |d_p(x)|.
 // Deterministic for a seed. The swarm is evaluated through Problem::cost_batch.
+//
+// Where the paper is silent, our choices (see pso_solver.cpp for the reasons):
+//  - initial positions uniform in the bounds, initial velocities zero; SolveRequest::starts
+//    replace the first particles' positions (clipped into the bounds; starts beyond M ignored);
+//  - iteration 1 evaluates the initial swarm, each later iteration moves then evaluates, so
+//    NIT iterations cost exactly M * NIT evaluations;
+//  - a position clipped by (11) also loses that velocity component (absorbing wall);
+//  - among particles that are all infeasible (fitness +inf), pbest/gbest prefer the smaller
+//    total inequality violation; with no feasible point at all the result is kInfeasible at the
+//    least-violating position seen;
+//  - Result::cost is the problem's J at the best point; the swarm ranks by J' of (14);
+//    Budget::target_cost is compared with J';
+//  - non-finite costs (NaN) rank as +inf.
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
-#include <string>
-
-#include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "solvers/solver.hpp"
 
 namespace etdmpc::solvers {
 
 struct PsoSettings {
-  int particles = 40;           ///< swarm size M
-  int iterations = 100;         ///< NIT; each iteration evaluates the whole swarm once
-  double inertia = 0.7298;      ///< w (Clerc's constriction value)
-  double inertia_end = -1.0;    ///< if >= 0: w decreases linearly from `inertia` to this
-  double cognitive = 1.49618;   ///< c1
-  double social = 1.49618;      ///< c2
+  int particles = 40;       ///< swarm size M
+  int iterations = 100;     ///< NIT; each iteration evaluates the whole swarm once
+  double inertia = 0.7298;  ///< w (Clerc's constriction value)
+  /// If >= 0: w goes linearly from `inertia` at the first velocity update to this at the last
+  /// (update NIT - 1, NIT capped by budget.max_iterations); if < 0 (the default): w is constant.
+  double inertia_end = -1.0;
+  double cognitive = 1.49618;     ///< c1
+  double social = 1.49618;        ///< c2
   double equality_penalty = 1e3;  ///< zeta in (14), one weight for every equality constraint
-  Budget budget;                ///< extra limits (evaluations, seconds, target); NIT still applies
+  /// Extra limits; NIT still applies. JSON "budget": {"evaluations": max_evaluations (0 or
+  /// >= particles), "seconds": max_seconds, "target": target_cost, "iterations": max_iterations
+  /// (caps NIT when > 0)}. Absent or 0 means no limit of that kind.
+  Budget budget;
 
   /// Empty when valid; otherwise a message naming the bad field and what is expected.
   std::string validation_error() const;
@@ -34,6 +51,8 @@ struct PsoSettings {
   nlohmann::json to_json() const;
 };
 
+/// solve() reuses a workspace held in the object: one PsoSolver per thread (the closed loop makes
+/// one per agent); two concurrent solve() calls on the same object race.
 class PsoSolver final : public Solver {
  public:
   /// Throws std::invalid_argument when settings.validation_error() is not empty.
@@ -46,18 +65,35 @@ class PsoSolver final : public Solver {
 
  private:
   /// Swarm workspace (structure of arrays, one column per particle), reused across solves of
-  /// the same dimension so that a solve allocates nothing after the first.
+  /// the same dimension and swarm size so that a solve allocates nothing after the first except
+  /// its Result.
   struct Swarm {
-    Eigen::MatrixXd position, velocity, best_position, violations, equalities;
-    Eigen::VectorXd fitness, best_fitness, raw_cost;
+    Eigen::MatrixXd position;       ///< x^(j)(m), n x M
+    Eigen::MatrixXd velocity;       ///< v^(j)(m), n x M
+    Eigen::MatrixXd best_position;  ///< pbest(m), n x M
+    Eigen::VectorXd raw_cost;       ///< J(x^(j)(m)) as returned by Problem::cost_batch
+    Eigen::VectorXd fitness;        ///< J' of (14), or +inf for an inequality violation
+    Eigen::VectorXd violation;      ///< sum of max(0, c_i(x)) (+inf if some c_i is NaN)
+    Eigen::VectorXd best_fitness, best_cost, best_violation;  ///< the same at pbest(m)
+    Eigen::MatrixXd r1, r2;                                   ///< the random factors of (12), n x M
+    Eigen::MatrixXd lower_box, upper_box, span_box;           ///< la, lb and lb - la of (11), n x M
+    Eigen::VectorXd inequality;                               ///< scratch c(x), num_inequalities()
+    Eigen::VectorXd equality;                                 ///< scratch d(x), num_equalities()
   };
+  /// Sizes the workspace (a no-op when the sizes did not change).
+  void prepare(const Problem& problem);
+  /// Evaluates the whole swarm at its current positions: fitness, violation, and zero velocity
+  /// for inequality-violating particles.
+  void evaluate(const Problem& problem);
+
   PsoSettings settings_;
   Swarm swarm_;
 };
 
 /// Registry factory: reads {"backend":"pso", "particles":..., "iterations":..., "inertia":...,
 /// "inertia_end":..., "cognitive":..., "social":..., "equality_penalty":...,
-/// "budget":{"evaluations":..., "seconds":..., "target":...}}.
+/// "budget":{"evaluations":..., "seconds":..., "target":..., "iterations":...}}. Unknown fields and
+/// bad values throw InputError naming the field's path, e.g. "solver.particles".
 std::unique_ptr<Solver> make_pso_solver(const nlohmann::json& spec, const std::string& path);
 
 }  // namespace etdmpc::solvers

@@ -1,1 +1,529 @@
+// Scenario files: the paper examples, every class of validation error, the round trip, overrides.
+#include "problems/scenario.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <string>
+
+#include "common/input_error.hpp"
+#include "common/json_reader.hpp"
+
+namespace {
+
+using etdmpc::InputError;
+using nlohmann::json;
+namespace pr = etdmpc::problems;
+
+std::string scenario_path(int example) {
+  return std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-" +
+         std::to_string(example) + ".json";
+}
+
+json example_document(int example) { return etdmpc::read_json_file(scenario_path(example)); }
+
+// The InputError that reading `document` raises (a test failure if none).
+InputError error_of(const json& document) {
+  try {
+    pr::scenario_from_json(document);
+  } catch (const InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for " << document.dump();
+  return InputError("", "");
+}
+
+// Checks the error's JSON path, that it is one line, and that it contains every word.
+void expect_error(const json& document, const std::string& path,
+                  std::initializer_list<std::string> words) {
+  const InputError e = error_of(document);
+  EXPECT_EQ(e.path(), path) << e.what();
+  const std::string what = e.what();
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  for (const std::string& w : words) EXPECT_NE(what.find(w), std::string::npos) << what;
+}
+
+json with(json document, const std::string& assignment) {
+  pr::apply_override(document, assignment);
+  return document;
+}
+
+void expect_near(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double tolerance = 1e-9) {
+  EXPECT_NEAR(a.x(), b.x(), tolerance);
+  EXPECT_NEAR(a.y(), b.y(), tolerance);
+}
+
+// --- the paper's scenario files --------------------------------------------------------------
+
+TEST(ScenarioPaper, Example1MatchesSectionIVAndTable1) {
+  const pr::Scenario s = pr::read_scenario_file(scenario_path(1));
+  EXPECT_EQ(s.name, "paper-example-1");
+  EXPECT_NE(s.description.find("Table 3"), std::string::npos);
+  ASSERT_EQ(s.num_agents(), 3);
+  // Table 1's columns are x, y, v, theta: UAV 1 flies at 131 m/s with heading 1.18 rad.
+  EXPECT_EQ(s.agents[0].id, 1);
+  EXPECT_DOUBLE_EQ(s.agents[0].initial_state.px, -708);
+  EXPECT_DOUBLE_EQ(s.agents[0].initial_state.py, -1796);
+  EXPECT_DOUBLE_EQ(s.agents[0].initial_state.theta, 1.18);
+  EXPECT_DOUBLE_EQ(s.agents[0].initial_state.v, 131);
+  EXPECT_DOUBLE_EQ(s.agents[1].initial_state.theta, 0.38);
+  EXPECT_DOUBLE_EQ(s.agents[1].initial_state.v, 154);
+  EXPECT_DOUBLE_EQ(s.agents[2].initial_state.theta, -0.16);
+  EXPECT_DOUBLE_EQ(s.agents[2].initial_state.v, 138);
+  // N1 = {2}, N2 = {1, 3}, N3 = {2}, as indices.
+  EXPECT_EQ(s.agents[0].neighbors, (std::vector<int>{1}));
+  EXPECT_EQ(s.agents[1].neighbors, (std::vector<int>{0, 2}));
+  EXPECT_EQ(s.agents[2].neighbors, (std::vector<int>{1}));
+  EXPECT_EQ(s.edges(), (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}}));
+  // p_ij^d = desired p_i - p_j for neighbour j, oriented from each agent's side.
+  expect_near(s.agents[0].offsets[0], {1000, -1000});   // p_12
+  expect_near(s.agents[1].offsets[0], {-1000, 1000});   // p_21 = -p_12
+  expect_near(s.agents[1].offsets[1], {-1000, -1000});  // p_23
+  expect_near(s.agents[2].offsets[0], {1000, 1000});    // p_32 = -p_23
+  // p_13 is not an edge but is kept (and consistent).
+  ASSERT_EQ(s.non_edge_offsets.size(), 1u);
+  EXPECT_EQ(s.non_edge_offsets[0].i, 0);
+  EXPECT_EQ(s.non_edge_offsets[0].j, 2);
+  expect_near(s.non_edge_offsets[0].p_ij, {0, -2000});
+  EXPECT_EQ(s.timing.intervals(), 8);
+  EXPECT_EQ(s.timing.instants(), 216);
+  EXPECT_DOUBLE_EQ(s.timing.substep(), 0.1);
+  EXPECT_DOUBLE_EQ(s.limits.a_max, 10);
+  EXPECT_DOUBLE_EQ(s.limits.omega_max, 0.15);
+  EXPECT_DOUBLE_EQ(s.weights.gamma, 100);
+  EXPECT_DOUBLE_EQ(s.weights.mu, 0);
+  EXPECT_TRUE(s.zones.empty());
+  EXPECT_TRUE(s.reference.is_line());
+  expect_near(s.reference.position(10), {500, 0});
+  EXPECT_EQ(s.controller, "event");
+  EXPECT_EQ(s.trigger["conditions"], json({"E3", "E4", "E6"}));
+  EXPECT_EQ(s.trigger["eps_o"], 20);
+  EXPECT_EQ(s.trigger["eps_p"], 30);
+  EXPECT_EQ(s.solver["particles"], 40);
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_EQ(s.variants.size(), 4u);
+}
+
+TEST(ScenarioPaper, SlotsReproduceEveryOffsetAndAreCentred) {
+  const pr::Scenario s = pr::read_scenario_file(scenario_path(1));
+  ASSERT_EQ(s.slots.size(), 3u);
+  expect_near(s.slots[0] - s.slots[1], {1000, -1000});
+  expect_near(s.slots[1] - s.slots[2], {-1000, -1000});
+  expect_near(s.slots[0] - s.slots[2], {0, -2000});
+  expect_near(s.slots[0] + s.slots[1] + s.slots[2], {0, 0});
+  // UAV 1 flies 1000 m to the right of the centre (y = -1000): DESIGN.md's zone relies on it.
+  expect_near(s.slots[0], {1000.0 / 3.0, -1000});
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    for (std::size_t k = 0; k < s.agents[a].neighbors.size(); ++k) {
+      expect_near(s.slots[a] - s.slots[s.agents[a].neighbors[k]], s.agents[a].offsets[k]);
+    }
+  }
+}
+
+TEST(ScenarioPaper, Example2UsesE2E5E6) {
+  const pr::Scenario s = pr::read_scenario_file(scenario_path(2));
+  EXPECT_EQ(s.trigger["conditions"], json({"E2", "E5", "E6"}));
+  EXPECT_EQ(s.trigger["delta_k"], 1);
+  EXPECT_DOUBLE_EQ(s.trigger["eta"].get<double>(), 1.0);
+  EXPECT_EQ(s.timing.instants(), 216);
+  EXPECT_TRUE(s.zones.empty());
+  const pr::Scenario k3 = pr::scenario_variant(s, "delta-k-3");
+  EXPECT_EQ(k3.trigger["delta_k"], 3);
+  EXPECT_EQ(k3.trigger["conditions"], json({"E2", "E5", "E6"}));
+}
+
+TEST(ScenarioPaper, Example3HasTheZoneAndItsVariant) {
+  const pr::Scenario s = pr::read_scenario_file(scenario_path(3));
+  ASSERT_EQ(s.zones.size(), 1u);
+  expect_near(s.zones[0].center, {7500, -1850});
+  EXPECT_DOUBLE_EQ(s.zones[0].radius, 1000);
+  EXPECT_DOUBLE_EQ(s.zones[0].d_safe, 1200);
+  EXPECT_DOUBLE_EQ(s.weights.mu, 3e10);
+  EXPECT_EQ(s.trigger["conditions"], json({"E1", "E2", "E4", "E5", "E6"}));
+  EXPECT_EQ(s.trigger["eps_o"], 30);
+  EXPECT_EQ(s.trigger["delta_k"], 3);
+  const pr::Scenario wide = pr::scenario_variant(s, "d-safe-1800");
+  EXPECT_DOUBLE_EQ(wide.zones[0].d_safe, 1800);
+  EXPECT_EQ(wide.name, "paper-example-3/d-safe-1800");
+  EXPECT_TRUE(wide.variants.empty());
+}
+
+TEST(ScenarioPaper, Example1Variants) {
+  const pr::Scenario s = pr::read_scenario_file(scenario_path(1));
+  const pr::Scenario eps = pr::scenario_variant(s, "eps-40-50");
+  EXPECT_EQ(eps.trigger["eps_o"], 40);
+  EXPECT_EQ(eps.trigger["eps_p"], 50);
+  EXPECT_EQ(eps.trigger["conditions"], json({"E3", "E4", "E6"}));
+  const pr::Scenario tt = pr::scenario_variant(s, "time-triggered");
+  EXPECT_EQ(tt.controller, "distributed");
+  EXPECT_EQ(tt.trigger, json({{"policy", "always"}}));
+  const pr::Scenario central = pr::scenario_variant(s, "centralized");
+  EXPECT_EQ(central.controller, "centralized");
+  const pr::Scenario plain = pr::scenario_variant(s, "no-control-term");
+  EXPECT_DOUBLE_EQ(plain.weights.gamma, 0);
+  EXPECT_EQ(plain.controller, "event");
+  EXPECT_EQ(plain.trigger["eps_o"], 20);
+  try {
+    pr::scenario_variant(s, "eps-40-5");
+    FAIL() << "no error for an unknown variant";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "variants");
+    EXPECT_NE(std::string(e.what()).find("did you mean \"eps-40-50\""), std::string::npos);
+  }
+}
+
+// --- round trip and defaults -----------------------------------------------------------------
+
+TEST(ScenarioRoundTrip, ToJsonReadsBackToTheSameScenario) {
+  for (int example : {1, 2, 3}) {
+    const pr::Scenario s = pr::read_scenario_file(scenario_path(example));
+    const json resolved = pr::to_json(s);
+    const pr::Scenario again = pr::scenario_from_json(resolved);
+    EXPECT_EQ(pr::to_json(again), resolved) << example;
+    ASSERT_EQ(again.slots.size(), s.slots.size());
+    for (std::size_t a = 0; a < s.slots.size(); ++a) expect_near(again.slots[a], s.slots[a]);
+    EXPECT_EQ(resolved["desired_offsets"].size(), 3u);  // two edges and p_13
+  }
+}
+
+TEST(ScenarioRoundTrip, DefaultsAreFilledIn) {
+  json d = example_document(1);
+  for (const char* key :
+       {"schema", "description", "zones", "solver", "seed", "controller", "trigger", "variants"}) {
+    d.erase(key);
+  }
+  d["weights"].erase("gamma");
+  d["timing"].erase("duration_s");
+  d["timing"].erase("quadrature_substeps");
+  const pr::Scenario s = pr::scenario_from_json(d);
+  const json r = pr::to_json(s);
+  EXPECT_EQ(r["schema"], "etdmpc.scenario/1");
+  EXPECT_EQ(r["description"], "");
+  EXPECT_EQ(r["zones"], json::array());
+  EXPECT_EQ(r["solver"], json({{"backend", "pso"}}));
+  EXPECT_EQ(r["seed"], 1);
+  EXPECT_EQ(r["controller"], "event");
+  EXPECT_EQ(r["trigger"], json({{"policy", "always"}}));
+  EXPECT_EQ(r["variants"], json::array());
+  EXPECT_EQ(r["weights"]["gamma"], 0.0);
+  EXPECT_EQ(r["weights"]["mu"], 0.0);
+  EXPECT_EQ(r["timing"]["duration_s"], 108.0);
+  EXPECT_EQ(r["timing"]["quadrature_substeps"], 5);
+  EXPECT_EQ(pr::to_json(pr::scenario_from_json(r)), r);
+}
+
+TEST(ScenarioRoundTrip, OffsetGivenAsPjiIsWrittenAsPij) {
+  json d = example_document(1);
+  d["desired_offsets"][0] = {{"i", 2}, {"j", 1}, {"p_ij", {-1000, 1000}}};
+  const pr::Scenario s = pr::scenario_from_json(d);
+  expect_near(s.agents[0].offsets[0], {1000, -1000});
+  expect_near(s.agents[1].offsets[0], {-1000, 1000});
+  const json first = pr::to_json(s)["desired_offsets"][0];
+  EXPECT_EQ(first["i"], 1);
+  EXPECT_EQ(first["j"], 2);
+  EXPECT_EQ(first["p_ij"], json({1000.0, -1000.0}));
+}
+
+TEST(ScenarioRoundTrip, ScenarioBuiltInCodeGetsTheReaderDefaults) {
+  pr::Scenario s = pr::read_scenario_file(scenario_path(1));
+  s.solver = nullptr;
+  s.trigger = nullptr;
+  s.controller.clear();
+  s.variants = nullptr;
+  const pr::Scenario again = pr::scenario_from_json(pr::to_json(s));
+  EXPECT_EQ(again.solver, json({{"backend", "pso"}}));
+  EXPECT_EQ(again.trigger, json({{"policy", "always"}}));
+  EXPECT_EQ(again.controller, "event");
+  EXPECT_EQ(again.variants, json::array());
+}
+
+TEST(ScenarioTiming, IntervalsAndInstants) {
+  pr::Timing t;
+  t.prediction_horizon = 4;
+  t.update_period = 0.5;
+  t.duration = 108;
+  EXPECT_EQ(t.intervals(), 8);
+  EXPECT_EQ(t.instants(), 216);  // t_c = 0, 0.5, ..., 107.5
+  t.duration = 108.2;
+  EXPECT_EQ(t.instants(), 217);  // 108 < 108.2 is one more
+  t.duration = 0.5;
+  EXPECT_EQ(t.instants(), 1);
+  const json d = with(example_document(1), "timing.prediction_horizon_s=4.000000000001");
+  EXPECT_EQ(pr::scenario_from_json(d).timing.intervals(), 8);  // inside the 1e-9 tolerance
+}
+
+// --- validation: every class of error names its field ----------------------------------------
+
+TEST(ScenarioValidation, MissingUnknownAndWrongTypes) {
+  const json base = example_document(1);
+  json d = base;
+  d.erase("name");
+  expect_error(d, "name", {"missing required field"});
+  d = base;
+  d["weigths"] = d["weights"];
+  d.erase("weights");
+  expect_error(d, "weigths", {"unknown field", "did you mean \"weights\""});
+  d = base;
+  d["weights"]["alpah"] = 1;
+  d["weights"].erase("alpha");
+  expect_error(d, "weights.alpah", {"unknown field; did you mean \"alpha\"?"});
+  expect_error(with(base, "limits.a_max=\"10\""), "limits.a_max", {"expected a number", "string"});
+  expect_error(with(base, "agents[0].state.px=null"), "agents[0].state.px", {"expected a number"});
+  d = base;
+  d["limits"].erase("omega_max");
+  expect_error(d, "limits.omega_max", {"missing"});
+  d = base;
+  d["agents"][0]["state"].erase("theta");
+  expect_error(d, "agents[0].state.theta", {"missing"});
+  expect_error(with(base, "name=\"\""), "name", {"empty"});
+  expect_error(with(base, "schema=etdmpc.scenario/2"), "schema", {"etdmpc.scenario/1"});
+  expect_error(json::array(), "(top level)", {"expected an object"});
+}
+
+TEST(ScenarioValidation, NonFiniteNumbers) {
+  json d = example_document(1);
+  d["agents"][0]["state"]["px"] = std::numeric_limits<double>::infinity();
+  expect_error(d, "agents[0].state.px", {"finite"});
+  d = example_document(1);
+  d["weights"]["gamma"] = std::nan("");
+  expect_error(d, "weights.gamma", {"finite"});
+}
+
+TEST(ScenarioValidation, MalformedAndOverflowingFiles) {
+  const std::string file = testing::TempDir() + "scenario_test_bad.json";
+  for (const char* text : {"{\"name\": \"x\",", "{\"name\": \"x\", \"seed\": 1e999}"}) {
+    std::ofstream(file) << text;
+    try {
+      pr::read_scenario_file(file);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.path(), file);
+      EXPECT_NE(std::string(e.what()).find("malformed JSON"), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  }
+  std::remove(file.c_str());
+  try {
+    pr::read_scenario_file(file);
+    ADD_FAILURE() << "no error for a missing file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(ScenarioValidation, Timing) {
+  const json base = example_document(1);
+  expect_error(with(base, "timing.prediction_horizon_s=0"), "timing.prediction_horizon_s",
+               {"must be > 0"});
+  expect_error(with(base, "timing.update_period_s=-0.5"), "timing.update_period_s",
+               {"must be > 0"});
+  expect_error(with(base, "timing.prediction_horizon_s=4.2"), "timing.prediction_horizon_s",
+               {"4.2", "whole multiple", "0.5"});
+  expect_error(with(base, "timing.prediction_horizon_s=0.25"), "timing.prediction_horizon_s",
+               {"whole multiple"});
+  expect_error(with(base, "timing.duration_s=0.2"), "timing.duration_s", {"shorter", "0.5"});
+  expect_error(with(base, "timing.duration_s=0"), "timing.duration_s", {"must be > 0"});
+  expect_error(with(base, "timing.quadrature_substeps=0"), "timing.quadrature_substeps", {"0"});
+  expect_error(with(base, "timing.quadrature_substeps=2.5"), "timing.quadrature_substeps",
+               {"whole number"});
+}
+
+TEST(ScenarioValidation, AgentsAndInitialStates) {
+  const json base = example_document(1);
+  expect_error(with(base, "agents=[]"), "agents", {"at least one"});
+  expect_error(with(base, "agents[2].id=1"), "agents[2].id", {"already used by agents[0]"});
+  expect_error(with(base, "agents[0].id=0"), "agents[0].id", {"positive"});
+  const InputError e = error_of(with(base, "agents[1].state.v=300"));
+  EXPECT_STREQ(e.what(),
+               "agents[1].state.v: 300 is outside [limits.v_min, limits.v_max] = [60, 250]");
+  expect_error(with(base, "agents[1].state.v=59.5"), "agents[1].state.v", {"59.5", "outside"});
+  expect_error(with(base, "agents[0].neighbors=2"), "agents[0].neighbors", {"expected an array"});
+  expect_error(with(base, "agents[0].extra=2"), "agents[0].extra", {"unknown field"});
+}
+
+TEST(ScenarioValidation, Topology) {
+  const json base = example_document(1);
+  expect_error(with(base, "agents[0].neighbors=[2, 7]"), "agents[0].neighbors[1]",
+               {"agent 7 is not defined", "known ids: 1, 2, 3"});
+  expect_error(with(base, "agents[0].neighbors=[2, 1]"), "agents[0].neighbors[1]",
+               {"agent 1 lists itself"});
+  expect_error(with(base, "agents[1].neighbors=[1, 3, 1]"), "agents[1].neighbors[2]",
+               {"agent 1 is listed twice"});
+  const InputError asymmetric = error_of(with(base, "agents[1].neighbors=[3]"));
+  EXPECT_EQ(asymmetric.path(), "agents[0].neighbors");
+  EXPECT_EQ(
+      std::string(asymmetric.what())
+          .rfind("agents[0].neighbors: agent 1 lists 2 as a neighbour but agent 2 does not list 1",
+                 0),
+      0u)
+      << asymmetric.what();
+  json d = base;
+  d["agents"].push_back({{"id", 4}, {"state", d["agents"][0]["state"]}, {"neighbors", {5}}});
+  d["agents"].push_back({{"id", 5}, {"state", d["agents"][0]["state"]}, {"neighbors", {4}}});
+  expect_error(d, "agents", {"disconnected", "4, 5", "from agent 1"});
+}
+
+TEST(ScenarioValidation, DesiredOffsets) {
+  const json base = example_document(1);
+  expect_error(with(base, "desired_offsets[0].i=9"), "desired_offsets[0].i", {"agent 9"});
+  expect_error(with(base, "desired_offsets[0].j=1"), "desired_offsets[0].j", {"equals i"});
+  expect_error(with(base, "desired_offsets[0].p_ij=[1, 2, 3]"), "desired_offsets[0].p_ij",
+               {"2 numbers"});
+  json d = base;
+  d["desired_offsets"].push_back({{"i", 2}, {"j", 1}, {"p_ij", {-1000, 999}}});
+  expect_error(d, "desired_offsets[3].p_ij", {"p_21", "is not -p_12", "desired_offsets[0]"});
+  d = base;
+  d["desired_offsets"].push_back({{"i", 2}, {"j", 1}, {"p_ij", {-1000, 1000}}});
+  EXPECT_NO_THROW(pr::scenario_from_json(d));  // p_ji = -p_ij given twice is harmless
+  d = base;
+  d["desired_offsets"].push_back(d["desired_offsets"][0]);
+  expect_error(d, "desired_offsets[3]", {"duplicate", "p_12", "desired_offsets[0]"});
+  d = base;
+  d["desired_offsets"].erase(1);  // p_23: the edge 2-3 has none (p_13 is not an edge)
+  expect_error(d, "desired_offsets", {"no offset", "2 and 3"});
+  expect_error(with(base, "desired_offsets=5"), "desired_offsets", {"expected an array"});
+}
+
+TEST(ScenarioValidation, OffsetsInconsistentAroundACycle) {
+  // p_13 10 m off p_12 + p_23: BFS from agent 1 places agent 3 by p_13, so p_23 closes the cycle.
+  const InputError e = error_of(with(example_document(1), "desired_offsets[2].p_ij=[0, -1990]"));
+  EXPECT_EQ(e.path(), "desired_offsets[1]");
+  const std::string what = e.what();
+  EXPECT_NE(what.find("p_23"), std::string::npos) << what;
+  EXPECT_NE(what.find("disagrees by 10 m around a cycle"), std::string::npos) << what;
+  // Within the relative tolerance 1e-6 (1 + |p_ij|) it is accepted.
+  EXPECT_NO_THROW(
+      pr::scenario_from_json(with(example_document(1), "desired_offsets[2].p_ij=[0, -2000.001]")));
+}
+
+TEST(ScenarioValidation, ReferenceZonesWeightsLimits) {
+  const json base = example_document(1);
+  expect_error(with(base, "reference.type=lin"), "reference.type", {"did you mean \"line\""});
+  expect_error(with(base, "zones=[{\"center\": [0, 0], \"radius\": 0, \"d_safe\": 1, \"x\": 1}]"),
+               "zones[0].x", {"unknown field"});
+  const json zone = with(base, "weights.mu=1");
+  expect_error(with(zone, "zones=[{\"center\": [0, 0], \"radius\": 0, \"d_safe\": 1}]"),
+               "zones[0].radius", {"must be > 0"});
+  expect_error(with(zone, "zones=[{\"center\": [0, 0], \"radius\": 1000, \"d_safe\": 900}]"),
+               "zones[0].d_safe", {"900", "zones[0].radius = 1000"});
+  json d = example_document(3);
+  d["weights"].erase("mu");
+  expect_error(d, "weights.mu", {"zones is non-empty"});
+  expect_error(with(example_document(3), "weights.mu=0"), "weights.mu", {"must be > 0"});
+  expect_error(with(with(base, "weights.alpha=0"), "weights.beta=0"), "weights", {"both 0"});
+  expect_error(with(base, "weights.alpha=-1"), "weights.alpha", {"must be >= 0"});
+  expect_error(with(base, "weights.gamma=-1"), "weights.gamma", {"must be >= 0"});
+  expect_error(with(base, "weights.mu=-1"), "weights.mu", {"must be >= 0"});
+  expect_error(with(base, "limits.a_max=0"), "limits.a_max", {"must be > 0"});
+  expect_error(with(base, "limits.omega_max=-0.1"), "limits.omega_max", {"must be > 0"});
+  expect_error(with(base, "limits.v_min=-1"), "limits.v_min", {"must be >= 0"});
+  expect_error(with(base, "limits.v_max=60"), "limits.v_max", {"greater than limits.v_min = 60"});
+}
+
+TEST(ScenarioValidation, SolverTriggerSeedController) {
+  const json base = example_document(1);
+  expect_error(with(base, "solver=pso"), "solver", {"expected an object"});
+  expect_error(with(base, "solver={}"), "solver.backend", {"missing"});
+  expect_error(with(base, "trigger=[]"), "trigger", {"expected an object"});
+  expect_error(with(base, "seed=-1"), "seed", {"negative"});
+  expect_error(with(base, "seed=1.5"), "seed", {"whole number"});
+  expect_error(with(base, "controller=distributd"), "controller", {"did you mean \"distributed\""});
+  expect_error(with(base, "controller=7"), "controller", {"expected a string"});
+  EXPECT_EQ(pr::scenario_from_json(with(base, "seed=42")).seed, 42u);
+}
+
+TEST(ScenarioValidation, Variants) {
+  const json base = example_document(1);
+  expect_error(with(base, "variants[1].name=eps-40-50"), "variants[1].name",
+               {"already used by variants[0]"});
+  json d = base;
+  d["variants"][0].erase("name");
+  expect_error(d, "variants[0].name", {"missing"});
+  expect_error(with(base, "variants[3].set={\"weights.gamma\": -1}"), "variants[3].set",
+               {"weights.gamma: -1 must be >= 0"});
+  expect_error(with(base, "variants[0].set={\"weights.gamma_\": 1}"), "variants[0].set",
+               {"weights.gamma_", "did you mean \"gamma\""});
+  expect_error(with(base, "variants[0].set={\"zones[0].d_safe\": 1800}"), "variants[0].set",
+               {"zones[0].d_safe", "zones does not exist"});
+  expect_error(with(base, "variants[0].set=[1]"), "variants[0].set", {"expected an object"});
+  expect_error(with(base, "variants[2].controller=centralised"), "variants[2].controller",
+               {"did you mean \"centralized\""});
+  expect_error(with(base, "variants[0].sett=1"), "variants[0].sett", {"did you mean \"set\""});
+  expect_error(with(base, "variants={}"), "variants", {"expected an array"});
+}
+
+// --- apply_override ---------------------------------------------------------------------------
+
+TEST(ScenarioOverride, SetsNumbersStringsAndObjects) {
+  json d = example_document(1);
+  pr::apply_override(d, "weights.gamma=0");
+  EXPECT_EQ(d["weights"]["gamma"], 0);
+  pr::apply_override(d, "controller=distributed");  // not JSON: taken as a string
+  EXPECT_EQ(d["controller"], "distributed");
+  pr::apply_override(d, "agents[0].state.v=140");
+  EXPECT_EQ(d["agents"][0]["state"]["v"], 140);
+  pr::apply_override(d, "trigger={\"policy\": \"always\"}");
+  EXPECT_EQ(d["trigger"], json({{"policy", "always"}}));
+  pr::apply_override(d, "description=a=b");  // split at the first '='
+  EXPECT_EQ(d["description"], "a=b");
+  pr::apply_override(d, "trigger.eps_o=40");  // a missing last key is created
+  EXPECT_EQ(d["trigger"]["eps_o"], 40);
+  const pr::Scenario s = pr::scenario_from_json(d);
+  EXPECT_DOUBLE_EQ(s.weights.gamma, 0);
+  EXPECT_DOUBLE_EQ(s.agents[0].initial_state.v, 140);
+  EXPECT_EQ(s.controller, "distributed");
+  // A created key that the reader does not know is reported with a suggestion.
+  expect_error(with(d, "weights.alpah=1"), "weights.alpah", {"did you mean \"alpha\""});
+}
+
+TEST(ScenarioOverride, BadOverridesNameTheOverride) {
+  const json base = example_document(1);
+  auto error = [&](const std::string& assignment) {
+    json d = base;
+    try {
+      pr::apply_override(d, assignment);
+    } catch (const InputError& e) {
+      EXPECT_EQ(d, base) << "a failed override changed the document";
+      return e;
+    }
+    ADD_FAILURE() << "no InputError for " << assignment;
+    return InputError("", "");
+  };
+  auto expect = [&](const std::string& assignment, const std::string& path,
+                    const std::string& words) {
+    const InputError e = error(assignment);
+    EXPECT_EQ(e.path(), path) << e.what();
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  };
+  expect("weights.gamma", "weights.gamma", "no '='");
+  expect("agents[5].state.v=1", "agents[5].state.v", "index 5 is out of range; agents has 3");
+  expect("zones[0].d_safe=1", "zones[0].d_safe", "zones does not exist");
+  expect("foo.bar=1", "foo.bar", "foo does not exist");
+  expect("name.x=1", "name.x", "name is a string, not an object");
+  expect("weights[0]=1", "weights[0]", "weights is an object, not an array");
+  expect("agents[x].id=1", "agents[x].id", "malformed path");
+  expect("weights..gamma=1", "weights..gamma", "malformed path");
+  expect("=1", "", "malformed path");
+  try {
+    json d = base;
+    pr::apply_overrides(d, json::array(), "variants[0].set");
+    ADD_FAILURE() << "no error for a non-object set";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "variants[0].set");
+  }
+}
+
+TEST(ScenarioOverride, ApplyOverridesAppliesEveryEntry) {
+  json d = example_document(1);
+  pr::apply_overrides(d, {{"trigger.eps_o", 40}, {"zones", json::array()}, {"seed", 7}},
+                      "variants[0].set");
+  EXPECT_EQ(d["trigger"]["eps_o"], 40);
+  EXPECT_EQ(d["zones"], json::array());
+  EXPECT_EQ(d["seed"], 7);
+}
+
+}  // namespace

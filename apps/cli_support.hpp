@@ -1,0 +1,38 @@
+#pragma once
+// What every subcommand of `etdmpc` shares: reading JSON arguments, loading a scenario with
+// overrides, printing. Subcommands are registered by one function each (add_*_command).
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "problems/scenario.hpp"
+
+namespace etdmpc::apps {
+
+/// A JSON argument given inline ('{"backend":"pso"}') or as @file. Throws InputError naming
+/// `option` (e.g. "--solver") when it does not parse.
+nlohmann::json json_argument(const std::string& text, const std::string& option);
+
+/// Reads a scenario file, applying --set overrides (in order) before validation.
+problems::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides);
+/// The raw document with overrides applied (for commands that transform it further).
+nlohmann::json load_scenario_document(const std::string& file,
+                                      const std::vector<std::string>& overrides);
+
+/// Reads a scenario from a document, prefixing error paths with the file name.
+problems::Scenario scenario_from_document(const nlohmann::json& document, const std::string& file);
+/// A few lines about a run record's summary, for the terminal.
+void print_run_summary(const nlohmann::json& record, std::ostream& out);
+
+/// Prints JSON to stdout, indented.
+void print_json(const nlohmann::json& value);
+
+void add_validate_command(CLI::App& app);
+void add_solve_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_reproduce_command(CLI::App& app);
+
+}  // namespace etdmpc::apps

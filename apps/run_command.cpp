@@ -1,0 +1,91 @@
+// etdmpc run SCENARIO: flies one closed loop and writes its run record.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "apps/cli_support.hpp"
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+#include "mpc/closed_loop.hpp"
+#include "mpc/run_record.hpp"
+
+namespace etdmpc::apps {
+namespace {
+
+struct RunOptions {
+  std::string file;
+  std::string variant;
+  std::string controller;
+  std::string trigger;
+  std::string solver;
+  std::int64_t seed = -1;
+  std::vector<std::string> overrides;
+  int threads = 1;
+  std::string out;
+};
+
+void run(const RunOptions& o) {
+  nlohmann::json document = load_scenario_document(o.file, {});
+  if (!o.variant.empty()) {
+    try {
+      document = problems::to_json(
+          problems::scenario_variant(problems::scenario_from_json(document), o.variant));
+    } catch (const InputError& e) {
+      throw InputError(o.file + ": " + e.path(), e.reason() + " (from --variant)");
+    }
+  }
+  for (const auto& assignment : o.overrides) problems::apply_override(document, assignment);
+  // Flags are overrides of the scenario's own fields, so the record's scenario says what ran.
+  if (!o.controller.empty()) document["controller"] = o.controller;
+  if (!o.trigger.empty()) document["trigger"] = json_argument(o.trigger, "--trigger");
+  if (!o.solver.empty()) document["solver"] = json_argument(o.solver, "--solver");
+  if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
+  if (o.seed >= 0) document["seed"] = o.seed;
+  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  const problems::Scenario scenario = scenario_from_document(document, o.file);
+  mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
+  options.threads = o.threads;
+  if (isatty(STDERR_FILENO)) {
+    options.on_instant = [](int done, int total) {
+      std::fprintf(stderr, "\r  instant %d/%d", done, total);
+      if (done == total) std::fprintf(stderr, "\r%*s\r", 24, "");
+    };
+  }
+  const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, options);
+  const nlohmann::json record = mpc::make_run_record(scenario, options, result);
+  std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
+  std::replace(stem.begin(), stem.end(), '/', '-');
+  const std::string out =
+      o.out.empty() ? "results/" + stem + "-" + mpc::to_string(options.controller) + ".json" : o.out;
+  write_file_atomically(out, record.dump(1) + "\n");
+  print_run_summary(record, std::cout);
+  std::cout << "record: " << out << '\n';
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  static RunOptions options;
+  auto* cmd = app.add_subcommand(
+      "run", "Fly one closed loop (centralized, distributed or event-triggered MPC) and write its "
+             "JSON run record");
+  cmd->add_option("SCENARIO", options.file, "Scenario JSON file")->required();
+  cmd->add_option("--variant", options.variant,
+                  "One of the scenario's named variants (see its \"variants\"), applied first");
+  cmd->add_option("--controller", options.controller,
+                  "centralized | distributed | event (default: the scenario's)");
+  cmd->add_option("--trigger", options.trigger,
+                  "Trigger policy, JSON or @file, e.g. "
+                  "'{\"policy\":\"event\",\"conditions\":[\"E3\",\"E4\",\"E6\"],\"eps_p\":30,\"eps_o\":20}'");
+  cmd->add_option("--solver", options.solver, "Solver spec, JSON or @file (default: the scenario's)");
+  cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
+  cmd->add_option("--set", options.overrides, "Override a scenario field: path=value (repeatable)");
+  cmd->add_option("--threads", options.threads, "Agents solved in parallel per instant (default 1)");
+  cmd->add_option("--out", options.out,
+                  "Record file (default results/<scenario>[-<variant>]-<controller>.json)");
+  cmd->callback([] { run(options); });
+}
+
+}  // namespace etdmpc::apps

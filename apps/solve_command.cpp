@@ -1,0 +1,88 @@
+// etdmpc solve FILE --agent ID: agent ID's local FHOCP (Problem 2) at t = 0, with the
+// neighbours' estimated controls zero (Algorithm 1, line 4), solved once; prints a JSON result.
+#include "apps/cli_support.hpp"
+#include "common/input_error.hpp"
+#include "problems/fhocp_builder.hpp"
+#include "problems/local_fhocp.hpp"
+#include "solvers/random.hpp"
+#include "solvers/registry.hpp"
+
+namespace etdmpc::apps {
+namespace {
+
+struct SolveOptions {
+  std::string file;
+  int agent_id = 0;
+  std::string solver;
+  std::int64_t seed = -1;
+  std::vector<std::string> overrides;
+};
+
+nlohmann::json controls_json(const Eigen::VectorXd& x) {
+  nlohmann::json out = nlohmann::json::array();
+  for (Eigen::Index k = 0; k + 1 < x.size(); k += 2) out.push_back({x[k], x[k + 1]});
+  return out;
+}
+
+void run_solve(const SolveOptions& o) {
+  const problems::Scenario scenario = load_scenario(o.file, o.overrides);
+  const int agent = scenario.index_of(o.agent_id);
+  if (agent < 0) {
+    std::string ids;
+    for (const auto& a : scenario.agents) ids += (ids.empty() ? "" : ", ") + std::to_string(a.id);
+    throw InputError("--agent", "no agent with id " + std::to_string(o.agent_id) +
+                                    " in " + o.file + " (ids: " + ids + ")");
+  }
+  const nlohmann::json spec = o.solver.empty() ? scenario.solver : json_argument(o.solver, "--solver");
+  auto solver = solvers::make_solver(spec, o.solver.empty() ? o.file + ": solver" : "--solver");
+  if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
+  const std::uint64_t seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : scenario.seed;
+
+  const problems::LocalFhocp problem(
+      problems::local_fhocp_data(scenario, agent, 0.0, problems::initial_estimates(scenario)));
+  const Eigen::VectorXd zero = problems::zero_plan(scenario.timing.intervals());
+  solvers::SolveRequest request;
+  request.starts = {zero};  // the loop's t_0 warm start: u^_i(s; t_0) = 0 (Algorithm 1, line 4)
+  request.seed = solvers::stream_seed(seed, static_cast<std::uint64_t>(agent), 0);
+  const solvers::Result result = solver->solve(problem, request);
+
+  nlohmann::json out;
+  out["scenario"] = scenario.name;
+  out["agent"] = o.agent_id;
+  out["t"] = 0.0;
+  out["solver"] = solver->settings();
+  out["seed"] = seed;
+  out["status"] = solvers::to_string(result.status);
+  out["message"] = result.message;
+  out["cost"] = result.cost;
+  out["zero_plan_cost"] = problem.cost(zero);
+  out["evaluations"] = result.evaluations;
+  out["iterations"] = result.iterations;
+  out["seconds"] = result.seconds;
+  if (result.x.size() == problem.dimension()) {
+    const problems::LocalCostTerms terms = problem.cost_terms(result.x);
+    out["cost_terms"] = {{"formation", terms.formation}, {"centroid", terms.centroid},
+                         {"control", terms.control}, {"penalty", terms.penalty}};
+    out["max_violation"] = problem.max_violation(result.x);
+    out["controls"] = controls_json(result.x);
+  }
+  print_json(out);
+}
+
+}  // namespace
+
+void add_solve_command(CLI::App& app) {
+  static SolveOptions options;
+  auto* cmd = app.add_subcommand(
+      "solve", "Solve one agent's local FHOCP (Problem 2) at t = 0 and print the result as JSON");
+  cmd->add_option("FILE", options.file, "Scenario JSON file")->required();
+  cmd->add_option("--agent", options.agent_id, "Agent id as written in the scenario")->required();
+  cmd->add_option("--solver", options.solver,
+                  "Solver spec, JSON or @file (default: the scenario's), e.g. "
+                  "'{\"backend\":\"pso\",\"particles\":40,\"iterations\":100}'");
+  cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
+  cmd->add_option("--set", options.overrides, "Override a scenario field: path=value (repeatable)");
+  cmd->callback([] { run_solve(options); });
+}
+
+}  // namespace etdmpc::apps

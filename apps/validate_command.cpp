@@ -1,0 +1,28 @@
+// etdmpc validate FILE: reads a scenario with every check and prints "ok" or the error.
+#include <iostream>
+
+#include "common/input_error.hpp"
+
+#include "apps/cli_support.hpp"
+#include "mpc/closed_loop.hpp"
+
+namespace etdmpc::apps {
+
+void add_validate_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("validate", "Check a scenario file; prints ok or the first error");
+  static std::string file;
+  static std::vector<std::string> overrides;
+  cmd->add_option("FILE", file, "Scenario JSON file")->required();
+  cmd->add_option("--set", overrides, "Override a field before checking: path=value (repeatable)");
+  cmd->callback([] {
+    const problems::Scenario scenario = load_scenario(file, overrides);
+    try {
+      mpc::closed_loop_options(scenario);  // the controller, trigger and solver must build too
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + e.path(), e.reason());
+    }
+    std::cout << "ok\n";
+  });
+}
+
+}  // namespace etdmpc::apps

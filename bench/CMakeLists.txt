@@ -1,0 +1,3 @@
+etdmpc_library(studies
+  SOURCES reproduction.cpp
+  DEPS etdmpc::mpc etdmpc::problems etdmpc::common)

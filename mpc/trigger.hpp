@@ -1,0 +1,90 @@
+#pragma once
+// Event-triggered re-solving, Section III.C: at each update instant t_c an agent that holds a
+// plan looks at its prediction under that plan and asks its TriggerPolicy whether to solve
+// Problem 2 again. A TriggerCondition is one of E1..E6 (or a new one: one class plus one line in
+// trigger_registry.cpp). A policy is an ordered list of conditions; it reports the first that
+// fired and every one that would have.
+#include <Eigen/Core>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/json_reader.hpp"
+#include "problems/scenario.hpp"
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::mpc {
+
+/// What an agent sees at t_c when deciding, under the plan it holds.
+struct TriggerContext {
+  int instant = 0;                                    ///< c, with t_c = c * delta
+  double t = 0.0;                                     ///< t_c, s
+  double delta = 0.5;                                 ///< update period, s
+  double horizon = 4.0;                               ///< Tp, s
+  double last_solve_time = 0.0;                       ///< t_k, when the held plan was computed
+  problems::UnicycleState<double> state;              ///< own (predicted = measured) state at t_c
+  problems::UnicycleControl<double> planned_control;  ///< u_i^p(t_c) from the held plan
+  problems::UnicycleLimits limits;
+  std::vector<Eigen::Vector2d> neighbor_positions;  ///< p^_j(t_c), j in N_i
+  std::vector<Eigen::Vector2d> neighbor_offsets;    ///< p_ij^d, j in N_i
+  Eigen::Vector2d estimated_centroid{0.0, 0.0};     ///< (p_i + sum_{j != i} p^_j(t_c)) / N
+  Eigen::Vector2d reference{0.0, 0.0};              ///< p_O^d(t_c)
+  std::vector<problems::NoFlyZone> zones;
+  double predicted_cost = 0.0;       ///< J_i^p(t_c): the held plan's cost in today's FHOCP
+  std::vector<double> cost_history;  ///< J_i at instants 0..c-1 (solved or predicted)
+};
+
+class TriggerCondition {
+ public:
+  virtual ~TriggerCondition() = default;
+  /// True when this condition asks for a new solve at ctx.t.
+  virtual bool fires(const TriggerContext& ctx) const = 0;
+  /// "E1".."E6" or the condition's own name.
+  virtual std::string name() const = 0;
+  /// The thresholds it runs with, defaults filled in (e.g. {"eta": 1.0}); merged into the
+  /// policy's resolved spec so that records show what ran.
+  virtual nlohmann::json parameters() const { return nlohmann::json::object(); }
+};
+
+struct TriggerDecision {
+  bool solve = false;
+  std::string first;               ///< the condition that decided (empty when none fired)
+  std::vector<std::string> fired;  ///< every condition that fired, in policy order
+};
+
+class TriggerPolicy {
+ public:
+  /// Builds from JSON: {"policy":"always"} (time-triggered: solve at every instant) or
+  /// {"policy":"event","conditions":["E3","E4","E6"],"eps_p":30,"eps_o":20,...}. Throws
+  /// InputError naming the field (unknown condition with suggestion, missing threshold, ...).
+  static TriggerPolicy from_json(const nlohmann::json& spec, const std::string& path = "trigger");
+
+  TriggerDecision decide(const TriggerContext& ctx) const;
+  bool always() const { return always_; }
+  /// Condition names in order: the names decide() can report ({"always"} for that policy).
+  std::vector<std::string> condition_names() const;
+  /// The resolved spec, for records.
+  const nlohmann::json& spec() const { return spec_; }
+
+ private:
+  bool always_ = true;
+  std::vector<std::shared_ptr<const TriggerCondition>> conditions_;
+  nlohmann::json spec_;
+};
+
+/// Registry: a factory reads its thresholds from the policy object (e.g. E3 reads "eps_p").
+using TriggerFactory = std::shared_ptr<const TriggerCondition> (*)(JsonObjectReader& policy_fields);
+/// The known condition names, in registry order.
+std::vector<std::string> trigger_condition_names();
+/// Builds condition `name`, or throws InputError at `path` (with a suggestion) if unknown.
+std::shared_ptr<const TriggerCondition> make_trigger_condition(const std::string& name,
+                                                               JsonObjectReader& policy_fields,
+                                                               const std::string& path);
+
+/// For factories: a required threshold that must be finite and > 0 (E3's eps_p, E4's eps_o);
+/// the InputError names the field, e.g. "trigger.eps_p: -1 is not positive ...".
+double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view key);
+
+}  // namespace etdmpc::mpc

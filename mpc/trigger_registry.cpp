@@ -1,0 +1,52 @@
+// The trigger-condition registry: name -> factory, one line per condition. A new condition is
+// one class in mpc/triggers/ plus one line here (docs/triggers.md, "Adding a condition").
+#include <array>
+#include <string_view>
+#include <utility>
+
+#include "common/input_error.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/trigger.hpp"
+#include "mpc/triggers/conditions.hpp"
+
+namespace etdmpc::mpc {
+namespace {
+
+struct Entry {
+  std::string_view name;
+  TriggerFactory factory;
+};
+
+constexpr std::array kRegistry{
+    Entry{"E1", &triggers::make_e1_no_fly_zone},        // (32) no-fly zone
+    Entry{"E2", &triggers::make_e2_saturation},         // (34) control saturation
+    Entry{"E3", &triggers::make_e3_relative_position},  // (36) relative position error
+    Entry{"E4", &triggers::make_e4_centroid},           // (38) formation-centre error
+    Entry{"E5", &triggers::make_e5_cost_increase},      // (40) predicted cost increase
+    Entry{"E6", &triggers::make_e6_horizon_used},       // (41) plan used up
+};
+
+}  // namespace
+
+std::vector<std::string> trigger_condition_names() {
+  std::vector<std::string> names;
+  for (const Entry& e : kRegistry) names.emplace_back(e.name);
+  return names;
+}
+
+std::shared_ptr<const TriggerCondition> make_trigger_condition(const std::string& name,
+                                                               JsonObjectReader& policy_fields,
+                                                               const std::string& path) {
+  for (const Entry& e : kRegistry) {
+    if (e.name == name) return e.factory(policy_fields);
+  }
+  const std::vector<std::string> known = trigger_condition_names();
+  const std::string near = nearest_name(name, known);
+  std::string list;
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+  throw InputError(path, "unknown condition \"" + name + "\"" +
+                             (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
+                             " (known: " + list + ")");
+}
+
+}  // namespace etdmpc::mpc

@@ -1,0 +1,34 @@
+#pragma once
+// Builds the FHOCPs of a scenario at an update instant from what is known then. Which plans and
+// states an agent knows of the others (shift-and-hold (19), relays (20)) is mpc/'s business; this
+// only turns that knowledge into the problem data.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "problems/central_fhocp.hpp"
+#include "problems/local_fhocp.hpp"
+#include "problems/scenario.hpp"
+
+namespace etdmpc::problems {
+
+/// What one agent knows of another at t_c: its (estimated) state at t_c and its (estimated)
+/// controls over [t_c, t_c + Tp), interleaved, 2K values.
+struct AgentEstimate {
+  UnicycleState<double> state;
+  Eigen::VectorXd controls;
+};
+
+/// Algorithm 1, line 4: at t_0 everyone's initial state and zero controls.
+std::vector<AgentEstimate> initial_estimates(const Scenario& scenario);
+
+/// Problem 2 for `agent` at t_c. estimates[agent].state is its measured state (its controls are
+/// not used); the others' entries are what `agent` believes of them.
+LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
+                                const std::vector<AgentEstimate>& estimates);
+
+/// Problem 1 at t_c from every agent's measured state.
+CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,
+                                    const std::vector<UnicycleState<double>>& states);
+
+}  // namespace etdmpc::problems

@@ -1,0 +1,89 @@
+#pragma once
+// Problem 2, the local FHOCP of agent i at update instant t_c: choose K piecewise-constant
+// controls u_i = [a_0, omega_0, ..., a_{K-1}, omega_{K-1}] (bounds +-u_max) to minimise
+//   (23)  J_i = integral_{t_c}^{t_c+Tp} F_i ds   with the running cost (21),
+//         + gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds   (our control term; DESIGN.md)
+//         + sum over prediction nodes and zones of the penalty (28)-(29),
+// subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
+// within an interval), written as c(x) <= 0.
+//
+// Everything that does not depend on the decision variables (neighbours' estimated positions,
+// the sum of the other agents' estimated positions for the centroid term, the reference) is
+// folded at construction into one quadratic per node, so one evaluation costs O(K*substeps),
+// independent of |N_i| and N, and allocates nothing.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "problems/scenario.hpp"
+#include "problems/unicycle.hpp"
+#include "solvers/problem.hpp"
+
+namespace etdmpc::problems {
+
+/// Everything a local FHOCP is built from; node n is at t_c + n*delta/substeps, n = 0..K*substeps.
+struct LocalFhocpData {
+  double t_c = 0.0;                 ///< update instant, s (for records only)
+  UnicycleState<double> state;      ///< z_i(t_c), measured
+  int intervals = 8;                ///< K = Tp / delta
+  double delta = 0.5;               ///< control update period, s
+  int substeps = 5;                 ///< quadrature sub-steps per interval
+  UnicycleLimits limits;
+  FormationWeights weights;
+  int num_agents = 1;               ///< N, for the centroid term of (21)
+  std::vector<Eigen::Vector2d> neighbor_offsets;                ///< p_ij^d for each j in N_i
+  std::vector<std::vector<Eigen::Vector2d>> neighbor_positions;  ///< [j][node]: p^_j
+  std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
+  std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d
+  std::vector<NoFlyZone> zones;
+
+  int num_nodes() const { return intervals * substeps + 1; }
+};
+
+/// The parts of J_i, for records and tests.
+struct LocalCostTerms {
+  double formation = 0.0;  ///< integral of alpha * sum_j ||p_i - p^_j - p_ij^d||^2
+  double centroid = 0.0;   ///< integral of beta * ||centroid - p_O^d||^2
+  double control = 0.0;    ///< gamma term
+  double penalty = 0.0;    ///< (28) summed over nodes and zones
+  double total() const { return formation + centroid + control + penalty; }
+};
+
+class LocalFhocp final : public solvers::Problem {
+ public:
+  /// Throws std::invalid_argument when the data's sizes disagree.
+  explicit LocalFhocp(LocalFhocpData data);
+
+  double cost(const ConstVectorRef& x) const override;
+  void inequalities(const ConstVectorRef& x, VectorRef c) const override;
+  bool has_inequality_jacobian() const override { return true; }
+  void inequality_jacobian(const ConstVectorRef& x, MatrixRef jacobian) const override;
+  std::string name() const override { return "local-fhocp"; }
+
+  /// The same cost, split into its terms (slower: for records and tests).
+  LocalCostTerms cost_terms(const ConstVectorRef& x) const;
+  /// Predicted states at nodes 0..K*substeps under the controls x.
+  std::vector<UnicycleState<double>> predicted_states(const ConstVectorRef& x) const;
+
+  const LocalFhocpData& data() const { return data_; }
+
+ private:
+  template <bool kSplit>
+  LocalCostTerms evaluate(const double* x) const;
+
+  LocalFhocpData data_;
+  double node_weight_ = 0.0;              ///< A = alpha |N_i| + beta / N^2
+  std::vector<Eigen::Vector2d> targets_;  ///< [node] m_n: F_i = A ||p - m_n||^2 + const_n
+  double constant_cost_ = 0.0;            ///< quadrature of const_n and of node 0's F_i
+  std::vector<double> quadrature_;        ///< trapezoid weights [node]
+  // For cost_terms only: the formation and centroid parts kept apart.
+  std::vector<Eigen::Vector2d> neighbor_mean_;  ///< [node] mean of p^_j + p_ij^d
+  std::vector<double> neighbor_spread_;         ///< [node] sum_j ||q_j - mean||^2
+  std::vector<Eigen::Vector2d> centroid_target_;  ///< [node] N p_O^d - others_sum
+};
+
+/// The interleaved zero plan [0, 0, ..., 0] of K intervals (Algorithm 1, line 4).
+Eigen::VectorXd zero_plan(int intervals);
+
+}  // namespace etdmpc::problems

@@ -1,0 +1,32 @@
+#pragma once
+// Terms of a FHOCP that depend on one agent's plan alone, shared by Problem 1 and Problem 2.
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::problems {
+
+/// Our control-effort term (DESIGN.md; gamma = 0 is (21) to the letter):
+///   gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds, exact for piecewise-constant u.
+inline double control_effort(const double* controls, int intervals, double delta, double gamma,
+                             const UnicycleLimits& limits) {
+  if (gamma == 0.0) return 0.0;
+  double effort = 0.0;
+  for (int k = 0; k < intervals; ++k) {
+    const double a = controls[2 * k] / limits.a_max, w = controls[2 * k + 1] / limits.omega_max;
+    effort += a * a + w * w;
+  }
+  return gamma * delta * effort;
+}
+
+/// The airspeed bounds (26) as 2K values c <= 0: [v_min - v_1, v_1 - v_max, ...]. v is linear
+/// within an interval, so its values at interval ends are the whole constraint.
+inline void airspeed_constraints(double v0, const double* controls, int intervals, double delta,
+                                 const UnicycleLimits& limits, double* c) {
+  double v = v0;
+  for (int k = 0; k < intervals; ++k) {
+    v += controls[2 * k] * delta;
+    c[2 * k] = limits.v_min - v;
+    c[2 * k + 1] = v - limits.v_max;
+  }
+}
+
+}  // namespace etdmpc::problems

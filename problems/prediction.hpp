@@ -1,0 +1,65 @@
+#pragma once
+// Rollout of one UAV's prediction over the horizon: K piecewise-constant control intervals of
+// length delta, each cut into `substeps` quadrature sub-steps. Every sub-step is propagated in
+// closed form (exact for constant control); within an interval the heading's cosine and sine
+// advance by a rotation recurrence (no trig call per sub-step), and are recomputed from theta at
+// each interval start so that rounding cannot drift.
+//
+// Controls are interleaved, [a_0, omega_0, a_1, omega_1, ...]: the layout of a plan and of the
+// FHOCP decision vector.
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::problems {
+
+/// The state at a prediction node, with the heading's cosine and sine at hand.
+struct NodeState {
+  double px, py, theta, v, cos_theta, sin_theta;
+};
+
+/// Calls visit(node, NodeState) for node = 1 .. K*substeps (node n is at t_c + n*delta/substeps).
+/// Node 0 is the initial state itself and is not visited.
+template <typename Visit>
+inline void rollout_nodes(const UnicycleState<double>& z0, const double* controls, int intervals,
+                          double delta, int substeps, Visit&& visit) {
+  const double h = delta / substeps;
+  NodeState s{z0.px, z0.py, z0.theta, z0.v, 0.0, 0.0};
+  int node = 0;
+  for (int k = 0; k < intervals; ++k) {
+    const double a = controls[2 * k];
+    const double omega = controls[2 * k + 1];
+    const IntervalCoefficients<double> c = interval_coefficients(omega * h);
+    const double theta_start = s.theta;
+    s.cos_theta = std::cos(theta_start);
+    s.sin_theta = std::sin(theta_start);
+    const double a_h2_c2 = a * h * h * c.c2, a_h2_s2 = a * h * h * c.s2;
+    for (int j = 1; j <= substeps; ++j) {
+      const double along = s.v * h * c.c1 + a_h2_c2;  // displacement in the sub-step's heading frame
+      const double across = s.v * h * c.s1 + a_h2_s2;
+      s.px += s.cos_theta * along - s.sin_theta * across;
+      s.py += s.sin_theta * along + s.cos_theta * across;
+      s.v += a * h;
+      const double ct = s.cos_theta * c.cos_phi - s.sin_theta * c.sin_phi;
+      s.sin_theta = s.sin_theta * c.cos_phi + s.cos_theta * c.sin_phi;
+      s.cos_theta = ct;
+      s.theta = theta_start + omega * (h * j);
+      visit(++node, static_cast<const NodeState&>(s));
+    }
+  }
+}
+
+/// Positions at nodes 0 .. K*substeps (node 0 = z0's position): what neighbours' estimated
+/// trajectories look like to the local FHOCP.
+std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, const double* controls,
+                                            int intervals, double delta, int substeps);
+
+/// The state after `count` whole intervals of the plan (exact), e.g. to roll a relayed estimate
+/// forward to the current instant.
+UnicycleState<double> state_after_intervals(const UnicycleState<double>& z0, const double* controls,
+                                            int count, double delta);
+
+}  // namespace etdmpc::problems

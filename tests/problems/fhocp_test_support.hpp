@@ -1,0 +1,35 @@
+#pragma once
+// Independent, literal evaluations of the paper's costs for the FHOCP tests: every node state
+// comes from propagate() afresh (not the rollout's recurrences), and the running costs are
+// written exactly as (16) and (21) print them.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::problems::testing {
+
+/// Node states 0..K*s of a plan, each propagated from its interval's start.
+inline std::vector<UnicycleState<double>> literal_nodes(const UnicycleState<double>& z0,
+                                                        const Eigen::VectorXd& controls,
+                                                        int intervals, double delta, int substeps) {
+  std::vector<UnicycleState<double>> nodes{z0};
+  UnicycleState<double> start = z0;
+  const double h = delta / substeps;
+  for (int k = 0; k < intervals; ++k) {
+    const UnicycleControl<double> u{controls[2 * k], controls[2 * k + 1]};
+    for (int j = 1; j <= substeps; ++j) nodes.push_back(propagate(start, u, j * h));
+    start = propagate(start, u, delta);
+  }
+  return nodes;
+}
+
+inline Eigen::Vector2d position(const UnicycleState<double>& z) { return {z.px, z.py}; }
+
+/// Trapezoid weight of node n of `nodes` with step h.
+inline double trapezoid(int n, int nodes, double h) {
+  return (n == 0 || n == nodes - 1) ? h / 2 : h;
+}
+
+}  // namespace etdmpc::problems::testing
