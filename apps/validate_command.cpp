@@ -16,10 +16,18 @@ void add_validate_command(CLI::App& app) {
   cmd->add_option("--set", overrides, "Override a field before checking: path=value (repeatable)");
   cmd->callback([] {
     const problems::Scenario scenario = load_scenario(file, overrides);
+    // The controller, trigger and solver must build too, for the scenario and every variant.
+    std::string where;
     try {
-      mpc::closed_loop_options(scenario);  // the controller, trigger and solver must build too
+      mpc::closed_loop_options(scenario);
+      for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
+        where = "variants[" + std::to_string(k) + "] (" +
+                scenario.variants[k]["name"].get<std::string>() + "): ";
+        mpc::closed_loop_options(problems::scenario_variant(
+            scenario, scenario.variants[k]["name"].get<std::string>()));
+      }
     } catch (const InputError& e) {
-      throw InputError(file + ": " + e.path(), e.reason());
+      throw InputError(file + ": " + where + e.path(), e.reason());
     }
     std::cout << "ok\n";
   });

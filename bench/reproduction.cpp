@@ -107,7 +107,10 @@ std::string count_table(const json& table, const std::vector<ReproductionRun>& r
     for (const json& column : table["columns"]) {
       const auto* run = find_run(runs, table["id"], column["label"]);
       const int ours = run->record["summary"]["solves"][i].get<int>();
-      const json* paper = column.contains("paper") ? &column["paper"][i] : nullptr;
+      const json* paper = nullptr;  // the paper's total solves, when it printed them
+      if (column.contains("paper")) {
+        paper = column["paper"].is_object() ? &column["paper"]["total"][i] : &column["paper"][i];
+      }
       row.push_back(with_paper(std::to_string(ours), paper));
     }
     t.row(row);
