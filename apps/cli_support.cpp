@@ -59,6 +59,12 @@ void print_run_summary(const nlohmann::json& record, std::ostream& out) {
       << " evaluations, " << s["messages"] << " messages\n";
 }
 
+void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
+  command.add_option("--set", overrides, "Override a scenario field: path=value (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << '\n'; }
 
 }  // namespace etdmpc::apps

@@ -27,6 +27,10 @@ problems::Scenario scenario_from_document(const nlohmann::json& document, const 
 /// A few lines about a run record's summary, for the terminal.
 void print_run_summary(const nlohmann::json& record, std::ostream& out);
 
+/// The repeatable --set path=value option (one assignment per flag, so it never swallows the
+/// positional file name).
+void add_set_option(CLI::App& command, std::vector<std::string>& overrides);
+
 /// Prints JSON to stdout, indented.
 void print_json(const nlohmann::json& value);
 

@@ -81,7 +81,7 @@ void add_run_command(CLI::App& app) {
                   "'{\"policy\":\"event\",\"conditions\":[\"E3\",\"E4\",\"E6\"],\"eps_p\":30,\"eps_o\":20}'");
   cmd->add_option("--solver", options.solver, "Solver spec, JSON or @file (default: the scenario's)");
   cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
-  cmd->add_option("--set", options.overrides, "Override a scenario field: path=value (repeatable)");
+  add_set_option(*cmd, options.overrides);
   cmd->add_option("--threads", options.threads, "Agents solved in parallel per instant (default 1)");
   cmd->add_option("--out", options.out,
                   "Record file (default results/<scenario>[-<variant>]-<controller>.json)");

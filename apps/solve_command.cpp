@@ -81,7 +81,7 @@ void add_solve_command(CLI::App& app) {
                   "Solver spec, JSON or @file (default: the scenario's), e.g. "
                   "'{\"backend\":\"pso\",\"particles\":40,\"iterations\":100}'");
   cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
-  cmd->add_option("--set", options.overrides, "Override a scenario field: path=value (repeatable)");
+  add_set_option(*cmd, options.overrides);
   cmd->callback([] { run_solve(options); });
 }
 

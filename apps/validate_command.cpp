@@ -13,7 +13,7 @@ void add_validate_command(CLI::App& app) {
   static std::string file;
   static std::vector<std::string> overrides;
   cmd->add_option("FILE", file, "Scenario JSON file")->required();
-  cmd->add_option("--set", overrides, "Override a field before checking: path=value (repeatable)");
+  add_set_option(*cmd, overrides);
   cmd->callback([] {
     const problems::Scenario scenario = load_scenario(file, overrides);
     // The controller, trigger and solver must build too, for the scenario and every variant.

@@ -21,3 +21,7 @@ etdmpc_test(problems_test
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/trigger_test.cpp mpc/closed_loop_test.cpp
   LIBS etdmpc::mpc)
+
+# The program end to end (exit codes, one-line errors, outputs).
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>
+                          ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# End-to-end checks of the etdmpc program as a user meets it: exit codes, one-line errors that name
+# the field, no partial output on bad input, and the solve/run outputs.
+# Usage: cli_test.sh ETDMPC_BINARY SOURCE_DIR
+set -u
+etdmpc=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
+}
+py() { /usr/bin/python3 -c "$@"; }
+ex1="$src/data/scenarios/paper-example-1.json"
+
+for f in "$src"/data/scenarios/*.json; do
+  out=$("$etdmpc" validate "$f" 2>&1); rc=$?
+  check "validate $(basename "$f")" test "$rc" = 0 -a "$out" = ok
+done
+
+# A misspelt field: exit 2, one line, naming the field and suggesting the fix.
+sed 's/"alpha"/"alpah"/' "$ex1" > "$work/typo.json"
+err=$("$etdmpc" validate "$work/typo.json" 2>&1); rc=$?
+check "typo exit code" test "$rc" = 2
+check "typo one line" test "$(printf '%s\n' "$err" | wc -l)" = 1
+check "typo names the field" grep -q 'weights.alpah: unknown field; did you mean "alpha"' <<<"$err"
+
+# Malformed JSON and an impossible value.
+printf '{"name": "x",' > "$work/broken.json"
+"$etdmpc" validate "$work/broken.json" 2>"$work/err"; rc=$?
+check "malformed exit code" test "$rc" = 2
+check "malformed message" grep -q 'malformed JSON' "$work/err"
+"$etdmpc" validate "$ex1" --set 'agents[1].state.v=300' 2>"$work/err"; rc=$?
+check "airspeed exit code" test "$rc" = 2
+check "airspeed names the field" grep -q 'agents\[1\].state.v' "$work/err"
+
+# solve: the JSON result, and the default PSO improves on the zero plan.
+"$etdmpc" solve "$ex1" --agent 1 > "$work/solve.json"; rc=$?
+check "solve exit code" test "$rc" = 0
+check "solve cost below zero-plan cost" py "
+import json; r = json.load(open('$work/solve.json'))
+assert {'cost','zero_plan_cost','evaluations','status','seconds','controls'} <= r.keys()
+assert r['cost'] < r['zero_plan_cost'] and len(r['controls']) == 8 and r['evaluations'] == 4000"
+"$etdmpc" solve "$ex1" --agent 9 2>"$work/err"; rc=$?
+check "solve unknown agent" test "$rc" = 2
+
+# run: bad trigger gets exit 2 and writes nothing; a short run writes a record.
+"$etdmpc" run "$ex1" --trigger '{"policy":"event","conditions":["E3","E44"],"eps_p":30}' \
+  --out "$work/bad.json" 2>"$work/err"; rc=$?
+check "bad trigger exit code" test "$rc" = 2
+check "bad trigger suggestion" grep -q 'did you mean "E4"' "$work/err"
+check "bad trigger no file" test ! -e "$work/bad.json"
+"$etdmpc" run "$ex1" --set timing.duration_s=5 --solver '{"backend":"pso","particles":8,"iterations":5}' \
+  --out "$work/run.json" > "$work/stdout"; rc=$?
+check "run exit code" test "$rc" = 0
+check "run record" py "
+import json; r = json.load(open('$work/run.json'))
+assert r['schema'] == 'etdmpc.run/1' and len(r['agents']) == 3 and len(r['agents'][0]['steps']) == 10
+assert r['summary']['solves'][0] >= 1 and r['controller'] == 'event'"
+check "run leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
+
+echo "$passes passed, $failures failed"
+test "$failures" = 0
