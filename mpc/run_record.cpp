@@ -91,14 +91,14 @@ json run_summary(const problems::Scenario& scenario, const ClosedLoopResult& run
   const std::size_t n = run.steps.size();
   double solver_seconds = 0.0;
   std::int64_t evaluations = 0, failures = 0;
-  std::vector<int> solvers_per_instant(run.steps.empty() ? 0 : run.steps.front().size(), 0);
+  std::vector<int> solving_per_instant(run.steps.empty() ? 0 : run.steps.front().size(), 0);
   for (std::size_t i = 0; i < n; ++i) {
     int count = 0;
     for (std::size_t c = 0; c < run.steps[i].size(); ++c) {
       const StepRecord& s = run.steps[i][c];
       if (!s.solved) continue;
       ++count;
-      ++solvers_per_instant[c];
+      ++solving_per_instant[c];
       auto& row = by_condition[s.trigger];
       row.resize(n, 0);
       ++row[i];
@@ -116,10 +116,10 @@ json run_summary(const problems::Scenario& scenario, const ClosedLoopResult& run
   }
   // How often several agents solve at the same instant (the E4 synchronisation of DESIGN.md).
   std::vector<int> histogram(n + 1, 0);
-  for (int k : solvers_per_instant) ++histogram[static_cast<std::size_t>(k)];
+  for (int k : solving_per_instant) ++histogram[static_cast<std::size_t>(k)];
   return {{"solves", solves},
           {"solves_by_condition", by_condition},
-          {"instants_by_solving_agents", histogram},
+          {"instants_by_agents_solving", histogram},
           {"failed_solves", failures},
           {"messages", run.messages},
           {"centroid_error_m", max_after_and_final(errors.t, errors.centroid)},
