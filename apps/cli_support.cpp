@@ -37,12 +37,13 @@ void print_run_summary(const nlohmann::json& record, std::ostream& out) {
   out << scenario["name"].get<std::string>() << ": " << record["controller"].get<std::string>();
   if (record["trigger"].value("policy", "") == "event") {
     std::string names;
-    for (const auto& c : record["trigger"]["conditions"]) names += (names.empty() ? "" : ",") + c.get<std::string>();
+    for (const auto& c : record["trigger"]["conditions"])
+      names += (names.empty() ? "" : ",") + c.get<std::string>();
     out << " (" << names << ")";
   }
   out << ", solver " << record["solver"].value("backend", "?") << ", seed " << record["seed"]
-      << "; " << scenario["timing"]["duration_s"] << " s flown in " << s["wall_seconds"].get<double>()
-      << " s\n";
+      << "; " << scenario["timing"]["duration_s"] << " s flown in "
+      << s["wall_seconds"].get<double>() << " s\n";
   out << "  solves per UAV:";
   for (std::size_t i = 0; i < s["solves"].size(); ++i) {
     out << "  " << record["agents"][i]["id"] << ": " << s["solves"][i];
@@ -54,7 +55,8 @@ void print_run_summary(const nlohmann::json& record, std::ostream& out) {
       << " m, final " << s["pairwise_error_m"]["final"].get<double>() << " m\n";
   bool zones = false;
   for (const auto& c : s["min_zone_clearance_m"]) zones = zones || !c.is_null();
-  if (zones) out << "  least zone clearance per UAV (m): " << s["min_zone_clearance_m"].dump() << '\n';
+  if (zones)
+    out << "  least zone clearance per UAV (m): " << s["min_zone_clearance_m"].dump() << '\n';
   out << "  solver time " << s["solver_seconds"].get<double>() << " s, " << s["evaluations"]
       << " evaluations, " << s["messages"] << " messages\n";
 }

@@ -17,7 +17,8 @@ namespace etdmpc::apps {
 nlohmann::json json_argument(const std::string& text, const std::string& option);
 
 /// Reads a scenario file, applying --set overrides (in order) before validation.
-problems::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides);
+problems::Scenario load_scenario(const std::string& file,
+                                 const std::vector<std::string>& overrides);
 /// The raw document with overrides applied (for commands that transform it further).
 nlohmann::json load_scenario_document(const std::string& file,
                                       const std::vector<std::string>& overrides);

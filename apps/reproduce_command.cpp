@@ -40,8 +40,9 @@ void reproduce(const ReproduceOptions& o) {
 void add_reproduce_command(CLI::App& app) {
   static ReproduceOptions options;
   auto* cmd = app.add_subcommand(
-      "reproduce", "Fly every variant of the paper's Tables 3-5 (plus baselines) and print the "
-                   "tables beside the paper's numbers");
+      "reproduce",
+      "Fly every variant of the paper's Tables 3-5 (plus baselines) and print the "
+      "tables beside the paper's numbers");
   cmd->add_option("--out", options.out, "Folder for the run records and summary.json")
       ->capture_default_str();
   cmd->add_option("--data", options.data, "The data folder (scenarios/, reference/)")

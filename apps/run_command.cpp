@@ -1,9 +1,9 @@
 // etdmpc run SCENARIO: flies one closed loop and writes its run record.
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+
+#include <unistd.h>
 
 #include "apps/cli_support.hpp"
 #include "common/atomic_file.hpp"
@@ -58,7 +58,8 @@ void run(const RunOptions& o) {
   std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
   std::replace(stem.begin(), stem.end(), '/', '-');
   const std::string out =
-      o.out.empty() ? "results/" + stem + "-" + mpc::to_string(options.controller) + ".json" : o.out;
+      o.out.empty() ? "results/" + stem + "-" + mpc::to_string(options.controller) + ".json"
+                    : o.out;
   write_file_atomically(out, record.dump(1) + "\n");
   print_run_summary(record, std::cout);
   std::cout << "record: " << out << '\n';
@@ -69,20 +70,24 @@ void run(const RunOptions& o) {
 void add_run_command(CLI::App& app) {
   static RunOptions options;
   auto* cmd = app.add_subcommand(
-      "run", "Fly one closed loop (centralized, distributed or event-triggered MPC) and write its "
-             "JSON run record");
+      "run",
+      "Fly one closed loop (centralized, distributed or event-triggered MPC) and write its "
+      "JSON run record");
   cmd->add_option("SCENARIO", options.file, "Scenario JSON file")->required();
   cmd->add_option("--variant", options.variant,
                   "One of the scenario's named variants (see its \"variants\"), applied first");
   cmd->add_option("--controller", options.controller,
                   "centralized | distributed | event (default: the scenario's)");
-  cmd->add_option("--trigger", options.trigger,
-                  "Trigger policy, JSON or @file, e.g. "
-                  "'{\"policy\":\"event\",\"conditions\":[\"E3\",\"E4\",\"E6\"],\"eps_p\":30,\"eps_o\":20}'");
-  cmd->add_option("--solver", options.solver, "Solver spec, JSON or @file (default: the scenario's)");
+  cmd->add_option(
+      "--trigger", options.trigger,
+      "Trigger policy, JSON or @file, e.g. "
+      "'{\"policy\":\"event\",\"conditions\":[\"E3\",\"E4\",\"E6\"],\"eps_p\":30,\"eps_o\":20}'");
+  cmd->add_option("--solver", options.solver,
+                  "Solver spec, JSON or @file (default: the scenario's)");
   cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
   add_set_option(*cmd, options.overrides);
-  cmd->add_option("--threads", options.threads, "Agents solved in parallel per instant (default 1)");
+  cmd->add_option("--threads", options.threads,
+                  "Agents solved in parallel per instant (default 1)");
   cmd->add_option("--out", options.out,
                   "Record file (default results/<scenario>[-<variant>]-<controller>.json)");
   cmd->callback([] { run(options); });

@@ -30,10 +30,11 @@ void run_solve(const SolveOptions& o) {
   if (agent < 0) {
     std::string ids;
     for (const auto& a : scenario.agents) ids += (ids.empty() ? "" : ", ") + std::to_string(a.id);
-    throw InputError("--agent", "no agent with id " + std::to_string(o.agent_id) +
-                                    " in " + o.file + " (ids: " + ids + ")");
+    throw InputError("--agent", "no agent with id " + std::to_string(o.agent_id) + " in " + o.file +
+                                    " (ids: " + ids + ")");
   }
-  const nlohmann::json spec = o.solver.empty() ? scenario.solver : json_argument(o.solver, "--solver");
+  const nlohmann::json spec =
+      o.solver.empty() ? scenario.solver : json_argument(o.solver, "--solver");
   auto solver = solvers::make_solver(spec, o.solver.empty() ? o.file + ": solver" : "--solver");
   if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
   const std::uint64_t seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : scenario.seed;
@@ -61,8 +62,10 @@ void run_solve(const SolveOptions& o) {
   out["seconds"] = result.seconds;
   if (result.x.size() == problem.dimension()) {
     const problems::LocalCostTerms terms = problem.cost_terms(result.x);
-    out["cost_terms"] = {{"formation", terms.formation}, {"centroid", terms.centroid},
-                         {"control", terms.control}, {"penalty", terms.penalty}};
+    out["cost_terms"] = {{"formation", terms.formation},
+                         {"centroid", terms.centroid},
+                         {"control", terms.control},
+                         {"penalty", terms.penalty}};
     out["max_violation"] = problem.max_violation(result.x);
     out["controls"] = controls_json(result.x);
   }

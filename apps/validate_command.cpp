@@ -1,9 +1,8 @@
 // etdmpc validate FILE: reads a scenario with every check and prints "ok" or the error.
 #include <iostream>
 
-#include "common/input_error.hpp"
-
 #include "apps/cli_support.hpp"
+#include "common/input_error.hpp"
 #include "mpc/closed_loop.hpp"
 
 namespace etdmpc::apps {
@@ -23,8 +22,8 @@ void add_validate_command(CLI::App& app) {
       for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
         where = "variants[" + std::to_string(k) + "] (" +
                 scenario.variants[k]["name"].get<std::string>() + "): ";
-        mpc::closed_loop_options(problems::scenario_variant(
-            scenario, scenario.variants[k]["name"].get<std::string>()));
+        mpc::closed_loop_options(
+            problems::scenario_variant(scenario, scenario.variants[k]["name"].get<std::string>()));
       }
     } catch (const InputError& e) {
       throw InputError(file + ": " + where + e.path(), e.reason());

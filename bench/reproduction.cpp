@@ -100,8 +100,8 @@ std::string count_table(const json& table, const std::vector<ReproductionRun>& r
   std::vector<std::string> header{"UAV"};
   for (const json& column : table["columns"]) header.push_back(column["label"]);
   t.row(header);
-  const std::size_t agents = find_run(runs, table["id"], table["columns"][0]["label"])
-                                 ->record["agents"].size();
+  const std::size_t agents =
+      find_run(runs, table["id"], table["columns"][0]["label"])->record["agents"].size();
   for (std::size_t i = 0; i < agents; ++i) {
     std::vector<std::string> row{std::to_string(i + 1)};
     for (const json& column : table["columns"]) {
@@ -137,7 +137,8 @@ std::string condition_table(const json& table, const std::vector<ReproductionRun
         row.push_back(with_paper(std::to_string(by_condition(s, n, i)), &column["paper"][n][i]));
       }
       row.push_back(std::to_string(by_condition(s, "initial", i)));
-      row.push_back(with_paper(std::to_string(s["solves"][i].get<int>()), &column["paper"]["total"][i]));
+      row.push_back(
+          with_paper(std::to_string(s["solves"][i].get<int>()), &column["paper"]["total"][i]));
       t.row(row);
     }
     out << t.str();
@@ -167,7 +168,8 @@ std::vector<ReproductionRun> reproduce_paper(const ReproductionOptions& options,
     const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, loop);
     run.record = mpc::make_run_record(scenario, loop, result);
     run.record_file = (std::filesystem::path(options.out_dir) /
-                       (run.table + "-" + file_stem(run.label) + ".json")).string();
+                       (run.table + "-" + file_stem(run.label) + ".json"))
+                          .string();
     write_file_atomically(run.record_file, run.record.dump(1) + "\n");
     if (options.progress) {
       const std::lock_guard<std::mutex> lock(progress_mutex);

@@ -11,10 +11,10 @@
 namespace etdmpc::bench {
 
 struct ReproductionRun {
-  std::string table;     ///< e.g. "table3"
-  std::string label;     ///< the column, e.g. "eO=20 ep=30"
-  std::string scenario;  ///< scenario file
-  std::string variant;   ///< "" for the scenario's default
+  std::string table;      ///< e.g. "table3"
+  std::string label;      ///< the column, e.g. "eO=20 ep=30"
+  std::string scenario;   ///< scenario file
+  std::string variant;    ///< "" for the scenario's default
   nlohmann::json record;  ///< the run record
   std::string record_file;
 };
@@ -23,7 +23,7 @@ struct ReproductionOptions {
   std::string scenarios_dir = "data/scenarios";
   std::string reference_file = "data/reference/paper-tables.json";
   std::string out_dir = "results/reproduce";
-  int threads = 2;  ///< runs flown in parallel
+  int threads = 2;                                   ///< runs flown in parallel
   std::function<void(const std::string&)> progress;  ///< one line per finished run
 };
 
@@ -32,7 +32,8 @@ std::vector<ReproductionRun> reproduce_paper(const ReproductionOptions& options,
                                              const nlohmann::json& reference);
 
 /// The tables as text: ours beside the paper's, "ours (paper)".
-std::string format_tables(const std::vector<ReproductionRun>& runs, const nlohmann::json& reference);
+std::string format_tables(const std::vector<ReproductionRun>& runs,
+                          const nlohmann::json& reference);
 
 /// The summary JSON: per table and column, our solves (per condition for Table 5), errors and
 /// clearances, and the paper's numbers beside them.

@@ -76,15 +76,22 @@ std::string index_path(const std::string& path, std::size_t index) {
 
 std::string describe_type(const json& value) {
   switch (value.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::object: return "an object";
-    case json::value_t::array: return "an array";
-    case json::value_t::string: return "a string";
-    case json::value_t::boolean: return "a boolean";
+    case json::value_t::null:
+      return "null";
+    case json::value_t::object:
+      return "an object";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::boolean:
+      return "a boolean";
     case json::value_t::number_integer:
     case json::value_t::number_unsigned:
-    case json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
+    case json::value_t::number_float:
+      return "a number";
+    default:
+      return "an unsupported value";
   }
 }
 
@@ -133,9 +140,7 @@ JsonObjectReader::JsonObjectReader(const json& value, std::string path)
   }
 }
 
-bool JsonObjectReader::has(std::string_view key) const {
-  return value_.contains(std::string(key));
-}
+bool JsonObjectReader::has(std::string_view key) const { return value_.contains(std::string(key)); }
 
 const json& JsonObjectReader::require(std::string_view key) {
   known_.emplace(key);

@@ -105,7 +105,8 @@ class AgentStepper {
     ctx.limits = scenario_.limits;
     Eigen::Vector2d sum(ctx.state.px, ctx.state.py);
     for (std::size_t g = 0; g < estimates.size(); ++g) {
-      if (static_cast<int>(g) != i) sum += Eigen::Vector2d(estimates[g].state.px, estimates[g].state.py);
+      if (static_cast<int>(g) != i)
+        sum += Eigen::Vector2d(estimates[g].state.px, estimates[g].state.py);
     }
     ctx.estimated_centroid = sum / scenario_.num_agents();
     for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
@@ -135,7 +136,8 @@ void central_step(const problems::Scenario& scenario, const ClosedLoopOptions& o
   const double t = c * delta;
   const problems::CentralFhocp problem(problems::central_fhocp_data(scenario, t, loop.states));
   Eigen::VectorXd held(problem.dimension());
-  for (int i = 0; i < n; ++i) shift_and_hold(loop.plans[i], t, delta, held.segment(i * block, block));
+  for (int i = 0; i < n; ++i)
+    shift_and_hold(loop.plans[i], t, delta, held.segment(i * block, block));
   solvers::SolveRequest request;
   request.starts = {held};
   request.seed = solvers::stream_seed(options.seed, static_cast<std::uint64_t>(n),

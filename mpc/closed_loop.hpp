@@ -34,10 +34,10 @@ using SolverFactory = std::function<std::unique_ptr<solvers::Solver>()>;
 
 struct ClosedLoopOptions {
   ControllerKind controller = ControllerKind::kEvent;
-  TriggerPolicy trigger;         ///< used by the event controller only
-  SolverFactory make_solver;     ///< required
+  TriggerPolicy trigger;      ///< used by the event controller only
+  SolverFactory make_solver;  ///< required
   std::uint64_t seed = 1;
-  int threads = 1;               ///< agents solved in parallel within an instant
+  int threads = 1;  ///< agents solved in parallel within an instant
   /// Called after each instant with (instant, instants): progress reporting.
   std::function<void(int, int)> on_instant;
 };
@@ -45,8 +45,8 @@ struct ClosedLoopOptions {
 /// One agent at one update instant.
 struct StepRecord {
   double t = 0.0;
-  problems::UnicycleState<double> state;       ///< at t
-  problems::UnicycleControl<double> control;   ///< applied on [t, t + delta)
+  problems::UnicycleState<double> state;      ///< at t
+  problems::UnicycleControl<double> control;  ///< applied on [t, t + delta)
   bool solved = false;
   std::vector<std::string> fired;  ///< conditions that fired ("initial" at t_0, "always" ...)
   std::string trigger;             ///< the condition that decided (first fired), or ""

@@ -37,9 +37,8 @@ json steps_json(const std::vector<StepRecord>& steps) {
                  {"fired", s.fired},
                  {"cost", s.cost}};
     if (s.solved) {
-      step["solver"] = {{"status", s.status},
-                        {"evaluations", s.evaluations},
-                        {"seconds", s.solver_seconds}};
+      step["solver"] = {
+          {"status", s.status}, {"evaluations", s.evaluations}, {"seconds", s.solver_seconds}};
       if (!solvers::status_from_string(s.status) ||
           !solvers::is_usable(*solvers::status_from_string(s.status))) {
         step["solver"]["message"] = s.message;
@@ -61,7 +60,8 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
   for (std::size_t c = 0; c < instants; ++c) {
     const double t = run.steps.front()[c].t;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-    for (const auto& agent : run.steps) centroid += Eigen::Vector2d(agent[c].state.px, agent[c].state.py);
+    for (const auto& agent : run.steps)
+      centroid += Eigen::Vector2d(agent[c].state.px, agent[c].state.py);
     centroid /= static_cast<double>(run.steps.size());
     double pair = 0.0;
     for (const auto& [i, j] : edges) {

@@ -28,6 +28,7 @@ nlohmann::json make_run_record(const problems::Scenario& scenario, const ClosedL
 
 /// Time after which settling happens: errors stay below the threshold from here to the end
 /// (NaN if the last error is above it).
-double settling_time(const std::vector<double>& t, const std::vector<double>& error, double threshold);
+double settling_time(const std::vector<double>& t, const std::vector<double>& error,
+                     double threshold);
 
 }  // namespace etdmpc::mpc

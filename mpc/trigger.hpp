@@ -4,12 +4,13 @@
 // Problem 2 again. A TriggerCondition is one of E1..E6 (or a new one: one class plus one line in
 // trigger_registry.cpp). A policy is an ordered list of conditions; it reports the first that
 // fired and every one that would have.
-#include <Eigen/Core>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "common/json_reader.hpp"
 #include "problems/scenario.hpp"

@@ -25,9 +25,9 @@ struct CentralFhocpData {
   int substeps = 5;
   UnicycleLimits limits;
   FormationWeights weights;
-  std::vector<std::pair<int, int>> edges;    ///< A: (i, j), i < j
+  std::vector<std::pair<int, int>> edges;     ///< A: (i, j), i < j
   std::vector<Eigen::Vector2d> edge_offsets;  ///< p_ij^d per edge
-  std::vector<Eigen::Vector2d> reference;    ///< [node]
+  std::vector<Eigen::Vector2d> reference;     ///< [node]
   std::vector<NoFlyZone> zones;
 
   int num_agents() const { return static_cast<int>(states.size()); }

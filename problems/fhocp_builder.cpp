@@ -11,7 +11,8 @@ std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_
   const Timing& timing = scenario.timing;
   const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
   std::vector<Eigen::Vector2d> reference(static_cast<std::size_t>(nodes));
-  for (int n = 0; n < nodes; ++n) reference[n] = scenario.reference.position(t_c + n * timing.substep());
+  for (int n = 0; n < nodes; ++n)
+    reference[n] = scenario.reference.position(t_c + n * timing.substep());
   return reference;
 }
 

@@ -107,27 +107,28 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
     terms.formation = constant_cost_;
   }
   const bool has_zones = !data_.zones.empty();
-  rollout_nodes(data_.state, x, data_.intervals, data_.delta, data_.substeps,
-                [&](int node, const NodeState& s) {
-                  const Eigen::Vector2d p(s.px, s.py);
-                  if constexpr (kSplit) {
-                    terms.formation +=
-                        quadrature_[node] * (alpha_n * (p - neighbor_mean_[node]).squaredNorm() +
-                                             data_.weights.alpha * neighbor_spread_[node]);
-                    terms.centroid += quadrature_[node] * beta_over_n2 *
-                                      (p - centroid_target_[node]).squaredNorm();
-                  } else {
-                    terms.formation +=
-                        quadrature_[node] * node_weight_ * (p - targets_[node]).squaredNorm();
-                  }
-                  if (has_zones) {
-                    for (const NoFlyZone& zone : data_.zones) {
-                      terms.penalty += zone_penalty(s.px, s.py, s.cos_theta, s.sin_theta, zone,
-                                                    data_.weights.mu);
-                    }
-                  }
-                });
-  terms.control = control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
+  rollout_nodes(
+      data_.state, x, data_.intervals, data_.delta, data_.substeps,
+      [&](int node, const NodeState& s) {
+        const Eigen::Vector2d p(s.px, s.py);
+        if constexpr (kSplit) {
+          terms.formation +=
+              quadrature_[node] * (alpha_n * (p - neighbor_mean_[node]).squaredNorm() +
+                                   data_.weights.alpha * neighbor_spread_[node]);
+          terms.centroid +=
+              quadrature_[node] * beta_over_n2 * (p - centroid_target_[node]).squaredNorm();
+        } else {
+          terms.formation += quadrature_[node] * node_weight_ * (p - targets_[node]).squaredNorm();
+        }
+        if (has_zones) {
+          for (const NoFlyZone& zone : data_.zones) {
+            terms.penalty +=
+                zone_penalty(s.px, s.py, s.cos_theta, s.sin_theta, zone, data_.weights.mu);
+          }
+        }
+      });
+  terms.control =
+      control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
   return terms;
 }
 
@@ -156,7 +157,9 @@ std::vector<UnicycleState<double>> LocalFhocp::predicted_states(const ConstVecto
   std::vector<UnicycleState<double>> states(static_cast<std::size_t>(data_.num_nodes()));
   states[0] = data_.state;
   rollout_nodes(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps,
-                [&](int node, const NodeState& s) { states[node] = {s.px, s.py, s.theta, s.v}; });
+                [&](int node, const NodeState& s) {
+                  states[node] = {s.px, s.py, s.theta, s.v};
+                });
   return states;
 }
 

@@ -24,15 +24,15 @@ namespace etdmpc::problems {
 
 /// Everything a local FHOCP is built from; node n is at t_c + n*delta/substeps, n = 0..K*substeps.
 struct LocalFhocpData {
-  double t_c = 0.0;                 ///< update instant, s (for records only)
-  UnicycleState<double> state;      ///< z_i(t_c), measured
-  int intervals = 8;                ///< K = Tp / delta
-  double delta = 0.5;               ///< control update period, s
-  int substeps = 5;                 ///< quadrature sub-steps per interval
+  double t_c = 0.0;             ///< update instant, s (for records only)
+  UnicycleState<double> state;  ///< z_i(t_c), measured
+  int intervals = 8;            ///< K = Tp / delta
+  double delta = 0.5;           ///< control update period, s
+  int substeps = 5;             ///< quadrature sub-steps per interval
   UnicycleLimits limits;
   FormationWeights weights;
-  int num_agents = 1;               ///< N, for the centroid term of (21)
-  std::vector<Eigen::Vector2d> neighbor_offsets;                ///< p_ij^d for each j in N_i
+  int num_agents = 1;                             ///< N, for the centroid term of (21)
+  std::vector<Eigen::Vector2d> neighbor_offsets;  ///< p_ij^d for each j in N_i
   std::vector<std::vector<Eigen::Vector2d>> neighbor_positions;  ///< [j][node]: p^_j
   std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
   std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d
@@ -78,8 +78,8 @@ class LocalFhocp final : public solvers::Problem {
   double constant_cost_ = 0.0;            ///< quadrature of const_n and of node 0's F_i
   std::vector<double> quadrature_;        ///< trapezoid weights [node]
   // For cost_terms only: the formation and centroid parts kept apart.
-  std::vector<Eigen::Vector2d> neighbor_mean_;  ///< [node] mean of p^_j + p_ij^d
-  std::vector<double> neighbor_spread_;         ///< [node] sum_j ||q_j - mean||^2
+  std::vector<Eigen::Vector2d> neighbor_mean_;    ///< [node] mean of p^_j + p_ij^d
+  std::vector<double> neighbor_spread_;           ///< [node] sum_j ||q_j - mean||^2
   std::vector<Eigen::Vector2d> centroid_target_;  ///< [node] N p_O^d - others_sum
 };
 

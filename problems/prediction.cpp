@@ -6,8 +6,9 @@ std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, con
                                             int intervals, double delta, int substeps) {
   std::vector<Eigen::Vector2d> positions(static_cast<std::size_t>(intervals * substeps + 1));
   positions[0] = {z0.px, z0.py};
-  rollout_nodes(z0, controls, intervals, delta, substeps,
-                [&](int node, const NodeState& s) { positions[node] = {s.px, s.py}; });
+  rollout_nodes(z0, controls, intervals, delta, substeps, [&](int node, const NodeState& s) {
+    positions[node] = {s.px, s.py};
+  });
   return positions;
 }
 

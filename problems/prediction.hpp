@@ -38,7 +38,8 @@ inline void rollout_nodes(const UnicycleState<double>& z0, const double* control
     s.sin_theta = std::sin(theta_start);
     const double a_h2_c2 = a * h * h * c.c2, a_h2_s2 = a * h * h * c.s2;
     for (int j = 1; j <= substeps; ++j) {
-      const double along = s.v * h * c.c1 + a_h2_c2;  // displacement in the sub-step's heading frame
+      const double along =
+          s.v * h * c.c1 + a_h2_c2;  // displacement in the sub-step's heading frame
       const double across = s.v * h * c.s1 + a_h2_s2;
       s.px += s.cos_theta * along - s.sin_theta * across;
       s.py += s.sin_theta * along + s.cos_theta * across;

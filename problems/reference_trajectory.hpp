@@ -12,7 +12,7 @@
 namespace etdmpc::problems {
 
 struct Waypoint {
-  double t = 0.0;                     ///< s
+  double t = 0.0;                      ///< s
   Eigen::Vector2d position{0.0, 0.0};  ///< m
 };
 

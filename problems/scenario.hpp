@@ -76,11 +76,11 @@ struct Scenario {
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;
-  nlohmann::json solver;        ///< solver spec (validated by solvers::make_solver)
+  nlohmann::json solver;  ///< solver spec (validated by solvers::make_solver)
   std::uint64_t seed = 1;
-  std::string controller;       ///< "centralized" | "distributed" | "event" (default "event")
-  nlohmann::json trigger;       ///< trigger policy spec (validated by mpc/)
-  nlohmann::json variants;      ///< named variants: [{"name", "description", "set": {...}}]
+  std::string controller;   ///< "centralized" | "distributed" | "event" (default "event")
+  nlohmann::json trigger;   ///< trigger policy spec (validated by mpc/)
+  nlohmann::json variants;  ///< named variants: [{"name", "description", "set": {...}}]
 
   int num_agents() const { return static_cast<int>(agents.size()); }
   /// Index of the agent with this id, or -1.

@@ -28,8 +28,8 @@ std::vector<std::string> solver_names() {
 
 std::unique_ptr<Solver> make_solver(const nlohmann::json& spec, const std::string& path) {
   if (!spec.is_object()) {
-    throw InputError(path, "expected a solver object such as {\"backend\":\"pso\"}, got " +
-                               describe_type(spec));
+    throw InputError(
+        path, "expected a solver object such as {\"backend\":\"pso\"}, got " + describe_type(spec));
   }
   const auto backend = spec.find("backend");
   if (backend == spec.end()) {

@@ -40,13 +40,13 @@ struct Budget {
 };
 
 struct Result {
-  Eigen::VectorXd x;                                   ///< best point found
+  Eigen::VectorXd x;                                      ///< best point found
   double cost = std::numeric_limits<double>::infinity();  ///< f(x)
   Status status = Status::kFailed;
-  std::string message;          ///< the backend's own words, for records
+  std::string message;           ///< the backend's own words, for records
   std::int64_t evaluations = 0;  ///< cost evaluations
   std::int64_t iterations = 0;
-  double seconds = 0.0;          ///< wall-clock time inside solve()
+  double seconds = 0.0;  ///< wall-clock time inside solve()
 };
 
 struct SolveRequest {

@@ -20,11 +20,12 @@
 //  - Result::cost is the problem's J at the best point; the swarm ranks by J' of (14);
 //    Budget::target_cost is compared with J';
 //  - non-finite costs (NaN) rank as +inf.
-#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "solvers/solver.hpp"
 

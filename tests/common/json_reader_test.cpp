@@ -1,11 +1,11 @@
 // Strict JSON reading: suggestions, types, finiteness, one-line errors.
 #include "common/json_reader.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
 #include <string>
+
+#include <gtest/gtest.h>
 
 namespace {
 

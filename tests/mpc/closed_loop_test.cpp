@@ -14,7 +14,8 @@ using nlohmann::json;
 // Example 1 with overrides (e.g. a small PSO so the test is quick; the behaviour under test does
 // not depend on the solver's quality).
 problems::Scenario example1(const std::vector<std::string>& overrides) {
-  json document = read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
+  json document =
+      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
   for (const auto& o : overrides) problems::apply_override(document, o);
   return problems::scenario_from_json(document);
 }
@@ -79,16 +80,20 @@ TEST(ClosedLoop, SameSeedSameRecordForAnyThreadCount) {
   overrides.push_back("timing.duration_s=20");
   const auto scenario = example1(overrides);
   ClosedLoopOptions options = closed_loop_options(scenario);
-  const json one = without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
-  const json again = without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
+  const json one =
+      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
+  const json again =
+      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
   options.threads = 2;
-  const json two = without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
+  const json two =
+      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
   EXPECT_EQ(one, again);
   EXPECT_EQ(one, two);
   // And a different seed does change it (the check above can fail).
   ClosedLoopOptions other = closed_loop_options(scenario);
   other.seed = 2;
-  EXPECT_NE(one, without_wall_times(make_run_record(scenario, other, run_closed_loop(scenario, other))));
+  EXPECT_NE(one,
+            without_wall_times(make_run_record(scenario, other, run_closed_loop(scenario, other))));
 }
 
 class AlwaysFails final : public solvers::Solver {
@@ -121,7 +126,8 @@ TEST(ClosedLoop, FailingSolverLeavesTheLoopFlyingShiftedPlans) {
   const auto& last = result.steps[0].back();
   EXPECT_NEAR(last.state.v, scenario.agents[0].initial_state.v, 1e-12);
   EXPECT_GT(std::hypot(last.state.px - scenario.agents[0].initial_state.px,
-                       last.state.py - scenario.agents[0].initial_state.py), 1000.0);
+                       last.state.py - scenario.agents[0].initial_state.py),
+            1000.0);
   const json summary = run_summary(scenario, result);
   EXPECT_EQ(summary["failed_solves"], 60);
 }

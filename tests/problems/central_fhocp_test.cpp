@@ -1,9 +1,9 @@
 #include "problems/central_fhocp.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "fhocp_test_support.hpp"
 #include "problems/no_fly_zone.hpp"
@@ -43,14 +43,16 @@ TEST(CentralFhocp, CostEqualsLiteral16PlusPenaltyAndControl) {
       const Eigen::VectorXd u = x.segment(16 * i, 16);
       nodes.push_back(literal_nodes(d.states[i], u, d.intervals, d.delta, d.substeps));
       for (int k = 0; k < 8; ++k) {
-        expected += d.weights.gamma * d.delta * (std::pow(u[2 * k] / 10, 2) + std::pow(u[2 * k + 1] / 0.15, 2));
+        expected += d.weights.gamma * d.delta *
+                    (std::pow(u[2 * k] / 10, 2) + std::pow(u[2 * k + 1] / 0.15, 2));
       }
       for (int n = 1; n < d.num_nodes(); ++n) {
         const Eigen::Vector2d p = position(nodes[i][n]);
         const auto& zone = d.zones[0];
         const double dist = (zone.center - p).norm();
         const double sigma = line_of_sight_angle(p, nodes[i][n].theta, zone.center);
-        expected += d.weights.mu * zone_switch(dist, sigma, zone.d_safe) * std::cos(sigma) / (dist * dist);
+        expected +=
+            d.weights.mu * zone_switch(dist, sigma, zone.d_safe) * std::cos(sigma) / (dist * dist);
       }
     }
     for (int n = 0; n < d.num_nodes(); ++n) {  // (16) with A = {(1,2), (2,3)}

@@ -1,9 +1,9 @@
 #include "problems/local_fhocp.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "fhocp_test_support.hpp"
 #include "problems/no_fly_zone.hpp"
@@ -105,7 +105,8 @@ TEST(LocalFhocp, CostEqualsLiteralRunningCost21) {
       const Eigen::Vector2d p = position(nodes[n]);
       double f = 0;
       for (std::size_t j = 0; j < d.neighbor_offsets.size(); ++j) {  // (21), first term
-        f += d.weights.alpha * (p - d.neighbor_positions[j][n] - d.neighbor_offsets[j]).squaredNorm();
+        f += d.weights.alpha *
+             (p - d.neighbor_positions[j][n] - d.neighbor_offsets[j]).squaredNorm();
       }
       Eigen::Vector2d sum = p;  // (21), second term: own + neighbours + non-neighbours
       for (const auto& track : c.all_tracks) sum += track[n];
@@ -115,7 +116,8 @@ TEST(LocalFhocp, CostEqualsLiteralRunningCost21) {
     }
     double effort = 0;
     for (int k = 0; k < d.intervals; ++k) {
-      effort += std::pow(x[2 * k] / d.limits.a_max, 2) + std::pow(x[2 * k + 1] / d.limits.omega_max, 2);
+      effort +=
+          std::pow(x[2 * k] / d.limits.a_max, 2) + std::pow(x[2 * k + 1] / d.limits.omega_max, 2);
     }
     const double control = d.weights.gamma * d.delta * effort;
     const double expected = formation + centroid + control;
@@ -143,7 +145,8 @@ TEST(LocalFhocp, CentroidTermEqualsBruteForceSumOverAllAgents) {
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     for (const auto& p : everyone) centroid += p;
     centroid /= static_cast<double>(everyone.size());
-    expected += trapezoid(n, d.num_nodes(), d.delta / d.substeps) * (centroid - d.reference[n]).squaredNorm();
+    expected += trapezoid(n, d.num_nodes(), d.delta / d.substeps) *
+                (centroid - d.reference[n]).squaredNorm();
   }
   ASSERT_EQ(c.all_tracks.size() + 1, 12u);
   EXPECT_NEAR(problem.cost(x), expected, 1e-10 * expected);
@@ -169,7 +172,8 @@ TEST(LocalFhocp, PenaltyIsSummedOverNodesAndZones) {
       const Eigen::Vector2d p = position(nodes[n]);
       const double dist = (zone.center - p).norm();
       const double sigma = line_of_sight_angle(p, nodes[n].theta, zone.center);
-      expected += d.weights.mu * zone_switch(dist, sigma, zone.d_safe) * std::cos(sigma) / (dist * dist);
+      expected +=
+          d.weights.mu * zone_switch(dist, sigma, zone.d_safe) * std::cos(sigma) / (dist * dist);
     }
   }
   ASSERT_GT(expected, 0.0);
@@ -187,8 +191,8 @@ TEST(LocalFhocp, AirspeedConstraintsAtIntervalEnds) {
   x << -10, 0, -10, 0, 10, 0;  // v: 65 -> 60 -> 55 -> 60
   Eigen::VectorXd c(6);
   problem.inequalities(x, c);
-  EXPECT_DOUBLE_EQ(c[0], 0.0);    // v_min - 60
-  EXPECT_DOUBLE_EQ(c[2], 5.0);    // v_min - 55 > 0: violated
+  EXPECT_DOUBLE_EQ(c[0], 0.0);  // v_min - 60
+  EXPECT_DOUBLE_EQ(c[2], 5.0);  // v_min - 55 > 0: violated
   EXPECT_DOUBLE_EQ(c[5], 60.0 - 250.0);
   EXPECT_DOUBLE_EQ(problem.max_violation(x), 5.0);
   Eigen::MatrixXd jac(6, 6);

@@ -1,9 +1,9 @@
 #include "problems/no_fly_zone.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 namespace etdmpc::problems {
 namespace {

@@ -1,10 +1,10 @@
 // The formation centre reference: lines, polylines (interpolated and extended), JSON.
 #include "problems/reference_trajectory.hpp"
 
-#include <gtest/gtest.h>
-
 #include <stdexcept>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
 

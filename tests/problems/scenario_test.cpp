@@ -1,14 +1,14 @@
 // Scenario files: the paper examples, every class of validation error, the round trip, overrides.
 #include "problems/scenario.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"

@@ -1,9 +1,9 @@
 #include "problems/unicycle.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "problems/prediction.hpp"
 

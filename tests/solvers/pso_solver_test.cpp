@@ -3,8 +3,6 @@
 // seeds 1..5 (and more) with margin, and are fixed-seed facts, not statistical claims.
 #include "solvers/pso/pso_solver.hpp"
 
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -12,6 +10,8 @@
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
 #include "solvers/random.hpp"

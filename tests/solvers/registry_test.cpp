@@ -1,10 +1,10 @@
 // The solver registry: backend names, suggestions, and PSO specs read through it.
 #include "solvers/registry.hpp"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
 #include "solvers/pso/pso_solver.hpp"

@@ -5,11 +5,12 @@
 // Gradients and the inequality Jacobian are analytic (has_gradient() / has_inequality_jacobian()
 // are true) so that gradient-based backends can use them; PsoTestProblems checks them against
 // finite differences.
-#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "solvers/problem.hpp"
 
