@@ -1,3 +1,22 @@
+find_package(NLopt 2.7 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(pagmo CONFIG QUIET)
+option(ETDMPC_WITH_PAGMO "Build the pagmo2 backends (on when pagmo2 is found)" ${pagmo_FOUND})
+if(ETDMPC_WITH_PAGMO AND NOT pagmo_FOUND)
+  message(FATAL_ERROR "ETDMPC_WITH_PAGMO is ON but pagmo2 was not found (apt install libpagmo-dev)")
+endif()
+
+set(backend_sources pso/pso_solver.cpp nlopt/nlopt_solver.cpp ipopt/ipopt_solver.cpp)
+set(backend_deps NLopt::nlopt PkgConfig::IPOPT)
+if(ETDMPC_WITH_PAGMO)
+  list(APPEND backend_sources pagmo/pagmo_solver.cpp)
+  list(APPEND backend_deps Pagmo::pagmo)
+endif()
+
 etdmpc_library(solvers
-  SOURCES problem.cpp solver.cpp registry.cpp pso/pso_solver.cpp
-  DEPS etdmpc::common Eigen3::Eigen nlohmann_json::nlohmann_json)
+  SOURCES problem.cpp solver.cpp budget_json.cpp registry.cpp ${backend_sources}
+  DEPS etdmpc::common Eigen3::Eigen nlohmann_json::nlohmann_json ${backend_deps})
+if(ETDMPC_WITH_PAGMO)
+  target_compile_definitions(etdmpc_solvers PUBLIC ETDMPC_WITH_PAGMO=1)
+endif()

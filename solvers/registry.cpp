@@ -4,7 +4,12 @@
 #include <map>
 
 #include "common/json_reader.hpp"
+#include "solvers/ipopt/ipopt_solver.hpp"
+#include "solvers/nlopt/nlopt_solver.hpp"
 #include "solvers/pso/pso_solver.hpp"
+#ifdef ETDMPC_WITH_PAGMO
+#include "solvers/pagmo/pagmo_solver.hpp"
+#endif
 
 namespace etdmpc::solvers {
 namespace {
@@ -14,6 +19,11 @@ using Factory = std::function<std::unique_ptr<Solver>(const nlohmann::json&, con
 const std::map<std::string, Factory>& registry() {
   static const std::map<std::string, Factory> factories{
       {"pso", &make_pso_solver},
+      {"nlopt", &make_nlopt_solver},
+      {"ipopt", &make_ipopt_solver},
+#ifdef ETDMPC_WITH_PAGMO
+      {"pagmo", &make_pagmo_solver},
+#endif
   };
   return factories;
 }

@@ -12,6 +12,8 @@ endfunction()
 etdmpc_test(common_test SOURCES common/json_reader_test.cpp LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
+          solvers/nlopt_solver_test.cpp solvers/ipopt_solver_test.cpp
+          $<$<BOOL:${ETDMPC_WITH_PAGMO}>:solvers/pagmo_solver_test.cpp>
   LIBS etdmpc::solvers)
 etdmpc_test(problems_test
   SOURCES problems/unicycle_test.cpp problems/reference_trajectory_test.cpp

@@ -1,0 +1,53 @@
+#include "solvers/budget_json.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace etdmpc::solvers {
+namespace {
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+}  // namespace
+
+Budget read_budget(JsonObjectReader& reader, const Budget& defaults) {
+  Budget budget = defaults;
+  const nlohmann::json* value = reader.optional("budget");
+  if (value == nullptr) return budget;
+  JsonObjectReader b(*value, join_path(reader.path(), "budget"));
+  budget.max_evaluations = b.integer_or("evaluations", budget.max_evaluations);
+  budget.max_iterations = b.integer_or("iterations", budget.max_iterations);
+  budget.max_seconds = b.number_or("seconds", budget.max_seconds);
+  budget.target_cost = b.number_or("target", budget.target_cost);
+  b.finish();
+  if (budget.max_evaluations < 0) {
+    throw InputError(join_path(b.path(), "evaluations"),
+                     "expected a whole number >= 0 (0: unlimited), got " +
+                         std::to_string(budget.max_evaluations));
+  }
+  if (budget.max_iterations < 0) {
+    throw InputError(join_path(b.path(), "iterations"),
+                     "expected a whole number >= 0 (0: backend default), got " +
+                         std::to_string(budget.max_iterations));
+  }
+  if (budget.max_seconds < 0.0) {
+    throw InputError(join_path(b.path(), "seconds"),
+                     "expected a number >= 0 (0: unlimited), got " +
+                         number_text(budget.max_seconds));
+  }
+  return budget;
+}
+
+nlohmann::json budget_to_json(const Budget& budget) {
+  nlohmann::json out{{"evaluations", budget.max_evaluations}, {"seconds", budget.max_seconds}};
+  if (std::isfinite(budget.target_cost)) out["target"] = budget.target_cost;
+  if (budget.max_iterations > 0) out["iterations"] = budget.max_iterations;
+  return out;
+}
+
+}  // namespace etdmpc::solvers

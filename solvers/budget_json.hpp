@@ -1,0 +1,22 @@
+#pragma once
+// The "budget" object every backend's JSON spec accepts, read and written the same way:
+//   "budget": {"evaluations": N, "iterations": N, "seconds": S, "target": f}
+// Absent fields (and 0) mean "no limit of this kind"; an absent target means none.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/json_reader.hpp"
+#include "solvers/solver.hpp"
+
+namespace etdmpc::solvers {
+
+/// Reads reader's optional "budget" field over `defaults`. Throws InputError naming the field
+/// (e.g. "solver.budget.seconds") for a wrong type, a negative limit or a NaN/+inf target.
+Budget read_budget(JsonObjectReader& reader, const Budget& defaults = {});
+
+/// The budget as JSON; the "no target" default (-inf, which JSON cannot hold) and an
+/// iteration cap of 0 are left out, which read_budget reads back as the same defaults.
+nlohmann::json budget_to_json(const Budget& budget);
+
+}  // namespace etdmpc::solvers
