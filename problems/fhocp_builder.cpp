@@ -43,6 +43,8 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.weights = scenario.weights;
   d.num_agents = n_agents;
   d.zones = scenario.zones;
+  d.zone_model = scenario.zone_model;
+  d.zone_margin = scenario.zone_margin;
   d.reference = reference_nodes(scenario, t_c);
   d.others_sum.assign(static_cast<std::size_t>(d.num_nodes()), Eigen::Vector2d::Zero());
 
@@ -76,6 +78,8 @@ CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,
   d.limits = scenario.limits;
   d.weights = scenario.weights;
   d.zones = scenario.zones;
+  d.zone_model = scenario.zone_model;
+  d.zone_margin = scenario.zone_margin;
   d.reference = reference_nodes(scenario, t_c);
   for (const auto& [i, j] : scenario.edges()) {
     const AgentSpec& a = scenario.agents[i];

@@ -5,6 +5,7 @@
 #include "problems/no_fly_zone.hpp"
 #include "problems/plan_terms.hpp"
 #include "problems/prediction.hpp"
+#include "problems/zone_clearance.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -16,6 +17,19 @@ Eigen::VectorXd control_bounds(int intervals, const UnicycleLimits& limits, doub
     b[2 * k + 1] = sign * limits.omega_max;
   }
   return b;
+}
+
+/// The forward tape of one rollout and the adjoint's inputs, per thread, grown as needed: the
+/// gradient and Jacobian allocate nothing after a thread's first call at a given size.
+struct AdjointBuffers {
+  std::vector<NodeState> tape;
+  std::vector<NodeSensitivity> sensitivity;
+};
+AdjointBuffers& adjoint_buffers(int nodes) {
+  thread_local AdjointBuffers buffers;
+  buffers.tape.resize(static_cast<std::size_t>(nodes));
+  buffers.sensitivity.resize(static_cast<std::size_t>(nodes));
+  return buffers;
 }
 
 void check_size(std::size_t actual, std::size_t expected, const char* what) {
@@ -32,7 +46,12 @@ Eigen::VectorXd zero_plan(int intervals) { return Eigen::VectorXd::Zero(2 * inte
 
 LocalFhocp::LocalFhocp(LocalFhocpData data)
     : solvers::Problem(control_bounds(data.intervals, data.limits, -1.0),
-                       control_bounds(data.intervals, data.limits, +1.0), 2 * data.intervals),
+                       control_bounds(data.intervals, data.limits, +1.0),
+                       2 * data.intervals +
+                           (data.zone_model == ZoneModel::kClearanceConstraint
+                                ? clearance_constraint_count(data.intervals, data.substeps,
+                                                             data.zones.size())
+                                : 0)),
       data_(std::move(data)) {
   const auto nodes = static_cast<std::size_t>(data_.num_nodes());
   const std::size_t neighbors = data_.neighbor_offsets.size();
@@ -106,7 +125,7 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
   } else {
     terms.formation = constant_cost_;
   }
-  const bool has_zones = !data_.zones.empty();
+  const bool has_zones = uses_penalty();
   rollout_nodes(
       data_.state, x, data_.intervals, data_.delta, data_.substeps,
       [&](int node, const NodeState& s) {
@@ -138,19 +157,61 @@ LocalCostTerms LocalFhocp::cost_terms(const ConstVectorRef& x) const {
   return evaluate<true>(x.data());
 }
 
+double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient) const {
+  const int nodes = data_.num_nodes();
+  AdjointBuffers& b = adjoint_buffers(nodes);
+  rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
+  // Same terms in the same order as evaluate<false>, so the value equals cost(x).
+  double formation = constant_cost_;
+  double penalty = 0.0;
+  const bool has_zones = uses_penalty();
+  for (int n = 1; n < nodes; ++n) {
+    const NodeState& s = b.tape[n];
+    const Eigen::Vector2d p(s.px, s.py);
+    const Eigen::Vector2d r = p - targets_[n];
+    const double w = quadrature_[n] * node_weight_;
+    formation += w * r.squaredNorm();
+    NodeSensitivity g{2.0 * w * r.x(), 2.0 * w * r.y(), 0.0};
+    if (has_zones) {
+      for (const NoFlyZone& zone : data_.zones) {
+        const PenaltyAndGradient z = zone_penalty_and_gradient(s.px, s.py, s.cos_theta,
+                                                               s.sin_theta, zone, data_.weights.mu);
+        penalty += z.value;
+        g.px += z.d_px;
+        g.py += z.d_py;
+        g.theta += z.d_theta;
+      }
+    }
+    b.sensitivity[n] = g;
+  }
+  gradient.setZero();
+  rollout_adjoint(b.tape.data(), b.sensitivity.data(), nodes - 1, x.data(), data_.intervals,
+                  data_.delta, data_.substeps, gradient.data());
+  add_control_effort_gradient(x.data(), data_.intervals, data_.delta, data_.weights.gamma,
+                              data_.limits, gradient.data());
+  const double control =
+      control_effort(x.data(), data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
+  return LocalCostTerms{formation, 0.0, control, penalty}.total();
+}
+
 void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {
   airspeed_constraints(data_.state.v, x.data(), data_.intervals, data_.delta, data_.limits,
                        c.data());
+  if (num_inequalities() == 2 * data_.intervals) return;
+  AdjointBuffers& b = adjoint_buffers(data_.num_nodes());
+  rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
+  clearance_constraints(b.tape.data(), data_.num_nodes() - 1, data_.zones, data_.zone_margin,
+                        c.data() + 2 * data_.intervals);
 }
 
-void LocalFhocp::inequality_jacobian(const ConstVectorRef&, MatrixRef jacobian) const {
+void LocalFhocp::inequality_jacobian(const ConstVectorRef& x, MatrixRef jacobian) const {
   jacobian.setZero();
-  for (int k = 0; k < data_.intervals; ++k) {
-    for (int l = 0; l <= k; ++l) {
-      jacobian(2 * k, 2 * l) = -data_.delta;
-      jacobian(2 * k + 1, 2 * l) = data_.delta;
-    }
-  }
+  airspeed_jacobian(data_.intervals, data_.delta, jacobian.topRows(2 * data_.intervals));
+  if (num_inequalities() == 2 * data_.intervals) return;
+  AdjointBuffers& b = adjoint_buffers(data_.num_nodes());
+  rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
+  clearance_jacobian(b.tape.data(), x.data(), data_.intervals, data_.delta, data_.substeps,
+                     data_.zones, jacobian.bottomRows(num_inequalities() - 2 * data_.intervals));
 }
 
 std::vector<UnicycleState<double>> LocalFhocp::predicted_states(const ConstVectorRef& x) const {

@@ -5,7 +5,11 @@
 //         + gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds   (our control term; DESIGN.md)
 //         + sum over prediction nodes and zones of the penalty (28)-(29),
 // subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
-// within an interval), written as c(x) <= 0.
+// within an interval), written as c(x) <= 0. With ZoneModel::kClearanceConstraint the penalty is
+// replaced by the constraints of zone_clearance.hpp, after the 2K airspeed rows.
+//
+// The gradient and the constraint Jacobian are exact: a discrete adjoint (reverse sweep) of the
+// closed-form propagation, see rollout_adjoint in prediction.hpp.
 //
 // Everything that does not depend on the decision variables (neighbours' estimated positions,
 // the sum of the other agents' estimated positions for the centroid term, the reference) is
@@ -37,6 +41,8 @@ struct LocalFhocpData {
   std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
   std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d
   std::vector<NoFlyZone> zones;
+  ZoneModel zone_model = ZoneModel::kPaperPenalty;
+  double zone_margin = 0.0;  ///< m, for ZoneModel::kClearanceConstraint
 
   int num_nodes() const { return intervals * substeps + 1; }
 };
@@ -56,6 +62,8 @@ class LocalFhocp final : public solvers::Problem {
   explicit LocalFhocp(LocalFhocpData data);
 
   double cost(const ConstVectorRef& x) const override;
+  bool has_gradient() const override { return true; }
+  double cost_and_gradient(const ConstVectorRef& x, VectorRef gradient) const override;
   void inequalities(const ConstVectorRef& x, VectorRef c) const override;
   bool has_inequality_jacobian() const override { return true; }
   void inequality_jacobian(const ConstVectorRef& x, MatrixRef jacobian) const override;
@@ -67,8 +75,14 @@ class LocalFhocp final : public solvers::Problem {
   std::vector<UnicycleState<double>> predicted_states(const ConstVectorRef& x) const;
 
   const LocalFhocpData& data() const { return data_; }
+  /// How the gradient is computed, for records.
+  static constexpr const char* kGradientMethod = "discrete-adjoint";
 
  private:
+  bool uses_penalty() const {
+    return data_.zone_model == ZoneModel::kPaperPenalty && !data_.zones.empty();
+  }
+
   template <bool kSplit>
   LocalCostTerms evaluate(const double* x) const;
 

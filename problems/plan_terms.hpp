@@ -1,5 +1,7 @@
 #pragma once
 // Terms of a FHOCP that depend on one agent's plan alone, shared by Problem 1 and Problem 2.
+#include <Eigen/Core>
+
 #include "problems/unicycle.hpp"
 
 namespace etdmpc::problems {
@@ -17,6 +19,19 @@ inline double control_effort(const double* controls, int intervals, double delta
   return gamma * delta * effort;
 }
 
+/// Adds the gradient of control_effort to gradient[0 .. 2K).
+inline void add_control_effort_gradient(const double* controls, int intervals, double delta,
+                                        double gamma, const UnicycleLimits& limits,
+                                        double* gradient) {
+  if (gamma == 0.0) return;
+  const double wa = 2.0 * gamma * delta / (limits.a_max * limits.a_max);
+  const double ww = 2.0 * gamma * delta / (limits.omega_max * limits.omega_max);
+  for (int k = 0; k < intervals; ++k) {
+    gradient[2 * k] += wa * controls[2 * k];
+    gradient[2 * k + 1] += ww * controls[2 * k + 1];
+  }
+}
+
 /// The airspeed bounds (26) as 2K values c <= 0: [v_min - v_1, v_1 - v_max, ...]. v is linear
 /// within an interval, so its values at interval ends are the whole constraint.
 inline void airspeed_constraints(double v0, const double* controls, int intervals, double delta,
@@ -26,6 +41,21 @@ inline void airspeed_constraints(double v0, const double* controls, int interval
     v += controls[2 * k] * delta;
     c[2 * k] = limits.v_min - v;
     c[2 * k + 1] = v - limits.v_max;
+  }
+}
+
+}  // namespace etdmpc::problems
+
+namespace etdmpc::problems {
+
+/// The (constant) Jacobian of airspeed_constraints, 2K x 2K, written over a zeroed block:
+/// v after interval k is v0 + delta (a_0 + ... + a_k).
+inline void airspeed_jacobian(int intervals, double delta, Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  for (int k = 0; k < intervals; ++k) {
+    for (int l = 0; l <= k; ++l) {
+      jacobian(2 * k, 2 * l) = -delta;
+      jacobian(2 * k + 1, 2 * l) = delta;
+    }
   }
 }
 

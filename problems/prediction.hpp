@@ -53,6 +53,35 @@ inline void rollout_nodes(const UnicycleState<double>& z0, const double* control
   }
 }
 
+/// dJ/d(px, py, theta) at one prediction node: what a cost or constraint tells the adjoint.
+struct NodeSensitivity {
+  double px = 0.0, py = 0.0, theta = 0.0;
+};
+
+/// The discrete adjoint of rollout_nodes (exact gradient, reverse mode). `nodes[0..last]` are
+/// the states rollout_nodes produced (nodes[0] = z0 with cos/sin of its heading),
+/// `sensitivities[1..last]` are dJ/d(px, py, theta) at those nodes ([0] is not read: node 0 does
+/// not depend on the controls), and nodes after `last` are taken to have none. Adds dJ/du to
+/// gradient[0 .. 2K). O(last), allocates nothing.
+///
+/// Per sub-step n (node n-1 -> n, control (a, omega) of its interval, h = delta/substeps):
+///   p_n = p_{n-1} + R(theta_{n-1}) [v_{n-1} h (c1, s1) + a h^2 (c2, s2)](phi = omega h),
+///   theta_n = theta_{n-1} + omega h,  v_n = v_{n-1} + a h,
+/// so with lambda_p, lambda_theta, lambda_v the adjoints of node n's state:
+///   lambda_theta(n-1) = lambda_theta(n) + lambda_p . J (p_n - p_{n-1})   (J: +90 degrees)
+///   lambda_v(n-1)     = lambda_v(n) + lambda_p . R h (c1, s1)
+///   dJ/da     += lambda_v(n) h + lambda_p . R h^2 (c2, s2)
+///   dJ/domega += lambda_theta(n) h + lambda_p . R h^2 [v (-s2, c2) + a h (-s3, c3)],
+/// using d/dphi (c1, s1) = (-s2, c2) and d/dphi (c2, s2) = (-s3, c3).
+void rollout_adjoint(const NodeState* nodes, const NodeSensitivity* sensitivities, int last,
+                     const double* controls, int intervals, double delta, int substeps,
+                     double* gradient);
+
+/// Node states 0 .. K*substeps, node 0 = z0 (with its heading's cos/sin): the forward tape the
+/// adjoint reads. `out` must hold K*substeps + 1 entries.
+void rollout_tape(const UnicycleState<double>& z0, const double* controls, int intervals,
+                  double delta, int substeps, NodeState* out);
+
 /// Positions at nodes 0 .. K*substeps (node 0 = z0's position): what neighbours' estimated
 /// trajectories look like to the local FHOCP.
 std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, const double* controls,

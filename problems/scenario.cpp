@@ -137,6 +137,16 @@ std::vector<NoFlyZone> read_zones(const json* value) {
   return zones;
 }
 
+ZoneModel read_zone_model(JsonObjectReader& top) {
+  const std::string name = top.string_or("zone_model", "paper-penalty");
+  for (ZoneModel m : {ZoneModel::kPaperPenalty, ZoneModel::kClearanceConstraint}) {
+    if (name == to_string(m)) return m;
+  }
+  const std::vector<std::string> known{"paper-penalty", "clearance-constraint"};
+  fail("zone_model", "unknown zone model \"", name, "\"", suggest(name, known),
+       "; expected \"paper-penalty\" (the penalty (28)-(29)) or \"clearance-constraint\"");
+}
+
 FormationWeights read_weights(const json& value, bool has_zones) {
   auto r = open_object(value, "weights", {"alpha", "beta", "mu", "gamma"});
   FormationWeights w;
@@ -480,7 +490,8 @@ Scenario scenario_from_json(const json& document) {
   auto top = open_object(
       document, "",
       {"schema", "name", "description", "agents", "desired_offsets", "reference", "zones",
-       "weights", "limits", "timing", "solver", "seed", "controller", "trigger", "variants"});
+       "zone_model", "zone_margin", "weights", "limits", "timing", "solver", "seed", "controller",
+       "trigger", "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }
@@ -491,7 +502,12 @@ Scenario scenario_from_json(const json& document) {
   s.limits = read_limits(top.value("limits"));
   s.timing = read_timing(top.value("timing"));
   s.zones = read_zones(top.optional("zones"));
-  s.weights = read_weights(top.value("weights"), !s.zones.empty());
+  s.zone_model = read_zone_model(top);
+  s.zone_margin = top.number_or("zone_margin", 0.0);
+  if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
+  // mu is required only where the penalty (28) is what keeps UAVs out of the zones.
+  s.weights = read_weights(top.value("weights"),
+                           !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
   s.reference = reference_from_json(top.value("reference"), "reference");
   resolve_neighbors(s, read_agents(top.value("agents"), s));
   check_topology(s);
@@ -505,6 +521,10 @@ Scenario scenario_from_json(const json& document) {
   const json* variants = top.optional("variants");
   s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
   return s;
+}
+
+std::string to_string(ZoneModel model) {
+  return model == ZoneModel::kClearanceConstraint ? "clearance-constraint" : "paper-penalty";
 }
 
 Scenario read_scenario_file(const std::string& file_name) {
@@ -535,6 +555,8 @@ json to_json(const Scenario& s) {
   for (const NoFlyZone& z : s.zones) {
     zones.push_back({{"center", vec_json(z.center)}, {"radius", z.radius}, {"d_safe", z.d_safe}});
   }
+  out["zone_model"] = to_string(s.zone_model);
+  out["zone_margin"] = s.zone_margin;
   const FormationWeights& w = s.weights;
   out["weights"] = {{"alpha", w.alpha}, {"beta", w.beta}, {"mu", w.mu}, {"gamma", w.gamma}};
   const UnicycleLimits& l = s.limits;

@@ -39,6 +39,14 @@ struct NoFlyZone {
   double d_safe = 0.0;               ///< safe distance from the centre, m (>= R)
 };
 
+/// How the local and central FHOCPs keep UAVs out of the zones.
+enum class ZoneModel {
+  kPaperPenalty,         ///< the penalty (28)-(29) in the cost (discontinuous where D switches)
+  kClearanceConstraint,  ///< ||p - centre|| >= R + margin at every prediction sub-step, c(x) <= 0
+};
+/// "paper-penalty" / "clearance-constraint".
+std::string to_string(ZoneModel model);
+
 /// Weights of the running cost (21)/(16), the penalty (28) and our control-effort term.
 struct FormationWeights {
   double alpha = 1.0;  ///< relative-position term
@@ -73,6 +81,8 @@ struct Scenario {
   std::vector<DesiredOffset> non_edge_offsets;
   ReferenceTrajectory reference;
   std::vector<NoFlyZone> zones;
+  ZoneModel zone_model = ZoneModel::kPaperPenalty;
+  double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;

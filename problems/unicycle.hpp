@@ -102,6 +102,44 @@ IntervalCoefficients<T> interval_coefficients(const T& phi) {
   return k;
 }
 
+/// The second moment c3 + i s3 = integral_0^1 u^2 exp(i phi u) du, which the exact gradient
+/// needs: d/dphi (c1 + i s1) = i (c2 + i s2) and d/dphi (c2 + i s2) = i (c3 + i s3). Series for
+/// |phi| < kSeriesLimit (c3 = sum (-1)^n phi^2n / ((2n)! (2n+3)),
+/// s3 = phi sum (-1)^n phi^2n / ((2n+1)! (2n+4))), otherwise by parts:
+/// c3 = (sin phi - 2 s2) / phi, s3 = (2 c2 - cos phi) / phi.
+struct SecondMoment {
+  double c3, s3;
+};
+
+namespace detail {
+struct SecondMomentTable {
+  double c3[kSeriesTerms], s3[kSeriesTerms];
+};
+constexpr SecondMomentTable make_second_moment_table() {
+  SecondMomentTable t{};
+  for (int n = 0; n < kSeriesTerms; ++n) {
+    const double sign = (n % 2 == 0) ? 1.0 : -1.0;
+    t.c3[n] = sign / (factorial(2 * n) * (2 * n + 3));
+    t.s3[n] = sign / (factorial(2 * n + 1) * (2 * n + 4));
+  }
+  return t;
+}
+inline constexpr SecondMomentTable kSecondMoment = make_second_moment_table();
+}  // namespace detail
+
+inline SecondMoment interval_second_moment(double phi, const IntervalCoefficients<double>& k) {
+  if (std::abs(phi) < kSeriesLimit) {
+    const double q = phi * phi;
+    double c3 = 0.0, s3 = 0.0;
+    for (int n = detail::kSeriesTerms - 1; n >= 0; --n) {
+      c3 = c3 * q + detail::kSecondMoment.c3[n];
+      s3 = s3 * q + detail::kSecondMoment.s3[n];
+    }
+    return {c3, s3 * phi};
+  }
+  return {(k.sin_phi - 2.0 * k.s2) / phi, (2.0 * k.c2 - k.cos_phi) / phi};
+}
+
 /// Exact propagation of (1) over `t` seconds with constant control u.
 template <typename T>
 UnicycleState<T> propagate(const UnicycleState<T>& z, const UnicycleControl<T>& u, double t) {

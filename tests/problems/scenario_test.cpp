@@ -527,3 +527,29 @@ TEST(ScenarioOverride, ApplyOverridesAppliesEveryEntry) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ScenarioZoneModel, DefaultIsThePenaltyAndTheConstraintModelReadsBack) {
+  EXPECT_EQ(pr::scenario_from_json(example_document(3)).zone_model,
+            pr::ZoneModel::kPaperPenalty);
+  json d = with(example_document(3), "zone_model=clearance-constraint");
+  d = with(d, "zone_margin=50");
+  const pr::Scenario s = pr::scenario_from_json(d);
+  EXPECT_EQ(s.zone_model, pr::ZoneModel::kClearanceConstraint);
+  EXPECT_EQ(s.zone_margin, 50.0);
+  const pr::Scenario back = pr::scenario_from_json(pr::to_json(s));
+  EXPECT_EQ(back.zone_model, pr::ZoneModel::kClearanceConstraint);
+  EXPECT_EQ(back.zone_margin, 50.0);
+  // mu is not needed when the constraints keep UAVs out.
+  d.at("weights").erase("mu");
+  EXPECT_NO_THROW(pr::scenario_from_json(d));
+}
+
+TEST(ScenarioZoneModel, BadModelAndNegativeMarginNameTheirField) {
+  expect_error(with(example_document(3), "zone_model=clearance-constrain"), "zone_model",
+               {"unknown zone model", "did you mean \"clearance-constraint\""});
+  expect_error(with(example_document(3), "zone_margin=-1"), "zone_margin", {"negative"});
+}
+
+}  // namespace
