@@ -9,6 +9,7 @@
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "mpc/closed_loop.hpp"
+#include "mpc/fhocp_capture.hpp"
 #include "mpc/run_record.hpp"
 
 namespace etdmpc::apps {
@@ -24,6 +25,8 @@ struct RunOptions {
   std::vector<std::string> overrides;
   int threads = 1;
   std::string out;
+  std::string capture;
+  int capture_every = 1;
 };
 
 void run(const RunOptions& o) {
@@ -52,6 +55,16 @@ void run(const RunOptions& o) {
       std::fprintf(stderr, "\r  instant %d/%d", done, total);
       if (done == total) std::fprintf(stderr, "\r%*s\r", 24, "");
     };
+  }
+  if (o.capture_every < 1) throw InputError("--capture-every", "expected a whole number >= 1");
+  if (!o.capture.empty()) {
+    if (options.controller == mpc::ControllerKind::kCentralized) {
+      throw InputError("--capture", "captures local FHOCPs (Problem 2); the centralized "
+                                    "controller solves none (use distributed or event)");
+    }
+    options.on_local_solve =
+        mpc::capture_callback(scenario, options.controller, options.make_solver()->settings(),
+                              scenario.seed, o.capture, o.capture_every);
   }
   const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, options);
   const nlohmann::json record = mpc::make_run_record(scenario, options, result);
@@ -90,6 +103,11 @@ void add_run_command(CLI::App& app) {
                   "Agents solved in parallel per instant (default 1)");
   cmd->add_option("--out", options.out,
                   "Record file (default results/<scenario>[-<variant>]-<controller>.json)");
+  cmd->add_option("--capture", options.capture,
+                  "Save the local FHOCPs the loop solves into this folder (etdmpc.fhocp/1 JSON, "
+                  "see docs/fhocp-format.md)");
+  cmd->add_option("--capture-every", options.capture_every,
+                  "With --capture: only the solves of every k-th instant (default 1: all)");
   cmd->callback([] { run(options); });
 }
 

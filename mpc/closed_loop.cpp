@@ -78,6 +78,9 @@ class AgentStepper {
       request.seed = solvers::stream_seed(options_.seed, static_cast<std::uint64_t>(i),
                                           static_cast<std::uint64_t>(c));
       const solvers::Result result = solver.solve(problem, request);
+      if (options_.on_local_solve) {
+        options_.on_local_solve({i, c, t, rec.trigger, problem, request, result});
+      }
       rec.solved = true;
       record_solve(rec, result);
       if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {

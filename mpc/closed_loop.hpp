@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mpc/trigger.hpp"
+#include "problems/local_fhocp.hpp"
 #include "problems/scenario.hpp"
 #include "solvers/solver.hpp"
 
@@ -28,6 +29,17 @@ enum class ControllerKind { kCentralized, kDistributed, kEvent };
 std::string to_string(ControllerKind kind);
 /// Throws InputError at `path` (with a suggestion) for an unknown name.
 ControllerKind controller_from_string(const std::string& name, const std::string& path);
+
+/// One local solve, as the loop saw it (for capture into an FHOCP library).
+struct LocalSolveEvent {
+  int agent = 0;    ///< index into Scenario::agents
+  int instant = 0;  ///< c, t_c = c * delta
+  double t = 0.0;
+  const std::string& trigger;  ///< the condition that decided ("initial", "always", "E4", ...)
+  const problems::LocalFhocp& problem;
+  const solvers::SolveRequest& request;
+  const solvers::Result& result;
+};
 
 /// Makes one solver per agent (and one for the centralised problem).
 using SolverFactory = std::function<std::unique_ptr<solvers::Solver>()>;
@@ -40,6 +52,9 @@ struct ClosedLoopOptions {
   int threads = 1;  ///< agents solved in parallel within an instant
   /// Called after each instant with (instant, instants): progress reporting.
   std::function<void(int, int)> on_instant;
+  /// Called after every local solve (distributed and event controllers), on the solving thread:
+  /// must be safe to call concurrently for different agents.
+  std::function<void(const LocalSolveEvent&)> on_local_solve;
 };
 
 /// One agent at one update instant.

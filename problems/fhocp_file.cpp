@@ -1,0 +1,266 @@
+#include "problems/fhocp_file.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "common/json_reader.hpp"
+
+namespace etdmpc::problems {
+namespace {
+
+using nlohmann::json;
+
+json vec_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
+
+json track_json(const std::vector<Eigen::Vector2d>& track) {
+  json out = json::array();
+  for (const auto& p : track) out.push_back(vec_json(p));
+  return out;
+}
+
+json vector_json(const Eigen::VectorXd& x) {
+  json out = json::array();
+  for (Eigen::Index i = 0; i < x.size(); ++i) out.push_back(x[i]);
+  return out;
+}
+
+Eigen::Vector2d read_pair(const json& value, const std::string& path) {
+  const json& array = expect_array(value, path);
+  if (array.size() != 2) {
+    throw InputError(path, "expected [x, y], got " + std::to_string(array.size()) + " numbers");
+  }
+  return {expect_finite_number(array[0], index_path(path, 0)),
+          expect_finite_number(array[1], index_path(path, 1))};
+}
+
+std::vector<Eigen::Vector2d> read_track(const json& value, const std::string& path,
+                                        std::size_t nodes) {
+  const json& array = expect_array(value, path);
+  if (array.size() != nodes) {
+    throw InputError(path, "expected " + std::to_string(nodes) + " [x, y] samples (K*substeps + 1)" +
+                               ", got " + std::to_string(array.size()));
+  }
+  std::vector<Eigen::Vector2d> track;
+  track.reserve(nodes);
+  for (std::size_t n = 0; n < nodes; ++n) track.push_back(read_pair(array[n], index_path(path, n)));
+  return track;
+}
+
+Eigen::VectorXd read_vector(const json& value, const std::string& path, Eigen::Index size) {
+  const json& array = expect_array(value, path);
+  if (static_cast<Eigen::Index>(array.size()) != size) {
+    throw InputError(path, "expected " + std::to_string(size) + " numbers, got " +
+                               std::to_string(array.size()));
+  }
+  Eigen::VectorXd x(size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    x[i] = expect_finite_number(array[static_cast<std::size_t>(i)],
+                                index_path(path, static_cast<std::size_t>(i)));
+  }
+  return x;
+}
+
+int read_positive_int(JsonObjectReader& r, std::string_view key) {
+  const std::int64_t v = r.integer(key);
+  if (v < 1 || v > 100000) {
+    throw InputError(join_path(r.path(), key), "expected a whole number in 1..100000, got " +
+                                                   std::to_string(v));
+  }
+  return static_cast<int>(v);
+}
+
+double read_positive(JsonObjectReader& r, std::string_view key) {
+  const double v = r.number(key);
+  if (!(v > 0.0)) {
+    throw InputError(join_path(r.path(), key), "expected a number > 0, got " + std::to_string(v));
+  }
+  return v;
+}
+
+double read_non_negative(JsonObjectReader& r, std::string_view key) {
+  const double v = r.number(key);
+  if (v < 0.0) {
+    throw InputError(join_path(r.path(), key), "expected a number >= 0, got " + std::to_string(v));
+  }
+  return v;
+}
+
+json known_json(const KnownPoint& p) {
+  return {{"x", vector_json(p.x)}, {"cost", p.cost}, {"found_by", p.found_by}};
+}
+
+KnownPoint read_known(const json& value, const std::string& path, const LocalFhocp& problem) {
+  JsonObjectReader r(value, path);
+  KnownPoint p;
+  p.x = read_vector(r.value("x"), join_path(path, "x"), problem.dimension());
+  p.cost = r.number("cost");
+  p.found_by = r.string("found_by");
+  r.finish();
+  for (Eigen::Index i = 0; i < p.x.size(); ++i) {
+    if (p.x[i] < problem.lower()[i] || p.x[i] > problem.upper()[i]) {
+      throw InputError(index_path(join_path(path, "x"), static_cast<std::size_t>(i)),
+                       "outside the control bounds");
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+json to_json(const LocalFhocpData& d) {
+  json neighbors = json::array();
+  for (std::size_t j = 0; j < d.neighbor_offsets.size(); ++j) {
+    neighbors.push_back({{"offset", vec_json(d.neighbor_offsets[j])},
+                         {"positions", track_json(d.neighbor_positions[j])}});
+  }
+  json zones = json::array();
+  for (const NoFlyZone& z : d.zones) {
+    zones.push_back({{"center", vec_json(z.center)}, {"radius", z.radius}, {"d_safe", z.d_safe}});
+  }
+  json out;
+  out["t_c"] = d.t_c;
+  out["state"] = {{"px", d.state.px}, {"py", d.state.py}, {"theta", d.state.theta},
+                  {"v", d.state.v}};
+  out["intervals"] = d.intervals;
+  out["delta"] = d.delta;
+  out["substeps"] = d.substeps;
+  out["limits"] = {{"a_max", d.limits.a_max},
+                   {"omega_max", d.limits.omega_max},
+                   {"v_min", d.limits.v_min},
+                   {"v_max", d.limits.v_max}};
+  out["weights"] = {{"alpha", d.weights.alpha},
+                    {"beta", d.weights.beta},
+                    {"mu", d.weights.mu},
+                    {"gamma", d.weights.gamma}};
+  out["num_agents"] = d.num_agents;
+  out["neighbors"] = neighbors;
+  out["others_sum"] = track_json(d.others_sum);
+  out["reference"] = track_json(d.reference);
+  out["zones"] = zones;
+  out["zone_model"] = to_string(d.zone_model);
+  out["zone_margin"] = d.zone_margin;
+  return out;
+}
+
+LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& path) {
+  JsonObjectReader r(value, path);
+  LocalFhocpData d;
+  d.t_c = r.number("t_c");
+  {
+    JsonObjectReader s(r.value("state"), join_path(path, "state"));
+    d.state = {s.number("px"), s.number("py"), s.number("theta"), s.number("v")};
+    s.finish();
+  }
+  d.intervals = read_positive_int(r, "intervals");
+  d.delta = read_positive(r, "delta");
+  d.substeps = read_positive_int(r, "substeps");
+  {
+    JsonObjectReader l(r.value("limits"), join_path(path, "limits"));
+    d.limits = {read_positive(l, "a_max"), read_positive(l, "omega_max"), l.number("v_min"),
+                l.number("v_max")};
+    l.finish();
+  }
+  {
+    JsonObjectReader w(r.value("weights"), join_path(path, "weights"));
+    d.weights = {read_non_negative(w, "alpha"), read_non_negative(w, "beta"),
+                 read_non_negative(w, "mu"), read_non_negative(w, "gamma")};
+    w.finish();
+  }
+  d.num_agents = read_positive_int(r, "num_agents");
+  const auto nodes = static_cast<std::size_t>(d.num_nodes());
+  const std::string neighbors_path = join_path(path, "neighbors");
+  const json& neighbors = expect_array(r.value("neighbors"), neighbors_path);
+  for (std::size_t j = 0; j < neighbors.size(); ++j) {
+    const std::string p = index_path(neighbors_path, j);
+    JsonObjectReader n(neighbors[j], p);
+    d.neighbor_offsets.push_back(read_pair(n.value("offset"), join_path(p, "offset")));
+    d.neighbor_positions.push_back(read_track(n.value("positions"), join_path(p, "positions"), nodes));
+    n.finish();
+  }
+  d.others_sum = read_track(r.value("others_sum"), join_path(path, "others_sum"), nodes);
+  d.reference = read_track(r.value("reference"), join_path(path, "reference"), nodes);
+  const std::string zones_path = join_path(path, "zones");
+  const json& zones = expect_array(r.value("zones"), zones_path);
+  for (std::size_t k = 0; k < zones.size(); ++k) {
+    const std::string p = index_path(zones_path, k);
+    JsonObjectReader z(zones[k], p);
+    NoFlyZone zone;
+    zone.center = read_pair(z.value("center"), join_path(p, "center"));
+    zone.radius = read_positive(z, "radius");
+    zone.d_safe = z.number("d_safe");
+    z.finish();
+    if (zone.d_safe < zone.radius) throw InputError(join_path(p, "d_safe"), "less than radius");
+    d.zones.push_back(zone);
+  }
+  const std::string model = r.string("zone_model");
+  if (model == to_string(ZoneModel::kPaperPenalty)) {
+    d.zone_model = ZoneModel::kPaperPenalty;
+  } else if (model == to_string(ZoneModel::kClearanceConstraint)) {
+    d.zone_model = ZoneModel::kClearanceConstraint;
+  } else {
+    throw InputError(join_path(path, "zone_model"),
+                     "expected \"paper-penalty\" or \"clearance-constraint\", got \"" + model +
+                         "\"");
+  }
+  d.zone_margin = read_non_negative(r, "zone_margin");
+  r.finish();
+  if (!(d.limits.v_max > d.limits.v_min)) {
+    throw InputError(join_path(path, "limits.v_max"), "must be greater than limits.v_min");
+  }
+  return d;
+}
+
+json to_json(const FhocpFile& f) {
+  json out;
+  out["schema"] = kFhocpSchema;
+  out["name"] = f.name;
+  out["origin"] = f.origin.is_null() ? json::object() : f.origin;
+  out["problem"] = to_json(f.data);
+  out["start"] = vector_json(f.start);
+  out["recorded"] = known_json(f.recorded);
+  out["best_known"] = known_json(f.best_known);
+  return out;
+}
+
+FhocpFile fhocp_file_from_json(const json& document, const std::string& source) {
+  JsonObjectReader r(document, source);
+  const std::string schema = r.string("schema");
+  if (schema != kFhocpSchema) {
+    throw InputError(join_path(source, "schema"), "\"" + schema + "\" is not supported; expected \"" +
+                                                      std::string(kFhocpSchema) + "\"");
+  }
+  FhocpFile f;
+  f.name = r.string("name");
+  f.origin = r.value("origin");
+  if (!f.origin.is_object()) throw InputError(join_path(source, "origin"), "expected an object");
+  f.data = local_fhocp_data_from_json(r.value("problem"), join_path(source, "problem"));
+  const LocalFhocp problem(f.data);
+  f.start = read_vector(r.value("start"), join_path(source, "start"), problem.dimension());
+  f.recorded = read_known(r.value("recorded"), join_path(source, "recorded"), problem);
+  f.best_known = read_known(r.value("best_known"), join_path(source, "best_known"), problem);
+  r.finish();
+  return f;
+}
+
+FhocpFile read_fhocp_file(const std::string& file_name) {
+  return fhocp_file_from_json(read_json_file(file_name), file_name);
+}
+
+std::vector<std::string> fhocp_files_in(const std::string& directory) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!fs::is_directory(directory, error)) {
+    throw InputError(directory, "not a directory (expected a folder of FHOCP .json files)");
+  }
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") {
+      files.push_back(entry.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(directory, "holds no .json files");
+  return files;
+}
+
+}  // namespace etdmpc::problems
