@@ -22,6 +22,10 @@ endif()
 if(ETDMPC_SANITIZE)
   target_compile_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting malloc's alignment and frees through its own aligned
+  # allocator; libpagmo (built without ASan) allocates the Eigen members of cmaes/xnes with plain
+  # malloc, so the two would disagree. Tell Eigen that malloc is aligned, as it is on glibc.
+  target_compile_definitions(etdmpc_warnings INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

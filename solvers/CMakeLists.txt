@@ -1,4 +1,6 @@
-find_package(NLopt 2.7 REQUIRED CONFIG)
+# Debian ships two NLopt configs exporting NLopt::nlopt: prefer libnlopt_cxx, which adds the
+# algorithms written in C++ (GN_AGS, GD_STOGO, GD_STOGO_RAND) to the plain C library.
+find_package(NLopt 2.7 REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(pagmo CONFIG QUIET)
@@ -8,14 +10,14 @@ if(ETDMPC_WITH_PAGMO AND NOT pagmo_FOUND)
 endif()
 
 set(backend_sources pso/pso_solver.cpp nlopt/nlopt_solver.cpp ipopt/ipopt_solver.cpp)
-set(backend_deps NLopt::nlopt PkgConfig::IPOPT)
+set(backend_deps ${NLOPT_LIBRARIES} PkgConfig::IPOPT)  # NLopt::nlopt_cxx or NLopt::nlopt
 if(ETDMPC_WITH_PAGMO)
   list(APPEND backend_sources pagmo/pagmo_solver.cpp)
   list(APPEND backend_deps Pagmo::pagmo)
 endif()
 
 etdmpc_library(solvers
-  SOURCES problem.cpp solver.cpp budget_json.cpp derivatives.cpp registry.cpp ${backend_sources}
+  SOURCES problem.cpp solver.cpp budget_json.cpp derivatives.cpp traced_problem.cpp registry.cpp ${backend_sources}
   DEPS etdmpc::common Eigen3::Eigen nlohmann_json::nlohmann_json ${backend_deps})
 if(ETDMPC_WITH_PAGMO)
   target_compile_definitions(etdmpc_solvers PUBLIC ETDMPC_WITH_PAGMO=1)

@@ -36,9 +36,8 @@ Budget read_budget(JsonObjectReader& reader, const Budget& defaults) {
                          std::to_string(budget.max_iterations));
   }
   if (budget.max_seconds < 0.0) {
-    throw InputError(join_path(b.path(), "seconds"),
-                     "expected a number >= 0 (0: unlimited), got " +
-                         number_text(budget.max_seconds));
+    throw InputError(join_path(b.path(), "seconds"), "expected a number >= 0 (0: unlimited), got " +
+                                                         number_text(budget.max_seconds));
   }
   return budget;
 }

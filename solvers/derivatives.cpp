@@ -59,19 +59,17 @@ void inequality_jacobian(const Problem& problem, const Problem::ConstVectorRef& 
     problem.inequality_jacobian(x, jacobian);
     return;
   }
-  forward_difference_jacobian(problem, x, c_at_x, jacobian, scratch,
-                              [&](const Eigen::VectorXd& xp, Problem::VectorRef out) {
-                                problem.inequalities(xp, out);
-                              });
+  forward_difference_jacobian(
+      problem, x, c_at_x, jacobian, scratch,
+      [&](const Eigen::VectorXd& xp, Problem::VectorRef out) { problem.inequalities(xp, out); });
 }
 
 void equality_jacobian(const Problem& problem, const Problem::ConstVectorRef& x,
                        const Problem::ConstVectorRef& d_at_x, Problem::MatrixRef jacobian,
                        Problem::VectorRef scratch) {
-  forward_difference_jacobian(problem, x, d_at_x, jacobian, scratch,
-                              [&](const Eigen::VectorXd& xp, Problem::VectorRef out) {
-                                problem.equalities(xp, out);
-                              });
+  forward_difference_jacobian(
+      problem, x, d_at_x, jacobian, scratch,
+      [&](const Eigen::VectorXd& xp, Problem::VectorRef out) { problem.equalities(xp, out); });
 }
 
 }  // namespace etdmpc::solvers

@@ -1,11 +1,818 @@
 #include "solvers/ipopt/ipopt_solver.hpp"
 
-#include "common/input_error.hpp"
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include <IpIpoptApplication.hpp>
+#include <IpJournalist.hpp>
+#include <IpTNLP.hpp>
+
+#include "common/json_reader.hpp"
+#include "solvers/budget_json.hpp"
+#include "solvers/derivatives.hpp"
 
 namespace etdmpc::solvers {
+namespace {
 
-std::unique_ptr<Solver> make_ipopt_solver(const nlohmann::json&, const std::string& path) {
-  throw InputError(path, "the ipopt backend is not written yet");
+using Clock = std::chrono::steady_clock;
+using Ipopt::Index;
+using Ipopt::Number;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Beyond Ipopt's nlp_lower_bound_inf / nlp_upper_bound_inf (-1e19 / 1e19): "no bound".
+constexpr double kIpoptNoBound = 2e19;
+/// Ipopt's own max_iter default, used when budget.iterations is 0.
+constexpr std::int64_t kDefaultMaxIterations = 3000;
+/// Ipopt's error lines kept in Result::message at most (they can be long option dumps).
+constexpr std::size_t kMaxLogInMessage = 400;
+
+const std::vector<std::string> kHessians{"limited-memory", "exact"};
+const std::vector<std::string> kMuStrategies{"adaptive", "monotone"};
+// Debian's Ipopt 3.11 has MUMPS compiled in; the HSL solvers would need a libhsl.so that is not
+// installed, and a failed load prints to stdout, so only "mumps" is accepted.
+const std::vector<std::string> kLinearSolvers{"mumps"};
+
+/// Ipopt 3.11's MUMPS interface is not thread-safe (MUMPS and its MPI stub keep global state):
+/// one Ipopt run at a time in this process.
+std::mutex& ipopt_run_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string list;
+  for (const auto& name : names) {
+    if (!list.empty()) list += ", ";
+    list += '"';
+    list += name;
+    list += '"';
+  }
+  return list;
+}
+
+bool contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::string unknown_choice(const std::string& what, const std::string& value,
+                           const std::vector<std::string>& choices) {
+  std::string message = "unknown ";
+  message += what;
+  message += " \"";
+  message += value;
+  message += '"';
+  const std::string near = nearest_name(value, choices);
+  if (!near.empty()) {
+    message += "; did you mean \"";
+    message += near;
+    message += "\"?";
+  }
+  message += " (expected one of ";
+  message += quoted_list(choices);
+  message += ')';
+  return message;
+}
+
+struct SettingError {
+  std::string field;
+  std::string message;
+};
+
+std::optional<SettingError> positive_error(const char* field, double value) {
+  if (std::isfinite(value) && value > 0.0) return std::nullopt;
+  return SettingError{field, "expected a finite number > 0, got " + number_text(value)};
+}
+
+std::optional<SettingError> first_invalid(const IpoptSettings& s) {
+  if (s.hessian == "exact") {
+    return SettingError{"hessian",
+                        "\"exact\" is not available: the Problem interface has no second "
+                        "derivatives (no Hessian of the Lagrangian); use \"limited-memory\""};
+  }
+  if (s.hessian != "limited-memory") {
+    return SettingError{"hessian", unknown_choice("Hessian", s.hessian, {"limited-memory"})};
+  }
+  if (auto e = positive_error("tol", s.tol)) return e;
+  if (auto e = positive_error("acceptable_tol", s.acceptable_tol)) return e;
+  if (auto e = positive_error("constr_viol_tol", s.constr_viol_tol)) return e;
+  if (!std::isfinite(s.feasibility_tol) || s.feasibility_tol < 0.0) {
+    return SettingError{"feasibility_tol",
+                        "expected a finite number >= 0, got " + number_text(s.feasibility_tol)};
+  }
+  if (!contains(kMuStrategies, s.mu_strategy)) {
+    return SettingError{"mu_strategy", unknown_choice("mu_strategy", s.mu_strategy, kMuStrategies)};
+  }
+  if (!contains(kLinearSolvers, s.linear_solver)) {
+    return SettingError{"linear_solver",
+                        unknown_choice("linear solver", s.linear_solver, kLinearSolvers) +
+                            "; this Ipopt build has MUMPS only"};
+  }
+  const Budget& b = s.budget;
+  if (b.max_evaluations < 0) {
+    return SettingError{"budget.evaluations", "expected a whole number >= 0 (0: unlimited), got " +
+                                                  std::to_string(b.max_evaluations)};
+  }
+  if (b.max_iterations < 0 || b.max_iterations > std::numeric_limits<Index>::max()) {
+    return SettingError{"budget.iterations",
+                        "expected a whole number in [0, 2^31 - 1] (0: Ipopt's default 3000), got " +
+                            std::to_string(b.max_iterations)};
+  }
+  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
+    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
+                                              number_text(b.max_seconds)};
+  }
+  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
+    return SettingError{"budget.target",
+                        "expected a finite number, got " + number_text(b.target_cost)};
+  }
+  return std::nullopt;
+}
+
+// ---- names of Ipopt's outcomes ------------------------------------------------------------------
+
+struct Outcome {
+  const char* name;         ///< the ApplicationReturnStatus enumerator's name
+  const char* description;  ///< Ipopt's own EXIT line, without "EXIT: "
+  Status status;            ///< our status before the feasibility and budget checks
+};
+
+Outcome outcome_of(Ipopt::ApplicationReturnStatus status) {
+  using S = Ipopt::ApplicationReturnStatus;
+  switch (status) {
+    case S::Solve_Succeeded:
+      return {"Solve_Succeeded", "Optimal Solution Found", Status::kConverged};
+    case S::Solved_To_Acceptable_Level:
+      return {"Solved_To_Acceptable_Level",
+              "Solved To Acceptable Level (acceptable_tol, not tol, was met)", Status::kConverged};
+    case S::Infeasible_Problem_Detected:
+      return {"Infeasible_Problem_Detected",
+              "Converged to a point of local infeasibility. Problem may be infeasible",
+              Status::kInfeasible};
+    case S::Search_Direction_Becomes_Too_Small:
+      return {"Search_Direction_Becomes_Too_Small", "Search Direction is becoming Too Small",
+              Status::kConverged};
+    case S::Diverging_Iterates:
+      return {"Diverging_Iterates", "Iterates diverging; problem might be unbounded",
+              Status::kFailed};
+    case S::User_Requested_Stop:
+      return {"User_Requested_Stop", "Stopping optimization at current point as requested",
+              Status::kFailed};  // replaced by the reason our callback recorded
+    case S::Feasible_Point_Found:
+      return {"Feasible_Point_Found", "Feasible point for square problem found",
+              Status::kConverged};
+    case S::Maximum_Iterations_Exceeded:
+      return {"Maximum_Iterations_Exceeded", "Maximum Number of Iterations Exceeded",
+              Status::kMaxIterations};
+    case S::Restoration_Failed:
+      return {"Restoration_Failed", "Restoration Failed", Status::kFailed};
+    case S::Error_In_Step_Computation:
+      return {"Error_In_Step_Computation", "Error in step computation", Status::kFailed};
+    case S::Maximum_CpuTime_Exceeded:
+      return {"Maximum_CpuTime_Exceeded", "Maximum CPU time exceeded", Status::kMaxTime};
+    case S::Not_Enough_Degrees_Of_Freedom:
+      return {"Not_Enough_Degrees_Of_Freedom", "Problem has too few degrees of freedom",
+              Status::kFailed};
+    case S::Invalid_Problem_Definition:
+      return {"Invalid_Problem_Definition",
+              "Problem has inconsistent variable bounds or "
+              "constraint sides",
+              Status::kFailed};
+    case S::Invalid_Option:
+      return {"Invalid_Option", "Invalid option", Status::kFailed};
+    case S::Invalid_Number_Detected:
+      return {"Invalid_Number_Detected", "Invalid number in NLP function or derivative detected",
+              Status::kFailed};
+    case S::Unrecoverable_Exception:
+      return {"Unrecoverable_Exception", "Unrecoverable exception", Status::kFailed};
+    case S::NonIpopt_Exception_Thrown:
+      return {"NonIpopt_Exception_Thrown", "Some uncaught non-Ipopt exception", Status::kFailed};
+    case S::Insufficient_Memory:
+      return {"Insufficient_Memory", "Not enough memory", Status::kFailed};
+    case S::Internal_Error:
+      return {"Internal_Error", "Internal error", Status::kFailed};
+  }
+  return {"Unknown_ApplicationReturnStatus", "unknown status", Status::kFailed};
+}
+
+// ---- the TNLP adapter ---------------------------------------------------------------------------
+
+/// Ipopt's multipliers at the end of a solve, for a warm start of the next one.
+struct Multipliers {
+  Eigen::VectorXd z_lower, z_upper, lambda;
+};
+
+/// solvers::Problem as Ipopt's TNLP, for one solve. Owns every per-solve counter and cache.
+/// Every callback catches the problem's exceptions (Ipopt must not see them) and returns false.
+class ProblemNlp final : public Ipopt::TNLP {
+ public:
+  ProblemNlp(const Problem& problem, const IpoptSettings& settings, Eigen::VectorXd start,
+             const Multipliers* warm_start, Clock::time_point started)
+      : problem_(problem),
+        budget_(settings.budget),
+        feasibility_tol_(settings.feasibility_tol),
+        start_(std::move(start)),
+        warm_start_(warm_start),
+        started_(started),
+        n_(problem.dimension()),
+        p_(problem.num_inequalities()),
+        q_(problem.num_equalities()),
+        min_iteration_cost_(problem.has_gradient() ? 1 : 1 + problem.dimension()) {
+    cost_x_.resize(n_);
+    gradient_.resize(n_);
+    step_x_.resize(n_);
+    constraint_x_.resize(n_);
+    c_.resize(p_);
+    d_.resize(q_);
+    jacobian_c_.resize(p_, n_);
+    jacobian_d_.resize(q_, n_);
+    scratch_c_.resize(p_);
+    scratch_d_.resize(q_);
+  }
+
+  // -- what solve() reads afterwards --
+  std::int64_t evaluations() const { return evaluations_; }
+  std::int64_t iterations() const { return iterations_; }
+  /// The first exception a problem callback threw, if any.
+  const std::optional<std::string>& error() const { return error_; }
+  /// Why our intermediate_callback stopped Ipopt (kMaxEvaluations also when an evaluation was
+  /// refused for the budget), if it did.
+  std::optional<Status> stop_reason() const {
+    if (refused_evaluation_) return Status::kMaxEvaluations;
+    return stop_reason_;
+  }
+  bool finalized() const { return finalized_; }
+  const Eigen::VectorXd& final_x() const { return final_x_; }
+  const Multipliers& final_multipliers() const { return final_multipliers_; }
+  bool has_best() const { return best_cost_ < kInf; }
+  /// f(x) if x is one of the last points evaluated (so the record needs no recomputation).
+  std::optional<double> seen_cost(const Eigen::VectorXd& x) const {
+    for (const auto& [point, cost] : recent_) {
+      if (point.size() == x.size() && point == x) return cost;
+    }
+    return std::nullopt;
+  }
+  const Eigen::VectorXd& best_x() const { return best_x_; }
+  double best_cost() const { return best_cost_; }
+
+  // -- Ipopt::TNLP --
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = n_;
+    m = p_ + q_;
+    nnz_jac_g = m * n;  // dense
+    nnz_h_lag = 0;      // limited-memory: no Hessian structure
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    std::copy_n(problem_.lower().data(), n_, x_l);
+    std::copy_n(problem_.upper().data(), n_, x_u);
+    for (Index r = 0; r < p_; ++r) {  // c(x) <= 0
+      g_l[r] = -kIpoptNoBound;
+      g_u[r] = 0.0;
+    }
+    for (Index r = p_; r < p_ + q_; ++r) {  // d(x) = 0
+      g_l[r] = 0.0;
+      g_u[r] = 0.0;
+    }
+    return true;
+  }
+
+  bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u,
+                          Index, bool init_lambda, Number* lambda) override {
+    if (init_x) std::copy_n(start_.data(), n_, x);
+    if ((init_z || init_lambda) && warm_start_ == nullptr) return false;
+    if (init_z) {
+      std::copy_n(warm_start_->z_lower.data(), n_, z_l);
+      std::copy_n(warm_start_->z_upper.data(), n_, z_u);
+    }
+    if (init_lambda) std::copy_n(warm_start_->lambda.data(), p_ + q_, lambda);
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& obj_value) override {
+    return guarded([&] {
+      if (!cost_at(x)) return false;
+      obj_value = cost_;
+      return std::isfinite(cost_);
+    });
+  }
+
+  bool eval_grad_f(Index, const Number* x, bool, Number* grad_f) override {
+    return guarded([&] {
+      if (!cost_at(x) || !std::isfinite(cost_)) return false;
+      if (!gradient_valid_ && !difference_gradient()) return false;
+      std::copy_n(gradient_.data(), n_, grad_f);
+      return gradient_.allFinite();
+    });
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    return guarded([&] {
+      constraints_at(x);
+      std::copy_n(c_.data(), p_, g);
+      std::copy_n(d_.data(), q_, g + p_);
+      return c_.allFinite() && d_.allFinite();
+    });
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* i_row, Index* j_col,
+                  Number* values) override {
+    if (values == nullptr) {  // structure only: dense, row by row
+      Index k = 0;
+      for (Index r = 0; r < p_ + q_; ++r) {
+        for (Index j = 0; j < n_; ++j, ++k) {
+          i_row[k] = r;
+          j_col[k] = j;
+        }
+      }
+      return true;
+    }
+    return guarded([&] {
+      constraints_at(x);
+      const Eigen::Map<const Eigen::VectorXd> xv(x, n_);
+      if (p_ > 0) inequality_jacobian(problem_, xv, c_, jacobian_c_, scratch_c_);
+      if (q_ > 0) equality_jacobian(problem_, xv, d_, jacobian_d_, scratch_d_);
+      Index k = 0;
+      for (Index r = 0; r < p_; ++r) {
+        for (Index j = 0; j < n_; ++j) values[k++] = jacobian_c_(r, j);
+      }
+      for (Index r = 0; r < q_; ++r) {
+        for (Index j = 0; j < n_; ++j) values[k++] = jacobian_d_(r, j);
+      }
+      return jacobian_c_.allFinite() && jacobian_d_.allFinite();
+    });
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number,
+                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
+    iterations_ = iter;
+    return !should_stop();
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number* z_l,
+                         const Number* z_u, Index m, const Number*, const Number* lambda, Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    if (x == nullptr) return;
+    final_x_ = Eigen::Map<const Eigen::VectorXd>(x, n_);
+    if (z_l != nullptr && z_u != nullptr && (m == 0 || lambda != nullptr)) {
+      final_multipliers_.z_lower = Eigen::Map<const Eigen::VectorXd>(z_l, n_);
+      final_multipliers_.z_upper = Eigen::Map<const Eigen::VectorXd>(z_u, n_);
+      final_multipliers_.lambda = Eigen::VectorXd::Zero(m);
+      if (m > 0) final_multipliers_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
+    }
+    finalized_ = true;
+  }
+
+ private:
+  /// Runs a callback body; an exception becomes `false` and is remembered (the first one).
+  /// After one, no callback calls the problem again: the solve is over.
+  template <typename Body>
+  bool guarded(Body&& body) {
+    if (error_) return false;
+    try {
+      return body();
+    } catch (const std::exception& e) {
+      error_ = e.what();
+    } catch (...) {
+      error_ = "unknown exception";
+    }
+    return false;
+  }
+
+  static bool same_point(const Eigen::VectorXd& cached, bool valid, const Number* x) {
+    return valid && std::equal(cached.data(), cached.data() + cached.size(), x);
+  }
+
+  /// Whether `count` more cost evaluations fit the budget; if not, remembers the refusal.
+  bool budget_allows(std::int64_t count) {
+    if (budget_.max_evaluations == 0 || evaluations_ + count <= budget_.max_evaluations) {
+      return true;
+    }
+    refused_evaluation_ = true;
+    return false;
+  }
+
+  /// Makes cost_ hold f(x) (and gradient_ the exact gradient when the problem has one),
+  /// evaluating only when x is not the cached point. False when the budget refuses.
+  bool cost_at(const Number* x) {
+    if (same_point(cost_x_, cost_valid_, x)) return true;
+    if (!budget_allows(1)) return false;
+    cost_valid_ = false;
+    gradient_valid_ = false;
+    cost_x_ = Eigen::Map<const Eigen::VectorXd>(x, n_);
+    if (problem_.has_gradient()) {
+      // Ipopt asks for grad f at (nearly) every point where it asks for f: computing both in
+      // one call makes the pair cost one evaluation.
+      const CostAndGradient r = cost_and_gradient(problem_, cost_x_, gradient_);
+      cost_ = r.cost;
+      evaluations_ += r.evaluations;
+      gradient_valid_ = true;
+    } else {
+      cost_ = problem_.cost(cost_x_);
+      evaluations_ += 1;
+    }
+    cost_valid_ = true;
+    recent_[recent_next_] = {cost_x_, cost_};
+    recent_next_ = (recent_next_ + 1) % recent_.size();
+    consider_best();
+    return true;
+  }
+
+  /// Forward differences at cost_x_ reusing cost_ (so the gradient costs n more evaluations,
+  /// n + 1 with the cost), with derivatives.hpp's steps (never outside the bounds).
+  bool difference_gradient() {
+    if (!budget_allows(n_)) return false;
+    step_x_ = cost_x_;
+    for (Index i = 0; i < n_; ++i) {
+      const double h = difference_step(cost_x_[i], problem_.lower()[i], problem_.upper()[i]);
+      step_x_[i] = cost_x_[i] + h;
+      const double f = problem_.cost(step_x_);
+      ++evaluations_;
+      gradient_[i] = (f - cost_) / (step_x_[i] - cost_x_[i]);
+      step_x_[i] = cost_x_[i];
+    }
+    gradient_valid_ = true;
+    return true;
+  }
+
+  /// Makes c_ and d_ hold c(x) and d(x), evaluating only when x is not the cached point.
+  void constraints_at(const Number* x) {
+    if (p_ + q_ == 0 || same_point(constraint_x_, constraints_valid_, x)) return;
+    constraints_valid_ = false;
+    constraint_x_ = Eigen::Map<const Eigen::VectorXd>(x, n_);
+    problem_.inequalities(constraint_x_, c_);
+    problem_.equalities(constraint_x_, d_);
+    constraints_valid_ = true;
+  }
+
+  /// Keeps cost_x_ if it is the best feasible point so far. The constraints it evaluates are
+  /// the ones Ipopt asks for next at the same point (cached), so this costs nothing extra.
+  void consider_best() {
+    if (!(cost_ < best_cost_)) return;  // also skips NaN
+    const auto x = cost_x_.array();
+    if ((x < problem_.lower().array()).any() || (x > problem_.upper().array()).any()) return;
+    if (p_ + q_ > 0) {
+      constraints_at(cost_x_.data());
+      const double violation =
+          std::max(p_ > 0 ? c_.maxCoeff() : 0.0, q_ > 0 ? d_.cwiseAbs().maxCoeff() : 0.0);
+      if (!(violation <= feasibility_tol_)) return;
+    }
+    best_x_ = cost_x_;
+    best_cost_ = cost_;
+  }
+
+  /// Our budget checks, once per iteration; records why.
+  bool should_stop() {
+    if (error_ || refused_evaluation_) return true;
+    if (has_best() && best_cost_ <= budget_.target_cost) {
+      stop_reason_ = Status::kTargetReached;
+    } else if (budget_.max_evaluations > 0 &&
+               evaluations_ + min_iteration_cost_ > budget_.max_evaluations) {
+      stop_reason_ = Status::kMaxEvaluations;
+    } else if (budget_.max_seconds > 0.0 &&
+               std::chrono::duration<double>(Clock::now() - started_).count() >=
+                   budget_.max_seconds) {
+      stop_reason_ = Status::kMaxTime;
+    }
+    return stop_reason_.has_value();
+  }
+
+  const Problem& problem_;
+  const Budget budget_;
+  const double feasibility_tol_;
+  const Eigen::VectorXd start_;
+  const Multipliers* warm_start_;
+  const Clock::time_point started_;
+  const Index n_, p_, q_;
+  const std::int64_t min_iteration_cost_;
+
+  std::int64_t evaluations_ = 0;
+  std::int64_t iterations_ = 0;
+  bool refused_evaluation_ = false;
+  std::optional<Status> stop_reason_;
+  std::optional<std::string> error_;
+
+  // The last point whose cost (and gradient) was computed.
+  Eigen::VectorXd cost_x_;
+  double cost_ = 0.0;
+  Eigen::VectorXd gradient_;
+  bool cost_valid_ = false;
+  bool gradient_valid_ = false;
+  Eigen::VectorXd step_x_;  // forward-difference buffer
+
+  // The last point whose constraints were computed, and the Jacobian workspace.
+  Eigen::VectorXd constraint_x_;
+  Eigen::VectorXd c_, d_;
+  bool constraints_valid_ = false;
+  Eigen::MatrixXd jacobian_c_, jacobian_d_;
+  Eigen::VectorXd scratch_c_, scratch_d_;
+
+  Eigen::VectorXd best_x_;
+  double best_cost_ = kInf;
+  // The last few points evaluated and their costs: Ipopt's final point is almost always one.
+  std::array<std::pair<Eigen::VectorXd, double>, 8> recent_;
+  std::size_t recent_next_ = 0;
+
+  bool finalized_ = false;
+  Eigen::VectorXd final_x_;
+  Multipliers final_multipliers_;
+};
+
+/// problem.cost(x) for the record (not counted as an evaluation); +inf if it throws.
+double recomputed_cost(const Problem& problem, const Eigen::VectorXd& x) {
+  try {
+    return problem.cost(x);
+  } catch (...) {
+    return kInf;
+  }
+}
+
+/// problem.max_violation(x); +inf if it throws or is NaN.
+double violation_at(const Problem& problem, const Eigen::VectorXd& x) {
+  try {
+    const double v = problem.max_violation(x);
+    return std::isnan(v) ? kInf : v;
+  } catch (...) {
+    return kInf;
+  }
+}
+
+std::string stop_text(Status reason, const Budget& budget, std::int64_t evaluations) {
+  switch (reason) {
+    case Status::kTargetReached:
+      return "target " + number_text(budget.target_cost) + " reached";
+    case Status::kMaxEvaluations:
+      return "evaluation budget " + std::to_string(budget.max_evaluations) + " spent (" +
+             std::to_string(evaluations) + " used)";
+    case Status::kMaxTime:
+      return "time budget " + number_text(budget.max_seconds) + " s spent";
+    default:
+      return to_string(reason);
+  }
+}
+
+}  // namespace
+
+// ---- settings -----------------------------------------------------------------------------------
+
+std::string IpoptSettings::validation_error() const {
+  const auto error = first_invalid(*this);
+  return error ? error->field + ": " + error->message : std::string();
+}
+
+IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::string& path) {
+  JsonObjectReader reader(spec, path);
+  if (reader.has("backend")) {
+    const std::string backend = reader.string("backend");
+    if (backend != "ipopt") {
+      throw InputError(join_path(path, "backend"),
+                       "expected \"ipopt\" for Ipopt settings, got \"" + backend + "\"");
+    }
+  } else {
+    reader.allow("backend");
+  }
+  IpoptSettings s;
+  s.hessian = reader.string_or("hessian", s.hessian);
+  s.tol = reader.number_or("tol", s.tol);
+  s.acceptable_tol = reader.number_or("acceptable_tol", s.acceptable_tol);
+  s.constr_viol_tol = reader.number_or("constr_viol_tol", s.constr_viol_tol);
+  s.feasibility_tol = reader.number_or("feasibility_tol", s.feasibility_tol);
+  s.mu_strategy = reader.string_or("mu_strategy", s.mu_strategy);
+  s.linear_solver = reader.string_or("linear_solver", s.linear_solver);
+  s.warm_start_multipliers = reader.boolean_or("warm_start_multipliers", s.warm_start_multipliers);
+  s.budget = read_budget(reader, s.budget);
+  reader.finish();
+  if (const auto error = first_invalid(s)) {
+    throw InputError(join_path(path, error->field), error->message);
+  }
+  return s;
+}
+
+nlohmann::json IpoptSettings::to_json() const {
+  return {{"backend", "ipopt"},
+          {"hessian", hessian},
+          {"tol", tol},
+          {"acceptable_tol", acceptable_tol},
+          {"constr_viol_tol", constr_viol_tol},
+          {"feasibility_tol", feasibility_tol},
+          {"mu_strategy", mu_strategy},
+          {"linear_solver", linear_solver},
+          {"warm_start_multipliers", warm_start_multipliers},
+          {"budget", budget_to_json(budget)}};
+}
+
+// ---- the solver ---------------------------------------------------------------------------------
+
+struct IpoptSolver::Impl {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  /// Ipopt's error-level output (the only journal: nothing goes to the console).
+  std::ostringstream log;
+  /// The previous solve's final multipliers, when it ended usable.
+  std::optional<Multipliers> previous;
+
+  std::string take_log() {
+    std::string text = log.str();
+    log.str("");
+    log.clear();
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    if (text.size() > kMaxLogInMessage) {
+      text.resize(kMaxLogInMessage);
+      text += "...";
+    }
+    return text;
+  }
+};
+
+IpoptSolver::IpoptSolver(IpoptSettings settings)
+    : settings_(std::move(settings)), impl_(std::make_unique<Impl>()) {
+  if (const std::string error = settings_.validation_error(); !error.empty()) {
+    throw std::invalid_argument("IpoptSettings: " + error);
+  }
+  // No console journal: Ipopt prints nothing, whatever its print levels. Error-level lines go
+  // to impl_->log instead, for Result::message.
+  impl_->app = new Ipopt::IpoptApplication(/*create_console_out=*/false);
+  auto* capture = new Ipopt::StreamJournal("etdmpc-errors", Ipopt::J_ERROR);
+  capture->SetOutputStream(&impl_->log);
+  impl_->app->Jnlst()->AddJournal(Ipopt::SmartPtr<Ipopt::Journal>(capture));
+
+  Ipopt::OptionsList& options = *impl_->app->Options();
+  const Budget& budget = settings_.budget;
+  const Index max_iter =
+      static_cast<Index>(budget.max_iterations > 0 ? budget.max_iterations : kDefaultMaxIterations);
+  bool ok = true;
+  ok &= options.SetIntegerValue("print_level", 0);
+  ok &= options.SetStringValue("sb", "yes");
+  ok &= options.SetStringValue("hessian_approximation", settings_.hessian);
+  ok &= options.SetNumericValue("tol", settings_.tol);
+  ok &= options.SetNumericValue("acceptable_tol", settings_.acceptable_tol);
+  ok &= options.SetNumericValue("constr_viol_tol", settings_.constr_viol_tol);
+  // An "acceptable" point must not be one our feasibility test calls infeasible (Ipopt's
+  // default acceptable_constr_viol_tol is 1e-2).
+  ok &= options.SetNumericValue("acceptable_constr_viol_tol",
+                                std::max(settings_.feasibility_tol, settings_.constr_viol_tol));
+  ok &= options.SetStringValue("mu_strategy", settings_.mu_strategy);
+  ok &= options.SetStringValue("linear_solver", settings_.linear_solver);
+  ok &= options.SetIntegerValue("max_iter", max_iter);
+  // budget.seconds is NOT passed as max_cpu_time: 3.11 measures the CPU time of the whole
+  // process, which other threads inflate; intermediate_callback checks wall time instead.
+  // Iterates never leave the bounds (the problem may be undefined outside), and the returned
+  // point is projected onto them.
+  ok &= options.SetNumericValue("bound_relax_factor", 0.0);
+  ok &= options.SetStringValue("honor_original_bounds", "yes");
+  ok &= options.SetStringValue("warm_start_init_point", "no");
+  // "" skips the options file: Initialize() would read ./ipopt.opt.
+  if (!ok || impl_->app->Initialize("") != Ipopt::Solve_Succeeded) {
+    throw std::invalid_argument("IpoptSolver: Ipopt refused its options: " + impl_->take_log());
+  }
+  impl_->take_log();
+}
+
+IpoptSolver::~IpoptSolver() = default;
+
+Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
+  const auto started = Clock::now();
+  Result result;
+  std::optional<Multipliers> multipliers;  // this solve's, to keep for the next one
+  try {
+    const Eigen::Index n = problem.dimension();
+    const Eigen::VectorXd& lower = problem.lower();
+    const Eigen::VectorXd& upper = problem.upper();
+    Eigen::VectorXd start = (lower + upper) / 2.0;  // the box centre, without starts
+    if (!request.starts.empty()) {
+      const Eigen::VectorXd& first = request.starts.front();
+      if (first.size() != n || !first.allFinite()) {
+        result.status = Status::kFailed;
+        result.message = "ipopt: start 0 has " + std::to_string(first.size()) +
+                         " values (the problem has " + std::to_string(n) +
+                         " variables) or a non-finite value";
+        result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+        return result;
+      }
+      start = first.cwiseMax(lower).cwiseMin(upper);
+    }
+
+    const Index m = problem.num_inequalities() + problem.num_equalities();
+    const Multipliers* warm = nullptr;
+    if (settings_.warm_start_multipliers && impl_->previous &&
+        impl_->previous->z_lower.size() == n && impl_->previous->lambda.size() == m) {
+      warm = &*impl_->previous;
+    }
+    impl_->app->Options()->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+
+    auto* nlp = new ProblemNlp(problem, settings_, start, warm, started);
+    const Ipopt::SmartPtr<Ipopt::TNLP> owner(nlp);  // keeps nlp alive until the end
+    Ipopt::ApplicationReturnStatus ipopt_status;
+    {
+      const std::lock_guard<std::mutex> lock(ipopt_run_mutex());
+      ipopt_status = impl_->app->OptimizeTNLP(owner);
+    }
+    const Outcome outcome = outcome_of(ipopt_status);
+    const std::string ipopt_log = impl_->take_log();
+    result.evaluations = nlp->evaluations();
+    result.iterations = nlp->iterations();
+
+    // Our own stops override Ipopt's status: a refused evaluation may surface as a line-search
+    // or restoration failure.
+    Status status = outcome.status;
+    std::string why;
+    if (nlp->error()) {
+      status = Status::kFailed;
+    } else if (const auto reason = nlp->stop_reason()) {
+      status = *reason;
+      why = stop_text(*reason, settings_.budget, nlp->evaluations());
+    } else if (ipopt_status == Ipopt::User_Requested_Stop) {
+      why = "stopped without a recorded reason";
+    }
+
+    // The returned point: Ipopt's final one unless it is unusable, or (when Ipopt did not
+    // converge) a feasible evaluated point is better. The choice uses the costs seen during the
+    // solve; Result::cost is then problem.cost() at the chosen point, computed once (uncounted).
+    const bool converged = status == Status::kConverged;
+    std::optional<double> chosen_cost;  // problem.cost(result.x), when already computed here
+    bool from_best = false;
+    if (nlp->finalized() && nlp->final_x().allFinite()) {
+      result.x = nlp->final_x().cwiseMax(lower).cwiseMin(upper);
+      std::optional<double> final_cost = nlp->seen_cost(result.x);
+      if (!final_cost) chosen_cost = final_cost = recomputed_cost(problem, result.x);
+      const bool final_usable = std::isfinite(*final_cost) &&
+                                violation_at(problem, result.x) <= settings_.feasibility_tol;
+      from_best =
+          nlp->has_best() && (!final_usable || (!converged && nlp->best_cost() < *final_cost));
+    } else {
+      from_best = nlp->has_best();
+      if (!from_best) result.x = start;
+    }
+    if (from_best) {
+      result.x = nlp->best_x();
+      chosen_cost.reset();
+    }
+    result.cost = chosen_cost ? *chosen_cost : recomputed_cost(problem, result.x);
+
+    // Messages in Ipopt's words first.
+    result.message = "Ipopt: ";
+    result.message += outcome.name;
+    result.message += " (";
+    result.message += outcome.description;
+    result.message += ')';
+    if (nlp->error()) {
+      result.message = "ipopt: the problem threw: " + *nlp->error() + "; " + result.message;
+    }
+    if (!why.empty()) result.message += "; " + why;
+    result.message += "; " + std::to_string(result.iterations) + " iterations, " +
+                      std::to_string(result.evaluations) + " evaluations";
+    if (from_best) result.message += "; x is the best feasible point evaluated";
+    if (!ipopt_log.empty()) result.message += "; Ipopt said: " + ipopt_log;
+
+    if (is_usable(status)) {
+      const double violation = violation_at(problem, result.x);
+      if (violation > settings_.feasibility_tol) {
+        status = Status::kInfeasible;
+        result.message += "; final point violates the constraints by " + number_text(violation) +
+                          " > feasibility_tol " + number_text(settings_.feasibility_tol);
+      } else if (!std::isfinite(result.cost)) {
+        status = Status::kFailed;
+        result.message += "; the cost at the final point is not finite";
+      }
+    }
+    result.status = status;
+    if (is_usable(status) && nlp->finalized() && !from_best &&
+        nlp->final_multipliers().z_lower.size() == n) {
+      multipliers = nlp->final_multipliers();
+    }
+  } catch (const std::exception& e) {
+    result.status = Status::kFailed;
+    result.message = std::string("ipopt: ") + e.what();
+  } catch (...) {
+    result.status = Status::kFailed;
+    result.message = "ipopt: unknown exception";
+  }
+  impl_->previous = std::move(multipliers);
+  result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  return result;
+}
+
+std::unique_ptr<Solver> make_ipopt_solver(const nlohmann::json& spec, const std::string& path) {
+  return std::make_unique<IpoptSolver>(IpoptSettings::from_json(spec, path));
 }
 
 }  // namespace etdmpc::solvers

@@ -1,5 +1,83 @@
 #pragma once
-// SKELETON: the ipopt backend (issue 4). Being written.
+// The Ipopt backend: a local interior-point method (Ipopt 3.11, MUMPS) on a solvers::Problem.
+//
+// JSON spec (every field optional; defaults shown):
+//   {"backend": "ipopt",
+//    "hessian": "limited-memory",      // the only choice: L-BFGS (Ipopt's hessian_approximation)
+//    "tol": 1e-8,                      // Ipopt's tol (> 0)
+//    "acceptable_tol": 1e-6,           // Ipopt's acceptable_tol (> 0)
+//    "constr_viol_tol": 1e-8,          // Ipopt's constr_viol_tol (> 0)
+//    "feasibility_tol": 1e-6,          // our kInfeasible test on max_violation(x) (>= 0)
+//    "mu_strategy": "adaptive",        // "adaptive" or "monotone"
+//    "linear_solver": "mumps",         // the only one this Ipopt build has
+//    "warm_start_multipliers": false,  // reuse the previous solve's multipliers (see below)
+//    "budget": {"evaluations": 4000, "seconds": 0, "iterations": 0, "target": none}}
+// Unknown fields, wrong types and impossible values throw InputError naming the field
+// (e.g. "solver.tol"). "hessian": "exact" is refused: the Problem interface has no second
+// derivatives.
+//
+// How the problem is given to Ipopt:
+//  - bounds as Ipopt's variable bounds; c(x) <= 0 as g in [-inf, 0], d(x) = 0 as g in [0, 0];
+//  - the gradient and the Jacobians come from solvers/derivatives.hpp (the problem's exact ones
+//    when it has them, forward differences otherwise); the Jacobian is dense (every entry a
+//    nonzero), which is fine for a few hundred variables;
+//  - bound_relax_factor 0 and honor_original_bounds yes: every point Ipopt evaluates and
+//    returns is inside the bounds (Result::x is clipped anyway); acceptable_constr_viol_tol is
+//    feasibility_tol, so an "acceptable" point is never one we would call infeasible.
+//
+// Where Ipopt (or the brief) is silent, our choices:
+//  - start: SolveRequest::starts[0] clipped into the bounds, else the box centre;
+//  - options are set once, in the constructor; print_level 0, sb yes and no console journal at
+//    all, so nothing is ever printed (Ipopt's error lines are captured into Result::message);
+//    IpoptApplication::Initialize("") skips reading an ipopt.opt from the working directory;
+//  - evaluations: each call of Problem::cost() or Problem::cost_and_gradient() counts 1, and
+//    nothing else does (constraint evaluations are not cost evaluations). Points are cached,
+//    so Ipopt asking f and grad f at the same x costs 1 for a problem with an exact gradient
+//    (cost_and_gradient() at the first request) and 1 + n for one without (f, then n forward
+//    steps of derivatives.hpp's difference_step reusing that f). Result::cost is
+//    problem.cost(Result::x) called once more after the solve and not counted, so a wrapper
+//    that counts calls (RecordingProblem) sees Result::evaluations + 1 (+ 2 in the rare case
+//    where Ipopt's final point was not among the last 8 evaluated and is replaced, see below);
+//  - budget.evaluations is a hard limit: an evaluation that would exceed it is refused (the
+//    callback returns false, Ipopt backtracks) and the solve stops as kMaxEvaluations; between
+//    iterations the solve also stops when the next iteration's minimum cost (1, or n + 1 without
+//    a gradient) would not fit. budget.seconds is wall time, checked once per iteration; it is
+//    not passed as Ipopt's max_cpu_time, which 3.11 measures as the CPU time of the whole
+//    process (getrusage), inflated by any other busy thread. budget.target stops once a
+//    feasible evaluated point (violation <= feasibility_tol) has f <= target;
+//    budget.iterations is Ipopt's max_iter (0: Ipopt's default 3000);
+//  - Result::iterations: Ipopt's iteration counter at the last iteration (0 = start point);
+//  - Result::x is Ipopt's final point, except when that point is infeasible (max_violation >
+//    feasibility_tol) or has a non-finite cost, or Ipopt did not converge (budget stops,
+//    failures), and a feasible point evaluated on the way has a lower cost: then that point.
+//    A converged KKT point is never swapped for a point that is better only inside the
+//    tolerances;
+//  - status: Solve_Succeeded and Solved_To_Acceptable_Level => kConverged;
+//    Search_Direction_Becomes_Too_Small and Feasible_Point_Found => kConverged when the point is
+//    feasible (Ipopt can make no more progress from it), else kInfeasible by the rule below
+//    (not kFailed: the contract defines kInfeasible by the final point's violation);
+//    Maximum_Iterations_Exceeded =>
+//    kMaxIterations; Maximum_CpuTime_Exceeded => kMaxTime; User_Requested_Stop => whichever of
+//    our checks stopped it; Infeasible_Problem_Detected => kInfeasible; every other status
+//    (Diverging_Iterates, Restoration_Failed, Error_In_Step_Computation,
+//    Not_Enough_Degrees_Of_Freedom, Invalid_Problem_Definition, Invalid_Option,
+//    Invalid_Number_Detected, Unrecoverable_Exception, NonIpopt_Exception_Thrown,
+//    Insufficient_Memory, Internal_Error) => kFailed. Then any usable status whose point
+//    violates the constraints by more than feasibility_tol becomes kInfeasible, and one with a
+//    non-finite cost kFailed. The message names Ipopt's status ("Ipopt: Solve_Succeeded
+//    (Optimal Solution Found); 22 iterations, 30 evaluations");
+//  - an exception thrown by the problem inside a callback is caught there (the callback returns
+//    false), the solve stops at the next iteration, and the result is kFailed with the
+//    exception's message; a non-finite cost or gradient is reported to Ipopt as an evaluation
+//    error (it backtracks);
+//  - warm_start_multipliers: when true and the previous solve on this object had the same
+//    numbers of variables and constraints and ended with usable multipliers, this solve starts
+//    from them (warm_start_init_point yes); otherwise it starts cold;
+//  - thread safety: Ipopt 3.11's MUMPS interface is not thread-safe (MUMPS keeps global state),
+//    so every solve() holds one process-wide mutex while Ipopt runs: IpoptSolver objects in
+//    different threads solve one at a time (without the lock two threads abort inside
+//    dmumps_load.F; IpoptSolver.SolversInTwoThreadsMatchSequentialResults checks it);
+//  - the seed is not used: Ipopt is deterministic (same problem and start => same Result).
 #include <memory>
 #include <string>
 
@@ -9,7 +87,53 @@
 
 namespace etdmpc::solvers {
 
-/// Registry factory for {"backend":"ipopt", ...}.
+struct IpoptSettings {
+  std::string hessian = "limited-memory";
+  double tol = 1e-8;
+  double acceptable_tol = 1e-6;
+  double constr_viol_tol = 1e-8;
+  double feasibility_tol = 1e-6;
+  std::string mu_strategy = "adaptive";
+  std::string linear_solver = "mumps";
+  bool warm_start_multipliers = false;
+  /// JSON "budget" (solvers/budget_json.hpp); the default is 4000 evaluations, like PSO's.
+  Budget budget = default_budget();
+
+  static Budget default_budget() {
+    Budget b;
+    b.max_evaluations = 4000;
+    return b;
+  }
+  /// Empty when valid; otherwise a message naming the bad field and what is expected.
+  std::string validation_error() const;
+  static IpoptSettings from_json(const nlohmann::json& spec, const std::string& path);
+  /// Fully resolved, "backend" first.
+  nlohmann::json to_json() const;
+};
+
+/// One IpoptApplication per object, created and configured in the constructor and reused by
+/// every solve(); one object is used by one thread at a time.
+class IpoptSolver final : public Solver {
+ public:
+  /// Throws std::invalid_argument when settings.validation_error() is not empty or Ipopt
+  /// refuses an option.
+  explicit IpoptSolver(IpoptSettings settings);
+  ~IpoptSolver() override;
+  IpoptSolver(const IpoptSolver&) = delete;
+  IpoptSolver& operator=(const IpoptSolver&) = delete;
+
+  Result solve(const Problem& problem, const SolveRequest& request) override;
+  std::string name() const override { return "ipopt"; }
+  nlohmann::json settings() const override { return settings_.to_json(); }
+  const IpoptSettings& ipopt_settings() const { return settings_; }
+
+ private:
+  struct Impl;  // the Ipopt objects, kept out of this header
+  IpoptSettings settings_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Registry factory for {"backend":"ipopt", ...}; see the spec above.
 std::unique_ptr<Solver> make_ipopt_solver(const nlohmann::json& spec, const std::string& path);
 
 }  // namespace etdmpc::solvers
