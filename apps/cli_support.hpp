@@ -39,5 +39,6 @@ void add_validate_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
+void add_compare_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

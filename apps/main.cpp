@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   etdmpc::apps::add_solve_command(app);
   etdmpc::apps::add_run_command(app);
   etdmpc::apps::add_reproduce_command(app);
+  etdmpc::apps::add_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

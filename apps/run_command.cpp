@@ -59,8 +59,9 @@ void run(const RunOptions& o) {
   if (o.capture_every < 1) throw InputError("--capture-every", "expected a whole number >= 1");
   if (!o.capture.empty()) {
     if (options.controller == mpc::ControllerKind::kCentralized) {
-      throw InputError("--capture", "captures local FHOCPs (Problem 2); the centralized "
-                                    "controller solves none (use distributed or event)");
+      throw InputError("--capture",
+                       "captures local FHOCPs (Problem 2); the centralized "
+                       "controller solves none (use distributed or event)");
     }
     options.on_local_solve =
         mpc::capture_callback(scenario, options.controller, options.make_solver()->settings(),

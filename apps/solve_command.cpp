@@ -52,6 +52,8 @@ void run_solve(const SolveOptions& o) {
   out["agent"] = o.agent_id;
   out["t"] = 0.0;
   out["solver"] = solver->settings();
+  out["gradient"] = problems::LocalFhocp::kGradientMethod;
+  out["zone_model"] = problems::to_string(scenario.zone_model);
   out["seed"] = seed;
   out["status"] = solvers::to_string(result.status);
   out["message"] = result.message;

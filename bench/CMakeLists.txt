@@ -1,3 +1,3 @@
 etdmpc_library(studies
-  SOURCES reproduction.cpp
-  DEPS etdmpc::mpc etdmpc::problems etdmpc::common)
+  SOURCES reproduction.cpp compare.cpp machine_info.cpp
+  DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "common/build_info.hpp"
+#include "problems/local_fhocp.hpp"
 #include "problems/no_fly_zone.hpp"
 
 namespace etdmpc::mpc {
@@ -143,6 +144,9 @@ json make_run_record(const problems::Scenario& scenario, const ClosedLoopOptions
           {"controller", to_string(options.controller)},
           {"trigger", trigger},
           {"solver", run.solver_settings},
+          {"fhocp",
+           {{"gradient", problems::LocalFhocp::kGradientMethod},
+            {"zone_model", problems::to_string(scenario.zone_model)}}},
           {"seed", options.seed},
           {"build",
            {{"version", build_info::kVersion},

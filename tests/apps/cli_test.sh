@@ -62,5 +62,39 @@ assert r['schema'] == 'etdmpc.run/1' and len(r['agents']) == 3 and len(r['agents
 assert r['summary']['solves'][0] >= 1 and r['controller'] == 'event'"
 check "run leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
 
+# solve with the gradient backends: no higher cost than the default PSO (the issue's test).
+pso_cost=$(py "import json; print(json.load(open('$work/solve.json'))['cost'])")
+for spec in '{"backend":"nlopt","algorithm":"LD_LBFGS"}' '{"backend":"ipopt"}'; do
+  "$etdmpc" solve "$ex1" --agent 1 --solver "$spec" > "$work/solve-gradient.json"; rc=$?
+  check "solve $spec exit code" test "$rc" = 0
+  check "solve $spec cost <= pso" py "
+import json; r = json.load(open('$work/solve-gradient.json'))
+assert r['status'] == 'converged' and r['gradient'] == 'discrete-adjoint', r
+assert r['cost'] <= $pso_cost and r['max_violation'] <= 1e-6, (r['cost'], $pso_cost)"
+done
+"$etdmpc" solve "$ex1" --agent 1 --solver '{"backend":"nlopt","algorithm":"LD_LBFS"}' 2>"$work/err"; rc=$?
+check "unknown nlopt algorithm exit code" test "$rc" = 2
+check "unknown nlopt algorithm suggestion" grep -q 'did you mean "LD_LBFGS"' "$work/err"
+
+# run --capture writes replayable FHOCPs; compare refuses a spec without a budget.
+"$etdmpc" run "$ex1" --controller distributed --set timing.duration_s=1 \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --capture "$work/fhocp" \
+  --out "$work/run-capture.json" > /dev/null; rc=$?
+check "capture exit code" test "$rc" = 0
+check "capture files" test "$(ls "$work/fhocp" | wc -l)" = 6
+printf '{"name":"x","problems":"%s","seeds":1,"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
+  "$work/fhocp" > "$work/spec.json"
+"$etdmpc" compare "$work/spec.json" --out "$work/compare.json" 2>"$work/err"; rc=$?
+check "compare without budget exit code" test "$rc" = 2
+check "compare without budget names the field" grep -q 'spec.json.budget' "$work/err"
+check "compare without budget writes nothing" test ! -e "$work/compare.json"
+sed -i 's/"seeds":1,/"seeds":1,"budget":{"evaluations":400},/' "$work/spec.json"
+"$etdmpc" compare "$work/spec.json" --out "$work/compare.json" > "$work/stdout" 2>/dev/null; rc=$?
+check "compare exit code" test "$rc" = 0
+check "compare table" grep -q '^| p | ' "$work/stdout"
+check "compare result" py "
+import json; r = json.load(open('$work/compare.json'))
+assert r['schema'] == 'etdmpc.compare/1' and len(r['problems']) == 6 and r['machine']['cpu']"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0

@@ -24,9 +24,9 @@ problems::Scenario example(int number, const std::vector<std::string>& overrides
 
 TEST(FhocpCapture, EveryCapturedProblemRoundTripsExactly) {
   // Example 3 passes the zone, so the zones, the penalty and its weight are part of the data.
-  const problems::Scenario scenario = example(
-      3, {"controller=distributed", "timing.duration_s=3",
-          R"(solver={"backend":"pso","particles":8,"iterations":5})"});
+  const problems::Scenario scenario =
+      example(3, {"controller=distributed", "timing.duration_s=3",
+                  R"(solver={"backend":"pso","particles":8,"iterations":5})"});
   ClosedLoopOptions options = closed_loop_options(scenario);
   std::mutex mutex;
   std::vector<problems::FhocpFile> files;
@@ -54,9 +54,9 @@ TEST(FhocpCapture, EveryCapturedProblemRoundTripsExactly) {
 }
 
 TEST(FhocpCapture, CallbackWritesEveryKthInstantIntoTheFolder) {
-  const problems::Scenario scenario = example(
-      1, {"controller=distributed", "timing.duration_s=2",
-          R"(solver={"backend":"pso","particles":4,"iterations":2})"});
+  const problems::Scenario scenario =
+      example(1, {"controller=distributed", "timing.duration_s=2",
+                  R"(solver={"backend":"pso","particles":4,"iterations":2})"});
   const std::string dir = ::testing::TempDir() + "/etdmpc-capture-test";
   std::filesystem::remove_all(dir);
   ClosedLoopOptions options = closed_loop_options(scenario);
@@ -74,9 +74,9 @@ TEST(FhocpCapture, CallbackWritesEveryKthInstantIntoTheFolder) {
 }
 
 TEST(FhocpFile, BadFilesNameTheField) {
-  const problems::Scenario scenario = example(
-      1, {"controller=distributed", "timing.duration_s=0.5",
-          R"(solver={"backend":"pso","particles":4,"iterations":2})"});
+  const problems::Scenario scenario =
+      example(1, {"controller=distributed", "timing.duration_s=0.5",
+                  R"(solver={"backend":"pso","particles":4,"iterations":2})"});
   ClosedLoopOptions options = closed_loop_options(scenario);
   json good;
   options.on_local_solve = [&](const LocalSolveEvent& e) {

@@ -531,8 +531,7 @@ TEST(ScenarioOverride, ApplyOverridesAppliesEveryEntry) {
 namespace {
 
 TEST(ScenarioZoneModel, DefaultIsThePenaltyAndTheConstraintModelReadsBack) {
-  EXPECT_EQ(pr::scenario_from_json(example_document(3)).zone_model,
-            pr::ZoneModel::kPaperPenalty);
+  EXPECT_EQ(pr::scenario_from_json(example_document(3)).zone_model, pr::ZoneModel::kPaperPenalty);
   json d = with(example_document(3), "zone_model=clearance-constraint");
   d = with(d, "zone_margin=50");
   const pr::Scenario s = pr::scenario_from_json(d);

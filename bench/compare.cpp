@@ -1,0 +1,554 @@
+#include "bench/compare.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bench/machine_info.hpp"
+#include "common/atomic_file.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/closed_loop.hpp"
+#include "mpc/run_record.hpp"
+#include "problems/fhocp_file.hpp"
+#include "solvers/budget_json.hpp"
+#include "solvers/random.hpp"
+#include "solvers/registry.hpp"
+#include "solvers/traced_problem.hpp"
+
+namespace etdmpc::bench {
+namespace {
+
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr const char* kSchema = "etdmpc.compare/1";
+constexpr double kFeasibilityTolerance = 1e-6;
+
+std::string resolve(const std::filesystem::path& base, const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.is_absolute() ? p : base / p).lexically_normal().string();
+}
+
+std::vector<std::uint64_t> read_seeds(const json& value, const std::string& path) {
+  std::vector<std::uint64_t> seeds;
+  if (value.is_number_integer()) {  // a count: seeds 1..n
+    const std::int64_t n = expect_integer(value, path);
+    if (n < 1 || n > 10000) throw InputError(path, "expected a count in 1..10000 or a list");
+    for (std::int64_t s = 1; s <= n; ++s) seeds.push_back(static_cast<std::uint64_t>(s));
+    return seeds;
+  }
+  const json& array = expect_array(value, path);
+  if (array.empty()) throw InputError(path, "expected at least one seed");
+  std::set<std::int64_t> seen;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::int64_t s = expect_integer(array[k], index_path(path, k));
+    if (s < 0) throw InputError(index_path(path, k), "expected a seed >= 0");
+    if (!seen.insert(s).second) throw InputError(index_path(path, k), "repeated seed");
+    seeds.push_back(static_cast<std::uint64_t>(s));
+  }
+  return seeds;
+}
+
+std::vector<CompareBackend> read_backends(const json& value, const std::string& path,
+                                          const json& budget) {
+  const json& array = expect_array(value, path);
+  if (array.empty()) throw InputError(path, "expected at least one backend");
+  std::vector<CompareBackend> backends;
+  std::set<std::string> labels;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string p = index_path(path, k);
+    JsonObjectReader r(array[k], p);
+    CompareBackend b;
+    b.label = r.string("label");
+    if (b.label.empty() || !labels.insert(b.label).second) {
+      throw InputError(join_path(p, "label"), "expected a non-empty label used once");
+    }
+    b.solver = r.value("solver");
+    r.finish();
+    if (!b.solver.is_object()) throw InputError(join_path(p, "solver"), "expected an object");
+    if (b.solver.contains("budget")) {
+      throw InputError(join_path(join_path(p, "solver"), "budget"),
+                       "the study gives every backend the same budget; set the top-level "
+                       "\"budget\" instead");
+    }
+    b.solver["budget"] = budget;
+    solvers::make_solver(b.solver, join_path(p, "solver"));  // validates the spec
+    backends.push_back(std::move(b));
+  }
+  return backends;
+}
+
+void read_closed_loop(const json& value, const std::string& path, const std::filesystem::path& base,
+                      CompareSpec& spec) {
+  JsonObjectReader r(value, path);
+  const std::string runs_path = join_path(path, "runs");
+  const json& runs = expect_array(r.value("runs"), runs_path);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const std::string p = index_path(runs_path, k);
+    JsonObjectReader run(runs[k], p);
+    ClosedLoopRunSpec s;
+    s.scenario = resolve(base, run.string("scenario"));
+    s.variant = run.string_or("variant", "");
+    s.label = run.string_or("label", std::filesystem::path(s.scenario).stem().string() +
+                                         (s.variant.empty() ? "" : "/" + s.variant));
+    run.finish();
+    // Read now, so a bad file or variant fails before anything is flown.
+    const problems::Scenario scenario = problems::read_scenario_file(s.scenario);
+    if (!s.variant.empty()) problems::scenario_variant(scenario, s.variant);
+    spec.closed_loop_runs.push_back(std::move(s));
+  }
+  if (const json* labels = r.optional("backends")) {
+    const std::string p = join_path(path, "backends");
+    const json& array = expect_array(*labels, p);
+    for (std::size_t k = 0; k < array.size(); ++k) {
+      const std::string label = expect_string(array[k], index_path(p, k));
+      const bool known = std::any_of(spec.backends.begin(), spec.backends.end(),
+                                     [&](const CompareBackend& b) { return b.label == label; });
+      if (!known) throw InputError(index_path(p, k), "no backend labelled \"" + label + "\"");
+      spec.closed_loop_backends.push_back(label);
+    }
+  } else {
+    for (const auto& b : spec.backends) spec.closed_loop_backends.push_back(b.label);
+  }
+  r.finish();
+}
+
+// ---- measurements ----------------------------------------------------------------------------
+
+struct RunOutcome {
+  double cost = kInf;  ///< Result::cost, +inf when not usable
+  double violation = 0.0;
+  bool feasible = false;
+  std::string status;
+  std::int64_t evaluations = 0;
+  double seconds = 0.0;
+  std::vector<solvers::TracePoint> trace;
+  Eigen::VectorXd x;
+};
+
+double relative_gap(double cost, double reference) {
+  return (cost - reference) / std::max(std::abs(reference), 1e-300);
+}
+
+/// Evaluations and seconds until the trace first came within `target` of the reference, or
+/// nullopt-like (-1) when it never did.
+std::pair<std::int64_t, double> time_to_target(const RunOutcome& run, double reference,
+                                               double target) {
+  for (const auto& point : run.trace) {
+    if (relative_gap(point.cost, reference) <= target) return {point.evaluations, point.seconds};
+  }
+  return {-1, kNaN};
+}
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+double median(std::vector<double> v) { return percentile(std::move(v), 50.0); }
+
+/// COCO's expected running time over a set of runs, per target: (sum over runs of the effort up
+/// to the target, or of the whole run if it never got there) / (runs that got there).
+json expected_running_time(const std::vector<const RunOutcome*>& runs,
+                           const std::vector<double>& references,
+                           const std::vector<double>& targets) {
+  json out = json::array();
+  for (double target : targets) {
+    double evaluations = 0.0, seconds = 0.0;
+    int reached = 0;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const auto [e, s] = time_to_target(*runs[k], references[k], target);
+      if (e >= 0) {
+        ++reached;
+        evaluations += static_cast<double>(e);
+        seconds += s;
+      } else {
+        evaluations += static_cast<double>(runs[k]->evaluations);
+        seconds += runs[k]->seconds;
+      }
+    }
+    out.push_back({{"target", target},
+                   {"reached", reached},
+                   {"runs", runs.size()},
+                   {"ert_evaluations", reached > 0 ? json(evaluations / reached) : json(nullptr)},
+                   {"ert_seconds", reached > 0 ? json(seconds / reached) : json(nullptr)}});
+  }
+  return out;
+}
+
+RunOutcome solve_once(solvers::Solver& solver, const problems::LocalFhocp& problem,
+                      solvers::TracedProblem& traced, const problems::FhocpFile& file,
+                      bool warm_start, std::uint64_t seed) {
+  solvers::SolveRequest request;
+  if (warm_start) request.starts = {file.start};
+  request.seed = seed;
+  traced.start();
+  const solvers::Result result = solver.solve(traced, request);
+  RunOutcome out;
+  out.status = solvers::to_string(result.status);
+  out.evaluations = result.evaluations;
+  out.seconds = result.seconds;
+  out.trace = traced.trace();
+  if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {
+    out.violation = problem.max_violation(result.x);
+    out.feasible = out.violation <= kFeasibilityTolerance;
+    out.cost = problem.cost(result.x);
+    out.x = result.x;
+  }
+  return out;
+}
+
+struct ProblemEntry {
+  std::string path;
+  problems::FhocpFile file;
+  std::unique_ptr<problems::LocalFhocp> problem;
+};
+
+json closed_loop_part(const CompareSpec& spec, const CompareOptions& options) {
+  json rows = json::array();
+  for (const ClosedLoopRunSpec& run : spec.closed_loop_runs) {
+    for (const std::string& label : spec.closed_loop_backends) {
+      const auto& backend =
+          *std::find_if(spec.backends.begin(), spec.backends.end(),
+                        [&](const CompareBackend& b) { return b.label == label; });
+      problems::Scenario scenario = problems::read_scenario_file(run.scenario);
+      if (!run.variant.empty()) scenario = problems::scenario_variant(scenario, run.variant);
+      scenario.solver = backend.solver;
+      mpc::ClosedLoopOptions loop = mpc::closed_loop_options(scenario);
+      loop.threads = options.threads;
+      const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, loop);
+      const json summary = mpc::run_summary(scenario, result);
+      int solves = 0;
+      for (const auto& n : summary.at("solves")) solves += n.get<int>();
+      rows.push_back(
+          {{"run", run.label},
+           {"backend", label},
+           {"controller", mpc::to_string(loop.controller)},
+           {"solves", summary.at("solves")},
+           {"total_solves", solves},
+           {"failed_solves", summary.at("failed_solves")},
+           {"centroid_error_after_40s_m", summary.at("centroid_error_m").at("max_after_40s")},
+           {"pairwise_error_after_40s_m", summary.at("pairwise_error_m").at("max_after_40s")},
+           {"min_zone_clearance_m", summary.at("min_zone_clearance_m")},
+           {"solver_seconds", summary.at("solver_seconds")},
+           {"evaluations", summary.at("evaluations")},
+           {"wall_seconds", summary.at("wall_seconds")}});
+      if (options.progress) {
+        std::ostringstream line;
+        line << "  closed loop " << run.label << " x " << label << ": " << solves << " solves, "
+             << std::setprecision(3) << summary.at("solver_seconds").get<double>()
+             << " s in the solver";
+        options.progress(line.str());
+      }
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return kNaN;
+  std::sort(values.begin(), values.end());
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(values.size()));
+  const auto index = static_cast<std::size_t>(std::clamp(rank, 1.0, double(values.size()))) - 1;
+  return values[index];
+}
+
+CompareSpec read_compare_spec(const std::string& file) {
+  const json document = read_json_file(file);
+  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  JsonObjectReader r(document, file);
+  const std::string schema = r.string_or("schema", kSchema);
+  if (schema != kSchema) {
+    throw InputError(join_path(file, "schema"),
+                     "\"" + schema + "\" is not supported; expected \"" + kSchema + "\"");
+  }
+  CompareSpec spec;
+  spec.name = r.string("name");
+  spec.description = r.string_or("description", "");
+  spec.problems_dir = resolve(base, r.string("problems"));
+  spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
+  spec.budget = solvers::read_budget(r);
+  if (spec.budget.max_evaluations == 0 && spec.budget.max_seconds == 0.0) {
+    throw InputError(join_path(file, "budget"),
+                     "expected an evaluation or time budget (\"evaluations\" or \"seconds\"): "
+                     "the comparison is at an equal budget");
+  }
+  spec.budget_json = solvers::budget_to_json(spec.budget);
+  if (const json* targets = r.optional("targets")) {
+    const std::string p = join_path(file, "targets");
+    spec.targets.clear();
+    const json& array = expect_array(*targets, p);
+    for (std::size_t k = 0; k < array.size(); ++k) {
+      const double t = expect_finite_number(array[k], index_path(p, k));
+      if (t <= 0.0) throw InputError(index_path(p, k), "expected a relative gap > 0");
+      spec.targets.push_back(t);
+    }
+    if (spec.targets.empty()) throw InputError(p, "expected at least one target");
+  }
+  spec.success_gap = r.number_or("success_gap", spec.success_gap);
+  if (spec.success_gap <= 0.0) {
+    throw InputError(join_path(file, "success_gap"), "expected a relative gap > 0");
+  }
+  const std::string start = r.string_or("start", "warm");
+  if (start != "warm" && start != "none") {
+    throw InputError(
+        join_path(file, "start"),
+        "expected \"warm\" (the loop's shifted plan) or \"none\", got \"" + start + "\"");
+  }
+  spec.warm_start = start == "warm";
+  spec.backends = read_backends(r.value("backends"), join_path(file, "backends"), spec.budget_json);
+  if (const json* loop = r.optional("closed_loop")) {
+    read_closed_loop(*loop, join_path(file, "closed_loop"), base, spec);
+  }
+  r.finish();
+  problems::fhocp_files_in(spec.problems_dir);  // fails early when there is nothing to solve
+  return spec;
+}
+
+json run_compare(const CompareSpec& spec, const CompareOptions& options) {
+  std::vector<ProblemEntry> entries;
+  for (const std::string& name : problems::fhocp_files_in(spec.problems_dir)) {
+    ProblemEntry e{name, problems::read_fhocp_file(name), nullptr};
+    e.problem = std::make_unique<problems::LocalFhocp>(e.file.data);
+    entries.push_back(std::move(e));
+  }
+  const std::size_t n_problems = entries.size(), n_seeds = spec.seeds.size();
+
+  // outcomes[b][p][s]
+  std::vector<std::vector<std::vector<RunOutcome>>> outcomes(spec.backends.size());
+  json settings = json::array();
+  for (std::size_t b = 0; b < spec.backends.size(); ++b) {
+    const auto start = std::chrono::steady_clock::now();
+    auto solver = solvers::make_solver(spec.backends[b].solver, "backends");
+    settings.push_back(solver->settings());
+    outcomes[b].resize(n_problems);
+    for (std::size_t p = 0; p < n_problems; ++p) {
+      solvers::TracedProblem traced(*entries[p].problem, kFeasibilityTolerance);
+      for (std::size_t s = 0; s < n_seeds; ++s) {
+        const std::uint64_t seed = solvers::stream_seed(spec.seeds[s], p, 0);
+        outcomes[b][p].push_back(solve_once(*solver, *entries[p].problem, traced, entries[p].file,
+                                            spec.warm_start, seed));
+      }
+    }
+    if (options.progress) {
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::ostringstream line;
+      line << "  " << spec.backends[b].label << ": " << n_problems << " problems x " << n_seeds
+           << " seeds in " << std::setprecision(3) << seconds << " s";
+      options.progress(line.str());
+    }
+  }
+
+  // The reference cost of each problem: the library's best known, or better if a run of this
+  // study found a better feasible point (then reported, never hidden).
+  std::vector<double> reference(n_problems);
+  json improved = json::array();
+  for (std::size_t p = 0; p < n_problems; ++p) {
+    reference[p] = entries[p].file.best_known.cost;
+    for (std::size_t b = 0; b < spec.backends.size(); ++b) {
+      for (std::size_t s = 0; s < n_seeds; ++s) {
+        const RunOutcome& o = outcomes[b][p][s];
+        if (o.feasible && o.cost < reference[p]) {
+          reference[p] = o.cost;
+          improved.push_back({{"problem", entries[p].file.name},
+                              {"backend", spec.backends[b].label},
+                              {"seed", spec.seeds[s]},
+                              {"cost", o.cost},
+                              {"library_best_known", entries[p].file.best_known.cost},
+                              {"file", entries[p].path},
+                              {"x", std::vector<double>(o.x.data(), o.x.data() + o.x.size())}});
+        }
+      }
+    }
+  }
+
+  json backends = json::array();
+  for (std::size_t b = 0; b < spec.backends.size(); ++b) {
+    json per_problem = json::array();
+    std::vector<const RunOutcome*> all_runs;
+    std::vector<double> all_references, all_seconds, all_gaps;
+    int successes = 0, infeasible = 0;
+    double worst_violation = 0.0;
+    for (std::size_t p = 0; p < n_problems; ++p) {
+      std::vector<const RunOutcome*> runs;
+      std::vector<double> refs, costs, gaps, seconds, evaluations;
+      int problem_successes = 0;
+      double violation = 0.0;
+      for (const RunOutcome& o : outcomes[b][p]) {
+        runs.push_back(&o);
+        refs.push_back(reference[p]);
+        costs.push_back(o.cost);
+        const double gap = o.feasible ? relative_gap(o.cost, reference[p]) : kInf;
+        gaps.push_back(gap);
+        seconds.push_back(o.seconds);
+        evaluations.push_back(static_cast<double>(o.evaluations));
+        violation = std::max(violation, o.violation);
+        if (gap <= spec.success_gap) ++problem_successes;
+        if (!o.feasible) ++infeasible;
+      }
+      successes += problem_successes;
+      worst_violation = std::max(worst_violation, violation);
+      all_runs.insert(all_runs.end(), runs.begin(), runs.end());
+      all_references.insert(all_references.end(), refs.begin(), refs.end());
+      all_seconds.insert(all_seconds.end(), seconds.begin(), seconds.end());
+      all_gaps.insert(all_gaps.end(), gaps.begin(), gaps.end());
+      per_problem.push_back(
+          {{"problem", entries[p].file.name},
+           {"reference_cost", reference[p]},
+           {"best_cost", number_or_null(*std::min_element(costs.begin(), costs.end()))},
+           {"median_cost", number_or_null(median(costs))},
+           {"median_gap", number_or_null(median(gaps))},
+           {"success_rate", static_cast<double>(problem_successes) / n_seeds},
+           {"max_violation", violation},
+           {"median_evaluations", median(evaluations)},
+           {"seconds_p50", percentile(seconds, 50)},
+           {"seconds_p95", percentile(seconds, 95)},
+           {"seconds_p99", percentile(seconds, 99)},
+           {"runtime_to_target", expected_running_time(runs, refs, spec.targets)},
+           {"statuses", [&] {
+              json s = json::object();
+              for (const RunOutcome& o : outcomes[b][p]) s[o.status] = s.value(o.status, 0) + 1;
+              return s;
+            }()}});
+    }
+    const double runs = static_cast<double>(n_problems * n_seeds);
+    backends.push_back(
+        {{"label", spec.backends[b].label},
+         {"solver", settings[b]},
+         {"summary",
+          {{"runs", n_problems * n_seeds},
+           {"success_rate", successes / runs},
+           {"infeasible_runs", infeasible},
+           {"median_gap", number_or_null(median(all_gaps))},
+           {"max_violation", worst_violation},
+           {"seconds_p50", percentile(all_seconds, 50)},
+           {"seconds_p95", percentile(all_seconds, 95)},
+           {"seconds_p99", percentile(all_seconds, 99)},
+           {"runtime_to_target", expected_running_time(all_runs, all_references, spec.targets)}}},
+         {"problems", per_problem}});
+  }
+
+  json problems_json = json::array();
+  for (std::size_t p = 0; p < n_problems; ++p) {
+    problems_json.push_back({{"name", entries[p].file.name},
+                             {"library_best_known", entries[p].file.best_known.cost},
+                             {"found_by", entries[p].file.best_known.found_by},
+                             {"reference_cost", reference[p]}});
+  }
+  json out = {{"schema", kSchema},
+              {"name", spec.name},
+              {"description", spec.description},
+              {"machine", machine_info()},
+              {"budget", spec.budget_json},
+              {"seeds", spec.seeds},
+              {"targets", spec.targets},
+              {"success_gap", spec.success_gap},
+              {"start", spec.warm_start ? "warm" : "none"},
+              {"problems", problems_json},
+              {"backends", backends},
+              {"improved_best_known", improved}};
+  out["closed_loop"] = options.closed_loop ? closed_loop_part(spec, options) : json::array();
+  return out;
+}
+
+int update_best_known(const json& result) {
+  // The last improvement per file is the best (they are appended in increasing order of quality
+  // per problem).
+  std::map<std::string, const json*> best;
+  for (const json& e : result.at("improved_best_known")) best[e.at("file")] = &e;
+  for (const auto& [path, e] : best) {
+    problems::FhocpFile f = problems::read_fhocp_file(path);
+    const std::vector<double> x = e->at("x");
+    f.best_known.x =
+        Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
+    f.best_known.cost = problems::LocalFhocp(f.data).cost(f.best_known.x);
+    f.best_known.found_by = "etdmpc compare " + result.at("name").get<std::string>() + ": " +
+                            e->at("backend").get<std::string>() + ", seed " +
+                            std::to_string(e->at("seed").get<std::uint64_t>());
+    write_file_atomically(path, problems::to_json(f).dump(1) + "\n");
+  }
+  return static_cast<int>(best.size());
+}
+
+std::string format_compare_tables(const json& result) {
+  std::ostringstream out;
+  const json& targets = result.at("targets");
+  out << "Backends on " << result.at("problems").size() << " FHOCPs x " << result.at("seeds").size()
+      << " seeds, budget " << result.at("budget").dump() << ", start "
+      << result.at("start").get<std::string>()
+      << "; machine: " << result.at("machine").at("cpu").get<std::string>() << "\n";
+  out << "gap = (f - f_ref) / |f_ref|; success: feasible and gap <= "
+      << result.at("success_gap").get<double>()
+      << "; ERT = COCO expected running time to reach the gap\n\n";
+  out << "| backend | success | median gap | ERT evaluations";
+  for (const auto& t : targets) out << " " << t.get<double>();
+  out << " | ERT ms";
+  for (const auto& t : targets) out << " " << t.get<double>();
+  out << " | solve ms p50 / p95 / p99 | max violation |\n|---|---|---|---|---|---|---|\n";
+  auto fixed = [](double x, int digits) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(digits) << x;
+    return s.str();
+  };
+  auto sci = [](const json& x) {
+    if (x.is_null()) return std::string("-");
+    std::ostringstream s;
+    s << std::setprecision(2) << std::scientific << x.get<double>();
+    return s.str();
+  };
+  for (const json& b : result.at("backends")) {
+    const json& s = b.at("summary");
+    out << "| " << b.at("label").get<std::string>() << " | "
+        << fixed(100.0 * s.at("success_rate").get<double>(), 0) << " % | "
+        << sci(s.at("median_gap")) << " |";
+    for (const json& e : s.at("runtime_to_target")) {
+      out << " "
+          << (e.at("ert_evaluations").is_null() ? std::string("-")
+                                                : fixed(e.at("ert_evaluations").get<double>(), 0));
+    }
+    out << " |";
+    for (const json& e : s.at("runtime_to_target")) {
+      out << " "
+          << (e.at("ert_seconds").is_null() ? std::string("-")
+                                            : fixed(1e3 * e.at("ert_seconds").get<double>(), 2));
+    }
+    out << " | " << fixed(1e3 * s.at("seconds_p50").get<double>(), 2) << " / "
+        << fixed(1e3 * s.at("seconds_p95").get<double>(), 2) << " / "
+        << fixed(1e3 * s.at("seconds_p99").get<double>(), 2) << " | " << sci(s.at("max_violation"))
+        << " |\n";
+  }
+  if (!result.at("improved_best_known").empty()) {
+    out << "\n"
+        << result.at("improved_best_known").size()
+        << " run(s) beat the library's best known cost (see \"improved_best_known\"); their cost "
+           "is the reference for the gaps above.\n";
+  }
+  const json& loop = result.at("closed_loop");
+  if (!loop.empty()) {
+    out << "\nClosed loop (108 s flights; errors are the maximum after 40 s):\n\n"
+        << "| run | backend | solves per UAV | failed | centroid err m | pairwise err m | "
+           "solver s |\n|---|---|---|---|---|---|---|\n";
+    for (const json& row : loop) {
+      std::string solves;
+      for (const auto& n : row.at("solves")) {
+        solves += solves.empty() ? "" : "/";
+        solves += std::to_string(n.get<int>());
+      }
+      out << "| " << row.at("run").get<std::string>() << " | "
+          << row.at("backend").get<std::string>() << " | " << solves << " | "
+          << row.at("failed_solves").get<int>() << " | "
+          << fixed(row.at("centroid_error_after_40s_m").get<double>(), 1) << " | "
+          << fixed(row.at("pairwise_error_after_40s_m").get<double>(), 1) << " | "
+          << fixed(row.at("solver_seconds").get<double>(), 2) << " |\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace etdmpc::bench

@@ -1,0 +1,73 @@
+#pragma once
+// `etdmpc compare SPEC`: solver backends on identical FHOCPs (the library in data/fhocp/), and in
+// closed loop on the paper's examples. The spec (data/studies/backends.json, format in
+// docs/compare-format.md) names the backends, the problems folder, the seeds and one budget that
+// every backend gets. Per backend and problem it measures, over the seeds:
+//   best and median final cost, the gap to the best known cost, (f - f_best) / |f_best|;
+//   runtime to target (COCO's expected running time, ERT): for each target gap, the evaluations
+//   and seconds spent by all runs until they reached it or stopped, divided by the number that
+//   reached it;
+//   success rate (final gap <= success_gap and feasible), constraint violation, and p50/p95/p99
+//   of the solve time.
+// The closed-loop part flies each listed run with each backend: solves, formation errors after
+// 40 s, solver seconds, failed solves.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "solvers/solver.hpp"
+
+namespace etdmpc::bench {
+
+struct CompareBackend {
+  std::string label;      ///< e.g. "nlopt-lbfgs"
+  nlohmann::json solver;  ///< the spec, with the study's budget put in
+};
+
+struct ClosedLoopRunSpec {
+  std::string scenario;  ///< scenario file (resolved)
+  std::string variant;   ///< "" for the default
+  std::string label;     ///< e.g. "ex1 event"
+};
+
+struct CompareSpec {
+  std::string name;
+  std::string description;
+  std::string problems_dir;  ///< resolved against the spec's folder
+  std::vector<std::uint64_t> seeds;
+  solvers::Budget budget;  ///< given to every backend
+  nlohmann::json budget_json;
+  std::vector<double> targets{1e-2, 1e-4, 1e-6};
+  double success_gap = 1e-4;
+  bool warm_start = true;  ///< start from the loop's warm start (the shifted plan), else none
+  std::vector<CompareBackend> backends;
+  std::vector<ClosedLoopRunSpec> closed_loop_runs;
+  std::vector<std::string> closed_loop_backends;  ///< labels (default: every backend)
+};
+
+/// Reads and checks a spec (every solver spec is built once to validate it). Relative paths are
+/// resolved against the spec file's folder. Throws InputError naming the field.
+CompareSpec read_compare_spec(const std::string& file);
+
+struct CompareOptions {
+  int threads = 1;  ///< agents per instant in the closed-loop part (timings: keep 1)
+  bool closed_loop = true;
+  std::function<void(const std::string&)> progress;
+};
+
+/// Runs the study; the JSON result (schema "etdmpc.compare/1").
+nlohmann::json run_compare(const CompareSpec& spec, const CompareOptions& options);
+
+/// Writes each problem's best point found by the study (result["improved_best_known"]) into its
+/// library file as the new best_known, saying how it was found. Returns the files updated.
+int update_best_known(const nlohmann::json& result);
+
+/// The per-backend table (and the closed-loop table) as text.
+std::string format_compare_tables(const nlohmann::json& result);
+
+/// Nearest-rank percentile (p in [0, 100]) of unsorted values; NaN when empty.
+double percentile(std::vector<double> values, double p);
+
+}  // namespace etdmpc::bench

@@ -1,0 +1,153 @@
+// The backend comparison driver (`etdmpc compare`): spec checking, the measurements' arithmetic,
+// and the honesty rules (gaps against the best feasible point known, improvements reported and
+// written back only on request).
+#include "bench/compare.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "common/input_error.hpp"
+#include "common/json_reader.hpp"
+#include "problems/fhocp_file.hpp"
+
+namespace etdmpc::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kLibrary = std::string(ETDMPC_SOURCE_DIR) + "/data/fhocp";
+
+// A study folder with a spec and a copy of two library problems.
+class CompareStudy : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-compare-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "fhocp");
+    const auto files = problems::fhocp_files_in(kLibrary);
+    ASSERT_GE(files.size(), 30u);
+    for (const std::string& name : {files.front(), files.back()}) {
+      fs::copy_file(name, dir_ / "fhocp" / fs::path(name).filename());
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write_spec(const json& spec) {
+    const std::string file = (dir_ / "spec.json").string();
+    std::ofstream(file) << spec.dump();
+    return file;
+  }
+
+  static json small_spec() {
+    return {{"name", "test"},
+            {"problems", "fhocp"},
+            {"seeds", 2},
+            {"budget", {{"evaluations", 400}}},
+            {"backends",
+             json::array({{{"label", "pso"},
+                           {"solver", {{"backend", "pso"}, {"particles", 20}, {"iterations", 20}}}},
+                          {{"label", "slsqp"},
+                           {"solver", {{"backend", "nlopt"}, {"algorithm", "LD_SLSQP"}}}}})}};
+  }
+
+  std::string error_path(const json& spec) {
+    try {
+      read_compare_spec(write_spec(spec));
+    } catch (const InputError& e) {
+      return e.path();
+    }
+    return "no error";
+  }
+
+  fs::path dir_;
+};
+
+TEST(Percentile, NearestRank) {
+  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 50), 3);
+  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 95), 5);
+  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 0), 1);
+  EXPECT_EQ(percentile({7}, 99), 7);
+  EXPECT_TRUE(std::isnan(percentile({}, 50)));
+}
+
+TEST_F(CompareStudy, ResultHasEveryMeasureAndHonestGaps) {
+  const CompareSpec spec = read_compare_spec(write_spec(small_spec()));
+  CompareOptions options;
+  options.closed_loop = false;
+  const json result = run_compare(spec, options);
+  ASSERT_EQ(result.at("backends").size(), 2u);
+  ASSERT_EQ(result.at("problems").size(), 2u);
+  for (const json& b : result.at("backends")) {
+    EXPECT_EQ(b.at("solver").at("budget").at("evaluations"), 400);
+    for (const json& p : b.at("problems")) {
+      // The reference is the best feasible cost known, so no gap is negative.
+      EXPECT_GE(p.at("median_gap").get<double>(), 0.0);
+      EXPECT_LE(p.at("reference_cost").get<double>(), p.at("best_cost").get<double>());
+      EXPECT_LE(p.at("median_evaluations").get<double>(), 400.0);
+      EXPECT_LE(p.at("seconds_p50").get<double>(), p.at("seconds_p95").get<double>());
+      EXPECT_LE(p.at("seconds_p95").get<double>(), p.at("seconds_p99").get<double>());
+      const json& ert = p.at("runtime_to_target");
+      ASSERT_EQ(ert.size(), 3u);
+      // A looser target is reached no later than a tighter one.
+      for (std::size_t k = 0; k + 1 < ert.size(); ++k) {
+        EXPECT_GE(ert[k].at("reached").get<int>(), ert[k + 1].at("reached").get<int>());
+      }
+    }
+  }
+  // Improvements over the library are listed with the point, and equal the reference.
+  for (const json& e : result.at("improved_best_known")) {
+    EXPECT_LT(e.at("cost").get<double>(), e.at("library_best_known").get<double>());
+    EXPECT_EQ(e.at("x").size(), 16u);
+  }
+  const std::string table = format_compare_tables(result);
+  EXPECT_NE(table.find("| pso |"), std::string::npos);
+  EXPECT_NE(table.find("| slsqp |"), std::string::npos);
+}
+
+TEST_F(CompareStudy, UpdateBestKnownWritesTheImprovedPointAndItsExactCost) {
+  // Make the first problem's best known artificially bad, so the study must improve it.
+  const std::string file = problems::fhocp_files_in((dir_ / "fhocp").string()).front();
+  problems::FhocpFile f = problems::read_fhocp_file(file);
+  f.best_known.x = f.start;
+  f.best_known.cost = problems::LocalFhocp(f.data).cost(f.start) + 1e9;  // a wrong, high claim
+  std::ofstream(file) << problems::to_json(f).dump();
+  const json result = run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}});
+  ASSERT_FALSE(result.at("improved_best_known").empty());
+  EXPECT_GE(update_best_known(result), 1);
+  const problems::FhocpFile updated = problems::read_fhocp_file(file);
+  EXPECT_LT(updated.best_known.cost, f.best_known.cost);
+  EXPECT_EQ(problems::LocalFhocp(updated.data).cost(updated.best_known.x), updated.best_known.cost);
+  EXPECT_NE(updated.best_known.found_by.find("etdmpc compare test"), std::string::npos);
+}
+
+TEST_F(CompareStudy, BadSpecsNameTheField) {
+  json spec = small_spec();
+  spec.erase("budget");
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".budget");
+  spec = small_spec();
+  spec["backends"][1]["solver"]["budget"] = {{"evaluations", 10}};
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".backends[1].solver.budget");
+  spec = small_spec();
+  spec["backends"][1]["solver"]["algorithm"] = "LD_SLSQPP";
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".backends[1].solver.algorithm");
+  spec = small_spec();
+  spec["backends"][1]["label"] = "pso";
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".backends[1].label");
+  spec = small_spec();
+  spec["closed_loop"] = {{"runs", json::array()}, {"backends", {"nope"}}};
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".closed_loop.backends[0]");
+  spec = small_spec();
+  spec["problems"] = "missing-folder";
+  EXPECT_EQ(error_path(spec), (dir_ / "missing-folder").string());
+  spec = small_spec();
+  spec["targets"] = {1e-2, -1};
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".targets[1]");
+}
+
+}  // namespace
+}  // namespace etdmpc::bench
