@@ -40,5 +40,7 @@ void add_solve_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+/// etdmpc sweep and etdmpc merge.
+void add_sweep_commands(CLI::App& app);
 
 }  // namespace etdmpc::apps

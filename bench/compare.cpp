@@ -179,6 +179,30 @@ json expected_running_time(const std::vector<const RunOutcome*>& runs,
   return out;
 }
 
+/// Every run of one backend on one problem: its outcome and when it reached each target (null:
+/// never), for ECDFs of runtime to target.
+json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint64_t>& seeds,
+               double reference, const std::vector<double>& targets) {
+  json out = json::array();
+  for (std::size_t s = 0; s < runs.size(); ++s) {
+    const RunOutcome& o = runs[s];
+    json reached = json::array();
+    for (double target : targets) {
+      const auto [e, t] = time_to_target(o, reference, target);
+      reached.push_back(e >= 0 ? json{{"evaluations", e}, {"seconds", t}} : json(nullptr));
+    }
+    out.push_back({{"seed", seeds[s]},
+                   {"status", o.status},
+                   {"cost", number_or_null(o.cost)},
+                   {"gap", o.feasible ? json(relative_gap(o.cost, reference)) : json(nullptr)},
+                   {"violation", o.violation},
+                   {"evaluations", o.evaluations},
+                   {"seconds", o.seconds},
+                   {"to_target", reached}});
+  }
+  return out;
+}
+
 RunOutcome solve_once(solvers::Solver& solver, const problems::LocalFhocp& problem,
                       solvers::TracedProblem& traced, const problems::FhocpFile& file,
                       bool warm_start, std::uint64_t seed) {
@@ -411,6 +435,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p95", percentile(seconds, 95)},
            {"seconds_p99", percentile(seconds, 99)},
            {"runtime_to_target", expected_running_time(runs, refs, spec.targets)},
+           {"runs", runs_json(outcomes[b][p], spec.seeds, reference[p], spec.targets)},
            {"statuses", [&] {
               json s = json::object();
               for (const RunOutcome& o : outcomes[b][p]) s[o.status] = s.value(o.status, 0) + 1;

@@ -20,10 +20,10 @@ Eigen::VectorXd all_control_bounds(const CentralFhocpData& d, double sign) {
 }
 
 int rows_per_agent(const CentralFhocpData& d) {
-  return 2 * d.intervals + (d.zone_model == ZoneModel::kClearanceConstraint
-                                ? clearance_constraint_count(d.intervals, d.substeps,
-                                                             d.zones.size())
-                                : 0);
+  return 2 * d.intervals +
+         (d.zone_model == ZoneModel::kClearanceConstraint
+              ? clearance_constraint_count(d.intervals, d.substeps, d.zones.size())
+              : 0);
 }
 
 }  // namespace

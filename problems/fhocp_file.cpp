@@ -37,8 +37,9 @@ std::vector<Eigen::Vector2d> read_track(const json& value, const std::string& pa
                                         std::size_t nodes) {
   const json& array = expect_array(value, path);
   if (array.size() != nodes) {
-    throw InputError(path, "expected " + std::to_string(nodes) + " [x, y] samples (K*substeps + 1)" +
-                               ", got " + std::to_string(array.size()));
+    throw InputError(path, "expected " + std::to_string(nodes) +
+                               " [x, y] samples (K*substeps + 1)" + ", got " +
+                               std::to_string(array.size()));
   }
   std::vector<Eigen::Vector2d> track;
   track.reserve(nodes);
@@ -49,8 +50,8 @@ std::vector<Eigen::Vector2d> read_track(const json& value, const std::string& pa
 Eigen::VectorXd read_vector(const json& value, const std::string& path, Eigen::Index size) {
   const json& array = expect_array(value, path);
   if (static_cast<Eigen::Index>(array.size()) != size) {
-    throw InputError(path, "expected " + std::to_string(size) + " numbers, got " +
-                               std::to_string(array.size()));
+    throw InputError(
+        path, "expected " + std::to_string(size) + " numbers, got " + std::to_string(array.size()));
   }
   Eigen::VectorXd x(size);
   for (Eigen::Index i = 0; i < size; ++i) {
@@ -63,8 +64,8 @@ Eigen::VectorXd read_vector(const json& value, const std::string& path, Eigen::I
 int read_positive_int(JsonObjectReader& r, std::string_view key) {
   const std::int64_t v = r.integer(key);
   if (v < 1 || v > 100000) {
-    throw InputError(join_path(r.path(), key), "expected a whole number in 1..100000, got " +
-                                                   std::to_string(v));
+    throw InputError(join_path(r.path(), key),
+                     "expected a whole number in 1..100000, got " + std::to_string(v));
   }
   return static_cast<int>(v);
 }
@@ -119,8 +120,8 @@ json to_json(const LocalFhocpData& d) {
   }
   json out;
   out["t_c"] = d.t_c;
-  out["state"] = {{"px", d.state.px}, {"py", d.state.py}, {"theta", d.state.theta},
-                  {"v", d.state.v}};
+  out["state"] = {
+      {"px", d.state.px}, {"py", d.state.py}, {"theta", d.state.theta}, {"v", d.state.v}};
   out["intervals"] = d.intervals;
   out["delta"] = d.delta;
   out["substeps"] = d.substeps;
@@ -174,7 +175,8 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
     const std::string p = index_path(neighbors_path, j);
     JsonObjectReader n(neighbors[j], p);
     d.neighbor_offsets.push_back(read_pair(n.value("offset"), join_path(p, "offset")));
-    d.neighbor_positions.push_back(read_track(n.value("positions"), join_path(p, "positions"), nodes));
+    d.neighbor_positions.push_back(
+        read_track(n.value("positions"), join_path(p, "positions"), nodes));
     n.finish();
   }
   d.others_sum = read_track(r.value("others_sum"), join_path(path, "others_sum"), nodes);
@@ -198,9 +200,9 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
   } else if (model == to_string(ZoneModel::kClearanceConstraint)) {
     d.zone_model = ZoneModel::kClearanceConstraint;
   } else {
-    throw InputError(join_path(path, "zone_model"),
-                     "expected \"paper-penalty\" or \"clearance-constraint\", got \"" + model +
-                         "\"");
+    throw InputError(
+        join_path(path, "zone_model"),
+        "expected \"paper-penalty\" or \"clearance-constraint\", got \"" + model + "\"");
   }
   d.zone_margin = read_non_negative(r, "zone_margin");
   r.finish();
@@ -226,8 +228,9 @@ FhocpFile fhocp_file_from_json(const json& document, const std::string& source) 
   JsonObjectReader r(document, source);
   const std::string schema = r.string("schema");
   if (schema != kFhocpSchema) {
-    throw InputError(join_path(source, "schema"), "\"" + schema + "\" is not supported; expected \"" +
-                                                      std::string(kFhocpSchema) + "\"");
+    throw InputError(
+        join_path(source, "schema"),
+        "\"" + schema + "\" is not supported; expected \"" + std::string(kFhocpSchema) + "\"");
   }
   FhocpFile f;
   f.name = r.string("name");

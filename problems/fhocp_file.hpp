@@ -22,7 +22,8 @@ inline constexpr const char* kFhocpSchema = "etdmpc.fhocp/1";
 struct KnownPoint {
   Eigen::VectorXd x;
   double cost = 0.0;
-  std::string found_by;  ///< e.g. "closed loop: pso 40x100", "polish: nlopt LD_SLSQP from 32 starts"
+  std::string
+      found_by;  ///< e.g. "closed loop: pso 40x100", "polish: nlopt LD_SLSQP from 32 starts"
 };
 
 struct FhocpFile {

@@ -45,13 +45,13 @@ void check_size(std::size_t actual, std::size_t expected, const char* what) {
 Eigen::VectorXd zero_plan(int intervals) { return Eigen::VectorXd::Zero(2 * intervals); }
 
 LocalFhocp::LocalFhocp(LocalFhocpData data)
-    : solvers::Problem(control_bounds(data.intervals, data.limits, -1.0),
-                       control_bounds(data.intervals, data.limits, +1.0),
-                       2 * data.intervals +
-                           (data.zone_model == ZoneModel::kClearanceConstraint
-                                ? clearance_constraint_count(data.intervals, data.substeps,
-                                                             data.zones.size())
-                                : 0)),
+    : solvers::Problem(
+          control_bounds(data.intervals, data.limits, -1.0),
+          control_bounds(data.intervals, data.limits, +1.0),
+          2 * data.intervals +
+              (data.zone_model == ZoneModel::kClearanceConstraint
+                   ? clearance_constraint_count(data.intervals, data.substeps, data.zones.size())
+                   : 0)),
       data_(std::move(data)) {
   const auto nodes = static_cast<std::size_t>(data_.num_nodes());
   const std::size_t neighbors = data_.neighbor_offsets.size();
@@ -174,8 +174,8 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
     NodeSensitivity g{2.0 * w * r.x(), 2.0 * w * r.y(), 0.0};
     if (has_zones) {
       for (const NoFlyZone& zone : data_.zones) {
-        const PenaltyAndGradient z = zone_penalty_and_gradient(s.px, s.py, s.cos_theta,
-                                                               s.sin_theta, zone, data_.weights.mu);
+        const PenaltyAndGradient z =
+            zone_penalty_and_gradient(s.px, s.py, s.cos_theta, s.sin_theta, zone, data_.weights.mu);
         penalty += z.value;
         g.px += z.d_px;
         g.py += z.d_py;

@@ -34,8 +34,9 @@ void rollout_adjoint(const NodeState* nodes, const NodeSensitivity* sensitivitie
       const double l_along = lambda_px * from.cos_theta + lambda_py * from.sin_theta;
       const double l_across = -lambda_px * from.sin_theta + lambda_py * from.cos_theta;
       grad_a += lambda_v * h + h * h * (l_along * c.c2 + l_across * c.s2);
-      grad_omega += lambda_theta * h + h * h * (from.v * (-l_along * c.s2 + l_across * c.c2) +
-                                                a * h * (-l_along * m.s3 + l_across * m.c3));
+      grad_omega += lambda_theta * h + h * h *
+                                           (from.v * (-l_along * c.s2 + l_across * c.c2) +
+                                            a * h * (-l_along * m.s3 + l_across * m.c3));
       const double dx = nodes[n].px - from.px, dy = nodes[n].py - from.py;
       lambda_theta += -lambda_px * dy + lambda_py * dx;
       lambda_v += h * (l_along * c.c1 + l_across * c.s1);

@@ -487,11 +487,10 @@ std::vector<std::pair<int, int>> Scenario::edges() const {
 }
 
 Scenario scenario_from_json(const json& document) {
-  auto top = open_object(
-      document, "",
-      {"schema", "name", "description", "agents", "desired_offsets", "reference", "zones",
-       "zone_model", "zone_margin", "weights", "limits", "timing", "solver", "seed", "controller",
-       "trigger", "variants"});
+  auto top = open_object(document, "",
+                         {"schema", "name", "description", "agents", "desired_offsets", "reference",
+                          "zones", "zone_model", "zone_margin", "weights", "limits", "timing",
+                          "solver", "seed", "controller", "trigger", "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }

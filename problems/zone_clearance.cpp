@@ -15,8 +15,8 @@ void clearance_constraints(const NodeState* tape, int last_node,
   }
 }
 
-void clearance_jacobian(const NodeState* tape, const double* controls, int intervals,
-                        double delta, int substeps, const std::vector<NoFlyZone>& zones,
+void clearance_jacobian(const NodeState* tape, const double* controls, int intervals, double delta,
+                        int substeps, const std::vector<NoFlyZone>& zones,
                         Eigen::Ref<Eigen::MatrixXd> jacobian) {
   const int nodes = intervals * substeps + 1;
   // Per-thread buffers that only ever grow: a single non-zero sensitivity and one row.
@@ -31,8 +31,8 @@ void clearance_jacobian(const NodeState* tape, const double* controls, int inter
       const double d = away.norm();
       // d/dp of R + margin - ||p - centre||; at the centre itself any unit vector is a
       // subgradient: take zero rather than divide by zero.
-      sensitivity[n] = d > 0.0 ? NodeSensitivity{-away.x() / d, -away.y() / d, 0.0}
-                               : NodeSensitivity{};
+      sensitivity[n] =
+          d > 0.0 ? NodeSensitivity{-away.x() / d, -away.y() / d, 0.0} : NodeSensitivity{};
       std::fill(row.begin(), row.end(), 0.0);
       rollout_adjoint(tape, sensitivity.data(), n, controls, intervals, delta, substeps,
                       row.data());

@@ -24,8 +24,8 @@ void clearance_constraints(const NodeState* tape, int last_node,
 
 /// The Jacobian of the block (K*substeps*Z rows) with respect to this agent's controls (2K
 /// columns): one adjoint sweep per row from its node down.
-void clearance_jacobian(const NodeState* tape, const double* controls, int intervals,
-                        double delta, int substeps, const std::vector<NoFlyZone>& zones,
+void clearance_jacobian(const NodeState* tape, const double* controls, int intervals, double delta,
+                        int substeps, const std::vector<NoFlyZone>& zones,
                         Eigen::Ref<Eigen::MatrixXd> jacobian);
 
 }  // namespace etdmpc::problems

@@ -8,6 +8,7 @@
 
 #include "problems/central_fhocp.hpp"
 #include "problems/fhocp_builder.hpp"
+#include "problems/fhocp_file.hpp"
 #include "problems/local_fhocp.hpp"
 #include "problems/scenario.hpp"
 
@@ -131,6 +132,25 @@ LocalFhocpData approaching_zone(const Scenario& s, ZoneModel model) {
   return d;
 }
 
+TEST(FhocpGradient, EveryLibraryProblemMatchesCentralDifferences) {
+  // data/fhocp/: the shipped FHOCPs at random points (a random point straddles a penalty switch
+  // only with probability ~1e-5). Not at the best known point: the gradient vanishes there, so a
+  // relative error would only measure the differences' rounding.
+  const auto files = fhocp_files_in(std::string(ETDMPC_SOURCE_DIR) + "/data/fhocp");
+  ASSERT_GE(files.size(), 30u);
+  std::mt19937_64 rng(23);
+  for (const std::string& name : files) {
+    SCOPED_TRACE(name);
+    const FhocpFile f = read_fhocp_file(name);
+    const LocalFhocp p(f.data);
+    for (int trial = 0; trial < 4; ++trial) {
+      const Vector x = random_point(p, rng);
+      expect_gradient_matches(p, x, 1e-6);
+      if (p.num_inequalities() > 2 * f.data.intervals) expect_jacobian_matches(p, x, 1e-6);
+    }
+  }
+}
+
 TEST(FhocpGradient, PenaltyGradientMatchesWhereThePenaltyActs) {
   const Scenario s = example(3);
   const LocalFhocp p(approaching_zone(s, ZoneModel::kPaperPenalty));
@@ -190,6 +210,26 @@ TEST(FhocpGradient, CentralProblemGradientAndJacobianForBothZoneModels) {
       expect_gradient_matches(p, x, 1e-6);
       expect_jacobian_matches(p, x, 1e-6);
     }
+  }
+}
+
+}  // namespace
+}  // namespace etdmpc::problems
+
+namespace etdmpc::problems {
+namespace {
+
+TEST(FhocpLibrary, EveryShippedProblemEvaluatesToItsRecordedCostsExactly) {
+  const auto files = fhocp_files_in(std::string(ETDMPC_SOURCE_DIR) + "/data/fhocp");
+  ASSERT_GE(files.size(), 30u);
+  for (const std::string& name : files) {
+    const FhocpFile f = read_fhocp_file(name);
+    const LocalFhocp p(f.data);
+    EXPECT_EQ(p.cost(f.recorded.x), f.recorded.cost) << name;
+    EXPECT_EQ(p.cost(f.best_known.x), f.best_known.cost) << name;
+    EXPECT_LE(f.best_known.cost, f.recorded.cost) << name;
+    EXPECT_LE(p.max_violation(f.best_known.x), 1e-6) << name;
+    EXPECT_FALSE(f.best_known.found_by.empty()) << name;
   }
 }
 

@@ -1,0 +1,137 @@
+// etdmpc sweep SPEC and etdmpc merge SHARDS...: the PSO parameter compromise study
+// (bench/sweep.hpp): resumable JSON Lines, shardable over a cluster job array.
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <unistd.h>
+
+#include "apps/cli_support.hpp"
+#include "bench/sweep.hpp"
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+
+namespace etdmpc::apps {
+namespace {
+
+struct SweepCommandOptions {
+  std::string spec;
+  std::string out;
+  std::string shard = "0/1";
+  int threads = 1;
+  int stop_after = 0;
+  int progress_every = 5;
+};
+
+struct MergeCommandOptions {
+  std::vector<std::string> files;
+  std::string out;
+};
+
+std::string summary_path(const std::string& jsonl) {
+  const std::string suffix = ".jsonl";
+  const bool has = jsonl.size() > suffix.size() &&
+                   jsonl.compare(jsonl.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return (has ? jsonl.substr(0, jsonl.size() - suffix.size()) : jsonl) + ".summary.json";
+}
+
+std::string duration_text(double seconds) {
+  char text[32];
+  const int s = static_cast<int>(seconds + 0.5);
+  std::snprintf(text, sizeof text, "%d:%02d:%02d", s / 3600, s / 60 % 60, s % 60);
+  return text;
+}
+
+void sweep(const SweepCommandOptions& o) {
+  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
+  if (o.progress_every < 1) throw InputError("--progress-every", "expected a whole number >= 1");
+  const bench::SweepSpec spec = bench::read_sweep_spec(o.spec);
+  bench::SweepOptions options;
+  options.shard = bench::parse_shard(o.shard);
+  options.threads = o.threads;
+  options.stop_after = o.stop_after;
+  const std::string out = o.out.empty() ? "results/sweep-" + spec.name +
+                                              (options.shard.count > 1
+                                                   ? "-shard" + std::to_string(options.shard.index)
+                                                   : std::string()) +
+                                              ".jsonl"
+                                        : o.out;
+  const bool terminal = isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  options.progress = [&](int done, int total, int skipped) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const int measured = done - skipped;
+    const double remaining = measured > 0 ? elapsed / measured * (total - done) : 0.0;
+    if (terminal) {
+      std::fprintf(stderr, "\r  cells %d/%d, elapsed %s, remaining ~%s   ", done, total,
+                   duration_text(elapsed).c_str(), duration_text(remaining).c_str());
+      if (done == total) std::fprintf(stderr, "\n");
+    } else if (measured % o.progress_every == 0 || done == total) {
+      std::fprintf(stderr, "  cells %d/%d, elapsed %s, remaining ~%s\n", done, total,
+                   duration_text(elapsed).c_str(), duration_text(remaining).c_str());
+    }
+  };
+  std::cerr << "etdmpc sweep " << spec.name << ": " << spec.cells.size() << " cells (shard "
+            << o.shard << "), " << spec.seeds.size() << " seeds; appending to " << out << '\n';
+  const auto lines = bench::run_sweep(spec, out, options);
+  const nlohmann::json summary = bench::sweep_summary(spec, lines);
+  if (options.shard.count > 1) {
+    std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out
+              << "; join the shards with `etdmpc merge`\n";
+    return;
+  }
+  const std::string summary_file = summary_path(out);
+  write_file_atomically(summary_file, summary.dump(1) + "\n");
+  std::cout << bench::format_sweep_summary(summary) << "\ncells: " << out
+            << "\nsummary: " << summary_file << '\n';
+}
+
+void merge(const MergeCommandOptions& o) {
+  const auto lines = bench::merge_sweep_files(o.files);
+  std::string text;
+  for (const auto& line : lines) text += line.dump() + "\n";
+  const nlohmann::json summary = bench::sweep_summary_from_lines(lines);
+  write_file_atomically(o.out, text);
+  const std::string summary_file = summary_path(o.out);
+  write_file_atomically(summary_file, summary.dump(1) + "\n");
+  std::cout << bench::format_sweep_summary(summary) << "\ncells: " << o.out
+            << "\nsummary: " << summary_file << '\n';
+}
+
+}  // namespace
+
+void add_sweep_commands(CLI::App& app) {
+  static SweepCommandOptions sweep_options;
+  auto* cmd = app.add_subcommand(
+      "sweep",
+      "The PSO parameter compromise study: a grid of M x NIT (x w, c1, c2) measured on the FHOCP "
+      "library and in closed loop; resumable JSON Lines, shardable");
+  cmd->add_option("SPEC", sweep_options.spec, "Study spec, e.g. data/studies/pso-compromise.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", sweep_options.out,
+                  "Cells file, appended to and resumed (default results/sweep-<name>[-shard<i>]"
+                  ".jsonl; the summary goes beside it as .summary.json)");
+  cmd->add_option("--shard", sweep_options.shard,
+                  "i/K: run only the cells with index % K == i (e.g. a Slurm array task)")
+      ->capture_default_str();
+  cmd->add_option("--threads", sweep_options.threads,
+                  "Cells measured at once (default 1: timings free of contention)");
+  cmd->add_option("--stop-after", sweep_options.stop_after,
+                  "Stop after this many cells (0: all); rerun to continue");
+  cmd->add_option("--progress-every", sweep_options.progress_every,
+                  "When stderr is not a terminal, print progress every N cells")
+      ->capture_default_str();
+  cmd->callback([] { sweep(sweep_options); });
+
+  static MergeCommandOptions merge_options;
+  auto* merge_cmd = app.add_subcommand(
+      "merge", "Join the shard files of one sweep into one cells file and its summary");
+  merge_cmd->add_option("SHARDS", merge_options.files, "Shard cells files (.jsonl)")->required();
+  merge_cmd->add_option("--out", merge_options.out, "Merged cells file")->required();
+  merge_cmd->callback([] { merge(merge_options); });
+}
+
+}  // namespace etdmpc::apps

@@ -1,0 +1,103 @@
+#pragma once
+// `etdmpc sweep SPEC`: the PSO parameter compromise study. The paper says only that "large
+// population size and iteration number lead to satisfying optimal results but increase the
+// convergence time; a compromise is chosen"; this measures it. A grid over M (particles) x NIT
+// (iterations) x w x c1 x c2 (data/studies/pso-compromise.json), each cell measured
+//   (a) on the FHOCP library (data/fhocp/): median gap to the best known cost and median solve
+//       time over every problem and seed;
+//   (b) in closed loop on a scenario (Example 1, event-triggered): solves, formation errors after
+//       40 s and solver seconds, medians over seeds, and whether the errors stay within the
+//       thresholds.
+// Output is JSON Lines, one line per finished cell, appended, flushed and fsync'ed: rerunning the
+// same command skips the cells already in the file (a run killed at any moment loses at most the
+// cell in progress; a torn last line is cut off), and never writes a cell twice. `--shard i/K`
+// runs the cells with index % K == i; `etdmpc merge` joins shard files, refusing mismatched specs
+// and overlapping cells. The summary names the compromise (the cheapest cell, fewest evaluations
+// per solve, whose median gap is within the tolerance and whose closed-loop errors are within the
+// thresholds) and the quality/time Pareto front. Format: docs/sweep-format.md.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace etdmpc::bench {
+
+struct PsoCell {
+  int index = 0;
+  int particles = 40;
+  int iterations = 100;
+  double inertia = 0.7298;
+  double cognitive = 1.49618;
+  double social = 1.49618;
+  std::int64_t evaluations_per_solve() const {
+    return static_cast<std::int64_t>(particles) * iterations;
+  }
+  nlohmann::json settings_json() const;
+};
+
+struct SweepSpec {
+  std::string name;
+  std::string description;
+  std::string problems_dir;  ///< resolved against the spec's folder; "" = no library part
+  std::vector<PsoCell> cells;  ///< the grid in a fixed order (particles outermost)
+  std::vector<std::uint64_t> seeds;
+  std::string scenario;  ///< closed-loop scenario file; "" = no closed-loop part
+  std::string variant;
+  nlohmann::json overrides = nlohmann::json::object();  ///< "set": {"path": value} on the scenario
+  std::vector<std::uint64_t> closed_loop_seeds;
+  double gap_tolerance = 1e-3;
+  double centroid_threshold_m = 20.0;
+  double pairwise_threshold_m = 30.0;
+  std::string digest;  ///< of the spec's canonical JSON: every line carries it
+  nlohmann::json canonical;
+};
+
+SweepSpec read_sweep_spec(const std::string& file);
+
+/// "i/K" with 0 <= i < K.
+struct Shard {
+  int index = 0;
+  int count = 1;
+  bool contains(int cell) const { return cell % count == index; }
+};
+Shard parse_shard(const std::string& text);
+
+struct SweepOptions {
+  Shard shard;
+  int threads = 1;      ///< cells measured at once (each cell single-threaded)
+  int stop_after = 0;   ///< > 0: stop after finishing this many cells (time-limited job slots)
+  /// Called after each finished cell with (cells done, cells of this shard, cells skipped as
+  /// already done); the command prints the progress line.
+  std::function<void(int, int, int)> progress;
+};
+
+/// The cells already in `path` (an existing JSONL file of the same spec): their lines. A torn
+/// last line (a run killed mid-write) is cut off the file. Throws InputError when a line comes
+/// from another spec.
+std::vector<nlohmann::json> read_finished_cells(const std::string& path, const SweepSpec& spec,
+                                                bool repair);
+
+/// Runs the shard's unfinished cells, appending one line per cell to `path`.
+/// Returns every line of `path` (finished before and now).
+std::vector<nlohmann::json> run_sweep(const SweepSpec& spec, const std::string& path,
+                                      const SweepOptions& options);
+
+/// Measures one cell (exposed for tests).
+nlohmann::json measure_cell(const SweepSpec& spec, const PsoCell& cell);
+
+/// The summary (schema etdmpc.sweep-summary/1): cells sorted by index, the Pareto front of
+/// (median solve seconds, median gap), the compromise, and which cells are missing.
+nlohmann::json sweep_summary(const SweepSpec& spec, const std::vector<nlohmann::json>& lines);
+/// The same from lines alone (merge): spec fields come from the lines' "spec" block.
+nlohmann::json sweep_summary_from_lines(const std::vector<nlohmann::json>& lines);
+
+/// Joins shard files: every line must carry the same digest, no cell may appear twice.
+/// Throws InputError naming the file and line otherwise.
+std::vector<nlohmann::json> merge_sweep_files(const std::vector<std::string>& files);
+
+/// The front and the compromise as a text table.
+std::string format_sweep_summary(const nlohmann::json& summary);
+
+}  // namespace etdmpc::bench
