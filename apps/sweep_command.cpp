@@ -59,11 +59,12 @@ void sweep(const SweepCommandOptions& o) {
                                         : o.out;
   const bool terminal = isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
-  options.progress = [&](int done, int total, int skipped) {
+  int measured = 0;
+  options.progress = [&](int done, int total, double work_fraction) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const int measured = done - skipped;
-    const double remaining = measured > 0 ? elapsed / measured * (total - done) : 0.0;
+    ++measured;
+    const double remaining = work_fraction > 0 ? elapsed * (1.0 / work_fraction - 1.0) : 0.0;
     if (terminal) {
       std::fprintf(stderr, "\r  cells %d/%d, elapsed %s, remaining ~%s   ", done, total,
                    duration_text(elapsed).c_str(), duration_text(remaining).c_str());

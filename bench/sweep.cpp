@@ -395,10 +395,13 @@ SweepSpec read_sweep_spec(const std::string& file) {
     th.finish();
   }
   r.finish();
-  // The digest covers everything that changes a cell's measurement (not name or description),
-  // with resolved paths made relative to nothing: the file names of the problems and scenario.
-  spec.canonical = document;
-  spec.canonical.erase("description");
+  // The digest covers what a cell's measurement depends on (problems, grid, seeds, closed loop),
+  // not the name, description, tolerance or thresholds: changing how the compromise is chosen
+  // keeps the measured cells.
+  spec.canonical = json::object();
+  for (const char* key : {"problems", "grid", "seeds", "closed_loop"}) {
+    if (document.contains(key)) spec.canonical[key] = document.at(key);
+  }
   spec.digest = digest_of(spec.canonical.dump());
   return spec;
 }
@@ -471,6 +474,8 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
   if (options.stop_after > 0 && static_cast<int>(todo.size()) > options.stop_after) {
     todo.resize(static_cast<std::size_t>(options.stop_after));
   }
+  double work_total = 0.0, work_done = 0.0;
+  for (const PsoCell* c : todo) work_total += static_cast<double>(c->evaluations_per_solve());
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   int finished = skipped;
@@ -485,7 +490,8 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
         append_line(path, line.dump());
         lines.push_back(std::move(line));
         ++finished;
-        if (options.progress) options.progress(finished, in_shard, skipped);
+        work_done += static_cast<double>(todo[k]->evaluations_per_solve());
+        if (options.progress) options.progress(finished, in_shard, work_done / work_total);
       } catch (...) {
         const std::lock_guard lock(mutex);
         if (!failure) failure = std::current_exception();
@@ -595,6 +601,29 @@ std::string format_sweep_summary(const json& summary) {
       << summary.at("gap_tolerance").get<double>() << " and closed-loop errors within "
       << th.at("centroid_m").get<double>() << " m / " << th.at("pairwise_m").get<double>()
       << " m): " << describe(summary.at("compromise")) << "\n";
+  if (summary.at("compromise").is_null()) {
+    // Say how close the closed loop came, so a reader sees whether thresholds or gap decided.
+    const json* closest = nullptr;
+    double closest_ratio = std::numeric_limits<double>::infinity();
+    for (const json& c : summary.at("cells")) {
+      const json& loop = c.at("closed_loop");
+      if (loop.is_null()) continue;
+      const double ratio =
+          std::max(loop.at("median_centroid_error_m").get<double>() / th.at("centroid_m").get<double>(),
+                   loop.at("median_pairwise_error_m").get<double>() / th.at("pairwise_m").get<double>());
+      if (ratio < closest_ratio) {
+        closest_ratio = ratio;
+        closest = &c;
+      }
+    }
+    if (closest != nullptr) {
+      out << "  No cell keeps the closed-loop errors within the thresholds; the closest is "
+          << describe(closest->at("cell")) << ": centroid "
+          << closest->at("closed_loop").at("median_centroid_error_m").get<double>()
+          << " m, pairwise " << closest->at("closed_loop").at("median_pairwise_error_m").get<double>()
+          << " m.\n";
+    }
+  }
   out << "By the library gap alone: " << describe(summary.at("compromise_library_only")) << "\n";
   if (!summary.at("missing_cells").empty()) {
     out << "Incomplete: " << summary.at("missing_cells").size() << " cells missing "

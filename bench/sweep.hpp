@@ -68,9 +68,11 @@ struct SweepOptions {
   Shard shard;
   int threads = 1;      ///< cells measured at once (each cell single-threaded)
   int stop_after = 0;   ///< > 0: stop after finishing this many cells (time-limited job slots)
-  /// Called after each finished cell with (cells done, cells of this shard, cells skipped as
-  /// already done); the command prints the progress line.
-  std::function<void(int, int, int)> progress;
+  /// Called after each finished cell with (cells done, cells of this shard, the fraction of this
+  /// run's work done): the command prints the progress line. Work is counted in evaluations per
+  /// solve (M * NIT), which is what a cell's time is proportional to, so the estimate of the time
+  /// remaining does not assume that the large cells at the end cost what the small ones did.
+  std::function<void(int, int, double)> progress;
 };
 
 /// The cells already in `path` (an existing JSONL file of the same spec): their lines. A torn

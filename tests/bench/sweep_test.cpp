@@ -92,7 +92,7 @@ TEST_F(Sweep, KilledAndRerunEndsWithExactlyTheCellsOfAnUninterruptedRun) {
   // A third run has nothing left to do.
   int calls = 0;
   SweepOptions again;
-  again.progress = [&](int, int, int) { ++calls; };
+  again.progress = [&](int, int, double) { ++calls; };
   EXPECT_EQ(run_sweep(s, out("resumed.jsonl"), again).size(), 6u);
   EXPECT_EQ(calls, 0);
 }
