@@ -1,24 +1,188 @@
 // etdmpc reproduce: flies every variant of the paper's Tables 3-5 and prints them beside the
-// paper's numbers.
+// paper's numbers; with --figures DIR it also draws the paper's Figs. 11-24 from the records
+// (tools/plot_run.py, Python 3 + matplotlib).
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <mutex>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "apps/cli_support.hpp"
 #include "bench/reproduction.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "mpc/parallel.hpp"
+
+#ifndef ETDMPC_SOURCE_DIR
+#error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_run.py) must be defined by CMake"
+#endif
 
 namespace etdmpc::apps {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct ReproduceOptions {
   std::string out = "results/reproduce";
   std::string data = "data";
+  std::string figures;  ///< "" for none
+  std::string python = "/usr/bin/python3";
   int threads = 2;
 };
 
+/// Which runs the paper's figures show (Section IV). The default variant of each example is the
+/// one its figures describe; the paper's figures also overlay the variants the table compares
+/// (the columns with the paper's numbers): Fig. 11 traditional / eps 20-30 / eps 40-50, Fig. 16
+/// traditional / dk = 1 / dk = 3, Fig. 21 d_safe = 1200 / 1800.
+struct PaperFigureSet {
+  const char* table;    ///< the ReproductionRun's table
+  const char* name;     ///< file-name stem
+  const char* example;  ///< words
+  const char* figures;  ///< words
+  const char* numbers;  ///< plot_run.py --paper-figures
+};
+constexpr PaperFigureSet kFigureSets[] = {
+    {"table3", "example1", "Example 1", "Figs. 11-15",
+     "tracks=11,centroid=12,pairwise=13,events=14,controls=15"},
+    {"table4", "example2", "Example 2", "Figs. 16-20",
+     "tracks=16,pairwise=17,centroid=18,events=19,controls=20"},
+    {"table5", "example3", "Example 3", "Figs. 21-24",
+     "tracks=21,pairwise=22,events=23,controls=24"},  // the paper has no centroid figure here
+};
+
+/// One plot_run.py invocation.
+struct PlotJob {
+  std::string description;
+  std::vector<std::string> arguments;
+  std::vector<std::string> written;  ///< file names, from the script's output
+};
+
+/// `text` as one word for /bin/sh, whatever it holds.
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char ch : text) {
+    if (ch == '\'') {
+      out += "'\\''";
+    } else {
+      out += ch;
+    }
+  }
+  out += "'";
+  return out;
+}
+
+std::string plot_script() { return std::string(ETDMPC_SOURCE_DIR) + "/tools/plot_run.py"; }
+
+/// Before anything is flown: can we draw at all? (A missing Python or matplotlib is bad input
+/// of this command, reported like any other.)
+void check_figure_tools(const ReproduceOptions& o) {
+  if (fs::exists(o.figures) && !fs::is_directory(o.figures)) {
+    throw InputError("--figures", o.figures + " exists and is not a folder");
+  }
+  if (!fs::exists(plot_script())) {
+    throw InputError("--figures", "the plotting tool " + plot_script() +
+                                      " is missing (the source tree this program was built from)");
+  }
+  std::string probe = shell_quote(o.python);
+  probe += " -c 'import matplotlib, numpy' >/dev/null 2>&1";
+  const int status = std::system(probe.c_str());
+  if (status != 0) {
+    std::string why = o.python;
+    why += " cannot import matplotlib and numpy (Debian: apt-get install python3-matplotlib); ";
+    why += "give another interpreter with --python PATH";
+    throw InputError("--python", why);
+  }
+}
+
+std::vector<PlotJob> plot_jobs(const std::vector<bench::ReproductionRun>& runs,
+                               const nlohmann::json& reference) {
+  std::vector<PlotJob> jobs;
+  for (const PaperFigureSet& set : kFigureSets) {
+    for (const auto& run : runs) {
+      if (run.table != set.table || !run.variant.empty()) continue;
+      PlotJob job;
+      job.description = std::string(set.figures) + ", " + set.example + " " + run.label;
+      job.arguments = {run.record_file, "--prefix", set.name, "--paper-figures", set.numbers};
+      jobs.push_back(std::move(job));
+    }
+    // The overlay of the variants the paper draws in the same figures.
+    PlotJob overlay;
+    overlay.description = std::string(set.figures) + ", " + set.example + ", variants overlaid:";
+    overlay.arguments = {"--overlay", "--prefix", std::string(set.name) + "-variants",
+                         "--paper-figures", set.numbers};
+    int count = 0;
+    for (const auto& table : reference.at("tables")) {
+      if (table.at("id") != set.table) continue;
+      for (const auto& column : table.at("columns")) {
+        if (!column.contains("paper")) continue;
+        for (const auto& run : runs) {
+          if (run.table != set.table || run.label != column.at("label")) continue;
+          overlay.arguments.insert(overlay.arguments.begin() + count, run.record_file);
+          overlay.arguments.push_back("--label");
+          overlay.arguments.push_back(run.label);
+          overlay.description += (count == 0 ? " " : ", ") + run.label;
+          ++count;
+        }
+      }
+    }
+    if (count >= 2) jobs.push_back(std::move(overlay));
+  }
+  return jobs;
+}
+
+/// Runs plot_run.py for `job`, drawing into `folder`; the file names it wrote go to job.written.
+void run_plot_job(const ReproduceOptions& o, const std::string& folder, PlotJob& job) {
+  std::string command = shell_quote(o.python);
+  command.append(" ").append(shell_quote(plot_script()));
+  for (const auto& a : job.arguments) command.append(" ").append(shell_quote(a));
+  command.append(" --out ").append(shell_quote(folder));
+  FILE* pipe = ::popen(command.c_str(), "r");  // stderr passes through: errors reach the user
+  if (pipe == nullptr) throw std::runtime_error("--figures: cannot start " + o.python);
+  char line[4096];
+  while (std::fgets(line, sizeof line, pipe) != nullptr) {
+    std::string path(line);
+    while (!path.empty() && (path.back() == '\n' || path.back() == '\r')) path.pop_back();
+    if (!path.empty()) job.written.push_back(fs::path(path).filename().string());
+  }
+  const int status = ::pclose(pipe);
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("--figures: " + plot_script() + " failed for " + job.description);
+  }
+}
+
+/// Draws every figure into a temporary folder beside `o.figures` and moves the files in only
+/// when all succeeded, so a failure leaves no partial figure folder.
+void draw_figures(const ReproduceOptions& o, std::vector<PlotJob>& jobs) {
+  const fs::path target(o.figures);
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  const fs::path temporary =
+      parent / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(temporary);
+  fs::create_directories(temporary);
+  try {
+    mpc::parallel_for(static_cast<int>(jobs.size()), o.threads,
+                      [&](int k) { run_plot_job(o, temporary.string(), jobs[k]); });
+  } catch (...) {
+    fs::remove_all(temporary);
+    throw;
+  }
+  if (!fs::exists(target)) {
+    fs::rename(temporary, target);
+    return;
+  }
+  for (const auto& entry : fs::directory_iterator(temporary)) {
+    fs::rename(entry.path(), target / entry.path().filename());
+  }
+  fs::remove_all(temporary);
+}
+
 void reproduce(const ReproduceOptions& o) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  if (!o.figures.empty()) check_figure_tools(o);
   bench::ReproductionOptions options;
   options.scenarios_dir = o.data + "/scenarios";
   options.reference_file = o.data + "/reference/paper-tables.json";
@@ -33,6 +197,16 @@ void reproduce(const ReproduceOptions& o) {
   const std::string summary = o.out + "/summary.json";
   write_file_atomically(summary, bench::reproduction_summary(runs, reference).dump(1) + "\n");
   std::cout << "\nsummary: " << summary << '\n';
+  if (o.figures.empty()) return;
+  std::vector<PlotJob> jobs = plot_jobs(runs, reference);
+  std::cerr << "etdmpc reproduce: drawing the paper's figures (" << jobs.size() << " sets) with "
+            << plot_script() << '\n';
+  draw_figures(o, jobs);
+  std::cout << "\nfigures in " << o.figures << "/ (figN_*: cf. the paper's Fig. N):\n";
+  for (const PlotJob& job : jobs) {
+    std::cout << "  " << job.description << '\n';
+    for (const auto& name : job.written) std::cout << "    " << name << '\n';
+  }
 }
 
 }  // namespace
@@ -42,12 +216,24 @@ void add_reproduce_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "reproduce",
       "Fly every variant of the paper's Tables 3-5 (plus baselines) and print the "
-      "tables beside the paper's numbers");
+      "tables beside the paper's numbers; --figures also draws Figs. 11-24");
   cmd->add_option("--out", options.out, "Folder for the run records and summary.json")
       ->capture_default_str();
   cmd->add_option("--data", options.data, "The data folder (scenarios/, reference/)")
       ->capture_default_str();
-  cmd->add_option("--threads", options.threads, "Runs flown in parallel")->capture_default_str();
+  cmd->add_option("--threads", options.threads, "Runs flown (and figure sets drawn) in parallel")
+      ->capture_default_str();
+  cmd->add_option(
+      "--figures", options.figures,
+      "Also draw the paper's figures into this folder (tools/plot_run.py; Python 3 with "
+      "matplotlib, checked before flying): Example 1 eO=20 ep=30 -> Figs. 11-15 (tracks, "
+      "centroid error, pairwise, events and cost, controls and states), Example 2 dk=1 -> "
+      "Figs. 16-20, Example 3 d_safe=1200 -> Figs. 21-24, as figN_exampleK_KIND.png; and the "
+      "variants each of those figures overlays in the paper (Example 1: traditional, eO=20 "
+      "ep=30, eO=40 ep=50; Example 2: traditional, dk=1, dk=3; Example 3: d_safe=1200, 1800) "
+      "as figN_exampleK-variants_KIND.png");
+  cmd->add_option("--python", options.python, "Python 3 interpreter for --figures")
+      ->capture_default_str();
   cmd->callback([] { reproduce(options); });
 }
 

@@ -1,3 +1,13 @@
 etdmpc_library(studies
-  SOURCES reproduction.cpp compare.cpp machine_info.cpp
+  SOURCES reproduction.cpp compare.cpp sweep.cpp machine_info.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
+
+# Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write
+# JSON and compare two builds).
+find_package(benchmark REQUIRED)
+foreach(suite kernels solvers closed_loop)
+  add_executable(bench_${suite} ${suite}_benchmark.cpp)
+  target_link_libraries(bench_${suite} PRIVATE etdmpc::studies benchmark::benchmark etdmpc_warnings)
+  target_compile_definitions(bench_${suite} PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  set_target_properties(bench_${suite} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endforeach()

@@ -16,7 +16,7 @@
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
 #include "problems/fhocp_file.hpp"
-#include "solvers/budget_json.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
 #include "solvers/traced_problem.hpp"
@@ -428,7 +428,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"best_cost", number_or_null(*std::min_element(costs.begin(), costs.end()))},
            {"median_cost", number_or_null(median(costs))},
            {"median_gap", number_or_null(median(gaps))},
-           {"success_rate", static_cast<double>(problem_successes) / n_seeds},
+           {"success_rate", static_cast<double>(problem_successes) / static_cast<double>(n_seeds)},
            {"max_violation", violation},
            {"median_evaluations", median(evaluations)},
            {"seconds_p50", percentile(seconds, 50)},

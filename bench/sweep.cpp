@@ -214,7 +214,8 @@ json closed_loop_part(const SweepSpec& spec, const PsoCell& cell) {
           {"median_centroid_error_m", median(centroid)},
           {"median_pairwise_error_m", median(pairwise)},
           {"median_solver_seconds", median(solver_seconds)},
-          {"within_thresholds", static_cast<double>(within) / spec.closed_loop_seeds.size()}};
+          {"within_thresholds",
+           static_cast<double>(within) / static_cast<double>(spec.closed_loop_seeds.size())}};
 }
 
 int cell_of(const json& line) { return line.at("cell").get<int>(); }

@@ -158,6 +158,10 @@ void central_step(const problems::Scenario& scenario, const ClosedLoopOptions& o
     rec.trigger = rec.fired.front();
     rec.cost = cost;
     record_solve(rec, result);
+    if (i > 0) {  // one Problem 1 solve: its effort is counted once, on the first agent's step
+      rec.evaluations = 0;
+      rec.solver_seconds = 0.0;
+    }
     rec.control = problems::clip(loop.plans[i].control_at(t, delta), scenario.limits);
   }
 }

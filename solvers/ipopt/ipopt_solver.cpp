@@ -19,7 +19,7 @@
 #include <IpTNLP.hpp>
 
 #include "common/json_reader.hpp"
-#include "solvers/budget_json.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/derivatives.hpp"
 
 namespace etdmpc::solvers {
@@ -582,15 +582,7 @@ std::string IpoptSettings::validation_error() const {
 
 IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
-  if (reader.has("backend")) {
-    const std::string backend = reader.string("backend");
-    if (backend != "ipopt") {
-      throw InputError(join_path(path, "backend"),
-                       "expected \"ipopt\" for Ipopt settings, got \"" + backend + "\"");
-    }
-  } else {
-    reader.allow("backend");
-  }
+  check_backend_field(reader, "ipopt");
   IpoptSettings s;
   s.hessian = reader.string_or("hessian", s.hessian);
   s.tol = reader.number_or("tol", s.tol);

@@ -96,7 +96,7 @@ struct IpoptSettings {
   std::string mu_strategy = "adaptive";
   std::string linear_solver = "mumps";
   bool warm_start_multipliers = false;
-  /// JSON "budget" (solvers/budget_json.hpp); the default is 4000 evaluations, like PSO's.
+  /// JSON "budget" (solvers/solver_spec.hpp); the default is 4000 evaluations, like PSO's.
   Budget budget = default_budget();
 
   static Budget default_budget() {

@@ -20,7 +20,7 @@
 #include <nlopt.h>
 
 #include "common/json_reader.hpp"
-#include "solvers/budget_json.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/derivatives.hpp"
 
 namespace etdmpc::solvers {
@@ -745,15 +745,7 @@ std::string NloptSettings::validation_error() const {
 
 NloptSettings NloptSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
-  if (reader.has("backend")) {
-    const std::string backend = reader.string("backend");
-    if (backend != "nlopt") {
-      throw InputError(join_path(path, "backend"),
-                       "expected \"nlopt\" for NLopt settings, got \"" + backend + "\"");
-    }
-  } else {
-    reader.allow("backend");
-  }
+  check_backend_field(reader, "nlopt");
   NloptSettings s;
   s.algorithm = canonical_algorithm(reader, "algorithm", s.algorithm);
   s.local_algorithm = canonical_algorithm(reader, "local_algorithm", s.local_algorithm);

@@ -32,7 +32,7 @@
 #include <pagmo/types.hpp>
 
 #include "common/json_reader.hpp"
-#include "solvers/budget_json.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 
 namespace etdmpc::solvers {
@@ -720,15 +720,7 @@ std::string PagmoSettings::validation_error() const {
 
 PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
-  if (reader.has("backend")) {
-    const std::string backend = reader.string("backend");
-    if (backend != "pagmo") {
-      throw InputError(join_path(path, "backend"),
-                       "expected \"pagmo\" for pagmo settings, got \"" + backend + "\"");
-    }
-  } else {
-    reader.allow("backend");
-  }
+  check_backend_field(reader, "pagmo");
   const std::string algorithm = reader.string_or("algorithm", "pso");
   const AlgorithmInfo* info = find_algorithm(algorithm);
   if (info == nullptr) {

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "common/json_reader.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 
 namespace etdmpc::solvers {
@@ -112,15 +113,7 @@ std::string PsoSettings::validation_error() const {
 
 PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
-  if (reader.has("backend")) {
-    const std::string backend = reader.string("backend");
-    if (backend != "pso") {
-      throw InputError(join_path(path, "backend"),
-                       "expected \"pso\" for PSO settings, got \"" + backend + "\"");
-    }
-  } else {
-    reader.allow("backend");
-  }
+  check_backend_field(reader, "pso");
   PsoSettings s;
   s.particles = read_count(reader, "particles", s.particles);
   s.iterations = read_count(reader, "iterations", s.iterations);
@@ -129,14 +122,7 @@ PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string
   s.cognitive = reader.number_or("cognitive", s.cognitive);
   s.social = reader.number_or("social", s.social);
   s.equality_penalty = reader.number_or("equality_penalty", s.equality_penalty);
-  if (const nlohmann::json* budget = reader.optional("budget")) {
-    JsonObjectReader b(*budget, join_path(path, "budget"));
-    s.budget.max_evaluations = b.integer_or("evaluations", s.budget.max_evaluations);
-    s.budget.max_iterations = b.integer_or("iterations", s.budget.max_iterations);
-    s.budget.max_seconds = b.number_or("seconds", s.budget.max_seconds);
-    s.budget.target_cost = b.number_or("target", s.budget.target_cost);
-    b.finish();
-  }
+  s.budget = read_budget(reader, s.budget);
   reader.finish();
   if (const auto error = first_invalid(s)) {
     throw InputError(join_path(path, error->field), error->message);
@@ -145,17 +131,11 @@ PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string
 }
 
 nlohmann::json PsoSettings::to_json() const {
-  nlohmann::json budget_json{{"evaluations", budget.max_evaluations},
-                             {"seconds", budget.max_seconds}};
-  // JSON has no infinity: the default "no target" (-inf) and "no cap" (0) are left out, which
-  // from_json reads back as the same defaults.
-  if (std::isfinite(budget.target_cost)) budget_json["target"] = budget.target_cost;
-  if (budget.max_iterations > 0) budget_json["iterations"] = budget.max_iterations;
   return {{"backend", "pso"},           {"particles", particles},
           {"iterations", iterations},   {"inertia", inertia},
           {"inertia_end", inertia_end}, {"cognitive", cognitive},
           {"social", social},           {"equality_penalty", equality_penalty},
-          {"budget", budget_json}};
+          {"budget", budget_to_json(budget)}};
 }
 
 PsoSolver::PsoSolver(PsoSettings settings) : settings_(std::move(settings)) {

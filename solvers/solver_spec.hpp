@@ -1,5 +1,6 @@
 #pragma once
-// The "budget" object every backend's JSON spec accepts, read and written the same way:
+// What every backend's JSON spec shares: the "backend" field, checked the same way by each
+// backend's settings reader, and the "budget" object, read and written the same way:
 //   "budget": {"evaluations": N, "iterations": N, "seconds": S, "target": f}
 // Absent fields (and 0) mean "no limit of this kind"; an absent target means none.
 #include <string>
@@ -10,6 +11,10 @@
 #include "solvers/solver.hpp"
 
 namespace etdmpc::solvers {
+
+/// Marks reader's "backend" field as read; throws InputError at "<path>.backend" unless it is
+/// absent or equal to `backend` (a backend's settings read from another backend's spec).
+void check_backend_field(JsonObjectReader& reader, const std::string& backend);
 
 /// Reads reader's optional "budget" field over `defaults`. Throws InputError naming the field
 /// (e.g. "solver.budget.seconds") for a wrong type, a negative limit or a NaN/+inf target.

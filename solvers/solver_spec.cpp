@@ -1,4 +1,4 @@
-#include "solvers/budget_json.hpp"
+#include "solvers/solver_spec.hpp"
 
 #include <cmath>
 #include <limits>
@@ -14,6 +14,22 @@ std::string number_text(double x) {
 }
 
 }  // namespace
+
+void check_backend_field(JsonObjectReader& reader, const std::string& backend) {
+  if (!reader.has("backend")) {
+    reader.allow("backend");
+    return;
+  }
+  const std::string name = reader.string("backend");
+  if (name != backend) {
+    std::string message = "expected \"";
+    message += backend;
+    message += "\" for these settings, got \"";
+    message += name;
+    message += "\"";
+    throw InputError(join_path(reader.path(), "backend"), message);
+  }
+}
 
 Budget read_budget(JsonObjectReader& reader, const Budget& defaults) {
   Budget budget = defaults;
