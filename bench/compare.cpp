@@ -12,6 +12,7 @@
 
 #include "bench/machine_info.hpp"
 #include "common/atomic_file.hpp"
+#include "bench/study_spec.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
@@ -29,31 +30,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr const char* kSchema = "etdmpc.compare/1";
 constexpr double kFeasibilityTolerance = 1e-6;
-
-std::string resolve(const std::filesystem::path& base, const std::string& path) {
-  const std::filesystem::path p(path);
-  return (p.is_absolute() ? p : base / p).lexically_normal().string();
-}
-
-std::vector<std::uint64_t> read_seeds(const json& value, const std::string& path) {
-  std::vector<std::uint64_t> seeds;
-  if (value.is_number_integer()) {  // a count: seeds 1..n
-    const std::int64_t n = expect_integer(value, path);
-    if (n < 1 || n > 10000) throw InputError(path, "expected a count in 1..10000 or a list");
-    for (std::int64_t s = 1; s <= n; ++s) seeds.push_back(static_cast<std::uint64_t>(s));
-    return seeds;
-  }
-  const json& array = expect_array(value, path);
-  if (array.empty()) throw InputError(path, "expected at least one seed");
-  std::set<std::int64_t> seen;
-  for (std::size_t k = 0; k < array.size(); ++k) {
-    const std::int64_t s = expect_integer(array[k], index_path(path, k));
-    if (s < 0) throw InputError(index_path(path, k), "expected a seed >= 0");
-    if (!seen.insert(s).second) throw InputError(index_path(path, k), "repeated seed");
-    seeds.push_back(static_cast<std::uint64_t>(s));
-  }
-  return seeds;
-}
 
 std::vector<CompareBackend> read_backends(const json& value, const std::string& path,
                                           const json& budget) {
@@ -93,7 +69,7 @@ void read_closed_loop(const json& value, const std::string& path, const std::fil
     const std::string p = index_path(runs_path, k);
     JsonObjectReader run(runs[k], p);
     ClosedLoopRunSpec s;
-    s.scenario = resolve(base, run.string("scenario"));
+    s.scenario = resolve_path(base, run.string("scenario"));
     s.variant = run.string_or("variant", "");
     s.label = run.string_or("label", std::filesystem::path(s.scenario).stem().string() +
                                          (s.variant.empty() ? "" : "/" + s.variant));
@@ -286,15 +262,11 @@ CompareSpec read_compare_spec(const std::string& file) {
   const json document = read_json_file(file);
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   JsonObjectReader r(document, file);
-  const std::string schema = r.string_or("schema", kSchema);
-  if (schema != kSchema) {
-    throw InputError(join_path(file, "schema"),
-                     "\"" + schema + "\" is not supported; expected \"" + kSchema + "\"");
-  }
+  check_schema(r, kSchema);
   CompareSpec spec;
   spec.name = r.string("name");
   spec.description = r.string_or("description", "");
-  spec.problems_dir = resolve(base, r.string("problems"));
+  spec.problems_dir = resolve_path(base, r.string("problems"));
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   spec.budget = solvers::read_budget(r);
   if (spec.budget.max_evaluations == 0 && spec.budget.max_seconds == 0.0) {

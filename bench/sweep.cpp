@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "bench/compare.hpp"
+#include "bench/study_spec.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
@@ -33,11 +34,6 @@ using nlohmann::json;
 constexpr const char* kSchema = "etdmpc.sweep/1";
 constexpr const char* kSummarySchema = "etdmpc.sweep-summary/1";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string resolve(const std::filesystem::path& base, const std::string& path) {
-  const std::filesystem::path p(path);
-  return (p.is_absolute() ? p : base / p).lexically_normal().string();
-}
 
 /// FNV-1a, 64 bits: stable across compilers and runs (std::hash is not).
 std::string digest_of(const std::string& text) {
@@ -79,24 +75,6 @@ std::vector<T> read_axis(JsonObjectReader& grid, std::string_view key, std::vect
     out.push_back(v);
   }
   return out;
-}
-
-std::vector<std::uint64_t> read_seed_list(const json& value, const std::string& path) {
-  std::vector<std::uint64_t> seeds;
-  if (value.is_number_integer()) {
-    const std::int64_t n = expect_integer(value, path);
-    if (n < 1 || n > 10000) throw InputError(path, "expected a count in 1..10000 or a list");
-    for (std::int64_t s = 1; s <= n; ++s) seeds.push_back(static_cast<std::uint64_t>(s));
-    return seeds;
-  }
-  const json& array = expect_array(value, path);
-  if (array.empty()) throw InputError(path, "expected at least one seed");
-  for (std::size_t k = 0; k < array.size(); ++k) {
-    const std::int64_t s = expect_integer(array[k], index_path(path, k));
-    if (s < 0) throw InputError(index_path(path, k), "expected a seed >= 0");
-    seeds.push_back(static_cast<std::uint64_t>(s));
-  }
-  return seeds;
 }
 
 double median(std::vector<double> v) { return percentile(std::move(v), 50.0); }
@@ -334,17 +312,13 @@ SweepSpec read_sweep_spec(const std::string& file) {
   const json document = read_json_file(file);
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   JsonObjectReader r(document, file);
-  const std::string schema = r.string_or("schema", kSchema);
-  if (schema != kSchema) {
-    throw InputError(join_path(file, "schema"),
-                     "\"" + schema + "\" is not supported; expected \"" + kSchema + "\"");
-  }
+  check_schema(r, kSchema);
   SweepSpec spec;
   spec.name = r.string("name");
   if (spec.name.empty()) throw InputError(join_path(file, "name"), "expected a non-empty name");
   spec.description = r.string_or("description", "");
   if (const json* problems_dir = r.optional("problems")) {
-    spec.problems_dir = resolve(base, expect_string(*problems_dir, join_path(file, "problems")));
+    spec.problems_dir = resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
     problems::fhocp_files_in(spec.problems_dir);
   }
   {
@@ -364,18 +338,18 @@ SweepSpec read_sweep_spec(const std::string& file) {
                   {static_cast<int>(spec.cells.size()), m, nit, w, c1, c2});
             }
   }
-  spec.seeds = read_seed_list(r.value("seeds"), join_path(file, "seeds"));
+  spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   if (const json* loop = r.optional("closed_loop")) {
     const std::string path = join_path(file, "closed_loop");
     JsonObjectReader l(*loop, path);
-    spec.scenario = resolve(base, l.string("scenario"));
+    spec.scenario = resolve_path(base, l.string("scenario"));
     spec.variant = l.string_or("variant", "");
     if (const json* set = l.optional("set")) {
       if (!set->is_object()) throw InputError(join_path(path, "set"), "expected {\"path\": value}");
       spec.overrides = *set;
     }
     spec.closed_loop_seeds =
-        l.has("seeds") ? read_seed_list(l.value("seeds"), join_path(path, "seeds")) : spec.seeds;
+        l.has("seeds") ? read_seeds(l.value("seeds"), join_path(path, "seeds")) : spec.seeds;
     l.finish();
     const problems::Scenario s = closed_loop_scenario(spec);
     // The thresholds default to the scenario's own trigger thresholds (the paper's eps_O, eps_p).

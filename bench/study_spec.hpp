@@ -1,0 +1,24 @@
+#pragma once
+// What the study specs (compare, sweep) read the same way: paths relative to the spec's folder,
+// seed lists, the schema line.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/json_reader.hpp"
+
+namespace etdmpc::bench {
+
+/// `path` resolved against `base` (the spec file's folder) unless it is absolute.
+std::string resolve_path(const std::filesystem::path& base, const std::string& path);
+
+/// A count n (the seeds 1..n, n <= 10000) or a list of distinct seeds >= 0.
+std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::string& path);
+
+/// Reads the optional "schema" field; throws InputError unless it is absent or `expected`.
+void check_schema(JsonObjectReader& reader, const std::string& expected);
+
+}  // namespace etdmpc::bench
