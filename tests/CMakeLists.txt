@@ -19,14 +19,17 @@ etdmpc_test(problems_test
   SOURCES problems/unicycle_test.cpp problems/reference_trajectory_test.cpp
           problems/scenario_test.cpp problems/no_fly_zone_test.cpp
           problems/local_fhocp_test.cpp problems/central_fhocp_test.cpp
-          problems/fhocp_gradient_test.cpp
+          problems/fhocp_gradient_test.cpp problems/scenario_generator_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/trigger_test.cpp mpc/closed_loop_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
-etdmpc_test(bench_test SOURCES bench/compare_test.cpp LIBS etdmpc::studies)
+etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>
                           ${CMAKE_SOURCE_DIR})
+# The figure scripts on a small record, sweep summary and compare result.
+add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
+                            ${CMAKE_SOURCE_DIR})

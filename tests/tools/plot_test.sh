@@ -1,0 +1,178 @@
+#!/usr/bin/env bash
+# End-to-end checks of the figure tools (tools/plot_run.py, plot_sweep.py, plot_compare.py) on
+# real inputs made here: a short closed-loop record, a small compare result, and a fabricated
+# sweep summary. Each expected figure must exist, be non-empty and be a PNG; the errors plot_run.py
+# draws must equal the record's own summary (mpc/run_record.cpp); bad input must give one line
+# and exit code 2 and write nothing.
+# Usage: plot_test.sh ETDMPC_BINARY SOURCE_DIR
+set -u
+etdmpc=$1
+src=$2
+python=/usr/bin/python3
+tools="$src/tools"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
+}
+is_png() {  # non-empty and starts with the PNG signature 89 50 4E 47 0D 0A 1A 0A
+  test -s "$1" && test "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
+}
+# expect_pngs LABEL STDOUT_FILE DIR NAME...: each DIR/NAME is a PNG and the tool printed exactly
+# those paths.
+expect_pngs() {
+  local label=$1 listing=$2 dir=$3; shift 3
+  local name expected=""
+  for name in "$@"; do
+    check "$label: $name is a PNG" is_png "$dir/$name"
+    expected+="$dir/$name"$'\n'
+  done
+  check "$label: prints the files it wrote" test "$(cat "$listing")"$'\n' = "$expected"
+}
+# expect_bad_input LABEL OUT_DIR COMMAND...: exit code 2, one "error:" line, and no OUT_DIR.
+expect_bad_input() {
+  local label=$1 out=$2; shift 2
+  "$@" > "$work/bad.out" 2> "$work/bad.err"; local rc=$?
+  check "$label: exit code 2 (got $rc)" test "$rc" = 2
+  check "$label: one line" test "$(wc -l < "$work/bad.err")" = 1
+  check "$label: says error" grep -q '^error: ' "$work/bad.err"
+  check "$label: writes nothing" test ! -e "$out"
+}
+
+if ! "$python" -c 'import matplotlib, numpy' 2>/dev/null; then
+  echo "$python has no matplotlib/numpy: cannot test the figure tools"; exit 1
+fi
+
+# --- plot_run.py on a short Example 3 flight (zone, E1/E2/E4/E5/E6) -------------------------------
+"$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set timing.duration_s=20 \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/run.json" > /dev/null
+check "short run recorded" test -s "$work/run.json"
+"$python" "$tools/plot_run.py" "$work/run.json" --out "$work/run-figs" > "$work/stdout"; rc=$?
+check "plot_run exit code" test "$rc" = 0
+expect_pngs "plot_run" "$work/stdout" "$work/run-figs" run_tracks.png run_centroid_error.png \
+  run_pairwise.png run_events_cost.png run_controls_states.png
+check "plot_run errors equal the record's summary" "$python" -c "
+import json, sys; sys.path.insert(0, '$tools'); import plot_run
+record = json.load(open('$work/run.json'))
+ours = plot_run.Run('$work/run.json', record, '').summary_errors()
+for key in ('centroid_error_m', 'pairwise_error_m'):
+    for part in ('max_after_40s', 'final'):
+        a, b = ours[key][part], record['summary'][key][part]
+        assert abs(a - b) <= 1e-9 * max(1.0, abs(b)), (key, part, a, b)"
+# The same with a polyline reference (flown past its last waypoint, which the reference extends),
+# long enough for the summary's "after 40 s" maximum.
+"$etdmpc" run "$src/data/scenarios/paper-example-1.json" --set timing.duration_s=45 \
+  --set 'reference={"type":"polyline","waypoints":[{"t":2,"p":[-700,0]},{"t":10,"p":[300,400]},'\
+'{"t":30,"p":[3300,0]}]}' \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/polyline.json" > /dev/null
+check "polyline errors equal the record's summary" "$python" -c "
+import json, sys; sys.path.insert(0, '$tools'); import plot_run
+record = json.load(open('$work/polyline.json'))
+ours = plot_run.Run('$work/polyline.json', record, '').summary_errors()
+for key in ('centroid_error_m', 'pairwise_error_m'):
+    for part in ('max_after_40s', 'final'):
+        a, b = ours[key][part], record['summary'][key][part]
+        assert b > 0 and abs(a - b) <= 1e-9 * max(1.0, abs(b)), (key, part, a, b)"
+# Paper figure numbers, a prefix and a subset; and two records overlaid.
+"$python" "$tools/plot_run.py" "$work/run.json" --out "$work/numbered" --prefix example3 \
+  --paper-figures tracks=21,events=23 --only tracks,events,centroid > "$work/stdout"
+expect_pngs "plot_run --paper-figures" "$work/stdout" "$work/numbered" fig21_example3_tracks.png \
+  fig23_example3_events_cost.png example3_centroid_error.png
+"$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set timing.duration_s=20 \
+  --set 'zones[0].d_safe=1800' --solver '{"backend":"pso","particles":8,"iterations":5}' \
+  --out "$work/run-1800.json" > /dev/null
+"$python" "$tools/plot_run.py" "$work/run.json" "$work/run-1800.json" --overlay \
+  --label "d_safe=1200" --label "d_safe=1800" --only tracks,pairwise --out "$work/overlay" \
+  > "$work/stdout"
+expect_pngs "plot_run --overlay" "$work/stdout" "$work/overlay" overlay_tracks.png \
+  overlay_pairwise.png
+
+# --- plot_run.py: bad input ----------------------------------------------------------------------
+echo '{"schema": "etdmpc.compare/1", "backends": []}' > "$work/not-a-record.json"
+expect_bad_input "plot_run non-record" "$work/bad-figs" \
+  "$python" "$tools/plot_run.py" "$work/not-a-record.json" --out "$work/bad-figs"
+check "plot_run non-record message" grep -q 'not an etdmpc.run/1 record' "$work/bad.err"
+printf '{"schema": "etdmpc.run/1",' > "$work/torn.json"
+expect_bad_input "plot_run malformed JSON" "$work/bad-figs" \
+  "$python" "$tools/plot_run.py" "$work/torn.json" --out "$work/bad-figs"
+"$python" -c "
+import json; r = json.load(open('$work/run.json')); del r['agents'][1]['steps'][3]['state']
+json.dump(r, open('$work/broken-record.json', 'w'))"
+expect_bad_input "plot_run step without state" "$work/bad-figs" \
+  "$python" "$tools/plot_run.py" "$work/broken-record.json" --out "$work/bad-figs"
+check "plot_run names the agent" grep -q 'agents\[1\].steps' "$work/bad.err"
+expect_bad_input "plot_run missing file" "$work/bad-figs" \
+  "$python" "$tools/plot_run.py" "$work/no-such.json" --out "$work/bad-figs"
+expect_bad_input "plot_run bad --paper-figures" "$work/bad-figs" \
+  "$python" "$tools/plot_run.py" "$work/run.json" --paper-figures track=11 --out "$work/bad-figs"
+
+# --- plot_sweep.py on a fabricated summary: 2 (w, c1, c2) combinations of a 2 x 2 grid, with a
+# cell below the best known cost (gap 0), one without a usable gap and one without a closed loop.
+"$python" - "$work/sweep.summary.json" <<'EOF'
+import json, sys
+# cell, M, NIT, w, median gap, median seconds, closed loop (centroid m, pairwise m) or None
+table = [(0, 10, 10, 0.7298, 5e-3, 5e-5, (35, 40)), (1, 10, 10, 0.5, None, 4e-5, None),
+         (2, 10, 50, 0.7298, 8e-4, 2e-4, (18, 25)), (3, 10, 50, 0.5, 1e-3, 1.9e-4, (22, 26)),
+         (4, 40, 10, 0.7298, 2e-3, 1.8e-4, (25, 33)), (6, 40, 50, 0.7298, 0.0, 9e-4, (12, 14)),
+         (7, 40, 50, 0.5, 1e-5, 8e-4, (13, 15))]
+cells = [{"cell": c, "evaluations_per_solve": m * nit,
+          "settings": {"particles": m, "iterations": nit, "inertia": w, "cognitive": 1.49618,
+                       "social": 1.49618},
+          "library": {"median_gap": gap, "p90_gap": None if gap is None else 4 * gap,
+                      "median_seconds": sec},
+          "closed_loop": None if loop is None else {
+              "median_solves": 250, "median_centroid_error_m": loop[0],
+              "median_pairwise_error_m": loop[1], "median_solver_seconds": 0.1,
+              "within_thresholds": 0.5}}
+         for c, m, nit, w, gap, sec, loop in table]
+json.dump({"schema": "etdmpc.sweep-summary/1", "name": "fake", "digest": "0",
+           "gap_tolerance": 1e-3, "thresholds": {"centroid_m": 20, "pairwise_m": 30},
+           "missing_cells": [5], "cells": cells, "pareto_front": [1, 3, 2, 7, 6],
+           "compromise": 2, "compromise_library_only": 2}, open(sys.argv[1], "w"), indent=1)
+EOF
+"$python" "$tools/plot_sweep.py" "$work/sweep.summary.json" --out "$work/sweep-figs" \
+  > "$work/stdout"; rc=$?
+check "plot_sweep exit code" test "$rc" = 0
+expect_pngs "plot_sweep" "$work/stdout" "$work/sweep-figs" fake_pareto.png \
+  fake_heatmaps_w0.5_c1-1.49618_c2-1.49618.png fake_heatmaps_w0.7298_c1-1.49618_c2-1.49618.png
+expect_bad_input "plot_sweep on a run record" "$work/bad-figs" \
+  "$python" "$tools/plot_sweep.py" "$work/run.json" --out "$work/bad-figs"
+"$python" -c "
+import json; s = json.load(open('$work/sweep.summary.json')); s['compromise'] = 5
+json.dump(s, open('$work/bad-sweep.json', 'w'))"
+expect_bad_input "plot_sweep unknown compromise cell" "$work/bad-figs" \
+  "$python" "$tools/plot_sweep.py" "$work/bad-sweep.json" --out "$work/bad-figs"
+check "plot_sweep names the field" grep -q 'compromise: no cell 5' "$work/bad.err"
+
+# --- plot_compare.py on a real, small comparison: 2 library problems, 1 seed, 2 backends ----------
+mkdir -p "$work/fhocp"
+cp "$src/data/fhocp/paper-example-1-distributed-a1-k000.json" \
+   "$src/data/fhocp/paper-example-3-event-a1-k105.json" "$work/fhocp/"
+cat > "$work/spec.json" <<EOF
+{"schema": "etdmpc.compare/1", "name": "mini", "description": "plot test",
+ "problems": "$work/fhocp", "seeds": 1, "budget": {"evaluations": 400},
+ "backends": [
+   {"label": "pso 10x40", "solver": {"backend": "pso", "particles": 10, "iterations": 40}},
+   {"label": "nlopt LD_LBFGS", "solver": {"backend": "nlopt", "algorithm": "LD_LBFGS"}}]}
+EOF
+"$etdmpc" compare "$work/spec.json" --no-closed-loop --out "$work/cmp.json" > /dev/null 2>&1
+check "compare result written" test -s "$work/cmp.json"
+"$python" "$tools/plot_compare.py" "$work/cmp.json" --out "$work/cmp-figs" > "$work/stdout"; rc=$?
+check "plot_compare exit code" test "$rc" = 0
+expect_pngs "plot_compare" "$work/stdout" "$work/cmp-figs" mini_ecdf_evaluations.png \
+  mini_ecdf_seconds.png
+expect_bad_input "plot_compare on a sweep summary" "$work/bad-figs" \
+  "$python" "$tools/plot_compare.py" "$work/sweep.summary.json" --out "$work/bad-figs"
+
+# --- etdmpc reproduce --figures: a missing interpreter is refused before anything is flown --------
+expect_bad_input "reproduce --figures without python" "$work/repro" \
+  "$etdmpc" reproduce --data "$src/data" --out "$work/repro" --figures "$work/repro-figs" \
+  --python "$work/no-python"
+check "reproduce names --python" grep -q '^error: --python: ' "$work/bad.err"
+check "reproduce no figure folder" test ! -e "$work/repro-figs"
+
+echo "$passes checks passed, $failures failed"
+test "$failures" = 0
