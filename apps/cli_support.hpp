@@ -42,5 +42,6 @@ void add_reproduce_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 /// etdmpc sweep and etdmpc merge.
 void add_sweep_commands(CLI::App& app);
+void add_generate_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   etdmpc::apps::add_reproduce_command(app);
   etdmpc::apps::add_compare_command(app);
   etdmpc::apps::add_sweep_commands(app);
+  etdmpc::apps::add_generate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

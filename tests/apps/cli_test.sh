@@ -96,5 +96,15 @@ check "compare result" py "
 import json; r = json.load(open('$work/compare.json'))
 assert r['schema'] == 'etdmpc.compare/1' and len(r['problems']) == 6 and r['machine']['cpu']"
 
+# generate: a valid scenario, the same for the same seed; bad options exit 2 with no file.
+"$etdmpc" generate --agents 12 --formation grid --topology knn:3 --zones 1 --seed 4 --out "$work/g1.json" >/dev/null
+"$etdmpc" generate --agents 12 --formation grid --topology knn:3 --zones 1 --seed 4 --out "$work/g2.json" >/dev/null
+check "generate validates" test "$("$etdmpc" validate "$work/g1.json" 2>&1)" = ok
+check "generate is deterministic" cmp -s "$work/g1.json" "$work/g2.json"
+"$etdmpc" generate --agents 1 --formation line --topology line --out "$work/g3.json" 2>"$work/err"; rc=$?
+check "generate bad agents exit code" test "$rc" = 2
+check "generate bad agents names the flag" grep -q -- '--agents' "$work/err"
+check "generate bad agents writes nothing" test ! -e "$work/g3.json"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0

@@ -1,0 +1,98 @@
+// etdmpc generate: writes a generated formation scenario (problems/scenario_generator.hpp).
+#include <charconv>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include "apps/cli_support.hpp"
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+#include "mpc/closed_loop.hpp"
+#include "problems/scenario_generator.hpp"
+
+namespace etdmpc::apps {
+namespace {
+
+// Numbers are taken as text and converted here, so that a malformed one gets the same one-line
+// "--flag: ..." error as a value out of range.
+struct GenerateArguments {
+  std::string agents;
+  std::string formation;
+  std::string topology;
+  std::string zones = "0";
+  std::string seed = "1";
+  std::string spacing;
+  std::string scatter;
+  std::string out;
+};
+
+template <typename T>
+T parse_number(const std::string& text, const std::string& flag, const char* expected) {
+  T value{};
+  const char* first = text.data();
+  const char* last = first + text.size();
+  const auto [end, error] = std::from_chars(first, last, value);
+  if (text.empty() || error != std::errc() || end != last) {
+    throw InputError(flag, std::string("\"") + text + "\" is not " + expected);
+  }
+  return value;
+}
+
+void generate(const GenerateArguments& a) {
+  problems::GeneratorOptions o;
+  o.agents = parse_number<int>(a.agents, "--agents", "a whole number >= 2");
+  o.formation = a.formation;
+  o.topology = a.topology;
+  o.zones = parse_number<int>(a.zones, "--zones", "a whole number >= 0");
+  o.seed = parse_number<std::int64_t>(a.seed, "--seed", "a whole number >= 0");
+  if (!a.spacing.empty()) o.spacing = parse_number<double>(a.spacing, "--spacing", "a number (m)");
+  if (!a.scatter.empty()) o.scatter = parse_number<double>(a.scatter, "--scatter", "a number (m)");
+  const nlohmann::json document = problems::generate_scenario(o);
+  // Read it back, controller, trigger and solver included, before anything is written: a
+  // generated file that `etdmpc run` would refuse is a bug here, not bad input (exit code 1).
+  try {
+    const problems::Scenario scenario = problems::scenario_from_json(document);
+    mpc::closed_loop_options(scenario);
+  } catch (const InputError& e) {
+    throw std::logic_error(std::string("generated scenario does not validate (a bug): ") +
+                           e.what());
+  }
+  // The default names the file after the scenario, so formations or topologies never overwrite
+  // each other's files.
+  const std::string out =
+      a.out.empty() ? "results/" + document.at("name").get<std::string>() + ".json" : a.out;
+  write_file_atomically(out, document.dump(1) + "\n");
+  std::cout << out << '\n';
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& app) {
+  static GenerateArguments arguments;
+  auto* cmd = app.add_subcommand(
+      "generate",
+      "Write a generated formation scenario: N UAVs in a formation on a topology, initial states "
+      "scattered around the slots, a reference line along +x, optional no-fly zones on some "
+      "UAVs' tracks (every choice: problems/scenario_generator.hpp)");
+  cmd->add_option("--agents", arguments.agents, "Number of UAVs N (>= 2)")->required();
+  cmd->add_option("--formation", arguments.formation, "wedge | line | grid | ring")->required();
+  cmd->add_option("--topology", arguments.topology,
+                  "line | ring | knn:K (each UAV linked to its K nearest slots) | complete")
+      ->required();
+  cmd->add_option(
+      "--zones", arguments.zones,
+      "Number of no-fly zones on UAVs' tracks, 5-12 km ahead of the formation (default 0)");
+  cmd->add_option("--seed", arguments.seed,
+                  "Seed of the initial states and zones, and the scenario's run seed (default 1)");
+  cmd->add_option("--spacing", arguments.spacing,
+                  "Distance between neighbouring slots, m (default 1000)");
+  cmd->add_option(
+      "--scatter", arguments.scatter,
+      "Initial positions: slot + uniform noise within +-scatter m per axis (default 300)");
+  cmd->add_option("--out", arguments.out,
+                  "Scenario file (default results/<scenario name>.json, e.g. "
+                  "results/generated-wedge-10-knn3.json)");
+  cmd->callback([] { generate(arguments); });
+}
+
+}  // namespace etdmpc::apps
