@@ -349,13 +349,16 @@ std::vector<Eigen::Vector2d> solve_slots(const Scenario& s,
 
 void read_offsets(const json& value, Scenario& s) {
   const std::vector<OffsetEntry> entries = read_offset_entries(value, s);
-  auto find = [&](int i, int j) {
-    return std::find_if(entries.begin(), entries.end(), [&](const OffsetEntry& e) {
-      return e.i == std::min(i, j) && e.j == std::max(i, j);
-    });
+  // Looked up by (i, j), i < j: linear search would make reading O(edges^2), which a generated
+  // 1000-UAV complete topology (half a million edges) cannot afford.
+  std::map<std::pair<int, int>, const OffsetEntry*> by_pair;
+  for (const OffsetEntry& e : entries) by_pair.emplace(std::pair{e.i, e.j}, &e);
+  auto find = [&](int i, int j) -> const OffsetEntry* {
+    const auto it = by_pair.find({std::min(i, j), std::max(i, j)});
+    return it == by_pair.end() ? nullptr : it->second;
   };
   for (const auto& [i, j] : s.edges()) {
-    if (find(i, j) != entries.end()) continue;
+    if (find(i, j) != nullptr) continue;
     const int a = s.agents[i].id, b = s.agents[j].id;
     fail("desired_offsets", "no offset for the neighbours ", a, " and ", b, "; add {\"i\": ", a,
          ", \"j\": ", b, ", \"p_ij\": [x, y]}");
@@ -367,9 +370,9 @@ void read_offsets(const json& value, Scenario& s) {
       s.agents[a].offsets.push_back(static_cast<int>(a) < b ? e->p : Eigen::Vector2d(-e->p));
     }
   }
-  const auto edges = s.edges();
+  const auto edges = s.edges();  // sorted
   for (const OffsetEntry& e : entries) {
-    if (std::find(edges.begin(), edges.end(), std::pair{e.i, e.j}) == edges.end()) {
+    if (!std::binary_search(edges.begin(), edges.end(), std::pair{e.i, e.j})) {
       s.non_edge_offsets.push_back({e.i, e.j, e.p});
     }
   }
