@@ -57,7 +57,8 @@ constexpr Case kCases[] = {
     {"ex1_transient", "paper-example-1-distributed-a2-k001"},  // far from formation, large J
     {"ex1_steady", "paper-example-1-distributed-a2-k160"},     // in formation, J ~ 1e-5
     {"ex3_penalty", "paper-example-3-event-a1-k105"},          // zone penalty (28) active
-    {"ex3_clearance", "paper-example-3-clearance-distributed-a1-k108"},  // zone as smooth constraints
+    {"ex3_clearance",
+     "paper-example-3-clearance-distributed-a1-k108"},  // zone as smooth constraints
 };
 
 void BM_Solve(benchmark::State& state, const Backend& backend, const LibraryProblem& p) {
