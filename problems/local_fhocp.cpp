@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "problems/batch_rollout.hpp"
 #include "problems/no_fly_zone.hpp"
 #include "problems/plan_terms.hpp"
 #include "problems/prediction.hpp"
@@ -77,6 +78,8 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   const double h = data_.delta / data_.substeps;
   quadrature_.assign(nodes, h);  // trapezoid
   quadrature_.front() = quadrature_.back() = h / 2;
+  node_weights_.resize(nodes);
+  for (std::size_t k = 0; k < nodes; ++k) node_weights_[k] = quadrature_[k] * node_weight_;
 
   targets_.resize(nodes);
   neighbor_mean_.resize(nodes);
@@ -152,6 +155,45 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
 }
 
 double LocalFhocp::cost(const ConstVectorRef& x) const { return evaluate<false>(x.data()).total(); }
+
+// evaluate<false> for L candidates: the same sums in the same order per lane (formation from
+// constant_cost_ over nodes 1.., penalty from 0 over nodes and zones, then the control term and
+// LocalCostTerms::total()), so each cost equals cost() of its column bit for bit.
+template <int L>
+void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* costs) const {
+  Lanes<L> formation = Lanes<L>::Constant(constant_cost_), penalty = Lanes<L>::Zero();
+  const bool has_zones = uses_penalty();
+  const double mu = data_.weights.mu;
+  rollout_lanes<L>(data_.state, columns, stride, data_.intervals, data_.delta, data_.substeps,
+                   [&](int node, const LaneNodes<L>& s) {
+                     const Eigen::Vector2d& target = targets_[node];
+                     formation += node_weights_[node] *
+                                  ((s.px - target.x()).square() + (s.py - target.y()).square());
+                     if (has_zones) {
+                       for (const NoFlyZone& zone : data_.zones) {
+                         add_lane_zone_penalty(s, zone, mu, penalty);
+                       }
+                     }
+                   });
+  const Lanes<L> control = lane_control_effort<L>(columns, stride, data_.intervals, data_.delta,
+                                                  data_.weights.gamma, data_.limits);
+  for (int l = 0; l < L; ++l) {
+    costs[l] = LocalCostTerms{formation[l], 0.0, control[l], penalty[l]}.total();
+  }
+}
+
+void LocalFhocp::cost_batch(const ConstMatrixRef& points, VectorRef costs) const {
+  // Blocks of 8 lanes (measured faster than 4 or 2 on the SSE2 baseline: more independent work
+  // per sub-step to hide latency), then at most one block of 4, then the rest one by one.
+  const Eigen::Index columns = points.cols(), stride = points.outerStride();
+  Eigen::Index k = 0;
+  for (; k + 8 <= columns; k += 8) cost_lanes<8>(points.data() + k * stride, stride, &costs[k]);
+  if (k + 4 <= columns) {
+    cost_lanes<4>(points.data() + k * stride, stride, &costs[k]);
+    k += 4;
+  }
+  for (; k < columns; ++k) costs[k] = cost(points.col(k));
+}
 
 LocalCostTerms LocalFhocp::cost_terms(const ConstVectorRef& x) const {
   return evaluate<true>(x.data());

@@ -62,6 +62,9 @@ class LocalFhocp final : public solvers::Problem {
   explicit LocalFhocp(LocalFhocpData data);
 
   double cost(const ConstVectorRef& x) const override;
+  /// cost() of each column, several columns per SIMD register (batch_rollout.hpp): bit-identical
+  /// to cost() column by column.
+  void cost_batch(const ConstMatrixRef& points, VectorRef costs) const override;
   bool has_gradient() const override { return true; }
   double cost_and_gradient(const ConstVectorRef& x, VectorRef gradient) const override;
   void inequalities(const ConstVectorRef& x, VectorRef c) const override;
@@ -85,12 +88,16 @@ class LocalFhocp final : public solvers::Problem {
 
   template <bool kSplit>
   LocalCostTerms evaluate(const double* x) const;
+  /// cost() of the L candidates at columns + l * stride, into costs[0 .. L).
+  template <int L>
+  void cost_lanes(const double* columns, Eigen::Index stride, double* costs) const;
 
   LocalFhocpData data_;
   double node_weight_ = 0.0;              ///< A = alpha |N_i| + beta / N^2
   std::vector<Eigen::Vector2d> targets_;  ///< [node] m_n: F_i = A ||p - m_n||^2 + const_n
   double constant_cost_ = 0.0;            ///< quadrature of const_n and of node 0's F_i
   std::vector<double> quadrature_;        ///< trapezoid weights [node]
+  std::vector<double> node_weights_;      ///< [node] quadrature_ * node_weight_, as cost() forms it
   // For cost_terms only: the formation and centroid parts kept apart.
   std::vector<Eigen::Vector2d> neighbor_mean_;    ///< [node] mean of p^_j + p_ij^d
   std::vector<double> neighbor_spread_;           ///< [node] sum_j ||q_j - mean||^2

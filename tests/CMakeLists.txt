@@ -20,6 +20,7 @@ etdmpc_test(problems_test
           problems/scenario_test.cpp problems/no_fly_zone_test.cpp
           problems/local_fhocp_test.cpp problems/central_fhocp_test.cpp
           problems/fhocp_gradient_test.cpp problems/scenario_generator_test.cpp
+          problems/local_fhocp_batch_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/trigger_test.cpp mpc/closed_loop_test.cpp
