@@ -147,8 +147,8 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
       request.seed = solvers::stream_seed(seed, p, 0);
       const solvers::Result r = solver.solve(problem, request);
       const bool usable = solvers::is_usable(r.status) && problem.max_violation(r.x) <= 1e-6;
-      const double gap = usable ? (r.cost - best) / std::abs(best)
-                                : std::numeric_limits<double>::infinity();
+      const double gap =
+          usable ? (r.cost - best) / std::abs(best) : std::numeric_limits<double>::infinity();
       below_best_known += gap < 0.0;
       gaps.push_back(gap);
       seconds.push_back(r.seconds);
@@ -284,8 +284,8 @@ json spec_block(const SweepSpec& spec) {
 }  // namespace
 
 json PsoCell::settings_json() const {
-  return {{"backend", "pso"},      {"particles", particles}, {"iterations", iterations},
-          {"inertia", inertia},    {"cognitive", cognitive}, {"social", social}};
+  return {{"backend", "pso"},   {"particles", particles}, {"iterations", iterations},
+          {"inertia", inertia}, {"cognitive", cognitive}, {"social", social}};
 }
 
 Shard parse_shard(const std::string& text) {
@@ -318,7 +318,8 @@ SweepSpec read_sweep_spec(const std::string& file) {
   if (spec.name.empty()) throw InputError(join_path(file, "name"), "expected a non-empty name");
   spec.description = r.string_or("description", "");
   if (const json* problems_dir = r.optional("problems")) {
-    spec.problems_dir = resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
+    spec.problems_dir =
+        resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
     problems::fhocp_files_in(spec.problems_dir);
   }
   {
@@ -334,8 +335,7 @@ SweepSpec read_sweep_spec(const std::string& file) {
         for (double w : inertia)
           for (double c1 : cognitive)
             for (double c2 : social) {
-              spec.cells.push_back(
-                  {static_cast<int>(spec.cells.size()), m, nit, w, c1, c2});
+              spec.cells.push_back({static_cast<int>(spec.cells.size()), m, nit, w, c1, c2});
             }
   }
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
@@ -395,8 +395,7 @@ json measure_cell(const SweepSpec& spec, const PsoCell& cell) {
   return line;
 }
 
-std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& spec,
-                                      bool repair) {
+std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& spec, bool repair) {
   std::vector<json> lines;
   if (!std::filesystem::exists(path)) return lines;
   std::int64_t torn_at = -1;
@@ -423,7 +422,8 @@ std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& 
     }
     lines.push_back(std::move(line));
   }
-  if (torn_at >= 0 && repair) std::filesystem::resize_file(path, static_cast<std::uintmax_t>(torn_at));
+  if (torn_at >= 0 && repair)
+    std::filesystem::resize_file(path, static_cast<std::uintmax_t>(torn_at));
   return lines;
 }
 
@@ -500,8 +500,9 @@ std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
     std::int64_t torn_at = -1;
     const std::vector<std::string> text = split_lines(file, torn_at);
     if (torn_at >= 0) {
-      throw InputError(file, "ends in a torn line (a run was killed while writing); rerun that "
-                             "shard's sweep command to repair and finish it");
+      throw InputError(file,
+                       "ends in a torn line (a run was killed while writing); rerun that "
+                       "shard's sweep command to repair and finish it");
     }
     for (std::size_t k = 0; k < text.size(); ++k) {
       const std::string where = file + ":" + std::to_string(k + 1);
@@ -583,20 +584,21 @@ std::string format_sweep_summary(const json& summary) {
     for (const json& c : summary.at("cells")) {
       const json& loop = c.at("closed_loop");
       if (loop.is_null()) continue;
-      const double ratio =
-          std::max(loop.at("median_centroid_error_m").get<double>() / th.at("centroid_m").get<double>(),
-                   loop.at("median_pairwise_error_m").get<double>() / th.at("pairwise_m").get<double>());
+      const double ratio = std::max(
+          loop.at("median_centroid_error_m").get<double>() / th.at("centroid_m").get<double>(),
+          loop.at("median_pairwise_error_m").get<double>() / th.at("pairwise_m").get<double>());
       if (ratio < closest_ratio) {
         closest_ratio = ratio;
         closest = &c;
       }
     }
     if (closest != nullptr) {
-      out << "  No cell keeps the closed-loop errors within the thresholds; the closest is "
+      out << std::setprecision(3)
+          << "  No cell keeps the closed-loop errors within the thresholds; the closest is "
           << describe(closest->at("cell")) << ": centroid "
           << closest->at("closed_loop").at("median_centroid_error_m").get<double>()
-          << " m, pairwise " << closest->at("closed_loop").at("median_pairwise_error_m").get<double>()
-          << " m.\n";
+          << " m, pairwise "
+          << closest->at("closed_loop").at("median_pairwise_error_m").get<double>() << " m.\n";
     }
   }
   out << "By the library gap alone: " << describe(summary.at("compromise_library_only")) << "\n";
