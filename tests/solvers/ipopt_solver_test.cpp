@@ -33,6 +33,7 @@ using test_problems::RecordingProblem;
 using test_problems::Rosenbrock;
 using test_problems::Sphere;
 using test_problems::ThrowingProblem;
+using test_problems::WithoutGradient;
 using Vector = Eigen::VectorXd;
 
 Result run(const Problem& problem, const IpoptSettings& settings = {},
@@ -57,22 +58,6 @@ void expect_consistent(const Problem& problem, const Result& r) {
   EXPECT_FALSE(r.message.empty());
   EXPECT_GE(r.seconds, 0.0);
 }
-
-/// Hides a problem's gradient (cost only), so that the backend must difference.
-class WithoutGradient final : public Problem {
- public:
-  explicit WithoutGradient(const Problem& inner)
-      : Problem(inner.lower(), inner.upper(), inner.num_inequalities(), inner.num_equalities()),
-        inner_(inner) {}
-  double cost(const ConstVectorRef& x) const override { return inner_.cost(x); }
-  void inequalities(const ConstVectorRef& x, VectorRef c) const override {
-    inner_.inequalities(x, c);
-  }
-  void equalities(const ConstVectorRef& x, VectorRef d) const override { inner_.equalities(x, d); }
-
- private:
-  const Problem& inner_;
-};
 
 /// Rosenbrock whose every cost evaluation sleeps, for the time budget.
 class SlowRosenbrock final : public Problem {

@@ -29,6 +29,7 @@ using test_problems::RecordingProblem;
 using test_problems::Rosenbrock;
 using test_problems::Sphere;
 using test_problems::ThrowingProblem;
+using test_problems::WithoutGradient;
 using Vector = Eigen::VectorXd;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -56,22 +57,6 @@ bool inside_bounds(const Problem& problem, const Vector& x) {
 bool starts_with(const std::string& text, const std::string& prefix) {
   return text.rfind(prefix, 0) == 0;
 }
-
-/// Forwards to `inner` but claims no gradient, so that derivatives.hpp takes forward differences.
-class WithoutGradient final : public Problem {
- public:
-  explicit WithoutGradient(const Problem& inner)
-      : Problem(inner.lower(), inner.upper(), inner.num_inequalities(), inner.num_equalities()),
-        inner_(inner) {}
-  double cost(const ConstVectorRef& x) const override { return inner_.cost(x); }
-  void inequalities(const ConstVectorRef& x, VectorRef c) const override {
-    inner_.inequalities(x, c);
-  }
-  void equalities(const ConstVectorRef& x, VectorRef d) const override { inner_.equalities(x, d); }
-
- private:
-  const Problem& inner_;
-};
 
 /// The sphere, one millisecond per evaluation: for the time budget.
 class SlowSphere final : public Problem {

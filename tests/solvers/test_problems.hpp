@@ -148,6 +148,31 @@ class NanProblem final : public Problem {
   double nan_above_;
 };
 
+// ---- wrappers -------------------------------------------------------------------------------
+
+/// Forwards cost and constraints to `inner` (which must outlive it) but claims no gradient and no
+/// Jacobian, so that gradient-based backends must take differences (solvers/derivatives.hpp).
+class WithoutGradient final : public Problem {
+ public:
+  explicit WithoutGradient(const Problem& inner)
+      : Problem(inner.lower(), inner.upper(), inner.num_inequalities(), inner.num_equalities()),
+        inner_(inner) {}
+  double cost(const ConstVectorRef& x) const override { return inner_.cost(x); }
+  void inequalities(const ConstVectorRef& x, VectorRef c) const override {
+    inner_.inequalities(x, c);
+  }
+  void equalities(const ConstVectorRef& x, VectorRef d) const override { inner_.equalities(x, d); }
+  std::string name() const override {
+    std::string text = "without-gradient(";  // appended: GCC 12's false -Wrestrict (PR105329)
+    text += inner_.name();
+    text += ")";
+    return text;
+  }
+
+ private:
+  const Problem& inner_;
+};
+
 // ---- recording wrapper -----------------------------------------------------------------------
 
 /// Forwards everything to `inner` (which must outlive it) and records every point whose cost was
