@@ -14,7 +14,7 @@
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
-#include "mpc/parallel.hpp"
+#include "mpc/thread_pool.hpp"
 
 #ifndef ETDMPC_SOURCE_DIR
 #error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_run.py) must be defined by CMake"

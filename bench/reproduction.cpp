@@ -9,7 +9,7 @@
 #include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
-#include "mpc/parallel.hpp"
+#include "mpc/thread_pool.hpp"
 #include "mpc/run_record.hpp"
 #include "problems/scenario.hpp"
 

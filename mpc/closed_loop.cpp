@@ -1,5 +1,6 @@
 #include "mpc/closed_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -8,7 +9,7 @@
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/information.hpp"
-#include "mpc/parallel.hpp"
+#include "mpc/thread_pool.hpp"
 #include "mpc/plan.hpp"
 #include "problems/central_fhocp.hpp"
 #include "problems/fhocp_builder.hpp"
@@ -56,8 +57,10 @@ class AgentStepper {
     StepRecord rec;
     rec.t = t;
     rec.state = loop_.states[i];
-    const auto estimates = info_.estimates_for(i, c, loop_.states[i]);
-    const problems::LocalFhocp problem(problems::local_fhocp_data(scenario_, i, t, estimates));
+    // What i knows of the others: prepared once per instant for all agents (information.hpp).
+    const problems::LocalFhocp problem(problems::local_fhocp_data(
+        scenario_, i, t, loop_.states[i],
+        [&](int j) -> const std::vector<Eigen::Vector2d>& { return info_.known(i, j).track; }));
     const Eigen::VectorXd held = shift_and_hold(loop_.plans[i], t, delta);
     const double predicted = problem.cost(held);
 
@@ -67,7 +70,7 @@ class AgentStepper {
     } else if (options_.controller == ControllerKind::kDistributed) {
       decision = {true, "always", {"always"}};
     } else {
-      decision = options_.trigger.decide(context(i, c, estimates, held, predicted));
+      decision = options_.trigger.decide(context(i, c, held, predicted));
     }
     rec.fired = decision.fired;
     rec.trigger = decision.first;
@@ -94,8 +97,7 @@ class AgentStepper {
   }
 
  private:
-  TriggerContext context(int i, int c, const std::vector<problems::AgentEstimate>& estimates,
-                         const Eigen::VectorXd& held, double predicted) const {
+  TriggerContext context(int i, int c, const Eigen::VectorXd& held, double predicted) const {
     const auto& me = scenario_.agents[i];
     TriggerContext ctx;
     ctx.instant = c;
@@ -107,13 +109,14 @@ class AgentStepper {
     ctx.planned_control = {held[0], held[1]};
     ctx.limits = scenario_.limits;
     Eigen::Vector2d sum(ctx.state.px, ctx.state.py);
-    for (std::size_t g = 0; g < estimates.size(); ++g) {
-      if (static_cast<int>(g) != i)
-        sum += Eigen::Vector2d(estimates[g].state.px, estimates[g].state.py);
+    for (int g = 0; g < scenario_.num_agents(); ++g) {
+      if (g == i) continue;
+      const auto& s = info_.known(i, g).estimate.state;
+      sum += Eigen::Vector2d(s.px, s.py);
     }
     ctx.estimated_centroid = sum / scenario_.num_agents();
     for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
-      const auto& s = estimates[me.neighbors[k]].state;
+      const auto& s = info_.known(i, me.neighbors[k]).estimate.state;
       ctx.neighbor_positions.emplace_back(s.px, s.py);
       ctx.neighbor_offsets.push_back(me.offsets[k]);
     }
@@ -247,13 +250,14 @@ ClosedLoopResult run_closed_loop(const problems::Scenario& scenario,
 
   InformationExchange info(scenario);
   const AgentStepper stepper(scenario, options, info, loop);
+  ThreadPool pool(central ? 1 : std::max(1, std::min(options.threads, n)));
   std::vector<StepRecord> instant(static_cast<std::size_t>(n));
   for (int c = 0; c < instants; ++c) {
     if (central) {
       central_step(scenario, options, c, *solvers_per_agent.front(), loop, instant);
     } else {
-      parallel_for(n, options.threads,
-                   [&](int i) { instant[i] = stepper.step(i, c, *solvers_per_agent[i]); });
+      info.prepare(c, &pool);
+      pool.for_each(n, [&](int i) { instant[i] = stepper.step(i, c, *solvers_per_agent[i]); });
     }
     for (int i = 0; i < n; ++i) result.steps[i].push_back(instant[i]);
     info.publish(c, loop.states, loop.plans);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "problems/local_fhocp.hpp"
+#include "problems/prediction.hpp"
 
 namespace etdmpc::mpc {
 
@@ -32,7 +33,9 @@ std::vector<std::vector<int>> hop_counts(const problems::Scenario& scenario) {
 InformationExchange::InformationExchange(const problems::Scenario& scenario)
     : delta_(scenario.timing.update_period),
       intervals_(scenario.timing.intervals()),
-      hops_(hop_counts(scenario)) {
+      hops_(hop_counts(scenario)),
+      substeps_(scenario.timing.quadrature_substeps),
+      zero_plan_{0.0, problems::zero_plan(scenario.timing.intervals())} {
   for (const auto& agent : scenario.agents) {
     initial_states_.push_back(agent.initial_state);
     links_ += static_cast<std::int64_t>(agent.neighbors.size());
@@ -43,6 +46,29 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario)
       max_hops_ = std::max(max_hops_, h);
     }
   }
+  // prepare()'s storage, allocated once: an entry for each (age, agent) some agent asks for.
+  const int n = static_cast<int>(hops_.size());
+  const auto blank = [&] {
+    return KnownAgent{{{}, Eigen::VectorXd::Zero(2 * intervals_)},
+                      std::vector<Eigen::Vector2d>(
+                          static_cast<std::size_t>(intervals_ * substeps_ + 1))};
+  };
+  needed_.assign(static_cast<std::size_t>(max_hops_ + 1), std::vector<char>(n, 0));
+  for (int i = 0; i < n; ++i) {
+    for (int g = 0; g < n; ++g) {
+      if (g != i) needed_[hops_[i][g]][g] = 1;
+    }
+  }
+  by_age_.resize(static_cast<std::size_t>(max_hops_ + 1));
+  for (int a = 1; a <= max_hops_; ++a) {
+    by_age_[a].resize(static_cast<std::size_t>(n));
+    for (int g = 0; g < n; ++g) {
+      if (needed_[a][g]) by_age_[a][g] = blank();
+    }
+  }
+  before_any_.resize(static_cast<std::size_t>(n));
+  for (auto& k : before_any_) k = blank();
+  before_any_rolled_ = initial_states_;
 }
 
 void InformationExchange::publish(int instant,
@@ -52,7 +78,7 @@ void InformationExchange::publish(int instant,
     throw std::logic_error("InformationExchange: instants must be published in order");
   }
   if (!history_.empty()) messages_ += links_;  // the previous instant's transmissions arrived
-  history_.push_back({instant, states, plans});
+  history_.push_back({instant, states, plans, states, instant});
   while (static_cast<int>(history_.size()) > max_hops_) history_.pop_front();
 }
 
@@ -83,10 +109,62 @@ problems::AgentEstimate InformationExchange::estimate(int i, int g, int instant)
   }
   // Roll the known state forward to t_c along the plan: (19)/(20) applied period by period.
   const int periods = static_cast<int>(std::lround((t - known_at) / delta_));
-  for (int p = 0; p < periods; ++p) {
-    state = problems::propagate(state, plan.control_at(known_at + p * delta_, delta_), delta_);
-  }
+  for (int p = 0; p < periods; ++p) state = roll_one_period(state, plan, known_at, p);
   return {state, shift_and_hold(plan, t, delta_)};
+}
+
+problems::UnicycleState<double> InformationExchange::roll_one_period(
+    const problems::UnicycleState<double>& state, const Plan& plan, double known_at,
+    int period) const {
+  return problems::propagate(state, plan.control_at(known_at + period * delta_, delta_), delta_);
+}
+
+void InformationExchange::prepare(int instant, ThreadPool* pool) {
+  if (instant != prepared_ + 1 ||
+      (history_.empty() ? instant != 0 : history_.back().instant != instant - 1)) {
+    throw std::logic_error(
+        "InformationExchange: prepare instants in order, after publishing the one before");
+  }
+  const int n = static_cast<int>(initial_states_.size());
+  if (pool != nullptr) {
+    pool->for_each(n, [&](int g) { prepare_agent(g, instant); });
+  } else {
+    for (int g = 0; g < n; ++g) prepare_agent(g, instant);
+  }
+  for (auto& s : history_) s.rolled_to = instant;
+  before_any_rolled_to_ = instant;
+  prepared_ = instant;
+}
+
+void InformationExchange::prepare_agent(int g, int instant) {
+  const double t = instant * delta_;
+  const auto fill = [&](KnownAgent& k, const problems::UnicycleState<double>& state,
+                        const Plan& plan) {
+    k.estimate.state = state;
+    shift_and_hold(plan, t, delta_, k.estimate.controls);
+    problems::node_positions(state, k.estimate.controls.data(), intervals_, delta_, substeps_,
+                             k.track.data());
+  };
+  // Roll every kept snapshot's state of g on to t_c, one period per instant, exactly as
+  // estimate() rolls it from scratch.
+  for (Snapshot& s : history_) {
+    const double known_at = s.instant * delta_;
+    for (int instant_from = s.rolled_to; instant_from < instant; ++instant_from) {
+      s.rolled[g] = roll_one_period(s.rolled[g], s.plans[g], known_at, instant_from - s.instant);
+    }
+  }
+  for (int a = 1; a <= max_hops_; ++a) {
+    if (!needed_[a][g] || instant - a < 0) continue;
+    const Snapshot* s = snapshot(instant - a);
+    if (s == nullptr) throw std::logic_error("InformationExchange: snapshot not kept");
+    fill(by_age_[a][g], s->rolled[g], s->plans[g]);
+  }
+  if (instant < max_hops_) {  // someone is still max_hops_ > instant hops away: t_0 knowledge
+    for (int p = before_any_rolled_to_; p < instant; ++p) {
+      before_any_rolled_[g] = roll_one_period(before_any_rolled_[g], zero_plan_, 0.0, p);
+    }
+    fill(before_any_[g], before_any_rolled_[g], zero_plan_);
+  }
 }
 
 std::vector<problems::AgentEstimate> InformationExchange::estimates_for(

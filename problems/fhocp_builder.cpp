@@ -33,9 +33,33 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     throw std::invalid_argument("local_fhocp_data: agent index or estimate count out of range");
   }
   const Timing& timing = scenario.timing;
+  const int intervals = timing.intervals();
+  std::vector<std::vector<Eigen::Vector2d>> tracks(static_cast<std::size_t>(n_agents));
+  for (int j = 0; j < n_agents; ++j) {
+    if (j == agent) continue;
+    const AgentEstimate& e = estimates[j];
+    if (e.controls.size() != 2 * intervals) {
+      throw std::invalid_argument("local_fhocp_data: an estimate has the wrong number of controls");
+    }
+    tracks[j] = node_positions(e.state, e.controls.data(), intervals, timing.update_period,
+                               timing.quadrature_substeps);
+  }
+  return local_fhocp_data(scenario, agent, t_c, estimates[agent].state,
+                          [&tracks](int j) -> const std::vector<Eigen::Vector2d>& {
+                            return tracks[j];
+                          });
+}
+
+LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
+                                const UnicycleState<double>& own_state, const TrackOf& track_of) {
+  const int n_agents = scenario.num_agents();
+  if (agent < 0 || agent >= n_agents) {
+    throw std::invalid_argument("local_fhocp_data: agent index out of range");
+  }
+  const Timing& timing = scenario.timing;
   LocalFhocpData d;
   d.t_c = t_c;
-  d.state = estimates[agent].state;
+  d.state = own_state;
   d.intervals = timing.intervals();
   d.delta = timing.update_period;
   d.substeps = timing.quadrature_substeps;
@@ -46,22 +70,21 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
   d.reference = reference_nodes(scenario, t_c);
-  d.others_sum.assign(static_cast<std::size_t>(d.num_nodes()), Eigen::Vector2d::Zero());
-
-  const AgentSpec& me = scenario.agents[agent];
-  std::vector<std::vector<Eigen::Vector2d>> tracks(static_cast<std::size_t>(n_agents));
+  const int nodes = d.num_nodes();
+  d.others_sum.assign(static_cast<std::size_t>(nodes), Eigen::Vector2d::Zero());
+  // The centroid term's sum over all others, in index order (the order fixes the rounding).
   for (int j = 0; j < n_agents; ++j) {
     if (j == agent) continue;
-    const AgentEstimate& e = estimates[j];
-    if (e.controls.size() != 2 * d.intervals) {
-      throw std::invalid_argument("local_fhocp_data: an estimate has the wrong number of controls");
+    const std::vector<Eigen::Vector2d>& track = track_of(j);
+    if (static_cast<int>(track.size()) != nodes) {
+      throw std::invalid_argument("local_fhocp_data: a track has the wrong number of nodes");
     }
-    tracks[j] = node_positions(e.state, e.controls.data(), d.intervals, d.delta, d.substeps);
-    for (int n = 0; n < d.num_nodes(); ++n) d.others_sum[n] += tracks[j][n];
+    for (int n = 0; n < nodes; ++n) d.others_sum[n] += track[n];
   }
+  const AgentSpec& me = scenario.agents[agent];
   for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
     d.neighbor_offsets.push_back(me.offsets[k]);
-    d.neighbor_positions.push_back(tracks[me.neighbors[k]]);
+    d.neighbor_positions.push_back(track_of(me.neighbors[k]));
   }
   return d;
 }

@@ -2,6 +2,7 @@
 // Builds the FHOCPs of a scenario at an update instant from what is known then. Which plans and
 // states an agent knows of the others (shift-and-hold (19), relays (20)) is mpc/'s business; this
 // only turns that knowledge into the problem data.
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -26,6 +27,16 @@ std::vector<AgentEstimate> initial_estimates(const Scenario& scenario);
 /// not used); the others' entries are what `agent` believes of them.
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
                                 const std::vector<AgentEstimate>& estimates);
+
+/// What `agent` believes agent j's positions at the prediction nodes 0 .. K*substeps are (one
+/// entry per node), for any j != agent.
+using TrackOf = std::function<const std::vector<Eigen::Vector2d>&(int j)>;
+
+/// The same from tracks already predicted (mpc::InformationExchange predicts each agent's track
+/// once per instant for everyone who asks): `own_state` is the agent's measured state. Gives the
+/// same data, bit for bit, as the estimates overload with those tracks.
+LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
+                                const UnicycleState<double>& own_state, const TrackOf& track_of);
 
 /// Problem 1 at t_c from every agent's measured state.
 CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,

@@ -46,13 +46,17 @@ void rollout_adjoint(const NodeState* nodes, const NodeSensitivity* sensitivitie
   }
 }
 
+void node_positions(const UnicycleState<double>& z0, const double* controls, int intervals,
+                    double delta, int substeps, Eigen::Vector2d* out) {
+  out[0] = {z0.px, z0.py};
+  rollout_nodes(z0, controls, intervals, delta, substeps,
+                [&](int node, const NodeState& s) { out[node] = {s.px, s.py}; });
+}
+
 std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, const double* controls,
                                             int intervals, double delta, int substeps) {
   std::vector<Eigen::Vector2d> positions(static_cast<std::size_t>(intervals * substeps + 1));
-  positions[0] = {z0.px, z0.py};
-  rollout_nodes(z0, controls, intervals, delta, substeps, [&](int node, const NodeState& s) {
-    positions[node] = {s.px, s.py};
-  });
+  node_positions(z0, controls, intervals, delta, substeps, positions.data());
   return positions;
 }
 

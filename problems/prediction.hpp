@@ -86,6 +86,9 @@ void rollout_tape(const UnicycleState<double>& z0, const double* controls, int i
 /// trajectories look like to the local FHOCP.
 std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, const double* controls,
                                             int intervals, double delta, int substeps);
+/// The same, written into out[0 .. K*substeps] (no allocation).
+void node_positions(const UnicycleState<double>& z0, const double* controls, int intervals,
+                    double delta, int substeps, Eigen::Vector2d* out);
 
 /// The state after `count` whole intervals of the plan (exact), e.g. to roll a relayed estimate
 /// forward to the current instant.

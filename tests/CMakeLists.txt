@@ -23,7 +23,8 @@ etdmpc_test(problems_test
           problems/local_fhocp_batch_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
-  SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/trigger_test.cpp mpc/closed_loop_test.cpp
+  SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp
+          mpc/closed_loop_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
 etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp LIBS etdmpc::studies)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "problems/prediction.hpp"
+
 namespace etdmpc::mpc {
 namespace {
 
@@ -118,6 +120,52 @@ TEST(InformationExchange, EstimatesForPutsTheOwnStateInItsSlot) {
   ASSERT_EQ(all.size(), 4u);
   EXPECT_EQ(all[2].state.px, 5);
   EXPECT_EQ(all[0].state.px, 0);  // instant 0: everyone's initial state
+}
+
+// prepare() shares each (agent, age) estimate among everyone who asks and rolls snapshots forward
+// incrementally; it must give exactly what estimate() works out from scratch, for every pair,
+// before and after the farthest agent's first transmission arrives, with plans held over several
+// instants (start times older than the snapshot) and turning (omega != 0, so trig rounding would
+// show any reordering of the arithmetic).
+TEST(InformationExchange, PreparedKnowledgeEqualsEstimatesBitForBit) {
+  const problems::Scenario scenario = line_of_four();
+  InformationExchange info(scenario);
+  std::vector<Plan> plans(4);
+  for (int c = 0; c < 8; ++c) {
+    ThreadPool pool(2);
+    info.prepare(c, c % 2 == 0 ? &pool : nullptr);
+    for (int i = 0; i < 4; ++i) {
+      for (int g = 0; g < 4; ++g) {
+        if (g == i) continue;
+        const problems::AgentEstimate e = info.estimate(i, g, c);
+        const KnownAgent& k = info.known(i, g);
+        EXPECT_EQ(k.estimate.state.px, e.state.px) << c << " " << i << " " << g;
+        EXPECT_EQ(k.estimate.state.py, e.state.py) << c << " " << i << " " << g;
+        EXPECT_EQ(k.estimate.state.theta, e.state.theta) << c << " " << i << " " << g;
+        EXPECT_EQ(k.estimate.state.v, e.state.v) << c << " " << i << " " << g;
+        EXPECT_EQ(k.estimate.controls, e.controls) << c << " " << i << " " << g;
+        const auto track = problems::node_positions(e.state, e.controls.data(), 4, 0.5, 5);
+        ASSERT_EQ(k.track.size(), track.size());
+        for (std::size_t n = 0; n < track.size(); ++n) EXPECT_EQ(k.track[n], track[n]);
+      }
+    }
+    std::vector<problems::UnicycleState<double>> states;
+    for (int g = 0; g < 4; ++g) {
+      states.push_back(tagged_state(g, c));
+      if (c == 0 || (c + g) % 3 == 0) {  // g re-solves now and then, otherwise holds its plan
+        plans[g] = tagged_plan(g, c);
+        for (int k = 0; k < 4; ++k) plans[g].controls[2 * k + 1] = 0.01 * (g + 1) - 0.003 * k;
+      }
+    }
+    info.publish(c, states, plans);
+  }
+}
+
+TEST(InformationExchange, PrepareRefusesInstantsOutOfOrder) {
+  InformationExchange info(line_of_four());
+  EXPECT_THROW(info.prepare(1), std::logic_error);  // instant 0 not published yet
+  info.prepare(0);
+  EXPECT_THROW(info.prepare(1), std::logic_error);  // prepared, but instant 0 not published
 }
 
 }  // namespace
