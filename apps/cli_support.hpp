@@ -43,5 +43,7 @@ void add_compare_command(CLI::App& app);
 /// etdmpc sweep and etdmpc merge.
 void add_sweep_commands(CLI::App& app);
 void add_generate_command(CLI::App& app);
+/// etdmpc scale: the scaling study (bench/scale.hpp).
+void add_scale_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

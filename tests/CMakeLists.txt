@@ -27,7 +27,8 @@ etdmpc_test(mpc_test
           mpc/closed_loop_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
-etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp LIBS etdmpc::studies)
+etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp
+  LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>

@@ -106,5 +106,44 @@ check "generate bad agents exit code" test "$rc" = 2
 check "generate bad agents names the flag" grep -q -- '--agents' "$work/err"
 check "generate bad agents writes nothing" test ! -e "$work/g3.json"
 
+# scale: --help explains itself; a malformed spec exits 2 naming the field and writes nothing; a
+# tiny study writes its result, with the centralized row skipped above its max_agents.
+"$etdmpc" scale --help > "$work/stdout" 2>&1; rc=$?
+check "scale --help exit code" test "$rc" = 0
+check "scale --help explains per-agent time" grep -q 'per_agent_instant_us' "$work/stdout"
+check "scale --help lists --max-agents" grep -q -- '--max-agents' "$work/stdout"
+cat > "$work/scale.json" <<'EOF'
+{"schema": "etdmpc.scale/1", "name": "tiny", "agents": [3, 4], "formation": "line",
+ "topology": "knn:4", "duration": 3, "solver": {"backend": "pso", "particles": 8, "iterations": 5},
+ "controllers": [{"label": "event", "controller": "event"},
+                 {"label": "central", "controller": "centralized", "max_agents": 3}]}
+EOF
+sed 's/"agents": \[3, 4\]/"agents": [3, 1]/' "$work/scale.json" > "$work/scale-bad.json"
+"$etdmpc" scale "$work/scale-bad.json" --out "$work/scale-bad-out.json" >/dev/null 2>"$work/err"; rc=$?
+check "scale bad spec exit code" test "$rc" = 2
+check "scale bad spec one line" test "$(wc -l < "$work/err")" = 1
+check "scale bad spec names the field" grep -q '^error: .*scale-bad.json.agents\[1\]: ' "$work/err"
+check "scale bad spec writes nothing" test ! -e "$work/scale-bad-out.json"
+sed 's/"centralized"/"centralised"/' "$work/scale.json" > "$work/scale-bad.json"
+"$etdmpc" scale "$work/scale-bad.json" --out "$work/scale-bad-out.json" >/dev/null 2>"$work/err"; rc=$?
+check "scale unknown controller exit code" test "$rc" = 2
+check "scale unknown controller suggestion" \
+  grep -q 'controllers\[1\].controller: .*did you mean "centralized"' "$work/err"
+check "scale unknown controller writes nothing" test ! -e "$work/scale-bad-out.json"
+"$etdmpc" scale "$work/scale.json" --out "$work/scale-out.json" --threads 2 > "$work/stdout" \
+  2>/dev/null; rc=$?
+check "scale exit code" test "$rc" = 0
+check "scale table" grep -q '^| 4 | event | knn:3 | ' "$work/stdout"
+check "scale result" py "
+import json; r = json.load(open('$work/scale-out.json'))
+assert r['schema'] == 'etdmpc.scale-result/1' and r['threads'] == 2 and r['machine']['cpu']
+rows = {(x['agents'], x['label']): x for x in r['rows']}
+assert set(rows) == {(3, 'event'), (4, 'event'), (3, 'central')}, rows.keys()
+assert rows[(3, 'event')]['topology'] == 'knn:2' and rows[(4, 'event')]['max_hops'] >= 1
+assert rows[(3, 'central')]['problem_solves'] == rows[(3, 'central')]['instants'] == 6
+assert r['skipped'] == [{'agents': 4, 'label': 'central', 'controller': 'centralized',
+                         'reason': 'N = 4 > max_agents = 3'}], r['skipped']"
+check "scale leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0

@@ -174,5 +174,38 @@ expect_bad_input "reproduce --figures without python" "$work/repro" \
 check "reproduce names --python" grep -q '^error: --python: ' "$work/bad.err"
 check "reproduce no figure folder" test ! -e "$work/repro-figs"
 
+# --- plot_scale.py on a real, tiny scaling study: 2 sizes, 2 controllers, 3 s flights -------------
+cat > "$work/scale.json" <<'EOF'
+{"schema": "etdmpc.scale/1", "name": "mini", "agents": [3, 4], "formation": "grid",
+ "topology": "knn:2", "duration": 3, "solver": {"backend": "pso", "particles": 8, "iterations": 5},
+ "controllers": [{"label": "event", "controller": "event"},
+                 {"label": "distributed", "controller": "distributed"}]}
+EOF
+"$etdmpc" scale "$work/scale.json" --out "$work/scale-result.json" > /dev/null 2>&1
+check "scale result written" test -s "$work/scale-result.json"
+"$python" "$tools/plot_scale.py" "$work/scale-result.json" --out "$work/scale-figs/mini.png" \
+  > "$work/stdout"; rc=$?
+check "plot_scale exit code" test "$rc" = 0
+expect_pngs "plot_scale" "$work/stdout" "$work/scale-figs" mini.png
+expect_bad_input "plot_scale on a run record" "$work/bad-figs/x.png" \
+  "$python" "$tools/plot_scale.py" "$work/run.json" --out "$work/bad-figs/x.png"
+check "plot_scale names the schema" grep -q 'not an etdmpc.scale-result/1 file' "$work/bad.err"
+expect_bad_input "plot_scale missing file" "$work/bad-figs/x.png" \
+  "$python" "$tools/plot_scale.py" "$work/no-such.json" --out "$work/bad-figs/x.png"
+"$python" -c "
+import json; r = json.load(open('$work/scale-result.json')); del r['rows'][1]['wall_seconds']
+json.dump(r, open('$work/bad-scale.json', 'w'))"
+expect_bad_input "plot_scale row without wall time" "$work/bad-figs/x.png" \
+  "$python" "$tools/plot_scale.py" "$work/bad-scale.json" --out "$work/bad-figs/x.png"
+check "plot_scale names the row" grep -q 'rows\[1\].wall_seconds: missing field' "$work/bad.err"
+expect_bad_input "plot_scale bad extension" "$work/bad-figs/x.txt" \
+  "$python" "$tools/plot_scale.py" "$work/scale-result.json" --out "$work/bad-figs/x.txt"
+# etdmpc scale --figure: a missing interpreter is refused before anything is flown.
+expect_bad_input "scale --figure without python" "$work/scale-nopy.json" \
+  "$etdmpc" scale "$work/scale.json" --out "$work/scale-nopy.json" --figure "$work/nopy.png" \
+  --python "$work/no-python"
+check "scale names --python" grep -q '^error: --python: ' "$work/bad.err"
+check "scale no figure" test ! -e "$work/nopy.png"
+
 echo "$passes checks passed, $failures failed"
 test "$failures" = 0

@@ -1,0 +1,152 @@
+// etdmpc scale SPEC: the scaling study (bench/scale.hpp): generated formations of growing N flown
+// by each controller; a table on stdout, JSON (etdmpc.scale-result/1), optionally a figure
+// (tools/plot_scale.py, Python 3 + matplotlib).
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include <sys/wait.h>
+
+#include "apps/cli_support.hpp"
+#include "bench/scale.hpp"
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+
+#ifndef ETDMPC_SOURCE_DIR
+#error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_scale.py) must be defined by CMake"
+#endif
+
+namespace etdmpc::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ScaleCommandOptions {
+  std::string spec;
+  std::string out;
+  int threads = 0;
+  int max_agents = 0;
+  std::string records;
+  std::string figure;
+  std::string python = "/usr/bin/python3";
+};
+
+/// `text` as one word for /bin/sh, whatever it holds.
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char ch : text) {
+    if (ch == '\'') {
+      out += "'\\''";
+    } else {
+      out += ch;
+    }
+  }
+  out += "'";
+  return out;
+}
+
+std::string plot_script() { return std::string(ETDMPC_SOURCE_DIR) + "/tools/plot_scale.py"; }
+
+/// Before anything is flown: can we draw at all? (A missing Python or matplotlib is bad input of
+/// this command, reported like any other.)
+void check_figure_tools(const ScaleCommandOptions& o) {
+  if (fs::is_directory(o.figure)) {
+    throw InputError("--figure", o.figure + " is a folder; expected a file name, e.g. scale.png");
+  }
+  if (!fs::exists(plot_script())) {
+    throw InputError("--figure", "the plotting tool " + plot_script() +
+                                     " is missing (the source tree this program was built from)");
+  }
+  const std::string probe = shell_quote(o.python) + " -c 'import matplotlib' >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0) {
+    throw InputError("--python", o.python +
+                                     " cannot import matplotlib (Debian: apt-get install "
+                                     "python3-matplotlib); give another interpreter with "
+                                     "--python PATH");
+  }
+}
+
+void draw_figure(const ScaleCommandOptions& o, const std::string& result_file) {
+  const std::string command = shell_quote(o.python) + " " + shell_quote(plot_script()) + " " +
+                              shell_quote(result_file) + " --out " + shell_quote(o.figure) +
+                              " >/dev/null";  // stderr passes through: errors reach the user
+  const int status = std::system(command.c_str());
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("--figure: " + plot_script() + " failed for " + result_file +
+                             " (the result itself is written)");
+  }
+}
+
+void scale(const ScaleCommandOptions& o) {
+  if (o.threads < 0) throw InputError("--threads", "expected a whole number >= 1");
+  if (o.max_agents < 0) throw InputError("--max-agents", "expected a whole number >= 2");
+  if (!o.figure.empty()) check_figure_tools(o);
+  const bench::ScaleSpec spec = bench::read_scale_spec(o.spec);
+  const std::string out = o.out.empty() ? "results/scale-" + spec.name + ".json" : o.out;
+  if (fs::is_directory(out)) throw InputError("--out", out + " is a folder; expected a file name");
+  bench::ScaleOptions options;
+  options.threads = o.threads;
+  options.max_agents = o.max_agents;
+  options.records = o.records;
+  options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  std::cerr << "etdmpc scale " << spec.name << ": N in " << nlohmann::json(spec.agents).dump()
+            << ", " << spec.controllers.size() << " controller(s), "
+            << (o.threads > 0 ? o.threads : spec.threads) << " thread(s); result goes to " << out
+            << '\n';
+  const nlohmann::json result = bench::run_scale(spec, options);
+  write_file_atomically(out, result.dump(1) + "\n");
+  std::cout << bench::format_scale_table(result) << "\nresult: " << out << '\n';
+  if (!o.records.empty()) std::cout << "records: " << o.records << "/\n";
+  std::cerr << "etdmpc scale: " << result.at("rows").size() << " run(s) in "
+            << result.at("wall_seconds").get<double>() << " s\n";
+  if (o.figure.empty()) return;
+  draw_figure(o, out);
+  std::cout << "figure: " << o.figure << '\n';
+}
+
+}  // namespace
+
+void add_scale_command(CLI::App& app) {
+  static ScaleCommandOptions options;
+  auto* cmd = app.add_subcommand(
+      "scale",
+      "The scaling study: generated formations of N UAVs (the spec's list, e.g. 3 to 1000) "
+      "flown by the centralized, distributed and event-triggered controllers; prints wall time, "
+      "real-time factor, time per agent and instant, solves and formation errors per N, and "
+      "writes JSON (docs/scale-format.md)");
+  cmd->footer(
+      "Each N gets a scenario from the generator (formation, topology, zones, seed of the spec; "
+      "a knn:K topology uses K = N - 1 where K > N - 1), flown once per controller up to that "
+      "controller's max_agents (larger N are listed as skipped). Every scenario is generated and "
+      "checked before the first flight; bad input ends with one line naming the field, exit code "
+      "2 and no output file. The result is written (atomically) only when every run succeeded.\n"
+      "Per-agent time per instant: per_agent_instant_us = wall x threads used / (N x instants), "
+      "the thread time one agent-instant costs; per_agent_instant_wall_us = wall / (N x "
+      "instants).\n"
+      "Examples:\n"
+      "  etdmpc scale data/studies/scaling.json                  # the full study (N up to 1000)\n"
+      "  etdmpc scale data/studies/scaling.json --max-agents 100 # a quick look\n"
+      "  etdmpc scale data/studies/scaling.json --figure results/scale.png");
+  cmd->add_option("SPEC", options.spec,
+                  "Study spec (etdmpc.scale/1), e.g. data/studies/scaling.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", options.out,
+                  "Result file, etdmpc.scale-result/1 (default results/scale-<name>.json)");
+  cmd->add_option("--threads", options.threads,
+                  "Agents solved in parallel within an instant (default: the spec's \"threads\")");
+  cmd->add_option("--max-agents", options.max_agents,
+                  "Skip the rows with N above this (listed as skipped), for a quick look");
+  cmd->add_option("--records", options.records,
+                  "Also write each run's full record (etdmpc.run/1) into this folder, as "
+                  "<name>-N<agents>-<label>.json (large for large N)");
+  cmd->add_option("--figure", options.figure,
+                  "Also draw the study as one PNG (tools/plot_scale.py; Python 3 with matplotlib, "
+                  "checked before flying): wall time against the flight duration, time per agent "
+                  "and instant, solves per agent and formation errors after 40 s, against N");
+  cmd->add_option("--python", options.python, "Python 3 interpreter for --figure")
+      ->capture_default_str();
+  cmd->callback([] { scale(options); });
+}
+
+}  // namespace etdmpc::apps
