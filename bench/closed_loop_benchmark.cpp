@@ -2,6 +2,13 @@
 // trigger policy, as `etdmpc run` flies them (the scenario's own solver and seed, one thread).
 // One flight per benchmark: a flight is deterministic, so the counters are exact and the time is
 // one sample; use --benchmark_repetitions for spread (docs/benchmarks.md).
+//
+// BM_UpdateInstants (issue 6): per-agent time of the first update instants of generated formations
+// of N = 3 .. 1000 UAVs (grid, knn:4 topology; knn:2 for N = 3) under each controller, on 1 and 2
+// threads: whether per-agent time stays flat as N grows (the distributed scheme's promise) and
+// what a second thread gives. `paper_pso` solves with the paper's PSO 40 x 100; `no_solve` with a
+// 2 x 1 PSO, so that what is left is everything but the optimisation: the information exchange,
+// building each local FHOCP (the centroid sum over all N), triggers, the plant.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +18,7 @@
 
 #include "bench/benchmark_support.hpp"
 #include "mpc/run_record.hpp"
+#include "problems/scenario_generator.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -66,6 +74,76 @@ BENCHMARK_CAPTURE(BM_Flight, ex2_event, "paper-example-2", "")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Flight, ex3_event, "paper-example-3", "")
     ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+
+constexpr int kInstantsFlown = 4;  // 2 s of flight; the first is every agent's initial solve
+
+enum SolverCase { kPaperPso = 0, kNoSolve = 1 };
+
+void BM_UpdateInstants(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto controller = static_cast<mpc::ControllerKind>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  const auto solver = static_cast<SolverCase>(state.range(3));
+  problems::GeneratorOptions g;
+  g.agents = n;
+  g.formation = "grid";
+  g.topology = n > 4 ? "knn:4" : "knn:" + std::to_string(n - 1);
+  nlohmann::json document = problems::generate_scenario(g);
+  document["timing"]["duration_s"] =
+      kInstantsFlown * document["timing"]["update_period_s"].get<double>();
+  if (solver == kNoSolve)
+    document["solver"] = {{"backend", "pso"}, {"particles", 2}, {"iterations", 1}};
+  const problems::Scenario s = problems::scenario_from_json(document);
+  mpc::ClosedLoopOptions options = mpc::closed_loop_options(s);
+  options.controller = controller;
+  options.threads = threads;
+  mpc::ClosedLoopResult run;
+  for (auto _ : state) {
+    run = mpc::run_closed_loop(s, options);
+    benchmark::DoNotOptimize(run.steps.data());
+  }
+  const double agent_instants = static_cast<double>(n) * kInstantsFlown;
+  // Microseconds of wall time per agent and instant.
+  state.counters["us_per_agent_instant"] =
+      benchmark::Counter(agent_instants * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
+                                                    benchmark::Counter::kInvert);
+  double solves = 0.0;
+  for (const auto& agent : run.steps) {
+    for (const auto& step : agent) solves += step.solved ? 1.0 : 0.0;
+  }
+  state.counters["solves"] = solves;
+  state.counters["max_hops"] = [&] {
+    int hops = 0;
+    for (const auto& row : mpc::hop_counts(s))
+      hops = std::max(hops, *std::max_element(row.begin(), row.end()));
+    return static_cast<double>(hops);
+  }();
+  state.SetLabel(mpc::to_string(controller) + (solver == kNoSolve ? " no_solve" : " paper_pso") +
+                 " threads=" + std::to_string(threads));
+}
+
+void update_instant_cases(benchmark::internal::Benchmark* b) {
+  const int distributed = static_cast<int>(mpc::ControllerKind::kDistributed);
+  const int event = static_cast<int>(mpc::ControllerKind::kEvent);
+  const int centralized = static_cast<int>(mpc::ControllerKind::kCentralized);
+  for (int solver : {kPaperPso, kNoSolve}) {
+    for (int n : {3, 10, 30, 100, 300, 1000}) {
+      for (int threads : {1, 2}) {
+        b->Args({n, distributed, threads, solver});
+        b->Args({n, event, threads, solver});
+      }
+      // Problem 1 has 2 K N variables: PSO 40 x 100 on 160 of them (N = 10) is still seconds.
+      if (n <= 10) b->Args({n, centralized, 1, solver});
+    }
+  }
+}
+
+BENCHMARK(BM_UpdateInstants)
+    ->ArgNames({"N", "controller", "threads", "solver"})
+    ->Apply(update_instant_cases)
+    ->Iterations(1)
+    ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/benchmark_support.hpp"
+#include "problems/batch_rollout.hpp"
 #include "problems/no_fly_zone.hpp"
 
 namespace etdmpc::bench {
@@ -104,6 +105,20 @@ void BM_Cost(benchmark::State& state, const char* name) {
 BENCHMARK_CAPTURE(BM_Cost, ex1, kEx1);
 BENCHMARK_CAPTURE(BM_Cost, ex3_zone, kEx3);
 
+/// Floating-point operations of one batched cost evaluation without zones (LocalFhocp::cost_lanes
+/// per lane), counted by hand from batch_rollout.hpp and local_fhocp.cpp. Per interval: omega h
+/// (1); lane_interval_coefficients: phi^2 (1), Horner over 8 terms for c1, s1, c2, s2 (8 x 4 x 2 =
+/// 64), s1 phi and s2 phi (2), sin phi (1), cos phi (2); a h, a h^2 c2, a h^2 s2 (5); per sub-step
+/// v h (1), along and across (2 + 2), px and py (4 + 4), v (1), the heading rotation (3 + 3): 20;
+/// per node the folded quadratic w ((px - mx)^2 + (py - my)^2) accumulated (7); theta_start (2).
+/// Then the control term (6 per interval, 2 to scale) and the total (3). The interval-start
+/// cos/sin (one libm sincos per lane and interval) is not counted: its operation count is libm's.
+constexpr double cost_flops(int intervals, int substeps) {
+  const int kHorner = 2 * 4 * (problems::detail::kSeriesTerms - 1);
+  const int per_interval = 1 + (1 + kHorner + 2 + 1 + 2) + 5 + substeps * (20 + 7) + 2;
+  return static_cast<double>(intervals * per_interval + 6 * intervals + 2 + 3);
+}
+
 void BM_CostBatch(benchmark::State& state, const char* name) {
   const problems::LocalFhocp& problem = library_problem(name).problem;
   const Eigen::MatrixXd points = candidates(problem);
@@ -114,6 +129,14 @@ void BM_CostBatch(benchmark::State& state, const char* name) {
     benchmark::ClobberMemory();
   }
   count_evaluations(state, kBatch);
+  const problems::LocalFhocpData& d = problem.data();
+  if (d.zones.empty() || d.zone_model != problems::ZoneModel::kPaperPenalty) {
+    const double flops = cost_flops(d.intervals, d.substeps);
+    state.counters["flops_per_eval"] = flops;
+    state.counters["GFLOP_per_s"] =
+        benchmark::Counter(flops * kBatch * static_cast<double>(state.iterations()) * 1e-9,
+                           benchmark::Counter::kIsRate);
+  }
 }
 BENCHMARK_CAPTURE(BM_CostBatch, ex1, kEx1);
 BENCHMARK_CAPTURE(BM_CostBatch, ex3_zone, kEx3);
@@ -179,6 +202,29 @@ void BM_CostRk4Reference(benchmark::State& state, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_CostRk4Reference, ex1, kEx1);
 BENCHMARK_CAPTURE(BM_CostRk4Reference, ex3_zone, kEx3);
+
+/// The machine's peak for the instructions cost_lanes compiles to (this build's packed double
+/// multiplies and adds on 8-lane Eigen arrays, no FMA: the build does not contract), measured:
+/// 8 independent accumulators, each x = x * m + c per step (2 flops per lane), so that latency is
+/// hidden and throughput is what is left. BM_CostBatch's GFLOP_per_s over this one is the
+/// fraction of peak the cost kernel reaches.
+void BM_PeakPackedMulAdd(benchmark::State& state) {
+  using L8 = problems::Lanes<8>;
+  constexpr int kChains = 8;
+  constexpr int kSteps = 1000;
+  L8 x[kChains];
+  for (int c = 0; c < kChains; ++c) x[c] = L8::LinSpaced(1.0 + c, 2.0 + c);
+  const L8 m = L8::Constant(0.999999), add = L8::Constant(1e-6);
+  for (auto _ : state) {
+    for (int step = 0; step < kSteps; ++step) {
+      for (int c = 0; c < kChains; ++c) x[c] = x[c] * m + add;
+    }
+    for (int c = 0; c < kChains; ++c) benchmark::DoNotOptimize(x[c].data());
+  }
+  const double flops = 2.0 * 8 * kChains * kSteps * static_cast<double>(state.iterations());
+  state.counters["GFLOP_per_s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PeakPackedMulAdd);
 
 // ---- cost and gradient ------------------------------------------------------------------------
 

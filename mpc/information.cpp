@@ -49,9 +49,9 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario)
   // prepare()'s storage, allocated once: an entry for each (age, agent) some agent asks for.
   const int n = static_cast<int>(hops_.size());
   const auto blank = [&] {
-    return KnownAgent{{{}, Eigen::VectorXd::Zero(2 * intervals_)},
-                      std::vector<Eigen::Vector2d>(
-                          static_cast<std::size_t>(intervals_ * substeps_ + 1))};
+    return KnownAgent{
+        {{}, Eigen::VectorXd::Zero(2 * intervals_)},
+        std::vector<Eigen::Vector2d>(static_cast<std::size_t>(intervals_ * substeps_ + 1))};
   };
   needed_.assign(static_cast<std::size_t>(max_hops_ + 1), std::vector<char>(n, 0));
   for (int i = 0; i < n; ++i) {

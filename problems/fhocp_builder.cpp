@@ -44,10 +44,9 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     tracks[j] = node_positions(e.state, e.controls.data(), intervals, timing.update_period,
                                timing.quadrature_substeps);
   }
-  return local_fhocp_data(scenario, agent, t_c, estimates[agent].state,
-                          [&tracks](int j) -> const std::vector<Eigen::Vector2d>& {
-                            return tracks[j];
-                          });
+  return local_fhocp_data(
+      scenario, agent, t_c, estimates[agent].state,
+      [&tracks](int j) -> const std::vector<Eigen::Vector2d>& { return tracks[j]; });
 }
 
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,

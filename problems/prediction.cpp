@@ -49,8 +49,9 @@ void rollout_adjoint(const NodeState* nodes, const NodeSensitivity* sensitivitie
 void node_positions(const UnicycleState<double>& z0, const double* controls, int intervals,
                     double delta, int substeps, Eigen::Vector2d* out) {
   out[0] = {z0.px, z0.py};
-  rollout_nodes(z0, controls, intervals, delta, substeps,
-                [&](int node, const NodeState& s) { out[node] = {s.px, s.py}; });
+  rollout_nodes(z0, controls, intervals, delta, substeps, [&](int node, const NodeState& s) {
+    out[node] = {s.px, s.py};
+  });
 }
 
 std::vector<Eigen::Vector2d> node_positions(const UnicycleState<double>& z0, const double* controls,
