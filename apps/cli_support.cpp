@@ -1,7 +1,10 @@
 #include "apps/cli_support.hpp"
 
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
+#include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::apps {
@@ -68,5 +71,38 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
 }
 
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << '\n'; }
+
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char ch : text) {
+    if (ch == '\'') {
+      out += "'\\''";
+    } else {
+      out += ch;
+    }
+  }
+  out += "'";
+  return out;
+}
+
+std::string tool_path(const std::string& script) {
+  return std::string(ETDMPC_SOURCE_DIR) + "/tools/" + script;
+}
+
+void check_plot_tool(const std::string& script, const std::string& python,
+                     const std::string& flag) {
+  if (!std::filesystem::exists(tool_path(script))) {
+    throw InputError(flag, "the plotting tool " + tool_path(script) +
+                               " is missing (the source tree this program was built from)");
+  }
+  std::string probe = shell_quote(python);
+  probe += " -c 'import matplotlib, numpy' >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0) {
+    std::string why = python;
+    why += " cannot import matplotlib and numpy (Debian: apt-get install python3-matplotlib); ";
+    why += "give another interpreter with --python PATH";
+    throw InputError("--python", why);
+  }
+}
 
 }  // namespace etdmpc::apps

@@ -35,6 +35,15 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides);
 /// Prints JSON to stdout, indented.
 void print_json(const nlohmann::json& value);
 
+/// `text` as one word for /bin/sh, whatever it holds.
+std::string shell_quote(const std::string& text);
+/// tools/<script> in the source tree this program was built from.
+std::string tool_path(const std::string& script);
+/// Before anything is computed (a missing Python or matplotlib is bad input of the command,
+/// reported like any other): throws InputError at `flag` when tools/<script> is missing, and at
+/// "--python" when `python` cannot import matplotlib and numpy.
+void check_plot_tool(const std::string& script, const std::string& python, const std::string& flag);
+
 void add_validate_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
 void add_run_command(CLI::App& app);

@@ -60,41 +60,14 @@ struct PlotJob {
   std::vector<std::string> written;  ///< file names, from the script's output
 };
 
-/// `text` as one word for /bin/sh, whatever it holds.
-std::string shell_quote(const std::string& text) {
-  std::string out = "'";
-  for (char ch : text) {
-    if (ch == '\'') {
-      out += "'\\''";
-    } else {
-      out += ch;
-    }
-  }
-  out += "'";
-  return out;
-}
+std::string plot_script() { return tool_path("plot_run.py"); }
 
-std::string plot_script() { return std::string(ETDMPC_SOURCE_DIR) + "/tools/plot_run.py"; }
-
-/// Before anything is flown: can we draw at all? (A missing Python or matplotlib is bad input
-/// of this command, reported like any other.)
+/// Before anything is flown: can we draw at all?
 void check_figure_tools(const ReproduceOptions& o) {
   if (fs::exists(o.figures) && !fs::is_directory(o.figures)) {
     throw InputError("--figures", o.figures + " exists and is not a folder");
   }
-  if (!fs::exists(plot_script())) {
-    throw InputError("--figures", "the plotting tool " + plot_script() +
-                                      " is missing (the source tree this program was built from)");
-  }
-  std::string probe = shell_quote(o.python);
-  probe += " -c 'import matplotlib, numpy' >/dev/null 2>&1";
-  const int status = std::system(probe.c_str());
-  if (status != 0) {
-    std::string why = o.python;
-    why += " cannot import matplotlib and numpy (Debian: apt-get install python3-matplotlib); ";
-    why += "give another interpreter with --python PATH";
-    throw InputError("--python", why);
-  }
+  check_plot_tool("plot_run.py", o.python, "--figures");
 }
 
 std::vector<PlotJob> plot_jobs(const std::vector<bench::ReproductionRun>& runs,

@@ -31,39 +31,14 @@ struct ScaleCommandOptions {
   std::string python = "/usr/bin/python3";
 };
 
-/// `text` as one word for /bin/sh, whatever it holds.
-std::string shell_quote(const std::string& text) {
-  std::string out = "'";
-  for (char ch : text) {
-    if (ch == '\'') {
-      out += "'\\''";
-    } else {
-      out += ch;
-    }
-  }
-  out += "'";
-  return out;
-}
+std::string plot_script() { return tool_path("plot_scale.py"); }
 
-std::string plot_script() { return std::string(ETDMPC_SOURCE_DIR) + "/tools/plot_scale.py"; }
-
-/// Before anything is flown: can we draw at all? (A missing Python or matplotlib is bad input of
-/// this command, reported like any other.)
+/// Before anything is flown: can we draw at all?
 void check_figure_tools(const ScaleCommandOptions& o) {
   if (fs::is_directory(o.figure)) {
     throw InputError("--figure", o.figure + " is a folder; expected a file name, e.g. scale.png");
   }
-  if (!fs::exists(plot_script())) {
-    throw InputError("--figure", "the plotting tool " + plot_script() +
-                                     " is missing (the source tree this program was built from)");
-  }
-  const std::string probe = shell_quote(o.python) + " -c 'import matplotlib' >/dev/null 2>&1";
-  if (std::system(probe.c_str()) != 0) {
-    throw InputError("--python", o.python +
-                                     " cannot import matplotlib (Debian: apt-get install "
-                                     "python3-matplotlib); give another interpreter with "
-                                     "--python PATH");
-  }
+  check_plot_tool("plot_scale.py", o.python, "--figure");
 }
 
 void draw_figure(const ScaleCommandOptions& o, const std::string& result_file) {

@@ -51,12 +51,12 @@ void sweep(const SweepCommandOptions& o) {
   options.shard = bench::parse_shard(o.shard);
   options.threads = o.threads;
   options.stop_after = o.stop_after;
-  const std::string out = o.out.empty() ? "results/sweep-" + spec.name +
-                                              (options.shard.count > 1
-                                                   ? "-shard" + std::to_string(options.shard.index)
+  const std::string out =
+      o.out.empty() ? "results/sweep-" + spec.name +
+                          (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
                                                    : std::string()) +
-                                              ".jsonl"
-                                        : o.out;
+                          ".jsonl"
+                    : o.out;
   const bool terminal = isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   int measured = 0;

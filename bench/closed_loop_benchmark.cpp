@@ -32,9 +32,9 @@ void BM_Flight(benchmark::State& state, const char* scenario_name, const char* v
     benchmark::DoNotOptimize(run.steps.data());
   }
   const nlohmann::json summary = mpc::run_summary(s, run);
-  // As in the run record: solves and solver seconds are summed over agents' records, so under
-  // the centralised controller each Problem 1 solve counts once per agent (N x 216 solves, its
-  // seconds N times over).
+  // As in the run record: solves are summed over agents' records, so under the centralised
+  // controller each Problem 1 solve counts once per agent (N x 216 solves); its evaluations and
+  // seconds are counted once, on the first agent's record.
   double solves = 0.0;
   for (const auto& per_agent : summary.at("solves")) solves += per_agent.get<double>();
   double clearance = std::numeric_limits<double>::infinity();  // over agents; inf: no zone

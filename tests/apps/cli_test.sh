@@ -144,6 +144,12 @@ assert rows[(3, 'central')]['problem_solves'] == rows[(3, 'central')]['instants'
 assert r['skipped'] == [{'agents': 4, 'label': 'central', 'controller': 'centralized',
                          'reason': 'N = 4 > max_agents = 3'}], r['skipped']"
 check "scale leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
+# --figure with an interpreter that has no matplotlib: refused before anything is flown.
+"$etdmpc" scale "$work/scale.json" --out "$work/scale-nofig.json" --figure "$work/s.png" \
+  --python /nonexistent/python3 >/dev/null 2>"$work/err"; rc=$?
+check "scale bad --python exit code" test "$rc" = 2
+check "scale bad --python names the flag" grep -q '^error: --python: ' "$work/err"
+check "scale bad --python writes nothing" test ! -e "$work/scale-nofig.json" -a ! -e "$work/s.png"
 
 echo "$passes passed, $failures failed"
 test "$failures" = 0
