@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/input_error.hpp"
+#include "problems/fhocp_builder.hpp"
 #include "problems/prediction.hpp"
 
 namespace etdmpc::mpc {
@@ -158,6 +160,68 @@ TEST(InformationExchange, PreparedKnowledgeEqualsEstimatesBitForBit) {
       }
     }
     info.publish(c, states, plans);
+  }
+}
+
+// The closed loop builds each local FHOCP from the prepared tracks (local_fhocp_data with a
+// TrackOf); before, it built it from estimates_for(). Both must give the same problem data, bit
+// for bit: the centroid sum over all others in index order and the neighbours' tracks.
+TEST(InformationExchange, PreparedTracksBuildTheSameFhocpAsEstimates) {
+  const problems::Scenario scenario = line_of_four();
+  InformationExchange info(scenario);
+  for (int c = 0; c < 5; ++c) {
+    info.prepare(c);
+    for (int i = 0; i < 4; ++i) {
+      const problems::UnicycleState<double> own = tagged_state(i, c);
+      const double t = c * 0.5;
+      const problems::LocalFhocpData from_estimates =
+          problems::local_fhocp_data(scenario, i, t, info.estimates_for(i, c, own));
+      const problems::LocalFhocpData from_tracks = problems::local_fhocp_data(
+          scenario, i, t, own,
+          [&](int j) -> const std::vector<Eigen::Vector2d>& { return info.known(i, j).track; });
+      ASSERT_EQ(from_tracks.others_sum.size(), from_estimates.others_sum.size());
+      for (std::size_t n = 0; n < from_tracks.others_sum.size(); ++n) {
+        EXPECT_EQ(from_tracks.others_sum[n], from_estimates.others_sum[n]) << c << " " << i;
+      }
+      ASSERT_EQ(from_tracks.neighbor_positions.size(), from_estimates.neighbor_positions.size());
+      for (std::size_t k = 0; k < from_tracks.neighbor_positions.size(); ++k) {
+        EXPECT_EQ(from_tracks.neighbor_positions[k], from_estimates.neighbor_positions[k]);
+      }
+      EXPECT_EQ(from_tracks.state.px, own.px);
+    }
+    std::vector<problems::UnicycleState<double>> states;
+    std::vector<Plan> plans;
+    for (int g = 0; g < 4; ++g) {
+      states.push_back(tagged_state(g, c));
+      plans.push_back(tagged_plan(g, c));
+      plans.back().controls[1] = 0.02 * (g - 1.5);  // turning, so trig rounding matters
+    }
+    info.publish(c, states, plans);
+  }
+}
+
+// A 4000-UAV chain has diameter 3999: relaying over it would need about 10 GiB. Refused up front
+// with an InputError naming the agents, not a bad_alloc mid-flight.
+TEST(InformationExchange, RefusesTopologiesWhoseRelaysWouldNotFitInMemory) {
+  problems::Scenario s = line_of_four();
+  const problems::AgentSpec prototype = s.agents.front();
+  s.agents.clear();
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    problems::AgentSpec a = prototype;
+    a.id = i + 1;
+    a.neighbors.clear();
+    if (i > 0) a.neighbors.push_back(i - 1);
+    if (i < n - 1) a.neighbors.push_back(i + 1);
+    a.offsets.assign(a.neighbors.size(), Eigen::Vector2d::Zero());
+    s.agents.push_back(a);
+  }
+  try {
+    InformationExchange info(s);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "agents");
+    EXPECT_NE(std::string(e.what()).find("diameter is 3999 hops"), std::string::npos) << e.what();
   }
 }
 
