@@ -3,7 +3,15 @@
 // shifted plan the loop gave its solver) with seed 1: every iteration repeats the same solve, so
 // the counters are exact and two builds compare on identical work (docs/benchmarks.md).
 // Statistics over seeds and problems are `etdmpc compare`'s business, not this one's.
+//
+// BM_SolveToQuality: our PSO against pagmo2's closest peer (pso_gen, variant 1, gbest) at equal
+// final quality rather than equal evaluations: each runs, for seeds 1..10, until its cost is
+// within kQualityGap of the problem's best known cost (Budget::target_cost), or gives up at
+// kQualityBudget evaluations; time per solve and evaluations are averaged over the seeds.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -86,6 +94,60 @@ void BM_Solve(benchmark::State& state, const Backend& backend, const LibraryProb
   state.SetLabel(solvers::to_string(result.status) + (usable ? "" : ": " + result.message));
 }
 
+constexpr double kQualityGap = 1e-4;   // etdmpc compare's success gap
+constexpr int kQualityBudget = 40000;  // evaluations, 10x the paper's 40 x 100
+constexpr int kQualitySeeds = 10;
+
+/// The two swarms of the equal-quality race, each allowed up to kQualityBudget evaluations.
+std::vector<Backend> quality_backends() {
+  std::vector<Backend> out;
+  out.push_back({"pso_40", {{"backend", "pso"}, {"particles", 40}, {"iterations", 1000}}});
+#ifdef ETDMPC_WITH_PAGMO
+  out.push_back({"pagmo_pso_gen_v1_gbest",
+                 {{"backend", "pagmo"},
+                  {"algorithm", "pso_gen"},
+                  {"variant", 1},
+                  {"neighbourhood", "gbest"},
+                  {"inertia", 0.7298},
+                  {"cognitive", 1.49618},
+                  {"social", 1.49618},
+                  {"max_velocity", 1}}});
+#endif
+  return out;
+}
+
+void BM_SolveToQuality(benchmark::State& state, const Backend& backend, const LibraryProblem& p) {
+  const double best = p.file.best_known.cost;
+  nlohmann::json spec = backend.spec;
+  spec["budget"] = {{"evaluations", kQualityBudget},
+                    {"target", best + kQualityGap * std::abs(best)}};
+  const auto solver = solvers::make_solver(spec);
+  solvers::SolveRequest request;
+  request.starts = {p.file.start};
+  double evaluations = 0.0, reached = 0.0, worst_gap = 0.0, seconds = 0.0;
+  for (auto _ : state) {
+    evaluations = reached = worst_gap = 0.0;
+    const auto start = std::chrono::steady_clock::now();
+    for (int seed = 1; seed <= kQualitySeeds; ++seed) {
+      request.seed = static_cast<std::uint64_t>(seed);
+      const solvers::Result result = solver->solve(p.problem, request);
+      evaluations += static_cast<double>(result.evaluations);
+      const bool usable =
+          solvers::is_usable(result.status) && result.x.size() == p.problem.dimension();
+      const double gap = usable
+                             ? (p.problem.cost(result.x) - best) / std::max(std::abs(best), 1e-300)
+                             : std::numeric_limits<double>::infinity();
+      reached += gap <= kQualityGap ? 1.0 : 0.0;
+      worst_gap = std::max(worst_gap, gap);
+    }
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  state.counters["ms_per_solve"] = 1e3 * seconds / kQualitySeeds;  // mean over the seeds
+  state.counters["evaluations"] = evaluations / kQualitySeeds;
+  state.counters["reached"] = reached / kQualitySeeds;  ///< fraction of seeds within the gap
+  state.counters["worst_gap"] = worst_gap;
+}
+
 }  // namespace
 }  // namespace etdmpc::bench
 
@@ -104,6 +166,19 @@ int main(int argc, char** argv) {
           name.c_str(),
           [&backend, &problem](benchmark::State& s) { BM_Solve(s, backend, problem); })
           ->MinTime(0.2)
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  static const std::vector<Backend> racers = quality_backends();
+  for (const Case& c : kCases) {
+    const LibraryProblem& problem = library_problem(c.file);
+    for (const Backend& backend : racers) {
+      const std::string name = std::string("BM_SolveToQuality/") + c.label + "/" + backend.label;
+      benchmark::RegisterBenchmark(
+          name.c_str(),
+          [&backend, &problem](benchmark::State& s) { BM_SolveToQuality(s, backend, problem); })
+          ->Iterations(1)
+          ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
     }
   }
