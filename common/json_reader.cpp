@@ -38,34 +38,6 @@ json read_json_file(const std::string& file_name) {
   return parse_json_text(text.str(), file_name);
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(3, name.size() / 2) + 1;
-  for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(name, c);
-    if (d < best_distance) {
-      best_distance = d;
-      best = c;
-    }
-  }
-  return best;
-}
-
 std::string join_path(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
@@ -216,15 +188,8 @@ void JsonObjectReader::finish() const {
   for (const auto& [key, unused] : value_.items()) {
     if (known_.count(key) != 0) continue;
     const std::vector<std::string> candidates(known_.begin(), known_.end());
-    const std::string suggestion = nearest_name(key, candidates);
-    std::string what = "unknown field";
-    if (!suggestion.empty()) {
-      what += "; did you mean \"" + suggestion + "\"?";
-    } else {
-      std::string list;
-      for (const auto& c : candidates) list += (list.empty() ? "" : ", ") + c;
-      what += "; known fields: " + list;
-    }
+    std::string what = "unknown field" + did_you_mean(key, candidates);
+    if (what == "unknown field") what += "; known fields: " + name_list(candidates);
     throw InputError(join_path(path_, key), what);
   }
 }

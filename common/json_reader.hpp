@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 
 namespace etdmpc {
@@ -19,11 +20,6 @@ namespace etdmpc {
 nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 /// Reads and parses a JSON file; a missing file or a syntax error throws InputError.
 nlohmann::json read_json_file(const std::string& file_name);
-
-/// Levenshtein distance, for "did you mean" suggestions.
-std::size_t edit_distance(std::string_view a, std::string_view b);
-/// The candidate nearest to `name`, or "" when none is reasonably close.
-std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates);
 
 /// Joins a path and a key: join_path("a.b", "c") == "a.b.c"; join_path("", "c") == "c".
 std::string join_path(const std::string& path, std::string_view key);

@@ -25,23 +25,6 @@ InputError error_of(F f) {
   return InputError("", "");
 }
 
-TEST(JsonReader, EditDistance) {
-  EXPECT_EQ(etdmpc::edit_distance("kitten", "sitting"), 3u);
-  EXPECT_EQ(etdmpc::edit_distance("", "abc"), 3u);
-  EXPECT_EQ(etdmpc::edit_distance("abc", ""), 3u);
-  EXPECT_EQ(etdmpc::edit_distance("alpha", "alpha"), 0u);
-  EXPECT_EQ(etdmpc::edit_distance("alpah", "alpha"), 2u);  // a transposition is two edits
-  EXPECT_EQ(etdmpc::edit_distance("eps_oo", "eps_o"), 1u);
-}
-
-TEST(JsonReader, NearestName) {
-  const std::vector<std::string> fields{"alpha", "beta", "mu", "gamma"};
-  EXPECT_EQ(etdmpc::nearest_name("alpah", fields), "alpha");
-  EXPECT_EQ(etdmpc::nearest_name("gama", fields), "gamma");
-  EXPECT_EQ(etdmpc::nearest_name("completely_unrelated", fields), "");
-  EXPECT_EQ(etdmpc::nearest_name("alpha", {}), "");
-}
-
 TEST(JsonReader, FinishSuggestsTheNearestKnownField) {
   const json v = {{"alpha", 1}, {"alpah", 2}};
   JsonObjectReader r(v, "weights");
