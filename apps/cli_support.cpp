@@ -34,34 +34,48 @@ problems::Scenario load_scenario(const std::string& file,
   return scenario_from_document(load_scenario_document(file, overrides), file);
 }
 
-void print_run_summary(const nlohmann::json& record, std::ostream& out) {
-  const nlohmann::json& s = record["summary"];
-  const nlohmann::json& scenario = record["scenario"];
-  out << scenario["name"].get<std::string>() << ": " << record["controller"].get<std::string>();
-  if (record["trigger"].value("policy", "") == "event") {
+namespace {
+
+/// "max after 40 s 12.3 m, final 4.5 m", or what stands in for a window the flight never reached.
+void print_error(const char* what, const mpc::ErrorSummary& e, double steady_after,
+                 std::ostream& out) {
+  out << "  " << what << " error: ";
+  if (e.max_steady) {
+    out << "max after " << steady_after << " s " << *e.max_steady << " m";
+  } else {
+    out << "no steady window (the flight ends before " << steady_after << " s)";
+  }
+  out << ", final " << e.final << " m\n";
+}
+
+}  // namespace
+
+void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
+  const mpc::RunSummary& s = run.summary;
+  out << run.scenario.name << ": " << mpc::to_string(run.controller);
+  if (run.trigger.value("policy", "") == "event") {
     std::string names;
-    for (const auto& c : record["trigger"]["conditions"])
+    for (const auto& c : run.trigger["conditions"])
       names += (names.empty() ? "" : ",") + c.get<std::string>();
     out << " (" << names << ")";
   }
-  out << ", solver " << record["solver"].value("backend", "?") << ", seed " << record["seed"]
-      << "; " << scenario["timing"]["duration_s"] << " s flown in "
-      << s["wall_seconds"].get<double>() << " s\n";
+  out << ", solver " << run.loop.solver_settings.value("backend", "?") << ", seed " << run.seed
+      << "; " << run.scenario.timing.duration << " s flown in " << s.wall_seconds << " s\n";
   out << "  solves per UAV:";
-  for (std::size_t i = 0; i < s["solves"].size(); ++i) {
-    out << "  " << record["agents"][i]["id"] << ": " << s["solves"][i];
+  for (std::size_t i = 0; i < s.solves.size(); ++i) {
+    out << "  " << run.scenario.agents[i].id << ": " << s.solves[i];
   }
-  out << "  (of " << record["agents"][0]["steps"].size() << " instants)\n";
-  out << "  centroid error: max after 40 s " << s["centroid_error_m"]["max_after_40s"].get<double>()
-      << " m, final " << s["centroid_error_m"]["final"].get<double>() << " m\n";
-  out << "  pairwise error: max after 40 s " << s["pairwise_error_m"]["max_after_40s"].get<double>()
-      << " m, final " << s["pairwise_error_m"]["final"].get<double>() << " m\n";
-  bool zones = false;
-  for (const auto& c : s["min_zone_clearance_m"]) zones = zones || !c.is_null();
-  if (zones)
-    out << "  least zone clearance per UAV (m): " << s["min_zone_clearance_m"].dump() << '\n';
-  out << "  solver time " << s["solver_seconds"].get<double>() << " s, " << s["evaluations"]
-      << " evaluations, " << s["messages"] << " messages\n";
+  out << "  (of " << run.loop.steps.front().size() << " instants)\n";
+  print_error("centroid", s.centroid_error_m, s.steady_after_s, out);
+  print_error("pairwise", s.pairwise_error_m, s.steady_after_s, out);
+  if (s.least_zone_clearance()) {
+    nlohmann::json clearance = nlohmann::json::array();
+    for (const auto& c : s.min_zone_clearance_m)
+      clearance.push_back(c ? nlohmann::json(*c) : nullptr);
+    out << "  least zone clearance per UAV (m): " << clearance.dump() << '\n';
+  }
+  out << "  solver time " << s.solver_seconds << " s, " << s.evaluations << " evaluations, "
+      << s.messages << " messages\n";
 }
 
 void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {

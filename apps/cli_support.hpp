@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mpc/run_result.hpp"
 #include "problems/scenario.hpp"
 
 namespace etdmpc::apps {
@@ -25,8 +26,8 @@ nlohmann::json load_scenario_document(const std::string& file,
 
 /// Reads a scenario from a document, prefixing error paths with the file name.
 problems::Scenario scenario_from_document(const nlohmann::json& document, const std::string& file);
-/// A few lines about a run record's summary, for the terminal.
-void print_run_summary(const nlohmann::json& record, std::ostream& out);
+/// A few lines about a run's summary, for the terminal.
+void print_run_summary(const mpc::RunResult& run, std::ostream& out);
 
 /// The repeatable --set path=value option (one assignment per flag, so it never swallows the
 /// positional file name).

@@ -10,7 +10,7 @@
 #include "common/input_error.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/fhocp_capture.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 
 namespace etdmpc::apps {
 namespace {
@@ -67,15 +67,15 @@ void run(const RunOptions& o) {
         mpc::capture_callback(scenario, options.controller, options.make_solver()->settings(),
                               scenario.seed, o.capture, o.capture_every);
   }
-  const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, options);
-  const nlohmann::json record = mpc::make_run_record(scenario, options, result);
+  const mpc::RunResult result = mpc::fly(scenario, options);
+  const nlohmann::json record = mpc::run_record(result);
   std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
   std::replace(stem.begin(), stem.end(), '/', '-');
   const std::string out =
       o.out.empty() ? "results/" + stem + "-" + mpc::to_string(options.controller) + ".json"
                     : o.out;
   write_file_atomically(out, record.dump(1) + "\n");
-  print_run_summary(record, std::cout);
+  print_run_summary(result, std::cout);
   std::cout << "record: " << out << '\n';
 }
 

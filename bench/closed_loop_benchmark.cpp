@@ -3,7 +3,7 @@
 // One flight per benchmark: a flight is deterministic, so the counters are exact and the time is
 // one sample; use --benchmark_repetitions for spread (docs/benchmarks.md).
 //
-// BM_UpdateInstants (issue 6): per-agent time of the first update instants of generated formations
+// BM_UpdateInstants: per-agent time of the first update instants of generated formations
 // of N = 3 .. 1000 UAVs (grid, knn:4 topology; knn:2 for N = 3) under each controller, on 1 and 2
 // threads: whether per-agent time stays flat as N grows (the distributed scheme's promise) and
 // what a second thread gives. `paper_pso` solves with the paper's PSO 40 x 100; `no_solve` with a
@@ -17,7 +17,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/benchmark_support.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 #include "problems/scenario_generator.hpp"
 
 namespace etdmpc::bench {
@@ -26,30 +26,25 @@ namespace {
 void BM_Flight(benchmark::State& state, const char* scenario_name, const char* variant) {
   const problems::Scenario s = scenario(scenario_name, variant);
   const mpc::ClosedLoopOptions options = mpc::closed_loop_options(s);
-  mpc::ClosedLoopResult run;
+  mpc::RunSummary summary;
   for (auto _ : state) {
-    run = mpc::run_closed_loop(s, options);
-    benchmark::DoNotOptimize(run.steps.data());
+    summary = mpc::fly(s, options).summary;
+    benchmark::DoNotOptimize(summary.solves.data());
   }
-  const nlohmann::json summary = mpc::run_summary(s, run);
   // As in the run record: solves are summed over agents' records, so under the centralised
   // controller each Problem 1 solve counts once per agent (N x 216 solves); its evaluations and
   // seconds are counted once, on the first agent's record.
-  double solves = 0.0;
-  for (const auto& per_agent : summary.at("solves")) solves += per_agent.get<double>();
-  double clearance = std::numeric_limits<double>::infinity();  // over agents; inf: no zone
-  for (const auto& c : summary.at("min_zone_clearance_m")) {
-    if (c.is_number()) clearance = std::min(clearance, c.get<double>());
+  state.counters["solves"] = static_cast<double>(summary.total_solves());
+  state.counters["failed_solves"] = static_cast<double>(summary.failed_solves);
+  state.counters["solver_s"] = summary.solver_seconds;
+  state.counters["evaluations"] = static_cast<double>(summary.evaluations);
+  if (summary.centroid_error_m.max_steady) {
+    state.counters["centroid_err_steady_m"] = *summary.centroid_error_m.max_steady;
+    state.counters["pairwise_err_steady_m"] = summary.pairwise_error_m.max_steady.value_or(0.0);
   }
-  state.counters["solves"] = solves;
-  state.counters["failed_solves"] = summary.at("failed_solves").get<double>();
-  state.counters["solver_s"] = summary.at("solver_seconds").get<double>();
-  state.counters["evaluations"] = summary.at("evaluations").get<double>();
-  state.counters["centroid_err_40s_m"] =
-      summary.at("centroid_error_m").at("max_after_40s").get<double>();
-  state.counters["pairwise_err_40s_m"] =
-      summary.at("pairwise_error_m").at("max_after_40s").get<double>();
-  if (std::isfinite(clearance)) state.counters["min_clearance_m"] = clearance;
+  if (const auto clearance = summary.least_zone_clearance()) {
+    state.counters["min_clearance_m"] = *clearance;
+  }
   std::string label = mpc::to_string(options.controller);
   if (options.controller == mpc::ControllerKind::kEvent) {
     label += ' ';
@@ -98,21 +93,17 @@ void BM_UpdateInstants(benchmark::State& state) {
   mpc::ClosedLoopOptions options = mpc::closed_loop_options(s);
   options.controller = controller;
   options.threads = threads;
-  mpc::ClosedLoopResult run;
+  mpc::RunSummary summary;
   for (auto _ : state) {
-    run = mpc::run_closed_loop(s, options);
-    benchmark::DoNotOptimize(run.steps.data());
+    summary = mpc::fly(s, options).summary;
+    benchmark::DoNotOptimize(summary.solves.data());
   }
   const double agent_instants = static_cast<double>(n) * kInstantsFlown;
   // Microseconds of wall time per agent and instant.
   state.counters["us_per_agent_instant"] =
       benchmark::Counter(agent_instants * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
                                                     benchmark::Counter::kInvert);
-  double solves = 0.0;
-  for (const auto& agent : run.steps) {
-    for (const auto& step : agent) solves += step.solved ? 1.0 : 0.0;
-  }
-  state.counters["solves"] = solves;
+  state.counters["solves"] = static_cast<double>(summary.total_solves());
   state.counters["max_hops"] = [&] {
     int hops = 0;
     for (const auto& row : mpc::hop_counts(s))

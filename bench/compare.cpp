@@ -11,15 +11,14 @@
 #include <sstream>
 
 #include "bench/machine_info.hpp"
-#include "common/atomic_file.hpp"
 #include "bench/study_spec.hpp"
+#include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
-#include "mpc/closed_loop.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 #include "problems/fhocp_file.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/traced_problem.hpp"
 
 namespace etdmpc::bench {
@@ -219,28 +218,26 @@ json closed_loop_part(const CompareSpec& spec, const CompareOptions& options) {
       scenario.solver = backend.solver;
       mpc::ClosedLoopOptions loop = mpc::closed_loop_options(scenario);
       loop.threads = options.threads;
-      const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, loop);
-      const json summary = mpc::run_summary(scenario, result);
-      int solves = 0;
-      for (const auto& n : summary.at("solves")) solves += n.get<int>();
-      rows.push_back(
-          {{"run", run.label},
-           {"backend", label},
-           {"controller", mpc::to_string(loop.controller)},
-           {"solves", summary.at("solves")},
-           {"total_solves", solves},
-           {"failed_solves", summary.at("failed_solves")},
-           {"centroid_error_after_40s_m", summary.at("centroid_error_m").at("max_after_40s")},
-           {"pairwise_error_after_40s_m", summary.at("pairwise_error_m").at("max_after_40s")},
-           {"min_zone_clearance_m", summary.at("min_zone_clearance_m")},
-           {"solver_seconds", summary.at("solver_seconds")},
-           {"evaluations", summary.at("evaluations")},
-           {"wall_seconds", summary.at("wall_seconds")}});
+      const mpc::RunSummary summary = mpc::fly(scenario, loop).summary;
+      const json summary_json = summary.to_json();
+      const std::int64_t solves = summary.total_solves();
+      rows.push_back({{"run", run.label},
+                      {"backend", label},
+                      {"controller", mpc::to_string(loop.controller)},
+                      {"solves", summary.solves},
+                      {"total_solves", solves},
+                      {"failed_solves", summary.failed_solves},
+                      {"steady_after_s", summary.steady_after_s},
+                      {"centroid_error_m", summary_json.at("centroid_error_m")},
+                      {"pairwise_error_m", summary_json.at("pairwise_error_m")},
+                      {"min_zone_clearance_m", summary_json.at("min_zone_clearance_m")},
+                      {"solver_seconds", summary.solver_seconds},
+                      {"evaluations", summary.evaluations},
+                      {"wall_seconds", summary.wall_seconds}});
       if (options.progress) {
         std::ostringstream line;
         line << "  closed loop " << run.label << " x " << label << ": " << solves << " solves, "
-             << std::setprecision(3) << summary.at("solver_seconds").get<double>()
-             << " s in the solver";
+             << std::setprecision(3) << summary.solver_seconds << " s in the solver";
         options.progress(line.str());
       }
     }
@@ -528,7 +525,13 @@ std::string format_compare_tables(const json& result) {
   }
   const json& loop = result.at("closed_loop");
   if (!loop.empty()) {
-    out << "\nClosed loop (108 s flights; errors are the maximum after 40 s):\n\n"
+    // The steady maximum, or "-" for a flight that ends before its steady window.
+    const auto steady = [&fixed](const json& error) {
+      const json& x = error.at("max_steady");
+      return x.is_null() ? std::string("-") : fixed(x.get<double>(), 1);
+    };
+    out << "\nClosed loop (errors: the maximum over each run's steady window, from its "
+           "scenario's metrics.steady_after_s to the end; -: the flight ends before it):\n\n"
         << "| run | backend | solves per UAV | failed | centroid err m | pairwise err m | "
            "solver s |\n|---|---|---|---|---|---|---|\n";
     for (const json& row : loop) {
@@ -539,9 +542,8 @@ std::string format_compare_tables(const json& result) {
       }
       out << "| " << row.at("run").get<std::string>() << " | "
           << row.at("backend").get<std::string>() << " | " << solves << " | "
-          << row.at("failed_solves").get<int>() << " | "
-          << fixed(row.at("centroid_error_after_40s_m").get<double>(), 1) << " | "
-          << fixed(row.at("pairwise_error_after_40s_m").get<double>(), 1) << " | "
+          << row.at("failed_solves").get<int>() << " | " << steady(row.at("centroid_error_m"))
+          << " | " << steady(row.at("pairwise_error_m")) << " | "
           << fixed(row.at("solver_seconds").get<double>(), 2) << " |\n";
     }
   }

@@ -295,10 +295,10 @@ const LoopSnapshot& example1_snapshot() {
 void BM_TriggerDecide(benchmark::State& state) {
   const LoopSnapshot& snap = example1_snapshot();
   const int agent = static_cast<int>(state.range(0));
-  const mpc::TriggerPolicy policy = mpc::TriggerPolicy::from_json(snap.scenario.trigger);
-  const mpc::TriggerContext ctx = trigger_context(snap, agent);
+  const mpc::TriggerPolicy policy = mpc::TriggerPolicy::from_json(snap.scenario().trigger);
+  const mpc::TriggerContext ctx = snap.loop->trigger_context(agent);
   if (policy.decide(ctx).solve != snap.solved_in_loop[agent]) {
-    state.SkipWithError("the rebuilt trigger context decides differently from the loop");
+    state.SkipWithError("the snapshot's trigger context decides differently from the loop");
     return;
   }
   for (auto _ : state) {
@@ -309,13 +309,13 @@ void BM_TriggerDecide(benchmark::State& state) {
 }
 BENCHMARK(BM_TriggerDecide)->ArgName("agent")->Arg(0)->Arg(1);
 
-/// Baseline of the decision: everything the loop does to be able to ask it (estimates, the
-/// FHOCP built from them, the held plan's predicted cost, the context).
+/// Baseline of the decision: everything the loop does to be able to ask it (the FHOCP built
+/// from what the agent knows, the held plan's predicted cost, the context).
 void BM_TriggerContext(benchmark::State& state) {
   const LoopSnapshot& snap = example1_snapshot();
   const int agent = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    mpc::TriggerContext ctx = trigger_context(snap, agent);
+    mpc::TriggerContext ctx = snap.loop->trigger_context(agent);
     benchmark::DoNotOptimize(ctx.predicted_cost);
   }
 }
@@ -323,8 +323,8 @@ BENCHMARK(BM_TriggerContext)->ArgName("agent")->Arg(0)->Arg(1);
 
 void BM_ShiftAndHold(benchmark::State& state) {
   const LoopSnapshot& snap = example1_snapshot();
-  const mpc::Plan& plan = snap.plans[1];
-  const double delta = snap.scenario.timing.update_period;
+  const mpc::Plan& plan = snap.flight().plans[1];
+  const double delta = snap.scenario().timing.update_period;
   Eigen::VectorXd out(plan.controls.size());
   double t = snap.t();
   for (auto _ : state) {
@@ -340,7 +340,8 @@ void BM_EstimatesFor(benchmark::State& state) {
   const LoopSnapshot& snap = example1_snapshot();
   const int agent = static_cast<int>(state.range(0));
   for (auto _ : state) {
-    auto estimates = snap.info.estimates_for(agent, snap.instant, snap.states[agent]);
+    auto estimates =
+        snap.flight().information.estimates_for(agent, snap.instant(), snap.flight().states[agent]);
     benchmark::DoNotOptimize(estimates.data());
   }
 }

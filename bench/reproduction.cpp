@@ -8,9 +8,8 @@
 
 #include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
-#include "mpc/closed_loop.hpp"
+#include "mpc/run_result.hpp"
 #include "mpc/thread_pool.hpp"
-#include "mpc/run_record.hpp"
 #include "problems/scenario.hpp"
 
 namespace etdmpc::bench {
@@ -63,9 +62,13 @@ const ReproductionRun* find_run(const std::vector<ReproductionRun>& runs, const 
   return nullptr;
 }
 
-int by_condition(const json& summary, const std::string& name, std::size_t agent) {
-  const json& table = summary["solves_by_condition"];
-  return table.contains(name) ? table[name][agent].get<int>() : 0;
+int by_condition(const mpc::RunSummary& summary, const std::string& name, std::size_t agent) {
+  const auto row = summary.solves_by_condition.find(name);
+  return row == summary.solves_by_condition.end() ? 0 : row->second[agent];
+}
+
+std::string steady_text(const mpc::ErrorSummary& error) {
+  return error.max_steady ? fixed(*error.max_steady, 1) : "-";
 }
 
 std::string with_paper(const std::string& ours, const json* paper) {
@@ -73,22 +76,19 @@ std::string with_paper(const std::string& ours, const json* paper) {
 }
 
 void error_rows(TextTable& t, const json& table, const std::vector<ReproductionRun>& runs) {
-  std::vector<std::string> centroid{"centroid err > 40 s (m)"}, pairwise{"pairwise err > 40 s (m)"},
-      clearance{"least zone clearance (m)"};
+  const std::string window =
+      fixed(find_run(runs, table["id"], table["columns"][0]["label"])->summary.steady_after_s, 0);
+  std::vector<std::string> centroid{"centroid err > " + window + " s (m)"},
+      pairwise{"pairwise err > " + window + " s (m)"}, clearance{"least zone clearance (m)"};
   bool zones = false;
   for (const json& column : table["columns"]) {
     const auto* run = find_run(runs, table["id"], column["label"]);
-    const json& s = run->record["summary"];
-    centroid.push_back(fixed(s["centroid_error_m"]["max_after_40s"].get<double>(), 1));
-    pairwise.push_back(fixed(s["pairwise_error_m"]["max_after_40s"].get<double>(), 1));
-    double least = 1e300;
-    for (const auto& c : s["min_zone_clearance_m"]) {
-      if (!c.is_null()) {
-        zones = true;
-        least = std::min(least, c.get<double>());
-      }
-    }
-    clearance.push_back(zones ? fixed(least, 0) : "-");
+    const mpc::RunSummary& s = run->summary;
+    centroid.push_back(steady_text(s.centroid_error_m));
+    pairwise.push_back(steady_text(s.pairwise_error_m));
+    const std::optional<double> least = s.least_zone_clearance();
+    zones = zones || least.has_value();
+    clearance.push_back(least ? fixed(*least, 0) : "-");
   }
   t.row(centroid);
   t.row(pairwise);
@@ -100,13 +100,13 @@ std::string count_table(const json& table, const std::vector<ReproductionRun>& r
   std::vector<std::string> header{"UAV"};
   for (const json& column : table["columns"]) header.push_back(column["label"]);
   t.row(header);
-  const std::size_t agents =
-      find_run(runs, table["id"], table["columns"][0]["label"])->record["agents"].size();
+  const auto agents =
+      static_cast<std::size_t>(find_run(runs, table["id"], table["columns"][0]["label"])->agents);
   for (std::size_t i = 0; i < agents; ++i) {
     std::vector<std::string> row{std::to_string(i + 1)};
     for (const json& column : table["columns"]) {
       const auto* run = find_run(runs, table["id"], column["label"]);
-      const int ours = run->record["summary"]["solves"][i].get<int>();
+      const int ours = run->summary.solves[i];
       const json* paper = nullptr;  // the paper's total solves, when it printed them
       if (column.contains("paper")) {
         paper = column["paper"].is_object() ? &column["paper"]["total"][i] : &column["paper"][i];
@@ -125,20 +125,19 @@ std::string condition_table(const json& table, const std::vector<ReproductionRun
   for (const json& column : table["columns"]) {
     if (!column.contains("paper")) continue;
     const auto* run = find_run(runs, table["id"], column["label"]);
-    const json& s = run->record["summary"];
+    const mpc::RunSummary& s = run->summary;
     TextTable t;
     std::vector<std::string> header{"UAV (" + column["label"].get<std::string>() + ")"};
     for (const auto& n : names) header.push_back(n);
     header.insert(header.end(), {"initial", "total"});
     t.row(header);
-    for (std::size_t i = 0; i < s["solves"].size(); ++i) {
+    for (std::size_t i = 0; i < s.solves.size(); ++i) {
       std::vector<std::string> row{std::to_string(i + 1)};
       for (const auto& n : names) {
         row.push_back(with_paper(std::to_string(by_condition(s, n, i)), &column["paper"][n][i]));
       }
       row.push_back(std::to_string(by_condition(s, "initial", i)));
-      row.push_back(
-          with_paper(std::to_string(s["solves"][i].get<int>()), &column["paper"]["total"][i]));
+      row.push_back(with_paper(std::to_string(s.solves[i]), &column["paper"]["total"][i]));
       t.row(row);
     }
     out << t.str();
@@ -153,8 +152,13 @@ std::vector<ReproductionRun> reproduce_paper(const ReproductionOptions& options,
   std::vector<ReproductionRun> runs;
   for (const json& table : reference.at("tables")) {
     for (const json& column : table.at("columns")) {
-      runs.push_back({table.at("id"), column.at("label"), table.at("scenario"),
-                      column.at("variant"), json(), ""});
+      runs.push_back({table.at("id"),
+                      column.at("label"),
+                      table.at("scenario"),
+                      column.at("variant"),
+                      {},
+                      0,
+                      ""});
     }
   }
   std::mutex progress_mutex;
@@ -164,13 +168,13 @@ std::vector<ReproductionRun> reproduce_paper(const ReproductionOptions& options,
     problems::Scenario scenario =
         problems::read_scenario_file(options.scenarios_dir + "/" + run.scenario);
     if (!run.variant.empty()) scenario = problems::scenario_variant(scenario, run.variant);
-    const mpc::ClosedLoopOptions loop = mpc::closed_loop_options(scenario);
-    const mpc::ClosedLoopResult result = mpc::run_closed_loop(scenario, loop);
-    run.record = mpc::make_run_record(scenario, loop, result);
+    const mpc::RunResult result = mpc::fly(scenario, mpc::closed_loop_options(scenario));
+    run.summary = result.summary;
+    run.agents = scenario.num_agents();
     run.record_file = (std::filesystem::path(options.out_dir) /
                        (run.table + "-" + file_stem(run.label) + ".json"))
                           .string();
-    write_file_atomically(run.record_file, run.record.dump(1) + "\n");
+    write_file_atomically(run.record_file, mpc::run_record(result).dump(1) + "\n");
     if (options.progress) {
       const std::lock_guard<std::mutex> lock(progress_mutex);
       ++done;
@@ -178,7 +182,7 @@ std::vector<ReproductionRun> reproduce_paper(const ReproductionOptions& options,
       std::string line = "[";
       line.append(std::to_string(done)).append("/").append(std::to_string(runs.size()));
       line.append("] ").append(run.table).append(" ").append(run.label).append(": ");
-      line.append(fixed(result.wall_seconds, 1)).append(" s");
+      line.append(fixed(result.summary.wall_seconds, 1)).append(" s");
       options.progress(line);
     }
   });
@@ -207,7 +211,7 @@ json reproduction_summary(const std::vector<ReproductionRun>& runs, const json& 
                 {"scenario", run->scenario},
                 {"variant", run->variant},
                 {"record", run->record_file},
-                {"ours", run->record["summary"]}};
+                {"ours", run->summary.to_json()}};
       if (column.contains("paper")) c["paper"] = column["paper"];
       columns.push_back(std::move(c));
     }

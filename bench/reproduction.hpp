@@ -8,14 +8,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mpc/run_summary.hpp"
+
 namespace etdmpc::bench {
 
 struct ReproductionRun {
-  std::string table;      ///< e.g. "table3"
-  std::string label;      ///< the column, e.g. "eO=20 ep=30"
-  std::string scenario;   ///< scenario file
-  std::string variant;    ///< "" for the scenario's default
-  nlohmann::json record;  ///< the run record
+  std::string table;        ///< e.g. "table3"
+  std::string label;        ///< the column, e.g. "eO=20 ep=30"
+  std::string scenario;     ///< scenario file
+  std::string variant;      ///< "" for the scenario's default
+  mpc::RunSummary summary;  ///< of the flight; its whole record is in record_file
+  int agents = 0;
   std::string record_file;
 };
 

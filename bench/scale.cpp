@@ -17,7 +17,7 @@
 #include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/information.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 #include "problems/scenario_generator.hpp"
 #include "solvers/registry.hpp"
 
@@ -29,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 namespace defaults = problems::generator_defaults;
 
 constexpr const char* kSpecSchema = "etdmpc.scale/1";
-constexpr const char* kResultSchema = "etdmpc.scale-result/1";
+constexpr const char* kResultSchema = "etdmpc.scale-result/2";
 constexpr int kMaxThreads = 1024;
 constexpr double kMaxDuration = 100000.0;  ///< s; a sanity bound (about 28 hours of flight)
 
@@ -200,15 +200,15 @@ json fly_row(const ScaleSpec& spec, int agents, const ScaleController& c, int th
     say("  " + who + ": " + std::to_string(done) + "/" + std::to_string(total) + " instants (" +
         std::to_string(100 * done / total) + " %), " + format_number(elapsed, 1) + " s");
   };
-  const mpc::ClosedLoopResult run = mpc::run_closed_loop(scenario, loop);
-  const json summary = mpc::run_summary(scenario, run);
+  const mpc::RunResult run = mpc::fly(scenario, loop);
+  const mpc::RunSummary& summary = run.summary;
+  const json summary_json = summary.to_json();
 
   const int threads_used =
       c.controller == mpc::ControllerKind::kCentralized ? 1 : std::min(threads, agents);
-  const double wall = run.wall_seconds;
+  const double wall = summary.wall_seconds;
   const double agent_instants = static_cast<double>(agents) * instants;
-  std::int64_t solves = 0;
-  for (const auto& s : summary.at("solves")) solves += s.get<std::int64_t>();
+  const std::int64_t solves = summary.total_solves();
   const double factor = wall > 0.0 ? spec.duration / wall : 0.0;
   json row = {
       {"agents", agents},
@@ -229,26 +229,26 @@ json fly_row(const ScaleSpec& spec, int agents, const ScaleController& c, int th
       // What the thread time holds besides the solver: FHOCP set-up, information exchange,
       // triggers, the plant, and threads waiting on one another.
       {"non_solver_per_agent_instant_us",
-       std::max(0.0, wall * threads_used - summary.at("solver_seconds").get<double>()) * 1e6 /
-           agent_instants},
+       std::max(0.0, wall * threads_used - summary.solver_seconds) * 1e6 / agent_instants},
       {"solves_total", solves},
       // The centralized controller solves one Problem 1 per instant for everyone; the run record
       // marks every agent as solved then, so solves_total is N * instants for it too.
       {"problem_solves", c.controller == mpc::ControllerKind::kCentralized ? instants : solves},
       {"solves_per_agent_mean", static_cast<double>(solves) / agents},
-      {"solver_seconds", summary.at("solver_seconds")},
-      {"evaluations", summary.at("evaluations")},
-      {"messages", summary.at("messages")},
-      {"centroid_error_m", summary.at("centroid_error_m")},
-      {"pairwise_error_m", summary.at("pairwise_error_m")},
-      {"failed_solves", summary.at("failed_solves")},
+      {"solver_seconds", summary.solver_seconds},
+      {"evaluations", summary.evaluations},
+      {"messages", summary.messages},
+      {"steady_after_s", summary.steady_after_s},
+      {"centroid_error_m", summary_json.at("centroid_error_m")},
+      {"pairwise_error_m", summary_json.at("pairwise_error_m")},
+      {"failed_solves", summary.failed_solves},
   };
   if (!options.records.empty()) {
     const std::string file = (std::filesystem::path(options.records) /
                               (file_stem(spec.name) + "-N" + std::to_string(agents) + "-" +
                                file_stem(c.label) + ".json"))
                                  .string();
-    write_file_atomically(file, mpc::make_run_record(scenario, loop, run).dump(1) + "\n");
+    write_file_atomically(file, mpc::run_record(run).dump(1) + "\n");
     row["record"] = file;
   }
   say(who + ": " + format_significant(wall) + " s wall for " + format_number(spec.duration, 1) +
@@ -441,16 +441,16 @@ std::string format_scale_table(const json& result) {
       << solver_text(result.at("solver")) << ", " << result.at("threads").get<int>()
       << " thread(s); machine: " << result.at("machine").value("cpu", "unknown") << "\n"
       << "per-agent us = wall x threads used / (N x instants); non-solver us: the part of it not "
-         "spent in the solver; errors are the maximum after 40 s (-: flights of 40 s or less)\n\n"
+         "spent in the solver; errors are the maximum over the steady window (from the scenario's "
+         "metrics.steady_after_s, 40 s; -: the flight ends before it)\n\n"
       << "| agents | controller | topology | max hops | wall s | x real time | per-agent us per "
          "instant | non-solver us | solves/agent | solver s | centroid err m | pairwise err m |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& row : result.at("rows")) {
-    // Flights of 40 s or less have no "after 40 s" part (the run summary says 0 then).
-    const bool steady = row.at("duration_s").get<double>() > 40.0;
+    // A flight that ends before its steady window has no steady error (null).
     auto error = [&](const char* key) {
-      return steady ? format_number(row.at(key).at("max_after_40s").get<double>(), 1)
-                    : std::string("-");
+      const json& x = row.at(key).at("max_steady");
+      return x.is_null() ? std::string("-") : format_number(x.get<double>(), 1);
     };
     out << "| " << row.at("agents").get<int>() << " | " << row.at("label").get<std::string>()
         << " | " << row.at("topology").get<std::string>() << " | " << row.at("max_hops").get<int>()

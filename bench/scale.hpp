@@ -95,7 +95,7 @@ inline constexpr const char* kTimingFields[] = {"wall_seconds",
 nlohmann::json run_scale(const ScaleSpec& spec, const ScaleOptions& options);
 
 /// The rows as a markdown table (agents, controller, topology, max hops, wall s, x real time,
-/// per-agent us per instant, solves per agent, solver s, errors after 40 s), then the skipped.
+/// per-agent us per instant, solves per agent, solver s, steady errors), then the skipped.
 std::string format_scale_table(const nlohmann::json& result);
 
 }  // namespace etdmpc::bench

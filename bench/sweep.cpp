@@ -21,8 +21,7 @@
 #include "bench/compare.hpp"
 #include "bench/study_spec.hpp"
 #include "common/json_reader.hpp"
-#include "mpc/closed_loop.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 #include "problems/fhocp_file.hpp"
 #include "solvers/pso/pso_solver.hpp"
 #include "solvers/random.hpp"
@@ -173,17 +172,14 @@ json closed_loop_part(const SweepSpec& spec, const PsoCell& cell) {
     problems::Scenario scenario = base;
     scenario.solver = cell.settings_json();
     scenario.seed = seed;
-    const mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
-    const mpc::ClosedLoopResult run = mpc::run_closed_loop(scenario, options);
-    const json summary = mpc::run_summary(scenario, run);
-    double total = 0;
-    for (const auto& n : summary.at("solves")) total += n.get<double>();
-    solves.push_back(total);
-    const double c = summary.at("centroid_error_m").at("max_after_40s");
-    const double p = summary.at("pairwise_error_m").at("max_after_40s");
+    const mpc::RunSummary summary = mpc::fly(scenario, mpc::closed_loop_options(scenario)).summary;
+    solves.push_back(static_cast<double>(summary.total_solves()));
+    // The spec reader refused flights that end before their steady window.
+    const double c = summary.centroid_error_m.max_steady.value();
+    const double p = summary.pairwise_error_m.max_steady.value();
     centroid.push_back(c);
     pairwise.push_back(p);
-    solver_seconds.push_back(summary.at("solver_seconds"));
+    solver_seconds.push_back(summary.solver_seconds);
     within += c <= spec.centroid_threshold_m && p <= spec.pairwise_threshold_m;
   }
   return {{"scenario", base.name},
@@ -352,6 +348,15 @@ SweepSpec read_sweep_spec(const std::string& file) {
         l.has("seeds") ? read_seeds(l.value("seeds"), join_path(path, "seeds")) : spec.seeds;
     l.finish();
     const problems::Scenario s = closed_loop_scenario(spec);
+    const double last_instant = (s.timing.instants() - 1) * s.timing.update_period;
+    if (last_instant < s.metrics.steady_after - 1e-9) {
+      throw InputError(join_path(path, "scenario"),
+                       "the flight (" + json(s.timing.duration).dump() +
+                           " s) ends before its steady window (metrics.steady_after_s = " +
+                           json(s.metrics.steady_after).dump() +
+                           " s), so its errors could not be judged; fly longer or start the "
+                           "window earlier");
+    }
     // The thresholds default to the scenario's own trigger thresholds (the paper's eps_O, eps_p).
     if (s.trigger.contains("eps_o")) spec.centroid_threshold_m = s.trigger.at("eps_o");
     if (s.trigger.contains("eps_p")) spec.pairwise_threshold_m = s.trigger.at("eps_p");

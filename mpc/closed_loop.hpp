@@ -1,48 +1,35 @@
 #pragma once
 // The closed loop: the plant (exact dynamics (1), controls clipped to the limits) flown from
-// t_c = 0 in steps of delta up to the scenario's duration, under one of three controllers:
-//   centralized  Problem 1 for all agents at every instant;
-//   distributed  Algorithm 1: every agent solves its Problem 2 at every instant;
-//   event        Algorithm 2: an agent solves at t_0 and then only when its trigger policy fires,
-//                otherwise it flies the plan it holds (shifted, (19)).
+// t_c = 0 in steps of delta up to the scenario's duration, under one of the controllers of
+// mpc/controller.hpp (centralized; event, Algorithm 2; distributed, Algorithm 1).
+//
+// ClosedLoop is steppable: step() runs one update instant (every agent decides and, where it
+// must, solves; plans are published; the plant flies one period), and between steps the flight's
+// state is open to read: the measured states, the plans held, what each agent knows, and, for the
+// per-agent controllers, each agent's local problem and trigger context at the coming instant.
 // Within an instant the agents are independent: they may be solved on several threads, with
 // results identical for any thread count (each solve's random stream is keyed by seed, agent and
 // instant). Solvers are warm-started with the shifted plan; a failed solve is recorded and the
-// agent keeps its shifted plan.
+// agent keeps its shifted plan. mpc/run_result.hpp's fly() runs a whole flight and summarises it.
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "mpc/controller.hpp"
+#include "mpc/flight_state.hpp"
+#include "mpc/step_record.hpp"
+#include "mpc/thread_pool.hpp"
 #include "mpc/trigger.hpp"
 #include "problems/local_fhocp.hpp"
 #include "problems/scenario.hpp"
-#include "solvers/solver.hpp"
 
 namespace etdmpc::mpc {
 
-enum class ControllerKind { kCentralized, kDistributed, kEvent };
-std::string to_string(ControllerKind kind);
-/// Throws InputError at `path` (with a suggestion) for an unknown name.
-ControllerKind controller_from_string(const std::string& name, const std::string& path);
-
-/// One local solve, as the loop saw it (for capture into an FHOCP library).
-struct LocalSolveEvent {
-  int agent = 0;    ///< index into Scenario::agents
-  int instant = 0;  ///< c, t_c = c * delta
-  double t = 0.0;
-  const std::string& trigger;  ///< the condition that decided ("initial", "always", "E4", ...)
-  const problems::LocalFhocp& problem;
-  const solvers::SolveRequest& request;
-  const solvers::Result& result;
-};
-
-/// Makes one solver per agent (and one for the centralised problem).
-using SolverFactory = std::function<std::unique_ptr<solvers::Solver>()>;
+class AgentController;
 
 struct ClosedLoopOptions {
   ControllerKind controller = ControllerKind::kEvent;
@@ -50,28 +37,18 @@ struct ClosedLoopOptions {
   SolverFactory make_solver;  ///< required
   std::uint64_t seed = 1;
   int threads = 1;  ///< agents solved in parallel within an instant
-  /// Called after each instant with (instant, instants): progress reporting.
+  /// Called after each instant with (instants done, instants): progress reporting.
   std::function<void(int, int)> on_instant;
   /// Called after every local solve (distributed and event controllers), on the solving thread:
   /// must be safe to call concurrently for different agents.
-  std::function<void(const LocalSolveEvent&)> on_local_solve;
+  LocalSolveCallback on_local_solve;
 };
 
-/// One agent at one update instant.
-struct StepRecord {
-  double t = 0.0;
-  problems::UnicycleState<double> state;      ///< at t
-  problems::UnicycleControl<double> control;  ///< applied on [t, t + delta)
-  bool solved = false;
-  std::vector<std::string> fired;  ///< conditions that fired ("initial" at t_0, "always" ...)
-  std::string trigger;             ///< the condition that decided (first fired), or ""
-  double cost = 0.0;               ///< the solved cost, or the held plan's predicted cost
-  std::string status;              ///< solver status when solved, else ""
-  std::string message;
-  std::int64_t evaluations = 0;
-  double solver_seconds = 0.0;
-};
+/// The options a scenario asks for: its controller, trigger policy, solver (one per agent, made by
+/// solvers::make_solver) and seed. Throws InputError naming the bad field.
+ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario);
 
+/// What a flight produced, instant by instant.
 struct ClosedLoopResult {
   std::vector<std::vector<StepRecord>> steps;  ///< [agent][instant]
   std::vector<double> min_zone_clearance;      ///< per agent, over every sub-step (inf: no zone)
@@ -80,12 +57,56 @@ struct ClosedLoopResult {
   nlohmann::json solver_settings;
 };
 
-/// The options a scenario asks for: its controller, trigger policy, solver (one per agent, made by
-/// solvers::make_solver) and seed. Throws InputError naming the bad field.
-ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario);
+class ClosedLoop {
+ public:
+  /// Sets up the flight at t_0. Throws InputError for a bad configuration (checked before
+  /// anything is flown) and std::invalid_argument without a solver factory.
+  ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions options);
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
 
-/// Runs the loop. Throws InputError only for a bad configuration (checked before flying).
-ClosedLoopResult run_closed_loop(const problems::Scenario& scenario,
-                                 const ClosedLoopOptions& options);
+  /// c: the next update instant to decide (0 .. instants()).
+  int instant() const { return flight_.instant; }
+  int instants() const { return instants_; }
+  bool done() const { return flight_.instant >= instants_; }
+  /// t_c of the next instant, s.
+  double time() const { return flight_.t(); }
+
+  /// One update instant: decide (and solve), record, publish, fly the plant over delta.
+  /// Throws std::logic_error when done().
+  void step();
+  /// step() until done().
+  void run();
+
+  const problems::Scenario& scenario() const { return scenario_; }
+  const ClosedLoopOptions& options() const { return options_; }
+  /// Measured states at t_c, held plans, cost histories, what each agent knows.
+  const FlightState& flight() const { return flight_; }
+  /// Everything recorded so far: [agent][instant], instants 0 .. instant() - 1.
+  const std::vector<std::vector<StepRecord>>& steps() const { return result_.steps; }
+
+  /// Per-agent controllers (event, distributed) only; std::logic_error otherwise or when done():
+  /// agent i's local problem at the coming instant, built from what it knows then, and the
+  /// context its trigger policy will see (under the plan it holds).
+  problems::LocalFhocp local_problem(int agent) const;
+  TriggerContext trigger_context(int agent) const;
+
+  /// The result so far (the whole flight once done()).
+  const ClosedLoopResult& result() const { return result_; }
+  ClosedLoopResult take_result() &&;
+
+ private:
+  const AgentController& agent_controller() const;
+
+  const problems::Scenario scenario_;  ///< a copy: the loop outlives the caller's scenario
+  ClosedLoopOptions options_;
+  int instants_ = 0;
+  FlightState flight_;
+  std::unique_ptr<ThreadPool> pool_;
+  std::unique_ptr<Controller> controller_;
+  ClosedLoopResult result_;
+  std::vector<StepRecord> instant_;  ///< this instant's records, one per agent
+};
 
 }  // namespace etdmpc::mpc

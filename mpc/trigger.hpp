@@ -33,6 +33,10 @@ struct TriggerContext {
   Eigen::Vector2d estimated_centroid{0.0, 0.0};     ///< (p_i + sum_{j != i} p^_j(t_c)) / N
   Eigen::Vector2d reference{0.0, 0.0};              ///< p_O^d(t_c)
   std::vector<problems::NoFlyZone> zones;
+  /// Age of the oldest information agent i's estimates of the others rest on, s: the largest
+  /// over g != i of min(hops(i, g), c) * delta (what was relayed over the most hops, or the t_0
+  /// knowledge while nothing has arrived yet). 0 for a single agent.
+  double oldest_information_age = 0.0;
   double predicted_cost = 0.0;       ///< J_i^p(t_c): the held plan's cost in today's FHOCP
   std::vector<double> cost_history;  ///< J_i at instants 0..c-1 (solved or predicted)
 };

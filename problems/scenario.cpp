@@ -19,7 +19,6 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kSchema = "etdmpc.scenario/1";
-const std::vector<std::string> kControllers{"centralized", "distributed", "event"};
 
 // Message text; numbers with up to 15 significant digits (60, not 60.000000).
 template <typename... Args>
@@ -387,13 +386,12 @@ json read_spec(const json* value, const std::string& path, const json& fallback,
   return *value;
 }
 
-std::string read_controller(JsonObjectReader& top) {
-  const std::string controller = top.string_or("controller", "event");
-  if (std::find(kControllers.begin(), kControllers.end(), controller) == kControllers.end()) {
-    fail("controller", "unknown controller \"", controller, "\"", suggest(controller, kControllers),
-         " Expected one of: ", join(kControllers));
-  }
-  return controller;
+Metrics read_metrics(const json* value) {
+  Metrics m;
+  if (value == nullptr) return m;
+  auto r = open_object(*value, "metrics", {"steady_after_s"});
+  m.steady_after = bounded(r, "steady_after_s", true, m.steady_after);
+  return m;
 }
 
 json variant_document(json document, const json& variant, const std::string& path) {
@@ -493,7 +491,7 @@ Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
                          {"schema", "name", "description", "agents", "desired_offsets", "reference",
                           "zones", "zone_model", "zone_margin", "weights", "limits", "timing",
-                          "solver", "seed", "controller", "trigger", "variants"});
+                          "metrics", "solver", "seed", "controller", "trigger", "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }
@@ -518,7 +516,9 @@ Scenario scenario_from_json(const json& document) {
   const std::int64_t seed = top.integer_or("seed", 1);
   if (seed < 0) fail("seed", seed, " is negative; expected an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
-  s.controller = read_controller(top);
+  s.metrics = read_metrics(top.optional("metrics"));
+  // The controller's name is checked where controllers are made (mpc/controller.hpp).
+  s.controller = top.string_or("controller", "event");
   s.trigger = read_spec(top.optional("trigger"), "trigger", {{"policy", "always"}});
   const json* variants = top.optional("variants");
   s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
@@ -569,6 +569,7 @@ json to_json(const Scenario& s) {
                    {"update_period_s", t.update_period}};
   out["timing"]["duration_s"] = t.duration;
   out["timing"]["quadrature_substeps"] = t.quadrature_substeps;
+  out["metrics"] = {{"steady_after_s", s.metrics.steady_after}};
   // A Scenario built in code may leave these unset: write the defaults the reader would use.
   out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;
   out["seed"] = s.seed;

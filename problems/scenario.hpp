@@ -69,6 +69,14 @@ struct Timing {
   int instants() const;
 };
 
+/// How runs of the scenario are judged (the summary of its run record).
+struct Metrics {
+  /// The steady window, from here to the end of the flight, s: the summary's steady errors are
+  /// the largest inside it (40 s for the paper's examples: Section IV sees the formation settle
+  /// by then).
+  double steady_after = 40.0;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -86,9 +94,10 @@ struct Scenario {
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;
+  Metrics metrics;
   nlohmann::json solver;  ///< solver spec (validated by solvers::make_solver)
   std::uint64_t seed = 1;
-  std::string controller;   ///< "centralized" | "distributed" | "event" (default "event")
+  std::string controller;   ///< the controller's name (validated by mpc/; default "event")
   nlohmann::json trigger;   ///< trigger policy spec (validated by mpc/)
   nlohmann::json variants;  ///< named variants: [{"name", "description", "set": {...}}]
 

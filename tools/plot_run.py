@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Figures of closed-loop runs: etdmpc.run/1 records, written by `etdmpc run` or `etdmpc reproduce`.
+"""Figures of closed-loop runs: etdmpc.run/2 records (and the older etdmpc.run/1), written by
+`etdmpc run` or `etdmpc reproduce`.
 
 For each record (or, with --overlay, for all records together, one line style per record as in
 the paper: solid, dashed, dotted) it writes five figures:
@@ -17,8 +18,10 @@ the paper: solid, dashed, dotted) it writes five figures:
   controls   controls (a, omega) with their limits and states (v, theta) per UAV
              -- Figs. 15, 20, 24
 
-Errors are computed from the record's scenario block exactly as mpc/run_record.cpp does (slots
-from desired_offsets, reference line or polyline, sampled at the recorded update instants).
+Errors are computed from the record's scenario block exactly as mpc/run_summary.cpp does (slots
+from desired_offsets, reference line or polyline, sampled at the recorded update instants), over
+the scenario's steady window (metrics.steady_after_s; 40 s in etdmpc.run/1 records, which had no
+metrics block).
 
 Files: OUT/PREFIX_KIND.FORMAT, where PREFIX is the record's file name without .json (or --prefix,
 or "overlay" with --overlay). --paper-figures tracks=11,centroid=12 names them
@@ -43,7 +46,8 @@ import plot_common as pc  # noqa: E402
 np = pc.numpy_module()
 
 KINDS = ["tracks", "centroid", "pairwise", "events", "controls"]
-STEADY_AFTER_S = 40.0  # the summary's "max_after_40s" window (mpc/run_record.cpp)
+SCHEMAS = ("etdmpc.run/2", "etdmpc.run/1")
+STEADY_AFTER_S_V1 = 40.0  # etdmpc.run/1 records: the window was fixed ("max_after_40s")
 
 # Edge colours (not the UAV colours: an edge belongs to two UAVs).
 EDGE_COLOURS = ["#333333", "#e6a100", "#8a2be2", "#00a3a3", "#a0522d", "#ff1493"]
@@ -56,11 +60,17 @@ class Run:
         self.path = path
         self.label = label
         where = path
-        if not isinstance(record, dict) or record.get("schema") != "etdmpc.run/1":
+        if not isinstance(record, dict) or record.get("schema") not in SCHEMAS:
             schema = record.get("schema") if isinstance(record, dict) else None
-            raise pc.BadInput(f"{path}: not an etdmpc.run/1 record (schema: "
+            raise pc.BadInput(f"{path}: not an etdmpc.run/2 (or /1) record (schema: "
                               f"{schema if schema is not None else 'none'})")
+        self.schema = record["schema"]
         scenario = pc.field(record, "scenario", where, dict)
+        if self.schema == "etdmpc.run/1":
+            self.steady_after = STEADY_AFTER_S_V1
+        else:
+            metrics = pc.field(scenario, "metrics", where + ".scenario", dict)
+            self.steady_after = pc.number(metrics, "steady_after_s", where + ".scenario.metrics")
         self.name = pc.field(scenario, "name", where + ".scenario", str)
         self.controller = pc.field(record, "controller", where, str)
         self.trigger = pc.field(record, "trigger", where, dict)
@@ -183,12 +193,20 @@ class Run:
         self.pairwise_error = (np.max(np.stack(self.edge_error[:n]), axis=0) if n
                                else np.zeros_like(self.t))
 
+    def has_steady_window(self):
+        return bool(np.any(self.t >= self.steady_after - 1e-9))
+
     def summary_errors(self):
-        """max after 40 s and final, as the record's summary reports them."""
-        steady = self.t >= STEADY_AFTER_S - 1e-9
+        """The steady maximum and the final error, named as the record's summary names them
+        (etdmpc.run/2: "max_steady", None without a steady window; etdmpc.run/1:
+        "max_after_40s", 0 then)."""
+        steady = self.t >= self.steady_after - 1e-9
 
         def pick(e):
-            return {"max_after_40s": float(e[steady].max()) if steady.any() else 0.0,
+            if self.schema == "etdmpc.run/1":
+                return {"max_after_40s": float(e[steady].max()) if steady.any() else 0.0,
+                        "final": float(e[-1])}
+            return {"max_steady": float(e[steady].max()) if steady.any() else None,
                     "final": float(e[-1])}
         return {"centroid_error_m": pick(self.centroid_error),
                 "pairwise_error_m": pick(self.pairwise_error)}
@@ -356,10 +374,9 @@ def draw_thresholds(ax, runs, key, symbol):
 
 
 def steady_marker(ax, runs):
-    if max(r.t[-1] for r in runs) < STEADY_AFTER_S:  # a short flight has no steady window
-        return
-    ax.axvline(STEADY_AFTER_S, color="#aaaaaa", linestyle=":", linewidth=1.0,
-               label="t = 40 s: summary's max from here")
+    for start in sorted({r.steady_after for r in runs if r.has_steady_window()}):
+        ax.axvline(start, color="#aaaaaa", linestyle=":", linewidth=1.0,
+                   label=f"t = {start:g} s: summary's steady max from here")
 
 
 def error_axis_scale(ax, series):
@@ -375,8 +392,9 @@ def figure_centroid(plt, runs, number):
     fig, ax = plt.subplots(figsize=(12.0, 4.6))
     for k, r in enumerate(runs):
         stats = r.summary_errors()["centroid_error_m"]
-        steady = (f"max after 40 s {stats['max_after_40s']:.1f} m, "
-                  if r.t[-1] >= STEADY_AFTER_S else "")
+        steady_max = stats.get("max_steady", stats.get("max_after_40s"))
+        steady = (f"max after {r.steady_after:g} s {steady_max:.1f} m, "
+                  if r.has_steady_window() else "")
         label = (f"{r.label if len(runs) > 1 else 'centroid error'} ({steady}"
                  f"final {stats['final']:.1f} m)")
         ax.plot(r.t, r.centroid_error, color="black" if len(runs) == 1 else f"C{k}",
@@ -575,7 +593,7 @@ def default_label(run):
 def main():
     parser = pc.ArgumentParser(__doc__)
     parser.add_argument("records", nargs="+", metavar="RECORD",
-                        help="etdmpc.run/1 record files (etdmpc run --out, "
+                        help="etdmpc.run/2 (or /1) record files (etdmpc run --out, "
                              "results/reproduce/*.json)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="folder for the figures (created if missing)")

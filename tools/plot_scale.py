@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""The scaling study as one figure (an etdmpc.scale-result/1 file, written by `etdmpc scale`;
-docs/scale-format.md).
+"""The scaling study as one figure (an etdmpc.scale-result/2 file, or the older /1, written by
+`etdmpc scale`; docs/scale-format.md).
 
 Four panels against the number of UAVs N (log x), one line per controller of the study:
 
@@ -11,8 +11,10 @@ Four panels against the number of UAVs N (log x), one line per controller of the
                     linear scaling in N;
   solves per agent  the mean over the UAVs, with the number of instants (a solve at every
                     instant, as Algorithm 1 does) dotted;
-  formation errors  the maximum after 40 s of the centroid error (solid) and of the pairwise
-                    error (dashed), in metres (log y when every value is positive).
+  formation errors  the maximum over the steady window (from the scenario's
+                    metrics.steady_after_s, 40 s) of the centroid error (solid) and of the
+                    pairwise error (dashed), in metres (log y when every value is positive); a
+                    flight that ends before its window has no point.
 
 Usage: plot_scale.py RESULT.json --out FIGURE.png   (the extension picks png, pdf or svg)
 Prints the path written. Exit code 2 with a one-line error on bad input; nothing is written then.
@@ -23,7 +25,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_common as pc  # noqa: E402
 
-SCHEMA = "etdmpc.scale-result/1"
+SCHEMAS = ("etdmpc.scale-result/2", "etdmpc.scale-result/1")
 FORMATS = ("png", "pdf", "svg")
 # One colour per controller kind, the same in every scaling figure; labels beyond the three kinds
 # (two event-triggered variants, say) take the next free colour.
@@ -31,13 +33,23 @@ CONTROLLER_COLOURS = {"event": "#1f77b4", "distributed": "#2ca02c", "centralized
 SPARE_COLOURS = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22"]
 
 
+def steady_error(row, key, steady_key, where):
+    """The row's steady maximum of one error, NaN (no point drawn) when the flight had none."""
+    value = pc.number(pc.field(row, key, where, dict), steady_key, f"{where}.{key}",
+                      allow_null=True)
+    return float("nan") if value is None else value
+
+
 def read_result(path):
     """The rows grouped by label (in first-appearance order), each sorted by N, and the spec."""
     r = pc.load_json(path)
-    if not isinstance(r, dict) or r.get("schema") != SCHEMA:
+    if not isinstance(r, dict) or r.get("schema") not in SCHEMAS:
         schema = r.get("schema") if isinstance(r, dict) else None
-        raise pc.BadInput(f"{path}: not an {SCHEMA} file (schema: "
+        raise pc.BadInput(f"{path}: not an {SCHEMAS[0]} (or /1) file (schema: "
                           f"{schema if schema is not None else 'none'})")
+    # /2 names the steady maximum "max_steady" (null without a steady window); /1 had
+    # "max_after_40s" (0 then).
+    steady_key = "max_steady" if r["schema"] == SCHEMAS[0] else "max_after_40s"
     spec = pc.field(r, "spec", path, dict)
     name = pc.field(spec, "name", path + ".spec", str)
     rows = pc.field(r, "rows", path, list)
@@ -58,10 +70,8 @@ def read_result(path):
             "instants": pc.field(row, "instants", where, int),
             "per_agent_us": pc.number(row, "per_agent_instant_us", where),
             "solves": pc.number(row, "solves_per_agent_mean", where),
-            "centroid": pc.number(pc.field(row, "centroid_error_m", where, dict), "max_after_40s",
-                                  where + ".centroid_error_m"),
-            "pairwise": pc.number(pc.field(row, "pairwise_error_m", where, dict), "max_after_40s",
-                                  where + ".pairwise_error_m"),
+            "centroid": steady_error(row, "centroid_error_m", steady_key, where),
+            "pairwise": steady_error(row, "pairwise_error_m", steady_key, where),
         }
         lines.setdefault(label, []).append(entry)
     for label, entries in lines.items():
@@ -94,8 +104,9 @@ def figure(plt, study):
     all_n = sorted({e["agents"] for entries in lines.values() for e in entries})
     durations = sorted({e["duration"] for entries in lines.values() for e in entries})
     instants = sorted({e["instants"] for entries in lines.values() for e in entries})
-    positive_errors = all(e[k] > 0 for entries in lines.values() for e in entries
-                          for k in ("centroid", "pairwise"))
+    drawn_errors = [e[k] for entries in lines.values() for e in entries
+                    for k in ("centroid", "pairwise") if e[k] == e[k]]  # NaN: no point
+    positive_errors = bool(drawn_errors) and all(x > 0 for x in drawn_errors)
     for label, entries in lines.items():
         n = [e["agents"] for e in entries]
         style = {"color": colours[label], "marker": "o", "markersize": 4}
@@ -124,8 +135,13 @@ def figure(plt, study):
     per_agent.set_ylabel("µs")
     solves.set_title("solves per agent (mean)")
     solves.set_ylabel("solves")
-    errors.set_title("formation errors, maximum after 40 s")
+    errors.set_title("formation errors, maximum over the steady window"
+                     + ("" if drawn_errors else " (no flight reached it)"))
     errors.set_ylabel("m (solid: centroid, dashed: pairwise)")
+    if not drawn_errors:  # an empty panel still needs an x range for its log scale
+        errors.set_xlim(min(all_n) / 1.2, max(all_n) * 1.2)
+        errors.text(0.5, 0.5, "no flight reached its steady window", transform=errors.transAxes,
+                    ha="center", va="center", color="grey")
     for ax in (wall, per_agent, solves, errors):
         ax.set_xscale("log")
         ax.set_xlabel("UAVs N")
@@ -147,7 +163,7 @@ def figure(plt, study):
 def main():
     parser = pc.ArgumentParser(__doc__)
     parser.add_argument("result", metavar="RESULT.json",
-                        help="etdmpc.scale-result/1 file (results/scale-<name>.json)")
+                        help="etdmpc.scale-result/2 (or /1) file (results/scale-<name>.json)")
     parser.add_argument("--out", required=True, metavar="FIGURE.png",
                         help="the figure file (folder created if missing); png, pdf or svg")
     args = parser.parse_args()

@@ -37,6 +37,16 @@ check "malformed message" grep -q 'malformed JSON' "$work/err"
 check "airspeed exit code" test "$rc" = 2
 check "airspeed names the field" grep -q 'agents\[1\].state.v' "$work/err"
 
+# A misspelt controller, in the scenario or in one of its variants: named, with the suggestion.
+"$etdmpc" validate "$ex1" --set controller=distributd 2>"$work/err"; rc=$?
+check "controller typo exit code" test "$rc" = 2
+check "controller typo suggestion" \
+  grep -q 'controller: unknown controller "distributd"; did you mean "distributed"?' "$work/err"
+"$etdmpc" validate "$ex1" --set 'variants[2].controller=centralised' 2>"$work/err"; rc=$?
+check "variant controller typo exit code" test "$rc" = 2
+check "variant controller typo names the variant" \
+  grep -q 'variants\[2\] (centralized): controller: .*did you mean "centralized"' "$work/err"
+
 # solve: the JSON result, and the default PSO improves on the zero plan.
 "$etdmpc" solve "$ex1" --agent 1 > "$work/solve.json"; rc=$?
 check "solve exit code" test "$rc" = 0
@@ -58,7 +68,7 @@ check "bad trigger no file" test ! -e "$work/bad.json"
 check "run exit code" test "$rc" = 0
 check "run record" py "
 import json; r = json.load(open('$work/run.json'))
-assert r['schema'] == 'etdmpc.run/1' and len(r['agents']) == 3 and len(r['agents'][0]['steps']) == 10
+assert r['schema'] == 'etdmpc.run/2' and len(r['agents']) == 3 and len(r['agents'][0]['steps']) == 10
 assert r['summary']['solves'][0] >= 1 and r['controller'] == 'event'"
 check "run leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
 
@@ -136,7 +146,7 @@ check "scale exit code" test "$rc" = 0
 check "scale table" grep -q '^| 4 | event | knn:3 | ' "$work/stdout"
 check "scale result" py "
 import json; r = json.load(open('$work/scale-out.json'))
-assert r['schema'] == 'etdmpc.scale-result/1' and r['threads'] == 2 and r['machine']['cpu']
+assert r['schema'] == 'etdmpc.scale-result/2' and r['threads'] == 2 and r['machine']['cpu']
 rows = {(x['agents'], x['label']): x for x in r['rows']}
 assert set(rows) == {(3, 'event'), (4, 'event'), (3, 'central')}, rows.keys()
 assert rows[(3, 'event')]['topology'] == 'knn:2' and rows[(4, 'event')]['max_hops'] >= 1

@@ -184,7 +184,7 @@ TEST_F(Scale, TinyStudyRowsFollowFromTheControllers) {
   ScaleOptions options;
   options.records = (dir_ / "records").string();
   const json result = run_scale(spec, options);
-  EXPECT_EQ(result.at("schema"), "etdmpc.scale-result/1");
+  EXPECT_EQ(result.at("schema"), "etdmpc.scale-result/2");
   const json& rows = result.at("rows");
   ASSERT_EQ(rows.size(), 5u);  // N = 3: distributed, event, central; N = 5: distributed, event
   const int instants = 10;     // 5 s / 0.5 s
@@ -225,7 +225,7 @@ TEST_F(Scale, TinyStudyRowsFollowFromTheControllers) {
       EXPECT_EQ(row->at("faster_than_real_time").get<bool>(), wall < 5.0);
       // The record written beside it says the same.
       const json record = read_json_file(row->at("record"));
-      EXPECT_EQ(record.at("schema"), "etdmpc.run/1");
+      EXPECT_EQ(record.at("schema"), "etdmpc.run/2");
       EXPECT_EQ(record.at("controller"), row->at("controller"));
       std::int64_t solves = 0;
       for (const json& s : record.at("summary").at("solves")) solves += s.get<std::int64_t>();

@@ -5,9 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "common/input_error.hpp"
 #include "problems/fhocp_file.hpp"
@@ -38,8 +37,9 @@ class Sweep : public ::testing::Test {
         {"seeds", 2},
         {"closed_loop",
          {{"scenario", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
-          {"set", {{"timing.duration_s", 2}}}}}};
-    const std::string file = (dir_ / ("spec-" + std::to_string(first_particles) + ".json")).string();
+          {"set", {{"timing.duration_s", 2}, {"metrics", {{"steady_after_s", 1}}}}}}}};
+    const std::string file =
+        (dir_ / ("spec-" + std::to_string(first_particles) + ".json")).string();
     std::ofstream(file) << document.dump();
     return read_sweep_spec(file);
   }

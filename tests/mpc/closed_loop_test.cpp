@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "common/json_reader.hpp"
-#include "mpc/run_record.hpp"
+#include "mpc/run_result.hpp"
 #include "solvers/registry.hpp"
 
 namespace etdmpc::mpc {
@@ -27,7 +27,7 @@ std::vector<int> solves(const ClosedLoopResult& r) {
   std::vector<int> out;
   for (const auto& agent : r.steps) {
     int n = 0;
-    for (const auto& s : agent) n += s.solved;
+    for (const auto& s : agent) n += s.solved();
     out.push_back(n);
   }
   return out;
@@ -37,7 +37,7 @@ TEST(ClosedLoop, TimeTriggeredSolvesAtEveryInstant) {
   auto overrides = kCheapSolver;
   overrides.push_back("controller=distributed");
   const auto scenario = example1(overrides);
-  const auto result = run_closed_loop(scenario, closed_loop_options(scenario));
+  const auto result = fly(scenario, closed_loop_options(scenario)).loop;
   // 108 s / 0.5 s = 216 update instants, each one a solve (Tables 3-4's "traditional" column).
   EXPECT_EQ(solves(result), (std::vector<int>{216, 216, 216}));
   EXPECT_EQ(result.steps[0].size(), 216u);
@@ -48,18 +48,18 @@ TEST(ClosedLoop, HorizonOnlyPolicySolvesOncePerHorizon) {
   auto overrides = kCheapSolver;
   overrides.push_back(R"(trigger={"policy":"event","conditions":["E6"]})");
   const auto scenario = example1(overrides);
-  const auto result = run_closed_loop(scenario, closed_loop_options(scenario));
+  const auto result = fly(scenario, closed_loop_options(scenario)).loop;
   // E6 alone: t = 0, 4, 8, ..., 104 s: 108 / 4 = 27 solves, each plan flown to its end.
   EXPECT_EQ(solves(result), (std::vector<int>{27, 27, 27}));
-  EXPECT_TRUE(result.steps[1][8].solved);
+  EXPECT_TRUE(result.steps[1][8].solved());
   EXPECT_EQ(result.steps[1][8].fired, std::vector<std::string>{"E6"});
-  EXPECT_FALSE(result.steps[1][7].solved);
+  EXPECT_FALSE(result.steps[1][7].solved());
 }
 
 TEST(ClosedLoop, ShortLoopShrinksCentroidErrorTenfold) {
   const auto scenario = example1({"controller=distributed", "timing.duration_s=30",
                                   R"(solver={"backend":"pso","particles":20,"iterations":50})"});
-  const auto result = run_closed_loop(scenario, closed_loop_options(scenario));
+  const auto result = fly(scenario, closed_loop_options(scenario)).loop;
   const FormationErrors errors = formation_errors(scenario, result);
   ASSERT_GT(errors.centroid.front(), 400.0);  // Table 1's centroid is ~440 m from the reference
   EXPECT_LT(errors.centroid.back(), errors.centroid.front() / 10) << errors.centroid.back();
@@ -80,20 +80,16 @@ TEST(ClosedLoop, SameSeedSameRecordForAnyThreadCount) {
   overrides.push_back("timing.duration_s=20");
   const auto scenario = example1(overrides);
   ClosedLoopOptions options = closed_loop_options(scenario);
-  const json one =
-      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
-  const json again =
-      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
+  const json one = without_wall_times(run_record(fly(scenario, options)));
+  const json again = without_wall_times(run_record(fly(scenario, options)));
   options.threads = 2;
-  const json two =
-      without_wall_times(make_run_record(scenario, options, run_closed_loop(scenario, options)));
+  const json two = without_wall_times(run_record(fly(scenario, options)));
   EXPECT_EQ(one, again);
   EXPECT_EQ(one, two);
   // And a different seed does change it (the check above can fail).
   ClosedLoopOptions other = closed_loop_options(scenario);
   other.seed = 2;
-  EXPECT_NE(one,
-            without_wall_times(make_run_record(scenario, other, run_closed_loop(scenario, other))));
+  EXPECT_NE(one, without_wall_times(run_record(fly(scenario, other))));
 }
 
 class AlwaysFails final : public solvers::Solver {
@@ -112,12 +108,13 @@ TEST(ClosedLoop, FailingSolverLeavesTheLoopFlyingShiftedPlans) {
   const auto scenario = example1({"controller=distributed", "timing.duration_s=10"});
   ClosedLoopOptions options = closed_loop_options(scenario);
   options.make_solver = [] { return std::make_unique<AlwaysFails>(); };
-  const auto result = run_closed_loop(scenario, options);
+  const RunResult run = fly(scenario, options);
+  const ClosedLoopResult& result = run.loop;
   ASSERT_EQ(result.steps[0].size(), 20u);
   for (const auto& agent : result.steps) {
     for (const auto& s : agent) {
-      EXPECT_TRUE(s.solved);
-      EXPECT_EQ(s.status, "failed");
+      EXPECT_TRUE(s.solved());
+      EXPECT_EQ(s.solver_status, solvers::Status::kFailed);
       EXPECT_EQ(s.control.a, 0.0);  // the zero plan of t_0, shifted and held
       EXPECT_EQ(s.control.omega, 0.0);
     }
@@ -128,8 +125,7 @@ TEST(ClosedLoop, FailingSolverLeavesTheLoopFlyingShiftedPlans) {
   EXPECT_GT(std::hypot(last.state.px - scenario.agents[0].initial_state.px,
                        last.state.py - scenario.agents[0].initial_state.py),
             1000.0);
-  const json summary = run_summary(scenario, result);
-  EXPECT_EQ(summary["failed_solves"], 60);
+  EXPECT_EQ(run.summary.failed_solves, 60);
 }
 
 TEST(ClosedLoop, RejectsUnknownController) {

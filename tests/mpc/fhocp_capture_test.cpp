@@ -9,6 +9,7 @@
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "mpc/run_result.hpp"
 
 namespace etdmpc::mpc {
 namespace {
@@ -38,7 +39,7 @@ TEST(FhocpCapture, EveryCapturedProblemRoundTripsExactly) {
     EXPECT_EQ(e.problem.cost(e.result.x), e.result.cost);
   };
   options.threads = 2;
-  run_closed_loop(scenario, options);
+  fly(scenario, options);
   ASSERT_EQ(files.size(), 3u * 6u);  // 3 agents x 6 instants
   for (std::size_t k = 0; k < files.size(); ++k) {
     const json written = to_json(files[k]);
@@ -62,7 +63,7 @@ TEST(FhocpCapture, CallbackWritesEveryKthInstantIntoTheFolder) {
   ClosedLoopOptions options = closed_loop_options(scenario);
   options.on_local_solve =
       capture_callback(scenario, options.controller, json::object(), 1, dir, 2);
-  run_closed_loop(scenario, options);
+  fly(scenario, options);
   const std::vector<std::string> names = problems::fhocp_files_in(dir);
   ASSERT_EQ(names.size(), 3u * 2u);  // instants 0 and 2 of 0..3
   EXPECT_NE(names[0].find("paper-example-1-distributed-a1-k000.json"), std::string::npos);
@@ -82,7 +83,7 @@ TEST(FhocpFile, BadFilesNameTheField) {
   options.on_local_solve = [&](const LocalSolveEvent& e) {
     if (e.agent == 0) good = to_json(capture_file(scenario, options.controller, {}, 1, e));
   };
-  run_closed_loop(scenario, options);
+  fly(scenario, options);
   ASSERT_TRUE(good.is_object());
   auto error_path = [](const json& document) {
     try {

@@ -431,7 +431,9 @@ TEST(ScenarioValidation, SolverTriggerSeedController) {
   expect_error(with(base, "trigger=[]"), "trigger", {"expected an object"});
   expect_error(with(base, "seed=-1"), "seed", {"negative"});
   expect_error(with(base, "seed=1.5"), "seed", {"whole number"});
-  expect_error(with(base, "controller=distributd"), "controller", {"did you mean \"distributed\""});
+  // The controller's name is checked where controllers are made (mpc/controller.hpp): the
+  // scenario only holds it, as a string.
+  EXPECT_EQ(pr::scenario_from_json(with(base, "controller=distributd")).controller, "distributd");
   expect_error(with(base, "controller=7"), "controller", {"expected a string"});
   EXPECT_EQ(pr::scenario_from_json(with(base, "seed=42")).seed, 42u);
 }
@@ -450,8 +452,8 @@ TEST(ScenarioValidation, Variants) {
   expect_error(with(base, "variants[0].set={\"zones[0].d_safe\": 1800}"), "variants[0].set",
                {"zones[0].d_safe", "zones does not exist"});
   expect_error(with(base, "variants[0].set=[1]"), "variants[0].set", {"expected an object"});
-  expect_error(with(base, "variants[2].controller=centralised"), "variants[2].controller",
-               {"did you mean \"centralized\""});
+  expect_error(with(base, "variants[2].controller=7"), "variants[2].controller",
+               {"expected a string"});
   expect_error(with(base, "variants[0].sett=1"), "variants[0].sett", {"did you mean \"set\""});
   expect_error(with(base, "variants={}"), "variants", {"expected an array"});
 }

@@ -2,7 +2,7 @@
 # End-to-end checks of the figure tools (tools/plot_run.py, plot_sweep.py, plot_compare.py) on
 # real inputs made here: a short closed-loop record, a small compare result, and a fabricated
 # sweep summary. Each expected figure must exist, be non-empty and be a PNG; the errors plot_run.py
-# draws must equal the record's own summary (mpc/run_record.cpp); bad input must give one line
+# draws must equal the record's own summary (mpc/run_summary.cpp); bad input must give one line
 # and exit code 2 and write nothing.
 # Usage: plot_test.sh ETDMPC_BINARY SOURCE_DIR
 set -u
@@ -59,11 +59,12 @@ import json, sys; sys.path.insert(0, '$tools'); import plot_run
 record = json.load(open('$work/run.json'))
 ours = plot_run.Run('$work/run.json', record, '').summary_errors()
 for key in ('centroid_error_m', 'pairwise_error_m'):
-    for part in ('max_after_40s', 'final'):
-        a, b = ours[key][part], record['summary'][key][part]
-        assert abs(a - b) <= 1e-9 * max(1.0, abs(b)), (key, part, a, b)"
+    # A 20 s flight never reaches its steady window (40 s): no steady maximum, on both sides.
+    assert ours[key]['max_steady'] is None and record['summary'][key]['max_steady'] is None
+    a, b = ours[key]['final'], record['summary'][key]['final']
+    assert abs(a - b) <= 1e-9 * max(1.0, abs(b)), (key, a, b)"
 # The same with a polyline reference (flown past its last waypoint, which the reference extends),
-# long enough for the summary's "after 40 s" maximum.
+# long enough for the summary's steady maximum (after 40 s).
 "$etdmpc" run "$src/data/scenarios/paper-example-1.json" --set timing.duration_s=45 \
   --set 'reference={"type":"polyline","waypoints":[{"t":2,"p":[-700,0]},{"t":10,"p":[300,400]},'\
 '{"t":30,"p":[3300,0]}]}' \
@@ -73,7 +74,7 @@ import json, sys; sys.path.insert(0, '$tools'); import plot_run
 record = json.load(open('$work/polyline.json'))
 ours = plot_run.Run('$work/polyline.json', record, '').summary_errors()
 for key in ('centroid_error_m', 'pairwise_error_m'):
-    for part in ('max_after_40s', 'final'):
+    for part in ('max_steady', 'final'):
         a, b = ours[key][part], record['summary'][key][part]
         assert b > 0 and abs(a - b) <= 1e-9 * max(1.0, abs(b)), (key, part, a, b)"
 # Paper figure numbers, a prefix and a subset; and two records overlaid.
@@ -94,8 +95,8 @@ expect_pngs "plot_run --overlay" "$work/stdout" "$work/overlay" overlay_tracks.p
 echo '{"schema": "etdmpc.compare/1", "backends": []}' > "$work/not-a-record.json"
 expect_bad_input "plot_run non-record" "$work/bad-figs" \
   "$python" "$tools/plot_run.py" "$work/not-a-record.json" --out "$work/bad-figs"
-check "plot_run non-record message" grep -q 'not an etdmpc.run/1 record' "$work/bad.err"
-printf '{"schema": "etdmpc.run/1",' > "$work/torn.json"
+check "plot_run non-record message" grep -q 'not an etdmpc.run/2 (or /1) record' "$work/bad.err"
+printf '{"schema": "etdmpc.run/2",' > "$work/torn.json"
 expect_bad_input "plot_run malformed JSON" "$work/bad-figs" \
   "$python" "$tools/plot_run.py" "$work/torn.json" --out "$work/bad-figs"
 "$python" -c "
@@ -189,7 +190,7 @@ check "plot_scale exit code" test "$rc" = 0
 expect_pngs "plot_scale" "$work/stdout" "$work/scale-figs" mini.png
 expect_bad_input "plot_scale on a run record" "$work/bad-figs/x.png" \
   "$python" "$tools/plot_scale.py" "$work/run.json" --out "$work/bad-figs/x.png"
-check "plot_scale names the schema" grep -q 'not an etdmpc.scale-result/1 file' "$work/bad.err"
+check "plot_scale names the schema" grep -q 'not an etdmpc.scale-result/2 (or /1) file' "$work/bad.err"
 expect_bad_input "plot_scale missing file" "$work/bad-figs/x.png" \
   "$python" "$tools/plot_scale.py" "$work/no-such.json" --out "$work/bad-figs/x.png"
 "$python" -c "

@@ -1,0 +1,121 @@
+#include "mpc/agent_controller.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "problems/fhocp_builder.hpp"
+#include "solvers/random.hpp"
+
+namespace etdmpc::mpc {
+
+AgentController::AgentController(TriggerPolicy policy, const SolverFactory& make_solver, int agents,
+                                 std::uint64_t seed, ThreadPool* pool,
+                                 LocalSolveCallback on_local_solve)
+    : policy_(std::move(policy)),
+      seed_(seed),
+      pool_(pool),
+      on_local_solve_(std::move(on_local_solve)) {
+  for (int i = 0; i < agents; ++i) solvers_.push_back(make_solver());
+}
+
+void AgentController::prepare(FlightState& flight) {
+  // What everyone knows at t_c, worked out once for all agents (information.hpp).
+  flight.information.prepare(flight.instant, pool_);
+}
+
+void AgentController::decide(FlightState& flight, std::vector<StepRecord>& out) {
+  const int n = flight.num_agents();
+  const auto body = [&](int i) { out[i] = decide_agent(flight, i); };
+  if (pool_ != nullptr) {
+    pool_->for_each(n, body);
+  } else {
+    for (int i = 0; i < n; ++i) body(i);
+  }
+}
+
+problems::LocalFhocp AgentController::local_problem(const FlightState& flight, int i) const {
+  return problems::LocalFhocp(
+      problems::local_fhocp_data(flight.scenario, i, flight.t(), flight.states[i],
+                                 [&](int j) -> const std::vector<Eigen::Vector2d>& {
+                                   return flight.information.known(i, j).track;
+                                 }));
+}
+
+TriggerContext AgentController::trigger_context(const FlightState& flight, int i,
+                                                const Eigen::VectorXd& held,
+                                                double predicted) const {
+  const problems::Scenario& scenario = flight.scenario;
+  const auto& me = scenario.agents[i];
+  const InformationExchange& info = flight.information;
+  TriggerContext ctx;
+  ctx.instant = flight.instant;
+  ctx.delta = scenario.timing.update_period;
+  ctx.t = flight.instant * ctx.delta;
+  ctx.horizon = scenario.timing.prediction_horizon;
+  ctx.last_solve_time = flight.plans[i].start_time;
+  ctx.state = flight.states[i];
+  ctx.planned_control = {held[0], held[1]};
+  ctx.limits = scenario.limits;
+  Eigen::Vector2d sum(ctx.state.px, ctx.state.py);
+  for (int g = 0; g < scenario.num_agents(); ++g) {
+    if (g == i) continue;
+    const auto& s = info.known(i, g).estimate.state;
+    sum += Eigen::Vector2d(s.px, s.py);
+    // What i knows of g was sent hops(i, g) periods ago, or at t_0 if nothing has arrived yet.
+    const double age = std::min(info.hops(i, g), flight.instant) * ctx.delta;
+    ctx.oldest_information_age = std::max(ctx.oldest_information_age, age);
+  }
+  ctx.estimated_centroid = sum / scenario.num_agents();
+  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
+    const auto& s = info.known(i, me.neighbors[k]).estimate.state;
+    ctx.neighbor_positions.emplace_back(s.px, s.py);
+    ctx.neighbor_offsets.push_back(me.offsets[k]);
+  }
+  ctx.reference = scenario.reference.position(ctx.t);
+  ctx.zones = scenario.zones;
+  ctx.predicted_cost = predicted;
+  ctx.cost_history = flight.costs[i];
+  return ctx;
+}
+
+StepRecord AgentController::decide_agent(FlightState& flight, int i) {
+  const problems::Scenario& scenario = flight.scenario;
+  const int c = flight.instant;
+  const double delta = scenario.timing.update_period;
+  const double t = flight.t();
+  StepRecord rec;
+  rec.t = t;
+  rec.state = flight.states[i];
+  const problems::LocalFhocp problem = local_problem(flight, i);
+  const Eigen::VectorXd held = shift_and_hold(flight.plans[i], t, delta);  // (19)
+  const double predicted = problem.cost(held);
+
+  // Algorithm 2, line 4: everyone solves at t_0; then the policy decides (always, for
+  // Algorithm 1).
+  TriggerDecision decision{true, "initial", {"initial"}};
+  if (c > 0) {
+    // The time-triggered policy needs no context: skip building one.
+    decision = policy_.always() ? policy_.decide(TriggerContext{})
+                                : policy_.decide(trigger_context(flight, i, held, predicted));
+  }
+  rec.fired = decision.fired;
+  rec.trigger = decision.first;
+  rec.cost = predicted;
+  if (decision.solve) {
+    solvers::SolveRequest request;
+    request.starts = {held};  // warm start: the shifted previous plan
+    request.seed =
+        solvers::stream_seed(seed_, static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(c));
+    const solvers::Result result = solvers_[i]->solve(problem, request);
+    if (on_local_solve_) on_local_solve_({i, c, t, rec.trigger, problem, request, result});
+    record_solve(rec, result);
+    if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {
+      flight.plans[i] = {t, result.x};
+      rec.cost = result.cost;
+    }  // else: keep flying the shifted plan; the record says why
+  }
+  flight.costs[i].push_back(rec.cost);
+  return rec;
+}
+
+}  // namespace etdmpc::mpc

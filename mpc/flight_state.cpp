@@ -1,0 +1,15 @@
+#include "mpc/flight_state.hpp"
+
+namespace etdmpc::mpc {
+
+FlightState::FlightState(const problems::Scenario& flown)
+    : scenario(flown),
+      plans(static_cast<std::size_t>(flown.num_agents()),
+            Plan{0.0, problems::zero_plan(flown.timing.intervals())}),  // Algorithm 1, line 4
+      costs(static_cast<std::size_t>(flown.num_agents())),
+      information(flown) {
+  states.reserve(static_cast<std::size_t>(flown.num_agents()));
+  for (const auto& agent : flown.agents) states.push_back(agent.initial_state);
+}
+
+}  // namespace etdmpc::mpc

@@ -1,0 +1,179 @@
+#include "mpc/run_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/json_reader.hpp"
+
+namespace etdmpc::mpc {
+namespace {
+
+using nlohmann::json;
+
+ErrorSummary error_summary(const std::vector<double>& t, const std::vector<double>& e,
+                           double steady_after) {
+  ErrorSummary s;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    // The same instant as steady_after even when t_c = c * delta rounds a hair below it.
+    if (t[k] >= steady_after - 1e-9) s.max_steady = std::max(s.max_steady.value_or(0.0), e[k]);
+  }
+  s.final = e.empty() ? 0.0 : e.back();
+  return s;
+}
+
+json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+std::optional<double> optional_number(const json& value, const std::string& path) {
+  if (value.is_null()) return std::nullopt;
+  return expect_finite_number(value, path);
+}
+
+json error_json(const ErrorSummary& e) {
+  return {{"max_steady", optional_json(e.max_steady)}, {"final", e.final}};
+}
+
+ErrorSummary error_from_json(const json& value, const std::string& path) {
+  JsonObjectReader r(value, path);
+  ErrorSummary e;
+  e.max_steady = optional_number(r.value("max_steady"), join_path(path, "max_steady"));
+  e.final = r.number("final");
+  r.finish();
+  return e;
+}
+
+std::vector<int> int_list(const json& value, const std::string& path) {
+  std::vector<int> out;
+  const json& array = expect_array(value, path);
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    out.push_back(static_cast<int>(expect_integer(array[k], index_path(path, k))));
+  }
+  return out;
+}
+
+}  // namespace
+
+FormationErrors formation_errors(const problems::Scenario& scenario, const ClosedLoopResult& run) {
+  FormationErrors f;
+  const std::size_t instants = run.steps.empty() ? 0 : run.steps.front().size();
+  const auto edges = scenario.edges();
+  for (std::size_t c = 0; c < instants; ++c) {
+    const double t = run.steps.front()[c].t;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (const auto& agent : run.steps)
+      centroid += Eigen::Vector2d(agent[c].state.px, agent[c].state.py);
+    centroid /= static_cast<double>(run.steps.size());
+    double pair = 0.0;
+    for (const auto& [i, j] : edges) {
+      const auto& zi = run.steps[i][c].state;
+      const auto& zj = run.steps[j][c].state;
+      const Eigen::Vector2d desired = scenario.slots[i] - scenario.slots[j];  // p_ij^d
+      pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
+    }
+    f.t.push_back(t);
+    f.centroid.push_back((centroid - scenario.reference.position(t)).norm());
+    f.pairwise.push_back(pair);
+  }
+  return f;
+}
+
+std::int64_t RunSummary::total_solves() const {
+  std::int64_t total = 0;
+  for (int s : solves) total += s;
+  return total;
+}
+
+std::optional<double> RunSummary::least_zone_clearance() const {
+  std::optional<double> least;
+  for (const auto& c : min_zone_clearance_m) {
+    if (c) least = std::min(least.value_or(*c), *c);
+  }
+  return least;
+}
+
+RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult& run) {
+  RunSummary s;
+  const std::size_t n = run.steps.size();
+  s.instants_by_agents_solving.assign(n + 1, 0);
+  std::vector<int> solving_per_instant(run.steps.empty() ? 0 : run.steps.front().size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    int count = 0;
+    for (std::size_t c = 0; c < run.steps[i].size(); ++c) {
+      const StepRecord& step = run.steps[i][c];
+      if (!step.solved()) continue;
+      ++count;
+      ++solving_per_instant[c];
+      auto& row = s.solves_by_condition[step.trigger];
+      row.resize(n, 0);
+      ++row[i];
+      s.solver_seconds += step.solver_seconds;
+      s.evaluations += step.evaluations;
+      s.failed_solves += !step.solved_usably();
+    }
+    s.solves.push_back(count);
+  }
+  for (int k : solving_per_instant) ++s.instants_by_agents_solving[static_cast<std::size_t>(k)];
+  s.messages = run.messages;
+  s.steady_after_s = scenario.metrics.steady_after;
+  const FormationErrors errors = formation_errors(scenario, run);
+  s.centroid_error_m = error_summary(errors.t, errors.centroid, s.steady_after_s);
+  s.pairwise_error_m = error_summary(errors.t, errors.pairwise, s.steady_after_s);
+  for (double c : run.min_zone_clearance) {
+    s.min_zone_clearance_m.push_back(std::isfinite(c) ? std::optional<double>(c) : std::nullopt);
+  }
+  s.wall_seconds = run.wall_seconds;
+  return s;
+}
+
+json RunSummary::to_json() const {
+  json clearance = json::array();
+  for (const auto& c : min_zone_clearance_m) clearance.push_back(optional_json(c));
+  return {{"solves", solves},
+          {"solves_by_condition", solves_by_condition},
+          {"instants_by_agents_solving", instants_by_agents_solving},
+          {"failed_solves", failed_solves},
+          {"messages", messages},
+          {"steady_after_s", steady_after_s},
+          {"centroid_error_m", error_json(centroid_error_m)},
+          {"pairwise_error_m", error_json(pairwise_error_m)},
+          {"min_zone_clearance_m", clearance},
+          {"solver_seconds", solver_seconds},
+          {"evaluations", evaluations},
+          {"wall_seconds", wall_seconds}};
+}
+
+RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
+  JsonObjectReader r(summary, path);
+  RunSummary s;
+  s.solves = int_list(r.value("solves"), join_path(path, "solves"));
+  {
+    const std::string p = join_path(path, "solves_by_condition");
+    const json& table = r.value("solves_by_condition");
+    if (!table.is_object()) throw InputError(p, "expected an object, got " + describe_type(table));
+    for (const auto& [name, row] : table.items()) {
+      s.solves_by_condition[name] = int_list(row, join_path(p, name));
+    }
+  }
+  s.instants_by_agents_solving = int_list(r.value("instants_by_agents_solving"),
+                                          join_path(path, "instants_by_agents_solving"));
+  s.failed_solves = r.integer("failed_solves");
+  s.messages = r.integer("messages");
+  s.steady_after_s = r.number("steady_after_s");
+  s.centroid_error_m =
+      error_from_json(r.value("centroid_error_m"), join_path(path, "centroid_error_m"));
+  s.pairwise_error_m =
+      error_from_json(r.value("pairwise_error_m"), join_path(path, "pairwise_error_m"));
+  {
+    const std::string p = join_path(path, "min_zone_clearance_m");
+    const json& array = expect_array(r.value("min_zone_clearance_m"), p);
+    for (std::size_t k = 0; k < array.size(); ++k) {
+      s.min_zone_clearance_m.push_back(optional_number(array[k], index_path(p, k)));
+    }
+  }
+  s.solver_seconds = r.number("solver_seconds");
+  s.evaluations = r.integer("evaluations");
+  s.wall_seconds = r.number("wall_seconds");
+  r.finish();
+  return s;
+}
+
+}  // namespace etdmpc::mpc

@@ -1,0 +1,66 @@
+#pragma once
+// The summary of a flight: solves (per agent, per condition, per instant), messages, formation
+// errors over the flight's steady window and at its end, the least zone clearance of every UAV on
+// the plant, and the solver's effort. A typed struct that studies and benchmarks read directly;
+// JSON is written (and read back) at the edge, in the run record's "summary" block.
+//
+// The steady window is the part of the flight from the scenario's metrics.steady_after_s (40 s
+// for the paper's examples, where Section IV sees the formation settle "before about 18 s" to
+// "40 s") to its end. A flight that never reaches the window has no steady value: the field is
+// empty (null in JSON), never 0.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mpc/closed_loop.hpp"
+#include "problems/scenario.hpp"
+
+namespace etdmpc::mpc {
+
+/// Formation errors along the flight, from the recorded true states at each update instant.
+struct FormationErrors {
+  std::vector<double> t;         ///< instants, s
+  std::vector<double> centroid;  ///< ||(1/N) sum p_i - p_O^d|| per instant, m
+  std::vector<double> pairwise;  ///< max over edges (i,j) of ||p_i - p_j - p_ij^d|| per instant, m
+};
+FormationErrors formation_errors(const problems::Scenario& scenario, const ClosedLoopResult& run);
+
+/// One error's reading over the flight.
+struct ErrorSummary {
+  std::optional<double> max_steady;  ///< the largest value in the steady window; empty if none
+  double final = 0.0;                ///< at the last update instant
+};
+
+struct RunSummary {
+  std::vector<int> solves;  ///< per agent
+  /// Per deciding condition ("initial", "always", "E4", ...): solves per agent.
+  std::map<std::string, std::vector<int>> solves_by_condition;
+  /// [k]: instants at which exactly k agents solved (E4's synchronisation shows here).
+  std::vector<int> instants_by_agents_solving;
+  std::int64_t failed_solves = 0;  ///< solves whose answer was not usable
+  std::int64_t messages = 0;
+  double steady_after_s = 40.0;  ///< the steady window starts here (the scenario's metrics)
+  ErrorSummary centroid_error_m;
+  ErrorSummary pairwise_error_m;
+  /// Per agent, over every plant sub-step; empty for a scenario without zones.
+  std::vector<std::optional<double>> min_zone_clearance_m;
+  double solver_seconds = 0.0;
+  std::int64_t evaluations = 0;
+  double wall_seconds = 0.0;
+
+  std::int64_t total_solves() const;
+  /// The least clearance over every agent; empty without zones.
+  std::optional<double> least_zone_clearance() const;
+
+  nlohmann::json to_json() const;
+  /// Reads a summary written by to_json (schema etdmpc.run/2). Throws InputError naming the field.
+  static RunSummary from_json(const nlohmann::json& summary, const std::string& path = "summary");
+};
+
+RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult& run);
+
+}  // namespace etdmpc::mpc
