@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::apps {
@@ -17,7 +18,7 @@ nlohmann::json json_argument(const std::string& text, const std::string& option)
 nlohmann::json load_scenario_document(const std::string& file,
                                       const std::vector<std::string>& overrides) {
   nlohmann::json document = read_json_file(file);
-  for (const std::string& assignment : overrides) problems::apply_override(document, assignment);
+  for (const std::string& assignment : overrides) apply_override(document, assignment);
   return document;
 }
 

@@ -8,6 +8,7 @@
 #include "apps/cli_support.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/fhocp_capture.hpp"
 #include "mpc/run_record.hpp"
@@ -39,7 +40,7 @@ void run(const RunOptions& o) {
       throw InputError(o.file + ": " + e.path(), e.reason() + " (from --variant)");
     }
   }
-  for (const auto& assignment : o.overrides) problems::apply_override(document, assignment);
+  for (const auto& assignment : o.overrides) apply_override(document, assignment);
   // Flags are overrides of the scenario's own fields, so the record's scenario says what ran.
   if (!o.controller.empty()) document["controller"] = o.controller;
   if (!o.trigger.empty()) document["trigger"] = json_argument(o.trigger, "--trigger");

@@ -20,6 +20,7 @@
 
 #include "bench/compare.hpp"
 #include "bench/study_spec.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
@@ -120,7 +121,7 @@ void append_line(const std::string& path, const std::string& line) {
 
 problems::Scenario closed_loop_scenario(const SweepSpec& spec) {
   json document = read_json_file(spec.scenario);
-  problems::apply_overrides(document, spec.overrides, "closed_loop.set");
+  apply_overrides(document, spec.overrides, "closed_loop.set");
   problems::Scenario s = problems::scenario_from_json(document);
   return spec.variant.empty() ? s : problems::scenario_variant(s, spec.variant);
 }

@@ -1,3 +1,3 @@
 etdmpc_library(common
-  SOURCES did_you_mean.cpp json_reader.cpp atomic_file.cpp
+  SOURCES did_you_mean.cpp json_reader.cpp json_path.cpp atomic_file.cpp
   DEPS nlohmann_json::nlohmann_json)

@@ -6,10 +6,10 @@
 #include <map>
 #include <optional>
 #include <queue>
-#include <regex>
 #include <sstream>
 
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::problems {
@@ -429,38 +429,6 @@ json read_variants(const json& document, const json& value) {
   return array;
 }
 
-// Sets the value at "agents[0].state.v" (keys separated by '.', [n] indexes an array).
-void assign(json& document, const std::string& target, json value, const std::string& error_path,
-            const std::string& what) {
-  auto bad = [&](const auto&... why) { fail(error_path, "override \"", what, "\": ", why...); };
-  static const std::regex kPath(R"([^.\[\]]+(\[\d{1,9}\])*(\.[^.\[\]]+(\[\d{1,9}\])*)*)");
-  static const std::regex kToken(R"([^.\[\]]+|\[\d+\])");
-  if (!std::regex_match(target, kPath)) bad("malformed path; expected e.g. agents[0].state.v");
-  const std::vector<std::string> tokens(
-      std::sregex_token_iterator(target.begin(), target.end(), kToken), {});
-  json* node = &document;
-  std::string walked;
-  for (std::size_t k = 0; k < tokens.size(); ++k) {
-    const std::string where = walked.empty() ? "the document" : walked;
-    if (tokens[k][0] != '[') {
-      if (!node->is_object()) bad(where, " is ", describe_type(*node), ", not an object");
-      walked = join_path(walked, tokens[k]);
-      // Only the last key may be missing: it is created, and checked when the document is read.
-      if (k + 1 < tokens.size() && !node->contains(tokens[k])) bad(walked, " does not exist");
-      node = &(*node)[tokens[k]];
-    } else {
-      const std::size_t index = std::stoul(tokens[k].substr(1));
-      if (!node->is_array()) bad(where, " is ", describe_type(*node), ", not an array");
-      if (index >= node->size()) {
-        bad("index ", index, " is out of range; ", where, " has ", node->size(), " element(s)");
-      }
-      walked = index_path(walked, index);
-      node = &(*node)[index];
-    }
-  }
-  *node = std::move(value);
-}
-
 }  // namespace
 
 int Timing::intervals() const {
@@ -595,25 +563,6 @@ Scenario scenario_variant(const Scenario& scenario, const std::string& variant_n
   }
   fail("variants", "no variant named \"", variant_name, "\"", suggest(variant_name, names),
        " Known: ", names.empty() ? "(none)" : join(names));
-}
-
-void apply_override(json& document, const std::string& assignment) {
-  const std::size_t equals = assignment.find('=');
-  if (equals == std::string::npos) {
-    fail(assignment, "override \"", assignment, "\" has no '='; expected path=value, e.g. a.b=1");
-  }
-  const std::string target = assignment.substr(0, equals), text = assignment.substr(equals + 1);
-  // A value that is not JSON is taken as a string, so that controller=distributed works.
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
-  assign(document, target, std::move(value), target, assignment);
-}
-
-void apply_overrides(json& document, const json& set, const std::string& path) {
-  if (!set.is_object()) {
-    fail(path, "expected an object mapping override paths to values, got ", describe_type(set));
-  }
-  for (const auto& [target, value] : set.items()) assign(document, target, value, path, target);
 }
 
 }  // namespace etdmpc::problems

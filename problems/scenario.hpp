@@ -113,13 +113,7 @@ nlohmann::json to_json(const Scenario& scenario);
 /// InputError at "variants" for an unknown name, suggesting the nearest.
 Scenario scenario_variant(const Scenario& scenario, const std::string& variant_name);
 
-/// Applies one "path=value" override to a scenario document before it is read, e.g.
-/// "weights.gamma=0", "trigger.eps_o=40", "agents[0].state.v=140". The value is parsed as JSON
-/// (a bare word that is not JSON is taken as a string). Throws InputError for a malformed
-/// override or a path through a missing container.
-void apply_override(nlohmann::json& document, const std::string& assignment);
-/// Applies a {"path": value, ...} object of overrides (the "set" of a variant), in key order;
-/// errors are reported at `path` (where the set sits, e.g. "variants[1].set").
-void apply_overrides(nlohmann::json& document, const nlohmann::json& set, const std::string& path);
+// Overrides of a scenario document before it is read ("weights.gamma=0", a variant's "set"):
+// common/json_path.hpp.
 
 }  // namespace etdmpc::problems

@@ -9,7 +9,8 @@ function(etdmpc_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-etdmpc_test(common_test SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp
+etdmpc_test(common_test
+  SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp common/json_path_test.cpp
   LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp

@@ -36,6 +36,13 @@ check "malformed message" grep -q 'malformed JSON' "$work/err"
 "$etdmpc" validate "$ex1" --set 'agents[1].state.v=300' 2>"$work/err"; rc=$?
 check "airspeed exit code" test "$rc" = 2
 check "airspeed names the field" grep -q 'agents\[1\].state.v' "$work/err"
+# A 30 000-character --set path: refused like any bad override (it once overflowed the stack).
+long_path=$(printf 'a%.0s' $(seq 30000))
+"$etdmpc" validate "$ex1" --set "$long_path=1" 2>"$work/err"; rc=$?
+check "long --set path exit code" test "$rc" = 2
+check "long --set path one line" test "$(wc -l < "$work/err")" = 1
+check "long --set path says why" grep -q 'the path has 30000 characters; expected at most 1000' \
+  "$work/err"
 
 # solve: the JSON result, and the default PSO improves on the zero plan.
 "$etdmpc" solve "$ex1" --agent 1 > "$work/solve.json"; rc=$?

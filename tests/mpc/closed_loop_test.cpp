@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/run_record.hpp"
 #include "solvers/registry.hpp"
@@ -16,7 +17,7 @@ using nlohmann::json;
 problems::Scenario example1(const std::vector<std::string>& overrides) {
   json document =
       read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
-  for (const auto& o : overrides) problems::apply_override(document, o);
+  for (const auto& o : overrides) apply_override(document, o);
   return problems::scenario_from_json(document);
 }
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::mpc {
@@ -18,7 +19,7 @@ using nlohmann::json;
 problems::Scenario example(int number, const std::vector<std::string>& overrides) {
   json document = read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-" +
                                  std::to_string(number) + ".json");
-  for (const auto& o : overrides) problems::apply_override(document, o);
+  for (const auto& o : overrides) apply_override(document, o);
   return problems::scenario_from_json(document);
 }
 

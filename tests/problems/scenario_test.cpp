@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 
 namespace {
@@ -48,7 +49,7 @@ void expect_error(const json& document, const std::string& path,
 }
 
 json with(json document, const std::string& assignment) {
-  pr::apply_override(document, assignment);
+  etdmpc::apply_override(document, assignment);
   return document;
 }
 
@@ -456,74 +457,21 @@ TEST(ScenarioValidation, Variants) {
   expect_error(with(base, "variants={}"), "variants", {"expected an array"});
 }
 
-// --- apply_override ---------------------------------------------------------------------------
+// --- overrides (common/json_path.hpp) reach the reader ----------------------------------------
 
-TEST(ScenarioOverride, SetsNumbersStringsAndObjects) {
+TEST(ScenarioOverride, OverriddenFieldsAreReadAndCreatedKeysChecked) {
   json d = example_document(1);
-  pr::apply_override(d, "weights.gamma=0");
-  EXPECT_EQ(d["weights"]["gamma"], 0);
-  pr::apply_override(d, "controller=distributed");  // not JSON: taken as a string
-  EXPECT_EQ(d["controller"], "distributed");
-  pr::apply_override(d, "agents[0].state.v=140");
-  EXPECT_EQ(d["agents"][0]["state"]["v"], 140);
-  pr::apply_override(d, "trigger={\"policy\": \"always\"}");
-  EXPECT_EQ(d["trigger"], json({{"policy", "always"}}));
-  pr::apply_override(d, "description=a=b");  // split at the first '='
-  EXPECT_EQ(d["description"], "a=b");
-  pr::apply_override(d, "trigger.eps_o=40");  // a missing last key is created
-  EXPECT_EQ(d["trigger"]["eps_o"], 40);
+  d = with(d, "weights.gamma=0");
+  d = with(d, "controller=distributed");  // not JSON: taken as a string
+  d = with(d, "agents[0].state.v=140");
+  d = with(d, "trigger.eps_o=40");  // a missing last key is created
   const pr::Scenario s = pr::scenario_from_json(d);
   EXPECT_DOUBLE_EQ(s.weights.gamma, 0);
   EXPECT_DOUBLE_EQ(s.agents[0].initial_state.v, 140);
   EXPECT_EQ(s.controller, "distributed");
+  EXPECT_EQ(s.trigger["eps_o"], 40);
   // A created key that the reader does not know is reported with a suggestion.
   expect_error(with(d, "weights.alpah=1"), "weights.alpah", {"did you mean \"alpha\""});
-}
-
-TEST(ScenarioOverride, BadOverridesNameTheOverride) {
-  const json base = example_document(1);
-  auto error = [&](const std::string& assignment) {
-    json d = base;
-    try {
-      pr::apply_override(d, assignment);
-    } catch (const InputError& e) {
-      EXPECT_EQ(d, base) << "a failed override changed the document";
-      return e;
-    }
-    ADD_FAILURE() << "no InputError for " << assignment;
-    return InputError("", "");
-  };
-  auto expect = [&](const std::string& assignment, const std::string& path,
-                    const std::string& words) {
-    const InputError e = error(assignment);
-    EXPECT_EQ(e.path(), path) << e.what();
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  };
-  expect("weights.gamma", "weights.gamma", "no '='");
-  expect("agents[5].state.v=1", "agents[5].state.v", "index 5 is out of range; agents has 3");
-  expect("zones[0].d_safe=1", "zones[0].d_safe", "zones does not exist");
-  expect("foo.bar=1", "foo.bar", "foo does not exist");
-  expect("name.x=1", "name.x", "name is a string, not an object");
-  expect("weights[0]=1", "weights[0]", "weights is an object, not an array");
-  expect("agents[x].id=1", "agents[x].id", "malformed path");
-  expect("weights..gamma=1", "weights..gamma", "malformed path");
-  expect("=1", "", "malformed path");
-  try {
-    json d = base;
-    pr::apply_overrides(d, json::array(), "variants[0].set");
-    ADD_FAILURE() << "no error for a non-object set";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.path(), "variants[0].set");
-  }
-}
-
-TEST(ScenarioOverride, ApplyOverridesAppliesEveryEntry) {
-  json d = example_document(1);
-  pr::apply_overrides(d, {{"trigger.eps_o", 40}, {"zones", json::array()}, {"seed", 7}},
-                      "variants[0].set");
-  EXPECT_EQ(d["trigger"]["eps_o"], 40);
-  EXPECT_EQ(d["zones"], json::array());
-  EXPECT_EQ(d["seed"], 7);
 }
 
 }  // namespace
