@@ -11,15 +11,16 @@
 #include <sstream>
 
 #include "bench/machine_info.hpp"
-#include "common/atomic_file.hpp"
+#include "bench/statistics.hpp"
 #include "bench/study_spec.hpp"
+#include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
 #include "problems/fhocp_file.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/traced_problem.hpp"
 
 namespace etdmpc::bench {
@@ -122,35 +123,26 @@ std::pair<std::int64_t, double> time_to_target(const RunOutcome& run, double ref
   return {-1, kNaN};
 }
 
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-
-double median(std::vector<double> v) { return percentile(std::move(v), 50.0); }
-
-/// COCO's expected running time over a set of runs, per target: (sum over runs of the effort up
-/// to the target, or of the whole run if it never got there) / (runs that got there).
-json expected_running_time(const std::vector<const RunOutcome*>& runs,
-                           const std::vector<double>& references,
-                           const std::vector<double>& targets) {
+/// Per target, COCO's expected running time over a set of runs, in evaluations and in seconds
+/// (bench/statistics.hpp), and how many of the runs reached the target.
+json runtime_to_target(const std::vector<const RunOutcome*>& runs,
+                       const std::vector<double>& references, const std::vector<double>& targets) {
   json out = json::array();
   for (double target : targets) {
-    double evaluations = 0.0, seconds = 0.0;
+    std::vector<RunEffort> evaluations, seconds;
     int reached = 0;
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const auto [e, s] = time_to_target(*runs[k], references[k], target);
-      if (e >= 0) {
-        ++reached;
-        evaluations += static_cast<double>(e);
-        seconds += s;
-      } else {
-        evaluations += static_cast<double>(runs[k]->evaluations);
-        seconds += runs[k]->seconds;
-      }
+      const bool got_there = e >= 0;
+      reached += got_there;
+      evaluations.push_back({static_cast<double>(got_there ? e : runs[k]->evaluations), got_there});
+      seconds.push_back({got_there ? s : runs[k]->seconds, got_there});
     }
     out.push_back({{"target", target},
                    {"reached", reached},
                    {"runs", runs.size()},
-                   {"ert_evaluations", reached > 0 ? json(evaluations / reached) : json(nullptr)},
-                   {"ert_seconds", reached > 0 ? json(seconds / reached) : json(nullptr)}});
+                   {"ert_evaluations", number_or_null(expected_running_time(evaluations))},
+                   {"ert_seconds", number_or_null(expected_running_time(seconds))}});
   }
   return out;
 }
@@ -249,14 +241,6 @@ json closed_loop_part(const CompareSpec& spec, const CompareOptions& options) {
 }
 
 }  // namespace
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return kNaN;
-  std::sort(values.begin(), values.end());
-  const double rank = std::ceil(p / 100.0 * static_cast<double>(values.size()));
-  const auto index = static_cast<std::size_t>(std::clamp(rank, 1.0, double(values.size()))) - 1;
-  return values[index];
-}
 
 CompareSpec read_compare_spec(const std::string& file) {
   const json document = read_json_file(file);
@@ -406,7 +390,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p50", percentile(seconds, 50)},
            {"seconds_p95", percentile(seconds, 95)},
            {"seconds_p99", percentile(seconds, 99)},
-           {"runtime_to_target", expected_running_time(runs, refs, spec.targets)},
+           {"runtime_to_target", runtime_to_target(runs, refs, spec.targets)},
            {"runs", runs_json(outcomes[b][p], spec.seeds, reference[p], spec.targets)},
            {"statuses", [&] {
               json s = json::object();
@@ -427,7 +411,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p50", percentile(all_seconds, 50)},
            {"seconds_p95", percentile(all_seconds, 95)},
            {"seconds_p99", percentile(all_seconds, 99)},
-           {"runtime_to_target", expected_running_time(all_runs, all_references, spec.targets)}}},
+           {"runtime_to_target", runtime_to_target(all_runs, all_references, spec.targets)}}},
          {"problems", per_problem}});
   }
 

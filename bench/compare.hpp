@@ -67,7 +67,4 @@ int update_best_known(const nlohmann::json& result);
 /// The per-backend table (and the closed-loop table) as text.
 std::string format_compare_tables(const nlohmann::json& result);
 
-/// Nearest-rank percentile (p in [0, 100]) of unsorted values; NaN when empty.
-double percentile(std::vector<double> values, double p);
-
 }  // namespace etdmpc::bench

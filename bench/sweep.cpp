@@ -18,7 +18,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include "bench/compare.hpp"
+#include "bench/statistics.hpp"
 #include "bench/study_spec.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
@@ -77,10 +77,6 @@ std::vector<T> read_axis(JsonObjectReader& grid, std::string_view key, std::vect
   }
   return out;
 }
-
-double median(std::vector<double> v) { return percentile(std::move(v), 50.0); }
-
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 /// Reads a JSONL file into complete lines; `torn_at` gets the byte offset of a torn last line
 /// (no newline, or not JSON), or -1.

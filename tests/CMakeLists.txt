@@ -29,7 +29,8 @@ etdmpc_test(mpc_test
           mpc/closed_loop_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
-etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp
+etdmpc_test(bench_test
+  SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).

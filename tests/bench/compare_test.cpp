@@ -3,7 +3,6 @@
 // written back only on request).
 #include "bench/compare.hpp"
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -66,14 +65,6 @@ class CompareStudy : public ::testing::Test {
 
   fs::path dir_;
 };
-
-TEST(Percentile, NearestRank) {
-  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 50), 3);
-  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 95), 5);
-  EXPECT_EQ(percentile({5, 1, 4, 2, 3}, 0), 1);
-  EXPECT_EQ(percentile({7}, 99), 7);
-  EXPECT_TRUE(std::isnan(percentile({}, 50)));
-}
 
 TEST_F(CompareStudy, ResultHasEveryMeasureAndHonestGaps) {
   const CompareSpec spec = read_compare_spec(write_spec(small_spec()));

@@ -1,0 +1,33 @@
+#include "bench/statistics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace etdmpc::bench {
+
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(values.size()));
+  const auto index = static_cast<std::size_t>(std::clamp(rank, 1.0, double(values.size()))) - 1;
+  return values[index];
+}
+
+double median(std::vector<double> values) { return percentile(std::move(values), 50.0); }
+
+double expected_running_time(const std::vector<RunEffort>& runs) {
+  double effort = 0.0;
+  int reached = 0;
+  for (const RunEffort& run : runs) {
+    effort += run.effort;
+    reached += run.reached;
+  }
+  return reached > 0 ? effort / reached : std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+}  // namespace etdmpc::bench
