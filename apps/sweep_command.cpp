@@ -8,6 +8,7 @@
 
 #include "apps/cli_support.hpp"
 #include "bench/sweep.hpp"
+#include "bench/sweep_summary.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 

@@ -1,6 +1,6 @@
 etdmpc_library(studies
-  SOURCES reproduction.cpp compare.cpp sweep.cpp scale.cpp study_spec.cpp statistics.cpp
-          machine_info.cpp
+  SOURCES reproduction.cpp compare.cpp sweep.cpp sweep_summary.cpp cell_store.cpp scale.cpp
+          study_spec.cpp statistics.cpp machine_info.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 
 # Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write

@@ -8,19 +8,22 @@
 //   (b) in closed loop on a scenario (Example 1, event-triggered): solves, formation errors after
 //       40 s and solver seconds, medians over seeds, and whether the errors stay within the
 //       thresholds.
-// Output is JSON Lines, one line per finished cell, appended, flushed and fsync'ed: rerunning the
-// same command skips the cells already in the file (a run killed at any moment loses at most the
-// cell in progress; a torn last line is cut off), and never writes a cell twice. `--shard i/K`
-// runs the cells with index % K == i; `etdmpc merge` joins shard files, refusing mismatched specs
-// and overlapping cells. The summary names the compromise (the cheapest cell, fewest evaluations
-// per solve, whose median gap is within the tolerance and whose closed-loop errors are within the
-// thresholds) and the quality/time Pareto front. Format: docs/sweep-format.md.
+// Output is JSON Lines, one line per finished cell, kept in a CellStore (bench/cell_store.hpp):
+// rerunning the same command skips the cells already in the file (a run killed at any moment
+// loses at most the cell in progress; a torn last line is cut off), and never writes a cell
+// twice. `--shard i/K` runs the cells with index % K == i; `etdmpc merge` joins shard files,
+// refusing mismatched specs and overlapping cells. The summary (bench/sweep_summary.hpp) names
+// the compromise and the quality/time Pareto front. Format: docs/sweep-format.md.
+//
+// Here: the spec and its grid, the measurement of one cell, and the run over a shard's cells.
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "bench/cell_store.hpp"
 
 namespace etdmpc::bench {
 
@@ -40,7 +43,7 @@ struct PsoCell {
 struct SweepSpec {
   std::string name;
   std::string description;
-  std::string problems_dir;  ///< resolved against the spec's folder; "" = no library part
+  std::string problems_dir;    ///< resolved against the spec's folder; "" = no library part
   std::vector<PsoCell> cells;  ///< the grid in a fixed order (particles outermost)
   std::vector<std::uint64_t> seeds;
   std::string scenario;  ///< closed-loop scenario file; "" = no closed-loop part
@@ -54,20 +57,19 @@ struct SweepSpec {
   nlohmann::json canonical;
 };
 
+/// The schema of the cells file's lines.
+inline constexpr const char* kSweepSchema = "etdmpc.sweep/1";
+
 SweepSpec read_sweep_spec(const std::string& file);
 
-/// "i/K" with 0 <= i < K.
-struct Shard {
-  int index = 0;
-  int count = 1;
-  bool contains(int cell) const { return cell % count == index; }
-};
-Shard parse_shard(const std::string& text);
+/// The "spec" block every line carries: name, digest, number of cells, the compromise's
+/// gap_tolerance and thresholds (the summary of merged shards reads them from there).
+nlohmann::json sweep_spec_block(const SweepSpec& spec);
 
 struct SweepOptions {
   Shard shard;
-  int threads = 1;      ///< cells measured at once (each cell single-threaded)
-  int stop_after = 0;   ///< > 0: stop after finishing this many cells (time-limited job slots)
+  int threads = 1;     ///< cells measured at once (each cell single-threaded)
+  int stop_after = 0;  ///< > 0: stop after finishing this many cells (time-limited job slots)
   /// Called after each finished cell with (cells done, cells of this shard, the fraction of this
   /// run's work done): the command prints the progress line. Work is counted in evaluations per
   /// solve (M * NIT), which is what a cell's time is proportional to, so the estimate of the time
@@ -76,8 +78,8 @@ struct SweepOptions {
 };
 
 /// The cells already in `path` (an existing JSONL file of the same spec): their lines. A torn
-/// last line (a run killed mid-write) is cut off the file. Throws InputError when a line comes
-/// from another spec.
+/// last line (a run killed mid-write) is cut off the file when `repair` is set. Throws InputError
+/// when a line comes from another spec.
 std::vector<nlohmann::json> read_finished_cells(const std::string& path, const SweepSpec& spec,
                                                 bool repair);
 
@@ -89,17 +91,8 @@ std::vector<nlohmann::json> run_sweep(const SweepSpec& spec, const std::string& 
 /// Measures one cell (exposed for tests).
 nlohmann::json measure_cell(const SweepSpec& spec, const PsoCell& cell);
 
-/// The summary (schema etdmpc.sweep-summary/1): cells sorted by index, the Pareto front of
-/// (median solve seconds, median gap), the compromise, and which cells are missing.
-nlohmann::json sweep_summary(const SweepSpec& spec, const std::vector<nlohmann::json>& lines);
-/// The same from lines alone (merge): spec fields come from the lines' "spec" block.
-nlohmann::json sweep_summary_from_lines(const std::vector<nlohmann::json>& lines);
-
 /// Joins shard files: every line must carry the same digest, no cell may appear twice.
 /// Throws InputError naming the file and line otherwise.
 std::vector<nlohmann::json> merge_sweep_files(const std::vector<std::string>& files);
-
-/// The front and the compromise as a text table.
-std::string format_sweep_summary(const nlohmann::json& summary);
 
 }  // namespace etdmpc::bench

@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <gtest/gtest.h>
-
+#include "bench/sweep_summary.hpp"
 #include "common/input_error.hpp"
 #include "problems/fhocp_file.hpp"
 
@@ -39,7 +39,8 @@ class Sweep : public ::testing::Test {
         {"closed_loop",
          {{"scenario", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
           {"set", {{"timing.duration_s", 2}}}}}};
-    const std::string file = (dir_ / ("spec-" + std::to_string(first_particles) + ".json")).string();
+    const std::string file =
+        (dir_ / ("spec-" + std::to_string(first_particles) + ".json")).string();
     std::ofstream(file) << document.dump();
     return read_sweep_spec(file);
   }
@@ -165,14 +166,6 @@ TEST_F(Sweep, SummaryNamesTheCheapestCellWithinTheTolerance) {
   }
   EXPECT_EQ(summary.at("compromise"), expected);
   EXPECT_NE(format_sweep_summary(summary).find("Compromise"), std::string::npos);
-}
-
-TEST(SweepShard, ParsesAndRejects) {
-  EXPECT_EQ(parse_shard("2/5").index, 2);
-  EXPECT_EQ(parse_shard("2/5").count, 5);
-  for (const char* bad : {"5/5", "-1/3", "1", "a/b", "1/0", "1/2x"}) {
-    EXPECT_THROW(parse_shard(bad), InputError) << bad;
-  }
 }
 
 }  // namespace
