@@ -14,6 +14,7 @@
 #include "bench/statistics.hpp"
 #include "bench/study_spec.hpp"
 #include "common/atomic_file.hpp"
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
@@ -83,11 +84,13 @@ void read_closed_loop(const json& value, const std::string& path, const std::fil
   if (const json* labels = r.optional("backends")) {
     const std::string p = join_path(path, "backends");
     const json& array = expect_array(*labels, p);
+    std::vector<std::string> known;
+    for (const auto& b : spec.backends) known.push_back(b.label);
     for (std::size_t k = 0; k < array.size(); ++k) {
       const std::string label = expect_string(array[k], index_path(p, k));
-      const bool known = std::any_of(spec.backends.begin(), spec.backends.end(),
-                                     [&](const CompareBackend& b) { return b.label == label; });
-      if (!known) throw InputError(index_path(p, k), "no backend labelled \"" + label + "\"");
+      if (std::find(known.begin(), known.end(), label) == known.end()) {
+        throw InputError(index_path(p, k), unknown_name("backend label", label, known));
+      }
       spec.closed_loop_backends.push_back(label);
     }
   } else {

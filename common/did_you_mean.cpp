@@ -55,7 +55,7 @@ std::string unknown_name(std::string_view what, std::string_view name,
   message += name;
   message += "\"";
   message += did_you_mean(name, known);
-  message += " (known: " + name_list(known) + ")";
+  message += known.empty() ? " (none known)" : " (known: " + name_list(known) + ")";
   return message;
 }
 

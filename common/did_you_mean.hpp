@@ -19,7 +19,8 @@ std::string nearest_name(std::string_view name, const std::vector<std::string>& 
 std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates);
 /// The names joined by ", ".
 std::string name_list(const std::vector<std::string>& names);
-/// "unknown <what> \"<name>\"[; did you mean \"<nearest>\"?] (known: <names>)".
+/// "unknown <what> \"<name>\"[; did you mean \"<nearest>\"?] (known: <names>)", or with
+/// "(none known)" when there are no names.
 std::string unknown_name(std::string_view what, std::string_view name,
                          const std::vector<std::string>& known);
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::problems {
@@ -114,11 +115,8 @@ ReferenceTrajectory reference_from_json(const json& value, const std::string& pa
     reader.finish();
     return ReferenceTrajectory::polyline(read_waypoints(reader));
   }
-  const std::string suggestion = nearest_name(type, {"line", "polyline"});
   throw InputError(join_path(path, "type"),
-                   "unknown reference type \"" + type + "\"" +
-                       (suggestion.empty() ? "" : "; did you mean \"" + suggestion + "\"?") +
-                       " Expected \"line\" or \"polyline\"");
+                   unknown_name("reference type", type, {"line", "polyline"}));
 }
 
 }  // namespace etdmpc::problems

@@ -8,6 +8,7 @@
 #include <queue>
 #include <sstream>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
@@ -46,8 +47,7 @@ std::string join(const std::vector<T>& items) {
 }
 
 std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
-  const std::string nearest = nearest_name(name, candidates);
-  return nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?";
+  return did_you_mean(name, candidates);
 }
 
 // Opens an object and rejects unknown fields before anything is read, so that a misspelt field
@@ -142,9 +142,7 @@ ZoneModel read_zone_model(JsonObjectReader& top) {
   for (ZoneModel m : {ZoneModel::kPaperPenalty, ZoneModel::kClearanceConstraint}) {
     if (name == to_string(m)) return m;
   }
-  const std::vector<std::string> known{"paper-penalty", "clearance-constraint"};
-  fail("zone_model", "unknown zone model \"", name, "\"", suggest(name, known),
-       "; expected \"paper-penalty\" (the penalty (28)-(29)) or \"clearance-constraint\"");
+  fail("zone_model", unknown_name("zone model", name, {"paper-penalty", "clearance-constraint"}));
 }
 
 FormationWeights read_weights(const json& value, bool has_zones) {
@@ -561,8 +559,7 @@ Scenario scenario_variant(const Scenario& scenario, const std::string& variant_n
       result.description = variant["description"].get<std::string>();
     return result;
   }
-  fail("variants", "no variant named \"", variant_name, "\"", suggest(variant_name, names),
-       " Known: ", names.empty() ? "(none)" : join(names));
+  fail("variants", unknown_name("variant", variant_name, names));
 }
 
 }  // namespace etdmpc::problems

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 
 namespace etdmpc::problems {
@@ -54,8 +55,7 @@ class Uniform {
 void check_formation(const std::string& formation) {
   static const std::vector<std::string> kFormations{"wedge", "line", "grid", "ring"};
   if (std::find(kFormations.begin(), kFormations.end(), formation) == kFormations.end()) {
-    throw InputError("--formation", cat("unknown formation \"", formation,
-                                        "\"; expected wedge, line, grid or ring"));
+    throw InputError("--formation", unknown_name("formation", formation, kFormations));
   }
 }
 
@@ -79,18 +79,21 @@ Topology parse_topology(const std::string& text, int agents) {
   if (text == "line") return {Topology::Kind::kLine, 0};
   if (text == "ring") return {Topology::Kind::kRing, 0};
   if (text == "complete") return {Topology::Kind::kComplete, 0};
-  const std::string expected =
-      cat("; expected line, ring, complete or knn:K with K a whole number in [1, ", agents - 1,
-          "] (N - 1)");
+  const std::string knn_range = cat("K a whole number in [1, ", agents - 1, "] (N - 1)");
   if (text.rfind("knn:", 0) != 0) {
-    throw InputError("--topology", cat("unknown topology \"", text, "\"", expected));
+    throw InputError("--topology",
+                     cat(unknown_name("topology", text, {"line", "ring", "complete", "knn:K"}),
+                         ", with ", knn_range));
   }
   int k = 0;
   const char* first = text.data() + 4;
   const char* last = text.data() + text.size();
   const auto [end, error] = std::from_chars(first, last, k);
   if (first == last || error != std::errc() || end != last || k < 1 || k > agents - 1) {
-    throw InputError("--topology", cat("\"", text, "\" is not valid", expected));
+    throw InputError(
+        "--topology",
+        cat("\"", text, "\" is not valid; expected line, ring, complete or knn:K with ",
+            knn_range));
   }
   return {Topology::Kind::kKnn, k};
 }

@@ -132,6 +132,15 @@ TEST_F(CompareStudy, BadSpecsNameTheField) {
   spec = small_spec();
   spec["closed_loop"] = {{"runs", json::array()}, {"backends", {"nope"}}};
   EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".closed_loop.backends[0]");
+  spec["closed_loop"]["backends"] = {"pso", "slsq"};
+  try {
+    read_compare_spec(write_spec(spec));
+    ADD_FAILURE() << "an unknown closed-loop backend label was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), (dir_ / "spec.json").string() + ".closed_loop.backends[1]");
+    EXPECT_EQ(e.reason(),
+              "unknown backend label \"slsq\"; did you mean \"slsqp\"? (known: pso, slsqp)");
+  }
   spec = small_spec();
   spec["problems"] = "missing-folder";
   EXPECT_EQ(error_path(spec), (dir_ / "missing-folder").string());

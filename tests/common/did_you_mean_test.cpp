@@ -31,6 +31,7 @@ TEST(DidYouMean, SuggestionAndUnknownNameWording) {
             "unknown backend \"psoo\"; did you mean \"pso\"? (known: ipopt, nlopt, pso)");
   EXPECT_EQ(etdmpc::unknown_name("backend", "xyzzy-unrelated", backends),
             "unknown backend \"xyzzy-unrelated\" (known: ipopt, nlopt, pso)");
+  EXPECT_EQ(etdmpc::unknown_name("variant", "fast", {}), "unknown variant \"fast\" (none known)");
 }
 
 }  // namespace

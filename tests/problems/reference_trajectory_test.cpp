@@ -107,7 +107,9 @@ void expect_error(const json& value, const std::string& path, const std::string&
 TEST(ReferenceTrajectory, JsonErrorsNameTheField) {
   expect_error({{"type", "lin"}, {"start", {0, 0}}, {"velocity", {1, 0}}}, "reference.type",
                "did you mean \"line\"?");
-  expect_error({{"type", "poly-line"}}, "reference.type", "did you mean \"polyline\"?");
+  expect_error({{"type", "poly-line"}}, "reference.type",
+               "unknown reference type \"poly-line\"; did you mean \"polyline\"? (known: line, "
+               "polyline)");
   expect_error({{"start", {0, 0}}}, "reference.type", "missing");
   expect_error({{"type", "line"}, {"start", {0, 0}}, {"velocty", {1, 0}}}, "reference.velocty",
                "did you mean \"velocity\"?");

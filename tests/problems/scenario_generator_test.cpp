@@ -274,10 +274,18 @@ TEST(GeneratorOptions, BadOptionsNameTheFlag) {
   EXPECT_EQ(std::string(error_of(options(1, "wedge", "line")).what()),
             "--agents: expected a whole number >= 2");
   EXPECT_EQ(error_of(options(5, "star", "line")).path(), "--formation");
+  EXPECT_EQ(error_of(options(5, "rng", "line")).reason(),
+            "unknown formation \"rng\"; did you mean \"ring\"? (known: wedge, line, grid, ring)");
   EXPECT_EQ(error_of(options(5, "line", "knn:0")).path(), "--topology");
   EXPECT_EQ(error_of(options(5, "line", "knn:5")).path(), "--topology");  // K > N - 1
   EXPECT_EQ(error_of(options(5, "line", "knn:2x")).path(), "--topology");
   EXPECT_EQ(error_of(options(5, "line", "mesh")).path(), "--topology");
+  EXPECT_EQ(error_of(options(5, "line", "rign")).reason(),
+            "unknown topology \"rign\"; did you mean \"ring\"? (known: line, ring, complete, "
+            "knn:K), with K a whole number in [1, 4] (N - 1)");
+  EXPECT_EQ(error_of(options(5, "line", "knn:5")).reason(),
+            "\"knn:5\" is not valid; expected line, ring, complete or knn:K with K a whole number "
+            "in [1, 4] (N - 1)");
   EXPECT_EQ(error_of(options(5, "line", "line", -1)).path(), "--zones");
   EXPECT_EQ(error_of(options(5, "line", "line", 0, -1)).path(), "--seed");
   auto o = options(5, "line", "line");

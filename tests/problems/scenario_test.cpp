@@ -173,7 +173,15 @@ TEST(ScenarioPaper, Example1Variants) {
     FAIL() << "no error for an unknown variant";
   } catch (const InputError& e) {
     EXPECT_EQ(e.path(), "variants");
-    EXPECT_NE(std::string(e.what()).find("did you mean \"eps-40-50\""), std::string::npos);
+    EXPECT_EQ(e.reason(),
+              "unknown variant \"eps-40-5\"; did you mean \"eps-40-50\"? (known: eps-40-50, "
+              "time-triggered, centralized, no-control-term)");
+  }
+  try {
+    pr::scenario_variant(pr::scenario_from_json(with(example_document(1), "variants=[]")), "fast");
+    FAIL() << "no error for a variant of a scenario without variants";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.reason(), "unknown variant \"fast\" (none known)");
   }
 }
 
@@ -495,7 +503,8 @@ TEST(ScenarioZoneModel, DefaultIsThePenaltyAndTheConstraintModelReadsBack) {
 
 TEST(ScenarioZoneModel, BadModelAndNegativeMarginNameTheirField) {
   expect_error(with(example_document(3), "zone_model=clearance-constrain"), "zone_model",
-               {"unknown zone model", "did you mean \"clearance-constraint\""});
+               {"zone_model: unknown zone model \"clearance-constrain\"; did you mean "
+                "\"clearance-constraint\"? (known: paper-penalty, clearance-constraint)"});
   expect_error(with(example_document(3), "zone_margin=-1"), "zone_margin", {"negative"});
 }
 
