@@ -249,10 +249,10 @@ CompareSpec read_compare_spec(const std::string& file) {
   const json document = read_json_file(file);
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   JsonObjectReader r(document, file);
-  check_schema(r, kSchema);
   CompareSpec spec;
-  spec.name = r.string("name");
-  spec.description = r.string_or("description", "");
+  const StudyHeader header = read_study_header(r, kSchema);
+  spec.name = header.name;
+  spec.description = header.description;
   spec.problems_dir = resolve_path(base, r.string("problems"));
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   spec.budget = solvers::read_budget(r);

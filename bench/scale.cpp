@@ -281,12 +281,11 @@ problems::Scenario scale_scenario(const ScaleSpec& spec, int agents,
 ScaleSpec read_scale_spec(const std::string& file) {
   const json document = read_json_file(file);
   JsonObjectReader r(document, file);
-  check_schema(r, kSpecSchema);
   ScaleSpec spec;
   spec.file = file;
-  spec.name = r.string("name");
-  if (spec.name.empty()) throw InputError(join_path(file, "name"), "expected a non-empty name");
-  spec.description = r.string_or("description", "");
+  const StudyHeader header = read_study_header(r, kSpecSchema);
+  spec.name = header.name;
+  spec.description = header.description;
   spec.agents = read_agents(r, file);
   spec.formation = r.string("formation");
   spec.topology = r.string("topology");

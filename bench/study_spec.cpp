@@ -29,6 +29,17 @@ std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::st
   return seeds;
 }
 
+StudyHeader read_study_header(JsonObjectReader& reader, const std::string& schema) {
+  check_schema(reader, schema);
+  StudyHeader header;
+  header.name = reader.string("name");
+  if (header.name.empty()) {
+    throw InputError(join_path(reader.path(), "name"), "expected a non-empty name");
+  }
+  header.description = reader.string_or("description", "");
+  return header;
+}
+
 void check_schema(JsonObjectReader& reader, const std::string& expected) {
   const std::string schema = reader.string_or("schema", expected);
   if (schema != expected) {

@@ -1,6 +1,6 @@
 #pragma once
-// What the study specs (compare, sweep) read the same way: paths relative to the spec's folder,
-// seed lists, the schema line.
+// What the study specs (compare, sweep, scale) read the same way: the header (schema, name,
+// description), paths relative to the spec's folder, seed lists.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -20,5 +20,13 @@ std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::st
 
 /// Reads the optional "schema" field; throws InputError unless it is absent or `expected`.
 void check_schema(JsonObjectReader& reader, const std::string& expected);
+
+/// What every study spec starts with.
+struct StudyHeader {
+  std::string name;         ///< required, non-empty: it names the result and its default file
+  std::string description;  ///< optional, "" by default
+};
+/// Reads "schema" (check_schema), "name" and "description"; throws InputError naming the field.
+StudyHeader read_study_header(JsonObjectReader& reader, const std::string& schema);
 
 }  // namespace etdmpc::bench

@@ -145,11 +145,10 @@ SweepSpec read_sweep_spec(const std::string& file) {
   const json document = read_json_file(file);
   const std::filesystem::path base = std::filesystem::path(file).parent_path();
   JsonObjectReader r(document, file);
-  check_schema(r, kSweepSchema);
   SweepSpec spec;
-  spec.name = r.string("name");
-  if (spec.name.empty()) throw InputError(join_path(file, "name"), "expected a non-empty name");
-  spec.description = r.string_or("description", "");
+  const StudyHeader header = read_study_header(r, kSweepSchema);
+  spec.name = header.name;
+  spec.description = header.description;
   if (const json* problems_dir = r.optional("problems")) {
     spec.problems_dir =
         resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
