@@ -6,10 +6,11 @@
 #include <map>
 #include <optional>
 #include <queue>
-#include <regex>
 #include <sstream>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
+#include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 
 namespace etdmpc::problems {
@@ -42,11 +43,6 @@ std::string join(const std::vector<T>& items) {
   std::string out;
   for (const T& item : items) out += cat(out.empty() ? "" : ", ", item);
   return out;
-}
-
-std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
-  const std::string nearest = nearest_name(name, candidates);
-  return nearest.empty() ? "" : "; did you mean \"" + nearest + "\"?";
 }
 
 // Opens an object and rejects unknown fields before anything is read, so that a misspelt field
@@ -141,9 +137,7 @@ ZoneModel read_zone_model(JsonObjectReader& top) {
   for (ZoneModel m : {ZoneModel::kPaperPenalty, ZoneModel::kClearanceConstraint}) {
     if (name == to_string(m)) return m;
   }
-  const std::vector<std::string> known{"paper-penalty", "clearance-constraint"};
-  fail("zone_model", "unknown zone model \"", name, "\"", suggest(name, known),
-       "; expected \"paper-penalty\" (the penalty (28)-(29)) or \"clearance-constraint\"");
+  fail("zone_model", unknown_name("zone model", name, {"paper-penalty", "clearance-constraint"}));
 }
 
 FormationWeights read_weights(const json& value, bool has_zones) {
@@ -427,38 +421,6 @@ json read_variants(const json& document, const json& value) {
   return array;
 }
 
-// Sets the value at "agents[0].state.v" (keys separated by '.', [n] indexes an array).
-void assign(json& document, const std::string& target, json value, const std::string& error_path,
-            const std::string& what) {
-  auto bad = [&](const auto&... why) { fail(error_path, "override \"", what, "\": ", why...); };
-  static const std::regex kPath(R"([^.\[\]]+(\[\d{1,9}\])*(\.[^.\[\]]+(\[\d{1,9}\])*)*)");
-  static const std::regex kToken(R"([^.\[\]]+|\[\d+\])");
-  if (!std::regex_match(target, kPath)) bad("malformed path; expected e.g. agents[0].state.v");
-  const std::vector<std::string> tokens(
-      std::sregex_token_iterator(target.begin(), target.end(), kToken), {});
-  json* node = &document;
-  std::string walked;
-  for (std::size_t k = 0; k < tokens.size(); ++k) {
-    const std::string where = walked.empty() ? "the document" : walked;
-    if (tokens[k][0] != '[') {
-      if (!node->is_object()) bad(where, " is ", describe_type(*node), ", not an object");
-      walked = join_path(walked, tokens[k]);
-      // Only the last key may be missing: it is created, and checked when the document is read.
-      if (k + 1 < tokens.size() && !node->contains(tokens[k])) bad(walked, " does not exist");
-      node = &(*node)[tokens[k]];
-    } else {
-      const std::size_t index = std::stoul(tokens[k].substr(1));
-      if (!node->is_array()) bad(where, " is ", describe_type(*node), ", not an array");
-      if (index >= node->size()) {
-        bad("index ", index, " is out of range; ", where, " has ", node->size(), " element(s)");
-      }
-      walked = index_path(walked, index);
-      node = &(*node)[index];
-    }
-  }
-  *node = std::move(value);
-}
-
 }  // namespace
 
 int Timing::intervals() const {
@@ -594,27 +556,7 @@ Scenario scenario_variant(const Scenario& scenario, const std::string& variant_n
       result.description = variant["description"].get<std::string>();
     return result;
   }
-  fail("variants", "no variant named \"", variant_name, "\"", suggest(variant_name, names),
-       " Known: ", names.empty() ? "(none)" : join(names));
-}
-
-void apply_override(json& document, const std::string& assignment) {
-  const std::size_t equals = assignment.find('=');
-  if (equals == std::string::npos) {
-    fail(assignment, "override \"", assignment, "\" has no '='; expected path=value, e.g. a.b=1");
-  }
-  const std::string target = assignment.substr(0, equals), text = assignment.substr(equals + 1);
-  // A value that is not JSON is taken as a string, so that controller=distributed works.
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
-  assign(document, target, std::move(value), target, assignment);
-}
-
-void apply_overrides(json& document, const json& set, const std::string& path) {
-  if (!set.is_object()) {
-    fail(path, "expected an object mapping override paths to values, got ", describe_type(set));
-  }
-  for (const auto& [target, value] : set.items()) assign(document, target, value, path, target);
+  fail("variants", unknown_name("variant", variant_name, names));
 }
 
 }  // namespace etdmpc::problems

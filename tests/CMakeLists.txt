@@ -9,7 +9,8 @@ function(etdmpc_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-etdmpc_test(common_test SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp
+etdmpc_test(common_test
+  SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp common/json_path_test.cpp
   LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
@@ -28,7 +29,9 @@ etdmpc_test(mpc_test
           mpc/closed_loop_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
-etdmpc_test(bench_test SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp
+etdmpc_test(bench_test
+  SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
+          bench/cell_store_test.cpp bench/study_spec_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
