@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <optional>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 
 namespace etdmpc::mpc {
@@ -13,12 +14,6 @@ namespace {
 using nlohmann::json;
 
 const std::vector<std::string> kPolicies{"always", "event"};
-
-std::string join_names(const std::vector<std::string>& names) {
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-  return list;
-}
 
 /// reader.finish(), with `context` appended to its message (why the field is unknown here).
 void finish_with(const JsonObjectReader& reader, const std::string& context) {
@@ -36,7 +31,7 @@ std::vector<std::string> read_condition_names(JsonObjectReader& reader) {
   const json& array = expect_array(reader.value("conditions"), path);
   if (array.empty()) {
     throw InputError(path, "empty; expected at least one condition, e.g. [\"E6\"] (known: " +
-                               join_names(trigger_condition_names()) + ")");
+                               name_list(trigger_condition_names()) + ")");
   }
   std::vector<std::string> names;
   for (std::size_t k = 0; k < array.size(); ++k) {
@@ -80,11 +75,7 @@ TriggerPolicy TriggerPolicy::from_json(const json& spec, const std::string& path
     return out;
   }
   if (policy != "event") {
-    const std::string near = nearest_name(policy, kPolicies);
-    throw InputError(join_path(path, "policy"),
-                     "unknown policy \"" + policy + "\"" +
-                         (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
-                         " (known: " + join_names(kPolicies) + ")");
+    throw InputError(join_path(path, "policy"), unknown_name("policy", policy, kPolicies));
   }
   out.always_ = false;
   const std::vector<std::string> names = read_condition_names(reader);
@@ -111,7 +102,7 @@ TriggerPolicy TriggerPolicy::from_json(const json& spec, const std::string& path
     }
     throw *missing;
   }
-  finish_with(reader, "(no listed condition uses it; conditions: " + join_names(names) + ")");
+  finish_with(reader, "(no listed condition uses it; conditions: " + name_list(names) + ")");
   out.spec_ = {{"policy", "event"}, {"conditions", names}};
   for (const auto& c : out.conditions_) out.spec_.update(c->parameters());
   return out;

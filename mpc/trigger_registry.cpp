@@ -4,6 +4,7 @@
 #include <string_view>
 #include <utility>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/trigger.hpp"
@@ -18,12 +19,13 @@ struct Entry {
 };
 
 constexpr std::array kRegistry{
-    Entry{"E1", &triggers::make_e1_no_fly_zone},        // (32) no-fly zone
-    Entry{"E2", &triggers::make_e2_saturation},         // (34) control saturation
-    Entry{"E3", &triggers::make_e3_relative_position},  // (36) relative position error
-    Entry{"E4", &triggers::make_e4_centroid},           // (38) formation-centre error
-    Entry{"E5", &triggers::make_e5_cost_increase},      // (40) predicted cost increase
-    Entry{"E6", &triggers::make_e6_horizon_used},       // (41) plan used up
+    Entry{"E1", &triggers::make_e1_no_fly_zone},             // (32) no-fly zone
+    Entry{"E2", &triggers::make_e2_saturation},              // (34) control saturation
+    Entry{"E3", &triggers::make_e3_relative_position},       // (36) relative position error
+    Entry{"E4", &triggers::make_e4_centroid},                // (38) formation-centre error
+    Entry{"E5", &triggers::make_e5_cost_increase},           // (40) predicted cost increase
+    Entry{"E6", &triggers::make_e6_horizon_used},            // (41) plan used up
+    Entry{"E4-age", &triggers::make_e4_age_aware_centroid},  // E4, tolerance widening with age
 };
 
 }  // namespace
@@ -40,13 +42,7 @@ std::shared_ptr<const TriggerCondition> make_trigger_condition(const std::string
   for (const Entry& e : kRegistry) {
     if (e.name == name) return e.factory(policy_fields);
   }
-  const std::vector<std::string> known = trigger_condition_names();
-  const std::string near = nearest_name(name, known);
-  std::string list;
-  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-  throw InputError(path, "unknown condition \"" + name + "\"" +
-                             (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
-                             " (known: " + list + ")");
+  throw InputError(path, unknown_name("condition", name, trigger_condition_names()));
 }
 
 }  // namespace etdmpc::mpc

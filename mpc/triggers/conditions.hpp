@@ -1,6 +1,6 @@
 #pragma once
-// The factories of the paper's event-triggered conditions E1..E6 (Section III.C), one per file in
-// mpc/triggers/. Each reads only its own thresholds from the policy object; trigger_registry.cpp
+// The factories of the trigger conditions, one per file in mpc/triggers/: the paper's E1..E6
+// (Section III.C) and our extensions. Each reads only its own thresholds from the policy object; trigger_registry.cpp
 // maps names to them.
 #include <memory>
 
@@ -15,5 +15,7 @@ std::shared_ptr<const TriggerCondition> make_e3_relative_position(JsonObjectRead
 std::shared_ptr<const TriggerCondition> make_e4_centroid(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e5_cost_increase(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e6_horizon_used(JsonObjectReader& policy_fields);
+std::shared_ptr<const TriggerCondition> make_e4_age_aware_centroid(
+    JsonObjectReader& policy_fields);
 
 }  // namespace etdmpc::mpc::triggers

@@ -65,6 +65,26 @@ class Sweep : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(Sweep, AClosedLoopThatEndsBeforeItsSteadyWindowIsRefused) {
+  // Its steady errors could never be judged against the thresholds: refused before any cell.
+  const json document = {
+      {"name", "short"},
+      {"grid", {{"particles", {4}}, {"iterations", {2}}}},
+      {"seeds", 1},
+      {"closed_loop",
+       {{"scenario", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
+        {"set", {{"timing.duration_s", 40}}}}}};  // last instant 39.5 s, window from 40 s
+  const std::string file = (dir_ / "short.json").string();
+  std::ofstream(file) << document.dump();
+  try {
+    read_sweep_spec(file);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), file + ".closed_loop.scenario");
+    EXPECT_NE(e.reason().find("ends before its steady window"), std::string::npos) << e.reason();
+  }
+}
+
 TEST_F(Sweep, GridIsTheCartesianProductInAFixedOrder) {
   const SweepSpec s = spec();
   ASSERT_EQ(s.cells.size(), 6u);

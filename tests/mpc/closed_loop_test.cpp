@@ -129,6 +129,113 @@ TEST(ClosedLoop, FailingSolverLeavesTheLoopFlyingShiftedPlans) {
   EXPECT_EQ(run.summary.failed_solves, 60);
 }
 
+TEST(ClosedLoop, SteppedByHandEqualsFly) {
+  auto overrides = kCheapSolver;
+  overrides.push_back("timing.duration_s=10");
+  const auto scenario = example1(overrides);
+  const ClosedLoopOptions options = closed_loop_options(scenario);
+  ClosedLoop loop(scenario, options);
+  EXPECT_EQ(loop.instants(), 20);
+  int steps = 0;
+  while (!loop.done()) {
+    EXPECT_EQ(loop.instant(), steps);
+    EXPECT_DOUBLE_EQ(loop.time(), 0.5 * steps);
+    loop.step();
+    ++steps;
+    EXPECT_EQ(loop.steps()[0].size(), static_cast<std::size_t>(steps));
+  }
+  EXPECT_EQ(steps, 20);
+  EXPECT_THROW(loop.step(), std::logic_error);
+  EXPECT_EQ(without_wall_times(run_record(finish(std::move(loop)))),
+            without_wall_times(run_record(fly(scenario, options))));
+}
+
+TEST(ClosedLoop, BetweenStepsTheComingInstantIsOpenToRead) {
+  // Example 1's event trigger, stepped to t = 20 s: the context and problem the loop exposes are
+  // the ones it then decides with, and the state it exposes is the one it then records.
+  auto overrides = kCheapSolver;
+  overrides.push_back("timing.duration_s=25");
+  const auto scenario = example1(overrides);
+  ClosedLoop loop(scenario, closed_loop_options(scenario));
+  const TriggerPolicy policy = TriggerPolicy::from_json(scenario.trigger);
+  int solved = 0, held = 0;
+  for (int c = 0; c < 40; ++c) loop.step();
+  for (int c = 40; c < 50; ++c) {
+    std::vector<TriggerContext> contexts;
+    std::vector<double> predicted;
+    for (int i = 0; i < 3; ++i) {
+      contexts.push_back(loop.trigger_context(i));
+      const Eigen::VectorXd plan = shift_and_hold(loop.flight().plans[i], loop.time(), 0.5);
+      predicted.push_back(loop.local_problem(i).cost(plan));
+    }
+    const auto states = loop.flight().states;
+    loop.step();
+    for (int i = 0; i < 3; ++i) {
+      const StepRecord& rec = loop.steps()[i][c];
+      EXPECT_EQ(rec.state.px, states[i].px);
+      EXPECT_EQ(rec.state.py, states[i].py);
+      EXPECT_EQ(contexts[i].predicted_cost, predicted[i]);
+      const TriggerDecision d = policy.decide(contexts[i]);
+      EXPECT_EQ(d.fired, rec.fired) << "agent " << i << " instant " << c;
+      EXPECT_EQ(d.solve, rec.solved());
+      if (!rec.solved()) EXPECT_EQ(rec.cost, predicted[i]);  // a held plan records its cost
+      (rec.solved() ? solved : held) += 1;
+    }
+  }
+  EXPECT_GT(solved, 0);  // both kinds of decision were checked
+  EXPECT_GT(held, 0);
+}
+
+TEST(ClosedLoop, ContextCarriesTheAgeOfTheOldestInformation) {
+  // Example 1's line topology 1 - 2 - 3 with delta = 0.5 s: UAV 1 hears of UAV 3 through UAV 2,
+  // two periods late; UAV 2 hears only neighbours, one period late. Before anything has arrived
+  // the knowledge is t_0's, as old as the flight.
+  auto overrides = kCheapSolver;
+  overrides.push_back("timing.duration_s=3");
+  const auto scenario = example1(overrides);
+  ClosedLoop loop(scenario, closed_loop_options(scenario));
+  const std::vector<std::vector<double>> expected = {
+      {0.0, 0.0, 0.0}, {0.5, 0.5, 0.5}, {1.0, 0.5, 1.0}, {1.0, 0.5, 1.0}};
+  for (int c = 0; c < 4; ++c) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_DOUBLE_EQ(loop.trigger_context(i).oldest_information_age, expected[c][i])
+          << "instant " << c << " agent " << i;
+    }
+    loop.step();
+  }
+}
+
+TEST(ClosedLoop, DistributedIsEventWithTheTimeTriggeredPolicy) {
+  auto overrides = kCheapSolver;
+  overrides.push_back("timing.duration_s=5");
+  overrides.push_back("controller=distributed");
+  const auto distributed = example1(overrides);
+  overrides.back() = "controller=event";
+  overrides.push_back(R"(trigger={"policy":"always"})");
+  const auto event_always = example1(overrides);
+  json a = without_wall_times(run_record(fly(distributed, closed_loop_options(distributed))));
+  json b = without_wall_times(run_record(fly(event_always, closed_loop_options(event_always))));
+  EXPECT_EQ(a.at("controller"), "distributed");  // the record keeps the name asked for
+  EXPECT_EQ(b.at("controller"), "event");
+  EXPECT_EQ(a.at("trigger"), b.at("trigger"));
+  EXPECT_EQ(a.at("agents"), b.at("agents"));
+  EXPECT_EQ(a.at("summary"), b.at("summary"));
+}
+
+TEST(ClosedLoop, CentralizedHasNoLocalProblems) {
+  auto overrides = kCheapSolver;
+  overrides.push_back("controller=centralized");
+  overrides.push_back("timing.duration_s=1");
+  const auto scenario = example1(overrides);
+  ClosedLoop loop(scenario, closed_loop_options(scenario));
+  EXPECT_THROW(loop.local_problem(0), std::logic_error);
+  EXPECT_THROW(loop.trigger_context(0), std::logic_error);
+  loop.run();
+  EXPECT_TRUE(loop.done());
+  EXPECT_EQ(loop.steps()[2].size(), 2u);
+  EXPECT_TRUE(loop.steps()[2][1].solved());
+}
+
 TEST(ClosedLoop, RejectsUnknownController) {
   problems::Scenario scenario = example1({});
   scenario.controller = "centralised";
@@ -137,7 +244,7 @@ TEST(ClosedLoop, RejectsUnknownController) {
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.path(), "controller");
-    EXPECT_NE(std::string(e.what()).find("centralized"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("did you mean \"centralized\"?"), std::string::npos);
   }
 }
 

@@ -220,6 +220,52 @@ TEST(TriggerE4, FiresExactlyAtEpsO) {
   EXPECT_FALSE(fires("E4", ctx, eps));
 }
 
+// ---------------------------------------------------------------- E4-age
+
+TEST(TriggerE4Age, ToleranceWidensWithTheAgeOfTheOldestInformation) {
+  const json eps = {{"eps_o", 20.0}, {"eps_o_per_s", 4.0}};
+  TriggerContext ctx = quiet_context();
+  ctx.reference = {0.0, 0.0};
+  ctx.oldest_information_age = 2.5;  // eps_o + 4 m/s * 2.5 s = 30 m
+  ctx.estimated_centroid = {0.0, 30.0};
+  EXPECT_TRUE(fires("E4-age", ctx, eps));
+  ctx.estimated_centroid = {0.0, below(30.0)};
+  EXPECT_FALSE(fires("E4-age", ctx, eps));
+  EXPECT_TRUE(fires("E4", ctx, {{"eps_o", 20.0}}));  // where plain E4 fires
+  // Fresh information: the tolerance is eps_o again.
+  ctx.oldest_information_age = 0.0;
+  ctx.estimated_centroid = {20.0, 0.0};
+  EXPECT_TRUE(fires("E4-age", ctx, eps));
+  ctx.estimated_centroid = {below(20.0), 0.0};
+  EXPECT_FALSE(fires("E4-age", ctx, eps));
+}
+
+TEST(TriggerE4Age, ZeroWideningIsE4) {
+  TriggerContext ctx = quiet_context();
+  ctx.oldest_information_age = 10.0;
+  for (const double offset : {19.0, below(20.0), 20.0, 21.0}) {
+    ctx.estimated_centroid = ctx.reference + Eigen::Vector2d(0.0, offset);
+    EXPECT_EQ(fires("E4-age", ctx, {{"eps_o", 20.0}, {"eps_o_per_s", 0.0}}),
+              fires("E4", ctx, {{"eps_o", 20.0}}))
+        << offset;
+  }
+}
+
+TEST(TriggerE4Age, ParametersAreCheckedAndWrittenOut) {
+  EXPECT_EQ(policy_error(event_spec({"E4-age"}, {{"eps_o", 20.0}})).path(), "trigger.eps_o_per_s");
+  EXPECT_EQ(policy_error(event_spec({"E4-age"}, {{"eps_o", 20.0}, {"eps_o_per_s", -1.0}})).path(),
+            "trigger.eps_o_per_s");
+  EXPECT_EQ(policy_error(event_spec({"E4-age"}, {{"eps_o", 0.0}, {"eps_o_per_s", 1.0}})).path(),
+            "trigger.eps_o");
+  // Shares eps_o with E4 when both are listed.
+  const TriggerPolicy both = TriggerPolicy::from_json(
+      event_spec({"E4", "E4-age"}, {{"eps_o", 20.0}, {"eps_o_per_s", 1.5}}));
+  EXPECT_EQ(both.spec(), json({{"policy", "event"},
+                               {"conditions", {"E4", "E4-age"}},
+                               {"eps_o", 20.0},
+                               {"eps_o_per_s", 1.5}}));
+}
+
 // ---------------------------------------------------------------- E5 (40)
 
 TriggerContext with_costs(int instant, std::vector<double> history, double predicted) {
@@ -486,9 +532,9 @@ TEST(TriggerPolicySpec, RoundTrip) {
 
 // ---------------------------------------------------------------- registry
 
-TEST(TriggerRegistry, KnowsTheSixConditionsInOrder) {
-  EXPECT_EQ(trigger_condition_names(), (Names{"E1", "E2", "E3", "E4", "E5", "E6"}));
-  const json fields = {{"eps_p", 30}, {"eps_o", 20}};
+TEST(TriggerRegistry, KnowsThePapersSixConditionsInOrderThenOurs) {
+  EXPECT_EQ(trigger_condition_names(), (Names{"E1", "E2", "E3", "E4", "E5", "E6", "E4-age"}));
+  const json fields = {{"eps_p", 30}, {"eps_o", 20}, {"eps_o_per_s", 1}};
   for (const std::string& name : trigger_condition_names()) {
     JsonObjectReader reader(fields, "trigger");
     EXPECT_EQ(make_trigger_condition(name, reader, "trigger.conditions[0]")->name(), name);

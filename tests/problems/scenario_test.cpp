@@ -433,6 +433,20 @@ TEST(ScenarioValidation, ReferenceZonesWeightsLimits) {
   expect_error(with(base, "limits.v_max=60"), "limits.v_max", {"greater than limits.v_min = 60"});
 }
 
+TEST(ScenarioValidation, MetricsWindowIsReadCheckedAndWrittenOut) {
+  const json base = example_document(1);
+  EXPECT_EQ(pr::scenario_from_json(base).metrics.steady_after, 40.0);  // the paper's examples
+  const pr::Scenario s = pr::scenario_from_json(with(base, R"(metrics={"steady_after_s":12.5})"));
+  EXPECT_EQ(s.metrics.steady_after, 12.5);
+  EXPECT_EQ(pr::to_json(s).at("metrics"), json({{"steady_after_s", 12.5}}));
+  EXPECT_EQ(pr::scenario_from_json(pr::to_json(s)).metrics.steady_after, 12.5);
+  EXPECT_EQ(pr::scenario_from_json(with(base, R"(metrics={})")).metrics.steady_after, 40.0);
+  expect_error(with(base, R"(metrics={"steady_after_s":-1})"), "metrics.steady_after_s", {">= 0"});
+  expect_error(with(base, R"(metrics={"steady_after":40})"), "metrics.steady_after",
+               {"did you mean \"steady_after_s\""});
+  expect_error(with(base, "metrics=40"), "metrics", {"expected an object"});
+}
+
 TEST(ScenarioValidation, SolverTriggerSeedController) {
   const json base = example_document(1);
   expect_error(with(base, "solver=pso"), "solver", {"expected an object"});

@@ -1,0 +1,127 @@
+#include "mpc/run_summary.hpp"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "common/input_error.hpp"
+#include "common/json_path.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/run_result.hpp"
+
+namespace etdmpc::mpc {
+namespace {
+
+using nlohmann::json;
+
+problems::Scenario example(int k, const std::vector<std::string>& overrides) {
+  json document = read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-" +
+                                 std::to_string(k) + ".json");
+  apply_override(document, R"(solver={"backend":"pso","particles":6,"iterations":3})");
+  for (const auto& o : overrides) apply_override(document, o);
+  return problems::scenario_from_json(document);
+}
+
+TEST(RunSummary, SteadyMaximumIsTakenOverTheScenariosWindow) {
+  const auto scenario = example(1, {"timing.duration_s=20", R"(metrics={"steady_after_s":12.5})"});
+  const RunResult run = fly(scenario, closed_loop_options(scenario));
+  const FormationErrors errors = formation_errors(scenario, run.loop);
+  // By hand: the largest error at t_c >= 12.5 s (instants 25 .. 39).
+  double centroid = 0.0, pairwise = 0.0;
+  for (std::size_t c = 25; c < errors.t.size(); ++c) {
+    centroid = std::max(centroid, errors.centroid[c]);
+    pairwise = std::max(pairwise, errors.pairwise[c]);
+  }
+  EXPECT_EQ(run.summary.steady_after_s, 12.5);
+  EXPECT_EQ(run.summary.centroid_error_m.max_steady, centroid);
+  EXPECT_EQ(run.summary.pairwise_error_m.max_steady, pairwise);
+  EXPECT_EQ(run.summary.centroid_error_m.final, errors.centroid.back());
+  // The maximum over the whole flight is larger (the opening transient): the window matters.
+  EXPECT_GT(*std::max_element(errors.centroid.begin(), errors.centroid.end()), centroid);
+}
+
+TEST(RunSummary, AFlightThatEndsBeforeItsWindowHasNoSteadyValue) {
+  const auto scenario = example(1, {"timing.duration_s=20"});  // window from 40 s
+  const RunResult run = fly(scenario, closed_loop_options(scenario));
+  EXPECT_FALSE(run.summary.centroid_error_m.max_steady.has_value());
+  EXPECT_FALSE(run.summary.pairwise_error_m.max_steady.has_value());
+  const json j = run.summary.to_json();
+  EXPECT_TRUE(j.at("centroid_error_m").at("max_steady").is_null());  // never 0
+  EXPECT_EQ(j.at("steady_after_s"), 40.0);
+  EXPECT_GT(j.at("centroid_error_m").at("final").get<double>(), 0.0);
+}
+
+TEST(RunSummary, CountsFollowTheSteps) {
+  const auto scenario = example(3, {"timing.duration_s=30"});
+  const RunResult run = fly(scenario, closed_loop_options(scenario));
+  const RunSummary& s = run.summary;
+  std::int64_t solved = 0, evaluations = 0;
+  std::vector<int> by_instant(run.loop.steps.front().size(), 0);
+  for (std::size_t i = 0; i < run.loop.steps.size(); ++i) {
+    int mine = 0;
+    for (std::size_t c = 0; c < run.loop.steps[i].size(); ++c) {
+      const StepRecord& step = run.loop.steps[i][c];
+      mine += step.solved();
+      by_instant[c] += step.solved();
+      evaluations += step.evaluations;
+    }
+    EXPECT_EQ(s.solves[i], mine);
+    solved += mine;
+    int by_condition = 0;
+    for (const auto& [name, row] : s.solves_by_condition) by_condition += row[i];
+    EXPECT_EQ(by_condition, mine);  // every solve has exactly one deciding condition
+  }
+  EXPECT_EQ(s.total_solves(), solved);
+  EXPECT_EQ(s.evaluations, evaluations);
+  EXPECT_EQ(s.solves_by_condition.at("initial"), (std::vector<int>{1, 1, 1}));
+  for (std::size_t k = 0; k < s.instants_by_agents_solving.size(); ++k) {
+    EXPECT_EQ(s.instants_by_agents_solving[k],
+              std::count(by_instant.begin(), by_instant.end(), static_cast<int>(k)));
+  }
+  // Example 3 has a zone: every UAV has a clearance, and the least is the smallest of them.
+  ASSERT_EQ(s.min_zone_clearance_m.size(), 3u);
+  double least = 1e300;
+  for (const auto& c : s.min_zone_clearance_m) least = std::min(least, c.value());
+  EXPECT_EQ(s.least_zone_clearance(), least);
+}
+
+TEST(RunSummary, JsonRoundTripKeepsEveryField) {
+  const auto scenario = example(3, {"timing.duration_s=45"});
+  const RunSummary s = fly(scenario, closed_loop_options(scenario)).summary;
+  const json j = s.to_json();
+  const RunSummary back = RunSummary::from_json(j);
+  EXPECT_EQ(back.to_json(), j);
+  EXPECT_EQ(back.solves, s.solves);
+  EXPECT_EQ(back.centroid_error_m.max_steady, s.centroid_error_m.max_steady);
+  EXPECT_EQ(back.min_zone_clearance_m, s.min_zone_clearance_m);
+  // Without zones the clearances are null and read back empty.
+  const auto plain = example(1, {"timing.duration_s=2"});
+  const RunSummary p = fly(plain, closed_loop_options(plain)).summary;
+  EXPECT_FALSE(p.least_zone_clearance().has_value());
+  EXPECT_EQ(RunSummary::from_json(p.to_json()).to_json(), p.to_json());
+}
+
+TEST(RunSummary, FromJsonNamesTheBadField) {
+  const auto scenario = example(1, {"timing.duration_s=2"});
+  const json good = fly(scenario, closed_loop_options(scenario)).summary.to_json();
+  const auto error_path = [](const json& j) {
+    try {
+      RunSummary::from_json(j);
+    } catch (const InputError& e) {
+      return e.path();
+    }
+    return std::string("(no error)");
+  };
+  json bad = good;
+  bad.erase("steady_after_s");
+  EXPECT_EQ(error_path(bad), "summary.steady_after_s");
+  bad = good;
+  bad["centroid_error_m"]["max_after_40s"] = 1.0;  // an etdmpc.run/1 field
+  EXPECT_EQ(error_path(bad), "summary.centroid_error_m.max_after_40s");
+  bad = good;
+  bad["solves"][1] = "x";
+  EXPECT_EQ(error_path(bad), "summary.solves[1]");
+}
+
+}  // namespace
+}  // namespace etdmpc::mpc
