@@ -113,12 +113,12 @@ void add_scale_command(CLI::App& app) {
   cmd->add_option("--max-agents", options.max_agents,
                   "Skip the rows with N above this (listed as skipped), for a quick look");
   cmd->add_option("--records", options.records,
-                  "Also write each run's full record (etdmpc.run/1) into this folder, as "
+                  "Also write each run's full record (etdmpc.run/2) into this folder, as "
                   "<name>-N<agents>-<label>.json (large for large N)");
   cmd->add_option("--figure", options.figure,
                   "Also draw the study as one PNG (tools/plot_scale.py; Python 3 with matplotlib, "
                   "checked before flying): wall time against the flight duration, time per agent "
-                  "and instant, solves per agent and formation errors after 40 s, against N");
+                  "and instant, solves per agent and steady formation errors, against N");
   cmd->add_option("--python", options.python, "Python 3 interpreter for --figure")
       ->capture_default_str();
   cmd->callback([] { scale(options); });

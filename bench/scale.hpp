@@ -1,5 +1,5 @@
 #pragma once
-// `etdmpc scale SPEC`: the scaling study (issue 6, item 6). How do the controllers' cost and
+// `etdmpc scale SPEC`: the scaling study. How do the controllers' cost and
 // formation quality grow with the number of UAVs N? For each N of the spec (ascending) a scenario
 // is generated (problems/scenario_generator.hpp: formation, topology, zones, seed) and flown once
 // per controller (centralized / distributed / event) up to that controller's max_agents; each run
@@ -74,7 +74,7 @@ problems::Scenario scale_scenario(const ScaleSpec& spec, int agents,
 struct ScaleOptions {
   int threads = 0;      ///< > 0 overrides the spec's threads
   int max_agents = 0;   ///< > 0: skip rows with N above it (a quick look)
-  std::string records;  ///< "" or a folder: each run's full record goes there (etdmpc.run/1)
+  std::string records;  ///< "" or a folder: each run's full record goes there (etdmpc.run/2)
   /// One line per event: a run starting, its progress every 10 % of its instants, its end.
   std::function<void(const std::string&)> progress;
 };

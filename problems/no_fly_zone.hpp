@@ -4,7 +4,7 @@
 //   (29)  D = 1 if d_i < d_safe and |sigma_i| < pi/2, else 0,
 // where d_i is the distance from UAV i to the zone's centre and sigma_i the angle between its
 // heading and the line of sight to the centre. We evaluate it at every prediction node
-// (DESIGN.md: summed over the horizon's sub-step nodes) and for every zone.
+// (docs/design.md: summed over the horizon's sub-step nodes) and for every zone.
 #include <cmath>
 #include <numbers>
 

@@ -6,7 +6,7 @@
 
 namespace etdmpc::problems {
 
-/// Our control-effort term (DESIGN.md; gamma = 0 is (21) to the letter):
+/// Our control-effort term (docs/design.md; gamma = 0 is (21) to the letter):
 ///   gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds, exact for piecewise-constant u.
 inline double control_effort(const double* controls, int intervals, double delta, double gamma,
                              const UnicycleLimits& limits) {

@@ -1,5 +1,5 @@
 #pragma once
-// Generated formation scenarios for scaling studies (issue 6, item 4): N UAVs in a wedge, line,
+// Generated formation scenarios for scaling studies: N UAVs in a wedge, line,
 // grid or ring, on a line, ring, k-nearest-neighbour or complete topology, with initial states
 // scattered around the slots, a straight reference and optional no-fly zones on some UAVs'
 // tracks. The result is an etdmpc.scenario/1 document (docs/scenario-format.md) that

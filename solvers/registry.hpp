@@ -18,7 +18,7 @@ std::unique_ptr<Solver> make_solver(const nlohmann::json& spec, const std::strin
 /// Names of every registered backend.
 std::vector<std::string> solver_names();
 
-/// The spec used when a scenario names none: the paper's PSO with DESIGN.md's defaults.
+/// The spec used when a scenario names none: the paper's PSO with our defaults (docs/design.md).
 nlohmann::json default_solver_spec();
 
 }  // namespace etdmpc::solvers
