@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "solvers/budget.hpp"
 #include "solvers/problem.hpp"
 
 namespace etdmpc::solvers {
@@ -30,14 +31,6 @@ std::string to_string(Status status);
 std::optional<Status> status_from_string(const std::string& name);
 /// A usable answer: everything except kInfeasible and kFailed.
 bool is_usable(Status status);
-
-/// Limits on one solve. A zero or absent limit means "no limit of this kind".
-struct Budget {
-  std::int64_t max_evaluations = 0;  ///< cost evaluations (0: unlimited)
-  std::int64_t max_iterations = 0;   ///< backend iterations (0: backend default)
-  double max_seconds = 0.0;          ///< wall-clock seconds (0: unlimited)
-  double target_cost = -std::numeric_limits<double>::infinity();  ///< stop once f <= this
-};
 
 struct Result {
   Eigen::VectorXd x;                                      ///< best point found

@@ -1,19 +1,8 @@
 #include "solvers/solver_spec.hpp"
 
 #include <cmath>
-#include <limits>
-#include <sstream>
 
 namespace etdmpc::solvers {
-namespace {
-
-std::string number_text(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
-}
-
-}  // namespace
 
 void check_backend_field(JsonObjectReader& reader, const std::string& backend) {
   if (!reader.has("backend")) {
@@ -41,20 +30,7 @@ Budget read_budget(JsonObjectReader& reader, const Budget& defaults) {
   budget.max_seconds = b.number_or("seconds", budget.max_seconds);
   budget.target_cost = b.number_or("target", budget.target_cost);
   b.finish();
-  if (budget.max_evaluations < 0) {
-    throw InputError(join_path(b.path(), "evaluations"),
-                     "expected a whole number >= 0 (0: unlimited), got " +
-                         std::to_string(budget.max_evaluations));
-  }
-  if (budget.max_iterations < 0) {
-    throw InputError(join_path(b.path(), "iterations"),
-                     "expected a whole number >= 0 (0: backend default), got " +
-                         std::to_string(budget.max_iterations));
-  }
-  if (budget.max_seconds < 0.0) {
-    throw InputError(join_path(b.path(), "seconds"), "expected a number >= 0 (0: unlimited), got " +
-                                                         number_text(budget.max_seconds));
-  }
+  throw_if_invalid(budget.first_invalid(), reader.path());
   return budget;
 }
 

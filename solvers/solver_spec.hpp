@@ -17,7 +17,7 @@ namespace etdmpc::solvers {
 void check_backend_field(JsonObjectReader& reader, const std::string& backend);
 
 /// Reads reader's optional "budget" field over `defaults`. Throws InputError naming the field
-/// (e.g. "solver.budget.seconds") for a wrong type, a negative limit or a NaN/+inf target.
+/// (e.g. "solver.budget.seconds") for a wrong type or a value Budget::first_invalid() refuses.
 Budget read_budget(JsonObjectReader& reader, const Budget& defaults = {});
 
 /// The budget as JSON; the "no target" default (-inf, which JSON cannot hold) and an

@@ -19,8 +19,8 @@
 #include <IpTNLP.hpp>
 
 #include "common/json_reader.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/derivatives.hpp"
+#include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
 namespace {
@@ -48,12 +48,6 @@ const std::vector<std::string> kLinearSolvers{"mumps"};
 std::mutex& ipopt_run_mutex() {
   static std::mutex mutex;
   return mutex;
-}
-
-std::string number_text(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
 }
 
 std::string quoted_list(const std::vector<std::string>& names) {
@@ -90,11 +84,6 @@ std::string unknown_choice(const std::string& what, const std::string& value,
   return message;
 }
 
-struct SettingError {
-  std::string field;
-  std::string message;
-};
-
 std::optional<SettingError> positive_error(const char* field, double value) {
   if (std::isfinite(value) && value > 0.0) return std::nullopt;
   return SettingError{field, "expected a finite number > 0, got " + number_text(value)};
@@ -125,22 +114,11 @@ std::optional<SettingError> first_invalid(const IpoptSettings& s) {
                             "; this Ipopt build has MUMPS only"};
   }
   const Budget& b = s.budget;
-  if (b.max_evaluations < 0) {
-    return SettingError{"budget.evaluations", "expected a whole number >= 0 (0: unlimited), got " +
-                                                  std::to_string(b.max_evaluations)};
-  }
-  if (b.max_iterations < 0 || b.max_iterations > std::numeric_limits<Index>::max()) {
+  if (auto e = b.first_invalid()) return e;
+  if (b.max_iterations > std::numeric_limits<Index>::max()) {
     return SettingError{"budget.iterations",
                         "expected a whole number in [0, 2^31 - 1] (0: Ipopt's default 3000), got " +
                             std::to_string(b.max_iterations)};
-  }
-  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
-    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
-                                              number_text(b.max_seconds)};
-  }
-  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
-    return SettingError{"budget.target",
-                        "expected a finite number, got " + number_text(b.target_cost)};
   }
   return std::nullopt;
 }
@@ -575,10 +553,7 @@ std::string stop_text(Status reason, const Budget& budget, std::int64_t evaluati
 
 // ---- settings -----------------------------------------------------------------------------------
 
-std::string IpoptSettings::validation_error() const {
-  const auto error = first_invalid(*this);
-  return error ? error->field + ": " + error->message : std::string();
-}
+std::string IpoptSettings::validation_error() const { return error_text(first_invalid(*this)); }
 
 IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
@@ -594,9 +569,7 @@ IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::st
   s.warm_start_multipliers = reader.boolean_or("warm_start_multipliers", s.warm_start_multipliers);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
-  if (const auto error = first_invalid(s)) {
-    throw InputError(join_path(path, error->field), error->message);
-  }
+  throw_if_invalid(first_invalid(s), path);
   return s;
 }
 

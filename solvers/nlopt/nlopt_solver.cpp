@@ -9,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string_view>
 #include <type_traits>
@@ -20,8 +19,8 @@
 #include <nlopt.h>
 
 #include "common/json_reader.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/derivatives.hpp"
+#include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
 namespace {
@@ -33,12 +32,6 @@ constexpr double kBadValue = HUGE_VAL;
 
 using Clock = std::chrono::steady_clock;
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-std::string number_text(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
-}
 
 // ---- the algorithm table ---------------------------------------------------------------------
 
@@ -205,11 +198,6 @@ std::string unknown_algorithm_message(const std::string& name) {
 
 // ---- settings ---------------------------------------------------------------------------------
 
-struct SettingError {
-  std::string field;
-  std::string message;
-};
-
 std::optional<SettingError> algorithm_error(const std::string& field, const std::string& name) {
   const auto a = find_algorithm(name);
   if (!a) return SettingError{field, unknown_algorithm_message(name)};
@@ -260,22 +248,7 @@ std::optional<SettingError> first_invalid(const NloptSettings& s) {
                                                      number_text(s.feasibility_tolerance)};
   }
   const Budget& b = s.budget;
-  if (b.max_evaluations < 0) {
-    return SettingError{"budget.evaluations", "expected a whole number >= 0 (0: unlimited), got " +
-                                                  std::to_string(b.max_evaluations)};
-  }
-  if (b.max_iterations < 0) {
-    return SettingError{"budget.iterations", "expected a whole number >= 0 (0: no cap), got " +
-                                                 std::to_string(b.max_iterations)};
-  }
-  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
-    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
-                                              number_text(b.max_seconds)};
-  }
-  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
-    return SettingError{"budget.target",
-                        "expected a finite number, got " + number_text(b.target_cost)};
-  }
+  if (auto e = b.first_invalid()) return e;
   if (is_global(algorithm) && !has_budget(b)) {
     return SettingError{"budget", s.algorithm +
                                       " is a global algorithm and never stops on its own: set "
@@ -738,10 +711,7 @@ Budget NloptSettings::default_budget() {
   return b;
 }
 
-std::string NloptSettings::validation_error() const {
-  const auto error = first_invalid(*this);
-  return error ? error->field + ": " + error->message : std::string();
-}
+std::string NloptSettings::validation_error() const { return error_text(first_invalid(*this)); }
 
 NloptSettings NloptSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
@@ -772,9 +742,7 @@ NloptSettings NloptSettings::from_json(const nlohmann::json& spec, const std::st
   s.feasibility_tolerance = reader.number_or("feasibility_tolerance", s.feasibility_tolerance);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
-  if (const auto error = first_invalid(s)) {
-    throw InputError(join_path(path, error->field), error->message);
-  }
+  throw_if_invalid(first_invalid(s), path);
   return s;
 }
 

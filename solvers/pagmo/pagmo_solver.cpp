@@ -8,7 +8,6 @@
 #include <exception>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -32,8 +31,8 @@
 #include <pagmo/types.hpp>
 
 #include "common/json_reader.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
+#include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
 namespace {
@@ -153,19 +152,7 @@ std::string unknown_name_message(std::string_view what, const std::string& name,
   return message;
 }
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
-}
-
 // ---- validation --------------------------------------------------------------------------------
-
-/// A bad setting: the field's name relative to the solver spec and what is wrong with it.
-struct SettingError {
-  std::string field;
-  std::string message;
-};
 
 std::int64_t evaluations_per_generation(const AlgorithmInfo& info, int population) {
   return static_cast<std::int64_t>(info.evaluations_per_individual) * population;
@@ -327,23 +314,12 @@ std::optional<SettingError> invalid_constraints(const PagmoSettings& s) {
 
 std::optional<SettingError> invalid_budget(const PagmoSettings& s, const AlgorithmInfo& info) {
   const Budget& b = s.budget;
-  if (b.max_evaluations < 0 || (b.max_evaluations != 0 && b.max_evaluations < s.population)) {
+  if (auto e = b.first_invalid()) return e;
+  if (b.max_evaluations != 0 && b.max_evaluations < s.population) {
     return SettingError{"budget.evaluations",
                         "expected 0 (unlimited) or at least the initial population (" +
                             std::to_string(s.population) + "), got " +
                             std::to_string(b.max_evaluations)};
-  }
-  if (b.max_iterations < 0) {
-    return SettingError{"budget.iterations", "expected a whole number >= 0 (0: no cap), got " +
-                                                 std::to_string(b.max_iterations)};
-  }
-  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
-    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
-                                              number_text(b.max_seconds)};
-  }
-  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
-    return SettingError{"budget.target",
-                        "expected a finite number, got " + number_text(b.target_cost)};
   }
   if (s.generations > 0 && b.max_evaluations > 0) {
     const std::int64_t needed =
@@ -713,10 +689,7 @@ PagmoSettings PagmoSettings::defaults(const std::string& algorithm) {
   return s;
 }
 
-std::string PagmoSettings::validation_error() const {
-  const auto error = first_invalid(*this);
-  return error ? error->field + ": " + error->message : std::string();
-}
+std::string PagmoSettings::validation_error() const { return error_text(first_invalid(*this)); }
 
 PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
@@ -747,9 +720,7 @@ PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::st
   if (s.generations > 0) budget_defaults.max_evaluations = 0;
   s.budget = read_budget(reader, budget_defaults);
   reader.finish();
-  if (const auto error = first_invalid(s)) {
-    throw InputError(join_path(path, error->field), error->message);
-  }
+  throw_if_invalid(first_invalid(s), path);
   return s;
 }
 

@@ -6,31 +6,17 @@
 #include <exception>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "common/json_reader.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
+#include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// A bad setting: the field's name relative to the solver spec (e.g. "budget.evaluations") and
-/// what is wrong with it.
-struct SettingError {
-  std::string field;
-  std::string message;
-};
-
-std::string number_text(double x) {
-  std::ostringstream out;
-  out << x;
-  return out.str();
-}
 
 std::optional<SettingError> first_invalid(const PsoSettings& s) {
   if (s.particles < 1) {
@@ -60,27 +46,14 @@ std::optional<SettingError> first_invalid(const PsoSettings& s) {
     return SettingError{"equality_penalty",
                         "expected a finite number >= 0, got " + number_text(s.equality_penalty)};
   }
-  const Budget& b = s.budget;
+  if (auto e = s.budget.first_invalid()) return e;
   // A budget below one swarm evaluation could not even evaluate the initial swarm; refusing it
   // here means every solve returns an evaluated point.
-  if (b.max_evaluations != 0 && b.max_evaluations < s.particles) {
+  const std::int64_t evaluations = s.budget.max_evaluations;
+  if (evaluations != 0 && evaluations < s.particles) {
     return SettingError{"budget.evaluations",
                         "expected 0 (unlimited) or at least one swarm evaluation (particles = " +
-                            std::to_string(s.particles) + "), got " +
-                            std::to_string(b.max_evaluations)};
-  }
-  if (b.max_iterations < 0) {
-    return SettingError{"budget.iterations", "expected a whole number >= 0 (0: no cap), got " +
-                                                 std::to_string(b.max_iterations)};
-  }
-  if (!std::isfinite(b.max_seconds) || b.max_seconds < 0.0) {
-    return SettingError{"budget.seconds", "expected a finite number >= 0 (0: unlimited), got " +
-                                              number_text(b.max_seconds)};
-  }
-  // The target may be negative (costs may be); -inf is the "no target" default.
-  if (std::isnan(b.target_cost) || b.target_cost == kInf) {
-    return SettingError{"budget.target",
-                        "expected a finite number, got " + number_text(b.target_cost)};
+                            std::to_string(s.particles) + "), got " + std::to_string(evaluations)};
   }
   return std::nullopt;
 }
@@ -106,10 +79,7 @@ bool better(double fitness, double violation, double than_fitness, double than_v
 
 }  // namespace
 
-std::string PsoSettings::validation_error() const {
-  const auto error = first_invalid(*this);
-  return error ? error->field + ": " + error->message : std::string();
-}
+std::string PsoSettings::validation_error() const { return error_text(first_invalid(*this)); }
 
 PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
   JsonObjectReader reader(spec, path);
@@ -124,17 +94,19 @@ PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string
   s.equality_penalty = reader.number_or("equality_penalty", s.equality_penalty);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
-  if (const auto error = first_invalid(s)) {
-    throw InputError(join_path(path, error->field), error->message);
-  }
+  throw_if_invalid(first_invalid(s), path);
   return s;
 }
 
 nlohmann::json PsoSettings::to_json() const {
-  return {{"backend", "pso"},           {"particles", particles},
-          {"iterations", iterations},   {"inertia", inertia},
-          {"inertia_end", inertia_end}, {"cognitive", cognitive},
-          {"social", social},           {"equality_penalty", equality_penalty},
+  return {{"backend", "pso"},
+          {"particles", particles},
+          {"iterations", iterations},
+          {"inertia", inertia},
+          {"inertia_end", inertia_end},
+          {"cognitive", cognitive},
+          {"social", social},
+          {"equality_penalty", equality_penalty},
           {"budget", budget_to_json(budget)}};
 }
 
