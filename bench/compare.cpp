@@ -11,15 +11,15 @@
 #include <sstream>
 
 #include "bench/machine_info.hpp"
-#include "common/atomic_file.hpp"
 #include "bench/study_spec.hpp"
+#include "common/atomic_file.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_record.hpp"
 #include "problems/fhocp_file.hpp"
-#include "solvers/solver_spec.hpp"
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
+#include "solvers/solver_spec.hpp"
 #include "solvers/traced_problem.hpp"
 
 namespace etdmpc::bench {
@@ -29,7 +29,6 @@ using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr const char* kSchema = "etdmpc.compare/1";
-constexpr double kFeasibilityTolerance = 1e-6;
 
 std::vector<CompareBackend> read_backends(const json& value, const std::string& path,
                                           const json& budget) {
@@ -194,7 +193,7 @@ RunOutcome solve_once(solvers::Solver& solver, const problems::LocalFhocp& probl
   out.trace = traced.trace();
   if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {
     out.violation = problem.max_violation(result.x);
-    out.feasible = out.violation <= kFeasibilityTolerance;
+    out.feasible = out.violation <= solvers::kFeasibilityTolerance;
     out.cost = problem.cost(result.x);
     out.x = result.x;
   }
@@ -324,7 +323,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     settings.push_back(solver->settings());
     outcomes[b].resize(n_problems);
     for (std::size_t p = 0; p < n_problems; ++p) {
-      solvers::TracedProblem traced(*entries[p].problem, kFeasibilityTolerance);
+      solvers::TracedProblem traced(*entries[p].problem, solvers::kFeasibilityTolerance);
       for (std::size_t s = 0; s < n_seeds; ++s) {
         const std::uint64_t seed = solvers::stream_seed(spec.seeds[s], p, 0);
         outcomes[b][p].push_back(solve_once(*solver, *entries[p].problem, traced, entries[p].file,

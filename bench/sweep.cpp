@@ -146,7 +146,8 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
       request.starts = {f.start};  // the loop's warm start
       request.seed = solvers::stream_seed(seed, p, 0);
       const solvers::Result r = solver.solve(problem, request);
-      const bool usable = solvers::is_usable(r.status) && problem.max_violation(r.x) <= 1e-6;
+      const bool usable = solvers::is_usable(r.status) &&
+                          problem.max_violation(r.x) <= solvers::kFeasibilityTolerance;
       const double gap =
           usable ? (r.cost - best) / std::abs(best) : std::numeric_limits<double>::infinity();
       below_best_known += gap < 0.0;

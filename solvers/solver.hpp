@@ -32,6 +32,12 @@ std::optional<Status> status_from_string(const std::string& name);
 /// A usable answer: everything except kInfeasible and kFailed.
 bool is_usable(Status status);
 
+/// The largest constraint violation, max(0, c_i(x), |d_j(x)|), that counts as feasible: a usable
+/// Result violates no constraint by more. Backends with a "feasibility_tolerance" setting default
+/// to it; PSO (no such setting: its search treats any violated inequality as +inf) and the
+/// studies (compare, sweep) use it as it is.
+inline constexpr double kFeasibilityTolerance = 1e-6;
+
 struct Result {
   Eigen::VectorXd x;                                      ///< best point found
   double cost = std::numeric_limits<double>::infinity();  ///< f(x)

@@ -101,9 +101,9 @@ std::optional<SettingError> first_invalid(const IpoptSettings& s) {
   if (auto e = positive_error("tol", s.tol)) return e;
   if (auto e = positive_error("acceptable_tol", s.acceptable_tol)) return e;
   if (auto e = positive_error("constr_viol_tol", s.constr_viol_tol)) return e;
-  if (!std::isfinite(s.feasibility_tol) || s.feasibility_tol < 0.0) {
-    return SettingError{"feasibility_tol",
-                        "expected a finite number >= 0, got " + number_text(s.feasibility_tol)};
+  if (!std::isfinite(s.feasibility_tolerance) || s.feasibility_tolerance < 0.0) {
+    return SettingError{"feasibility_tolerance", "expected a finite number >= 0, got " +
+                                                     number_text(s.feasibility_tolerance)};
   }
   if (!contains(kMuStrategies, s.mu_strategy)) {
     return SettingError{"mu_strategy", unknown_choice("mu_strategy", s.mu_strategy, kMuStrategies)};
@@ -204,7 +204,7 @@ class ProblemNlp final : public Ipopt::TNLP {
              const Multipliers* warm_start, Clock::time_point started)
       : problem_(problem),
         budget_(settings.budget),
-        feasibility_tol_(settings.feasibility_tol),
+        feasibility_tolerance_(settings.feasibility_tolerance),
         start_(std::move(start)),
         warm_start_(warm_start),
         started_(started),
@@ -453,7 +453,7 @@ class ProblemNlp final : public Ipopt::TNLP {
       constraints_at(cost_x_.data());
       const double violation =
           std::max(p_ > 0 ? c_.maxCoeff() : 0.0, q_ > 0 ? d_.cwiseAbs().maxCoeff() : 0.0);
-      if (!(violation <= feasibility_tol_)) return;
+      if (!(violation <= feasibility_tolerance_)) return;
     }
     best_x_ = cost_x_;
     best_cost_ = cost_;
@@ -477,7 +477,7 @@ class ProblemNlp final : public Ipopt::TNLP {
 
   const Problem& problem_;
   const Budget budget_;
-  const double feasibility_tol_;
+  const double feasibility_tolerance_;
   const Eigen::VectorXd start_;
   const Multipliers* warm_start_;
   const Clock::time_point started_;
@@ -563,7 +563,7 @@ IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::st
   s.tol = reader.number_or("tol", s.tol);
   s.acceptable_tol = reader.number_or("acceptable_tol", s.acceptable_tol);
   s.constr_viol_tol = reader.number_or("constr_viol_tol", s.constr_viol_tol);
-  s.feasibility_tol = reader.number_or("feasibility_tol", s.feasibility_tol);
+  s.feasibility_tolerance = reader.number_or("feasibility_tolerance", s.feasibility_tolerance);
   s.mu_strategy = reader.string_or("mu_strategy", s.mu_strategy);
   s.linear_solver = reader.string_or("linear_solver", s.linear_solver);
   s.warm_start_multipliers = reader.boolean_or("warm_start_multipliers", s.warm_start_multipliers);
@@ -579,7 +579,7 @@ nlohmann::json IpoptSettings::to_json() const {
           {"tol", tol},
           {"acceptable_tol", acceptable_tol},
           {"constr_viol_tol", constr_viol_tol},
-          {"feasibility_tol", feasibility_tol},
+          {"feasibility_tolerance", feasibility_tolerance},
           {"mu_strategy", mu_strategy},
           {"linear_solver", linear_solver},
           {"warm_start_multipliers", warm_start_multipliers},
@@ -633,8 +633,9 @@ IpoptSolver::IpoptSolver(IpoptSettings settings)
   ok &= options.SetNumericValue("constr_viol_tol", settings_.constr_viol_tol);
   // An "acceptable" point must not be one our feasibility test calls infeasible (Ipopt's
   // default acceptable_constr_viol_tol is 1e-2).
-  ok &= options.SetNumericValue("acceptable_constr_viol_tol",
-                                std::max(settings_.feasibility_tol, settings_.constr_viol_tol));
+  ok &=
+      options.SetNumericValue("acceptable_constr_viol_tol",
+                              std::max(settings_.feasibility_tolerance, settings_.constr_viol_tol));
   ok &= options.SetStringValue("mu_strategy", settings_.mu_strategy);
   ok &= options.SetStringValue("linear_solver", settings_.linear_solver);
   ok &= options.SetIntegerValue("max_iter", max_iter);
@@ -720,7 +721,7 @@ Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
       std::optional<double> final_cost = nlp->seen_cost(result.x);
       if (!final_cost) chosen_cost = final_cost = recomputed_cost(problem, result.x);
       const bool final_usable = std::isfinite(*final_cost) &&
-                                violation_at(problem, result.x) <= settings_.feasibility_tol;
+                                violation_at(problem, result.x) <= settings_.feasibility_tolerance;
       from_best =
           nlp->has_best() && (!final_usable || (!converged && nlp->best_cost() < *final_cost));
     } else {
@@ -750,10 +751,11 @@ Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
 
     if (is_usable(status)) {
       const double violation = violation_at(problem, result.x);
-      if (violation > settings_.feasibility_tol) {
+      if (violation > settings_.feasibility_tolerance) {
         status = Status::kInfeasible;
         result.message += "; final point violates the constraints by " + number_text(violation) +
-                          " > feasibility_tol " + number_text(settings_.feasibility_tol);
+                          " > feasibility_tolerance " +
+                          number_text(settings_.feasibility_tolerance);
       } else if (!std::isfinite(result.cost)) {
         status = Status::kFailed;
         result.message += "; the cost at the final point is not finite";

@@ -7,7 +7,8 @@
 //    "tol": 1e-8,                      // Ipopt's tol (> 0)
 //    "acceptable_tol": 1e-6,           // Ipopt's acceptable_tol (> 0)
 //    "constr_viol_tol": 1e-8,          // Ipopt's constr_viol_tol (> 0)
-//    "feasibility_tol": 1e-6,          // our kInfeasible test on max_violation(x) (>= 0)
+//    "feasibility_tolerance": 1e-6,    // our kInfeasible test on max_violation(x) (>= 0;
+//                                      // default solvers::kFeasibilityTolerance)
 //    "mu_strategy": "adaptive",        // "adaptive" or "monotone"
 //    "linear_solver": "mumps",         // the only one this Ipopt build has
 //    "warm_start_multipliers": false,  // reuse the previous solve's multipliers (see below)
@@ -23,7 +24,7 @@
 //    nonzero), which is fine for a few hundred variables;
 //  - bound_relax_factor 0 and honor_original_bounds yes: every point Ipopt evaluates and
 //    returns is inside the bounds (Result::x is clipped anyway); acceptable_constr_viol_tol is
-//    feasibility_tol, so an "acceptable" point is never one we would call infeasible.
+//    feasibility_tolerance, so an "acceptable" point is never one we would call infeasible.
 //
 // Where Ipopt (or the brief) is silent, our choices:
 //  - start: SolveRequest::starts[0] clipped into the bounds, else the box centre;
@@ -44,11 +45,11 @@
 //    a gradient) would not fit. budget.seconds is wall time, checked once per iteration; it is
 //    not passed as Ipopt's max_cpu_time, which 3.11 measures as the CPU time of the whole
 //    process (getrusage), inflated by any other busy thread. budget.target stops once a
-//    feasible evaluated point (violation <= feasibility_tol) has f <= target;
+//    feasible evaluated point (violation <= feasibility_tolerance) has f <= target;
 //    budget.iterations is Ipopt's max_iter (0: Ipopt's default 3000);
 //  - Result::iterations: Ipopt's iteration counter at the last iteration (0 = start point);
 //  - Result::x is Ipopt's final point, except when that point is infeasible (max_violation >
-//    feasibility_tol) or has a non-finite cost, or Ipopt did not converge (budget stops,
+//    feasibility_tolerance) or has a non-finite cost, or Ipopt did not converge (budget stops,
 //    failures), and a feasible point evaluated on the way has a lower cost: then that point.
 //    A converged KKT point is never swapped for a point that is better only inside the
 //    tolerances;
@@ -63,9 +64,9 @@
 //    Not_Enough_Degrees_Of_Freedom, Invalid_Problem_Definition, Invalid_Option,
 //    Invalid_Number_Detected, Unrecoverable_Exception, NonIpopt_Exception_Thrown,
 //    Insufficient_Memory, Internal_Error) => kFailed. Then any usable status whose point
-//    violates the constraints by more than feasibility_tol becomes kInfeasible, and one with a
-//    non-finite cost kFailed. The message names Ipopt's status ("Ipopt: Solve_Succeeded
-//    (Optimal Solution Found); 22 iterations, 30 evaluations");
+//    violates the constraints by more than feasibility_tolerance becomes kInfeasible, and one with
+//    a non-finite cost kFailed. The message names Ipopt's status ("Ipopt: Solve_Succeeded (Optimal
+//    Solution Found); 22 iterations, 30 evaluations");
 //  - an exception thrown by the problem inside a callback is caught there (the callback returns
 //    false), the solve stops at the next iteration, and the result is kFailed with the
 //    exception's message; a non-finite cost or gradient is reported to Ipopt as an evaluation
@@ -92,7 +93,7 @@ struct IpoptSettings {
   double tol = 1e-8;
   double acceptable_tol = 1e-6;
   double constr_viol_tol = 1e-8;
-  double feasibility_tol = 1e-6;
+  double feasibility_tolerance = kFeasibilityTolerance;
   std::string mu_strategy = "adaptive";
   std::string linear_solver = "mumps";
   bool warm_start_multipliers = false;

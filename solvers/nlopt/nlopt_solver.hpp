@@ -127,10 +127,10 @@ struct NloptSettings {
   double ftol_rel = 1e-12;
   double ftol_abs = 0.0;
   double xtol_rel = 1e-10;
-  double xtol_abs = 0.0;                ///< one value for every coordinate
-  double initial_step = 0.0;            ///< 0: NLopt's own choice
-  int population = 0;                   ///< 0: NLopt's own choice
-  double feasibility_tolerance = 1e-6;  ///< see the header comment
+  double xtol_abs = 0.0;                                 ///< one value for every coordinate
+  double initial_step = 0.0;                             ///< 0: NLopt's own choice
+  int population = 0;                                    ///< 0: NLopt's own choice
+  double feasibility_tolerance = kFeasibilityTolerance;  ///< see the header comment
   Budget budget = default_budget();
 
   /// {"evaluations": 4000}: the default PSO's 40 x 100, so comparisons are fair by default.

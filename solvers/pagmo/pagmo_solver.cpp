@@ -102,9 +102,14 @@ bool uses(const AlgorithmInfo& info, std::string_view field) {
 
 /// The fields every algorithm accepts.
 const std::vector<std::string>& common_fields() {
-  static const std::vector<std::string> fields{
-      "backend",     "algorithm", "population",           "generations",
-      "unconstrain", "weights",   "constraint_tolerance", "budget"};
+  static const std::vector<std::string> fields{"backend",
+                                               "algorithm",
+                                               "population",
+                                               "generations",
+                                               "unconstrain",
+                                               "weights",
+                                               "feasibility_tolerance",
+                                               "budget"};
   return fields;
 }
 
@@ -305,9 +310,9 @@ std::optional<SettingError> invalid_constraints(const PagmoSettings& s) {
                           "expected a finite number >= 0, got " + number_text(s.weights[k])};
     }
   }
-  if (!std::isfinite(s.constraint_tolerance) || s.constraint_tolerance < 0.0) {
-    return SettingError{"constraint_tolerance", "expected a finite number >= 0, got " +
-                                                    number_text(s.constraint_tolerance)};
+  if (!std::isfinite(s.feasibility_tolerance) || s.feasibility_tolerance < 0.0) {
+    return SettingError{"feasibility_tolerance", "expected a finite number >= 0, got " +
+                                                     number_text(s.feasibility_tolerance)};
   }
   return std::nullopt;
 }
@@ -569,7 +574,7 @@ std::optional<pagmo::problem> penalised_problem(const Problem& problem, const Pa
   const int constraints = problem.num_equalities() + problem.num_inequalities();
   if (constraints == 0) return std::nullopt;
   pagmo::problem raw{ProblemUdp{&problem}};
-  raw.set_c_tol(s.constraint_tolerance);
+  raw.set_c_tol(s.feasibility_tolerance);
   pagmo::vector_double weights;
   if (s.unconstrain == "weighted") {
     if (s.weights.size() == 1) {
@@ -714,7 +719,7 @@ PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::st
       s.weights.push_back(expect_finite_number(array[k], index_path(weights_path, k)));
     }
   }
-  s.constraint_tolerance = reader.number_or("constraint_tolerance", s.constraint_tolerance);
+  s.feasibility_tolerance = reader.number_or("feasibility_tolerance", s.feasibility_tolerance);
   // Explicit generations are the limit: the default evaluation budget then steps aside.
   Budget budget_defaults = s.budget;
   if (s.generations > 0) budget_defaults.max_evaluations = 0;
@@ -730,7 +735,7 @@ nlohmann::json PagmoSettings::to_json() const {
                    {"population", population},
                    {"generations", generations},
                    {"unconstrain", unconstrain},
-                   {"constraint_tolerance", constraint_tolerance},
+                   {"feasibility_tolerance", feasibility_tolerance},
                    {"budget", budget_to_json(budget)}};
   if (unconstrain == "weighted" || !weights.empty()) j["weights"] = weights;
   const AlgorithmInfo* info = find_algorithm(algorithm);
@@ -858,10 +863,10 @@ void judge_champion(const Problem& problem, const PagmoSettings& s, const std::s
   result.cost = problem.cost(result.x);
   const bool constrained = problem.num_equalities() + problem.num_inequalities() > 0;
   const double violation = constrained ? problem.max_violation(result.x) : 0.0;
-  if (violation > s.constraint_tolerance) {
+  if (violation > s.feasibility_tolerance) {
     result.status = Status::kInfeasible;
-    result.message = name + ": no point within constraint_tolerance " +
-                     number_text(s.constraint_tolerance) + " found (" + outcome.why +
+    result.message = name + ": no point within feasibility_tolerance " +
+                     number_text(s.feasibility_tolerance) + " found (" + outcome.why +
                      "); x is the champion under \"" + s.unconstrain + "\", violation " +
                      number_text(violation);
     if (std::isnan(result.cost)) result.cost = kInf;

@@ -10,7 +10,7 @@
 //    ...the algorithm's own settings...,
 //    "unconstrain": "death penalty",              // how constraints reach pagmo (below)
 //    "weights": [w...],                           // only for "weighted"
-//    "constraint_tolerance": 1e-6,                // pagmo's set_c_tol (pagmo: 0), and ours
+//    "feasibility_tolerance": 1e-6,               // pagmo's set_c_tol (pagmo: 0), and ours
 //    "budget": {"evaluations": 4000, "iterations": 0, "seconds": 0, "target": f}}
 //
 // Algorithms (minimum population = pagmo's own check; "variant" etc. are pagmo's parameters):
@@ -98,13 +98,13 @@
 // "weights": one per constraint in pagmo's order, the equalities d first, then the
 // inequalities c; a single weight applies to every constraint; a wrong count is kFailed at the
 // solve. pagmo's constraint vector is [f, d_1..d_e, c_1..c_m] (c <= 0), feasible within
-// "constraint_tolerance". An equality is almost never met by a random point, so with the death
+// "feasibility_tolerance". An equality is almost never met by a random point, so with the death
 // penalty it is usually kInfeasible: use "weighted" (an exact penalty when w exceeds the
 // multiplier) for equalities; its penalty vanishes within the tolerance, so its optimum lies on
 // |d| = tol and the champion lands on either side: a run may be kInfeasible by a hair (CMA-ES
 // on LineQuadratic: 9 of 20 seeds, violation at most 1.02 tol); allow for it in the tolerance.
 // Result::cost is the problem's J at the result; kInfeasible when its max_violation exceeds
-// constraint_tolerance (the death penalty's champion never does when a feasible point was found).
+// feasibility_tolerance (the death penalty's champion never does when a feasible point was found).
 // An unconstrained problem is not wrapped.
 //
 // Where pagmo is silent, our choices:
@@ -168,7 +168,7 @@ struct PagmoSettings {
 
   std::string unconstrain = "death penalty";
   std::vector<double> weights;
-  double constraint_tolerance = 1e-6;
+  double feasibility_tolerance = kFeasibilityTolerance;
   Budget budget = [] {
     Budget b;
     b.max_evaluations = 4000;  // the default PSO's 40 x 100

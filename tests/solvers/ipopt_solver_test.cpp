@@ -525,7 +525,7 @@ TEST(IpoptSettingsTest, DefaultsAreValidAndResolvedInTheJson) {
   EXPECT_EQ(j.at("tol"), 1e-8);
   EXPECT_EQ(j.at("acceptable_tol"), 1e-6);
   EXPECT_EQ(j.at("constr_viol_tol"), 1e-8);
-  EXPECT_EQ(j.at("feasibility_tol"), 1e-6);
+  EXPECT_EQ(j.at("feasibility_tolerance"), 1e-6);
   EXPECT_EQ(j.at("mu_strategy"), "adaptive");
   EXPECT_EQ(j.at("linear_solver"), "mumps");
   EXPECT_EQ(j.at("warm_start_multipliers"), false);
@@ -541,7 +541,7 @@ TEST(IpoptSettingsTest, JsonRoundTripKeepsEverySetting) {
   s.tol = 1e-9;
   s.acceptable_tol = 1e-5;
   s.constr_viol_tol = 1e-7;
-  s.feasibility_tol = 1e-4;
+  s.feasibility_tolerance = 1e-4;
   s.mu_strategy = "monotone";
   s.warm_start_multipliers = true;
   s.budget.max_evaluations = 123;
@@ -590,7 +590,10 @@ TEST(IpoptSettingsTest, BadSpecsNameTheirField) {
   EXPECT_TRUE(starts_with(error({{"tol", "small"}}), "solver.tol"));
   EXPECT_TRUE(starts_with(error({{"acceptable_tol", -1}}), "solver.acceptable_tol"));
   EXPECT_TRUE(starts_with(error({{"constr_viol_tol", 0}}), "solver.constr_viol_tol"));
-  EXPECT_TRUE(starts_with(error({{"feasibility_tol", -1}}), "solver.feasibility_tol"));
+  EXPECT_TRUE(starts_with(error({{"feasibility_tolerance", -1}}), "solver.feasibility_tolerance"));
+  // The field's old name is unknown; the reader points to the new one.
+  EXPECT_EQ(error({{"feasibility_tol", 1e-6}}),
+            "solver.feasibility_tol: unknown field; did you mean \"feasibility_tolerance\"?");
   EXPECT_TRUE(starts_with(error({{"warm_start_multipliers", 1}}), "solver.warm_start_multipliers"));
   const std::string mu = error({{"mu_strategy", "adaptiv"}});
   EXPECT_TRUE(starts_with(mu, "solver.mu_strategy")) << mu;

@@ -129,7 +129,7 @@ TEST(PagmoSolver, EveryAlgorithmReachesTheOptimaWithTheDefaultBudget) {
       EXPECT_TRUE(is_usable(s.status)) << s.message;
       EXPECT_LT(s.cost, t.sphere);
 
-      // The death penalty (default) keeps the answer feasible within constraint_tolerance.
+      // The death penalty (default) keeps the answer feasible within feasibility_tolerance.
       const Result d = run(disk, spec(t.algorithm), seed);
       ASSERT_TRUE(d.status == Status::kMaxEvaluations || d.status == Status::kConverged)
           << to_string(d.status) << ": " << d.message;
@@ -176,8 +176,8 @@ TEST(PagmoSolver, EqualitiesThroughTheWeightedPenalty) {
   // |dx| <= 2.1e-4, |d| <= 1.0034e-5. We ask |df| < 1e-4, |dx| < 1e-2, |d| < 1.01e-5. With the
   // death penalty no random point meets the equality: kInfeasible far from it.
   const LineQuadratic line;
-  const Json weighted =
-      spec("de", {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"constraint_tolerance", 1e-5}});
+  const Json weighted = spec(
+      "de", {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"feasibility_tolerance", 1e-5}});
   int usable = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE(seed);
@@ -194,7 +194,7 @@ TEST(PagmoSolver, EqualitiesThroughTheWeightedPenalty) {
   EXPECT_EQ(death.status, Status::kInfeasible);
   EXPECT_FALSE(is_usable(death.status));
   EXPECT_GT(line.max_violation(death.x), 1e-3);
-  EXPECT_NE(death.message.find("constraint_tolerance"), std::string::npos) << death.message;
+  EXPECT_NE(death.message.find("feasibility_tolerance"), std::string::npos) << death.message;
 }
 
 TEST(PagmoSolver, NoFeasiblePointIsInfeasibleAndTheOtherMethodsRun) {
@@ -550,7 +550,7 @@ TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
                     {"memory", true},
                     {"unconstrain", "weighted"},
                     {"weights", {1.0, 2.5}},
-                    {"constraint_tolerance", 1e-4},
+                    {"feasibility_tolerance", 1e-4},
                     {"budget", {{"evaluations", 0}, {"seconds", 0.5}, {"target", -2.0}}}};
   const PagmoSettings s = PagmoSettings::from_json(pso, "solver");
   EXPECT_EQ(s.population, 12);
@@ -573,7 +573,7 @@ TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
                       {"memory", false},
                       {"force_bounds", false},
                       {"unconstrain", "kuri"},
-                      {"constraint_tolerance", 0.0},
+                      {"feasibility_tolerance", 0.0},
                       {"budget", {{"evaluations", 1000}, {"seconds", 0.0}, {"iterations", 9}}}};
   if (pagmo_algorithm_available("cmaes")) {
     EXPECT_EQ(PagmoSettings::from_json(cmaes, "solver").to_json(), cmaes);
@@ -652,8 +652,11 @@ TEST(PagmoSettingsTest, BadSpecsNameTheirField) {
   EXPECT_TRUE(has(error_of(spec("pso", {{"unconstrain", "weighted"}})), "solver.weights"));
   EXPECT_TRUE(has(error_of(spec("pso", {{"unconstrain", "weighted"}, {"weights", {1.0, -1.0}}})),
                   "solver.weights[1]"));
-  EXPECT_TRUE(
-      has(error_of(spec("pso", {{"constraint_tolerance", -1.0}})), "solver.constraint_tolerance"));
+  EXPECT_TRUE(has(error_of(spec("pso", {{"feasibility_tolerance", -1.0}})),
+                  "solver.feasibility_tolerance"));
+  // The field's old name is unknown; the reader points to the new one.
+  EXPECT_EQ(error_of(spec("pso", {{"constraint_tolerance", 1e-6}})),
+            "solver.constraint_tolerance: unknown field; did you mean \"feasibility_tolerance\"?");
   // Generations and the evaluation budget must agree; some limit must exist.
   e = error_of(spec("pso", {{"generations", 100}, {"budget", {{"evaluations", 4000}}}}));
   EXPECT_TRUE(has(e, "solver.generations: 100 generations of 40 cost 4040 evaluations")) << e;
