@@ -3,6 +3,7 @@
 #include <functional>
 #include <map>
 
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/ipopt/ipopt_solver.hpp"
 #include "solvers/nlopt/nlopt_solver.hpp"
@@ -49,13 +50,7 @@ std::unique_ptr<Solver> make_solver(const nlohmann::json& spec, const std::strin
   const auto& factories = registry();
   const auto it = factories.find(name);
   if (it == factories.end()) {
-    const std::string near = nearest_name(name, solver_names());
-    std::string list;
-    for (const auto& n : solver_names()) list += (list.empty() ? "" : ", ") + n;
-    throw InputError(join_path(path, "backend"),
-                     "unknown backend \"" + name + "\"" +
-                         (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
-                         " (known: " + list + ")");
+    throw InputError(join_path(path, "backend"), unknown_name("backend", name, solver_names()));
   }
   return it->second(spec, path);
 }

@@ -18,6 +18,7 @@
 #include <IpJournalist.hpp>
 #include <IpTNLP.hpp>
 
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/derivatives.hpp"
 #include "solvers/solver_spec.hpp"
@@ -50,38 +51,8 @@ std::mutex& ipopt_run_mutex() {
   return mutex;
 }
 
-std::string quoted_list(const std::vector<std::string>& names) {
-  std::string list;
-  for (const auto& name : names) {
-    if (!list.empty()) list += ", ";
-    list += '"';
-    list += name;
-    list += '"';
-  }
-  return list;
-}
-
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
-}
-
-std::string unknown_choice(const std::string& what, const std::string& value,
-                           const std::vector<std::string>& choices) {
-  std::string message = "unknown ";
-  message += what;
-  message += " \"";
-  message += value;
-  message += '"';
-  const std::string near = nearest_name(value, choices);
-  if (!near.empty()) {
-    message += "; did you mean \"";
-    message += near;
-    message += "\"?";
-  }
-  message += " (expected one of ";
-  message += quoted_list(choices);
-  message += ')';
-  return message;
 }
 
 std::optional<SettingError> positive_error(const char* field, double value) {
@@ -96,7 +67,7 @@ std::optional<SettingError> first_invalid(const IpoptSettings& s) {
                         "derivatives (no Hessian of the Lagrangian); use \"limited-memory\""};
   }
   if (s.hessian != "limited-memory") {
-    return SettingError{"hessian", unknown_choice("Hessian", s.hessian, {"limited-memory"})};
+    return SettingError{"hessian", unknown_name("Hessian", s.hessian, {"limited-memory"})};
   }
   if (auto e = positive_error("tol", s.tol)) return e;
   if (auto e = positive_error("acceptable_tol", s.acceptable_tol)) return e;
@@ -106,11 +77,11 @@ std::optional<SettingError> first_invalid(const IpoptSettings& s) {
                                                      number_text(s.feasibility_tolerance)};
   }
   if (!contains(kMuStrategies, s.mu_strategy)) {
-    return SettingError{"mu_strategy", unknown_choice("mu_strategy", s.mu_strategy, kMuStrategies)};
+    return SettingError{"mu_strategy", unknown_name("mu_strategy", s.mu_strategy, kMuStrategies)};
   }
   if (!contains(kLinearSolvers, s.linear_solver)) {
     return SettingError{"linear_solver",
-                        unknown_choice("linear solver", s.linear_solver, kLinearSolvers) +
+                        unknown_name("linear solver", s.linear_solver, kLinearSolvers) +
                             "; this Ipopt build has MUMPS only"};
   }
   const Budget& b = s.budget;

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <nlopt.h>
 
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/derivatives.hpp"
 #include "solvers/solver_spec.hpp"
@@ -175,25 +176,15 @@ bool available(nlopt_algorithm a) {
 
 /// Known names are canonical; an unknown one gives a message with a suggestion.
 std::string unknown_algorithm_message(const std::string& name) {
+  // Suggested from the upper-case name: "ln_bobyqa" finds "LN_BOBYQA". The full list (some 50
+  // names) only when nothing is close.
   std::string upper(without_prefix(name));
   std::transform(upper.begin(), upper.end(), upper.begin(),
                  [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
-  std::string message = "unknown NLopt algorithm \"";
-  message += name;
-  message += "\"";
-  const std::string near = nearest_name(upper, algorithm_names());
-  if (!near.empty()) {
-    message += "; did you mean \"";
-    message += near;
-    message += "\"?";
-  } else {
-    message += " (known: ";
-    for (const auto& n : algorithm_names()) {
-      message += n;
-      message += n == algorithm_names().back() ? ")" : ", ";
-    }
-  }
-  return message;
+  const std::string suggestion = did_you_mean(upper, algorithm_names());
+  std::string message = "unknown NLopt algorithm \"" + name + "\"";
+  return message +
+         (suggestion.empty() ? " (known: " + name_list(algorithm_names()) + ")" : suggestion);
 }
 
 // ---- settings ---------------------------------------------------------------------------------

@@ -30,6 +30,7 @@
 #include <pagmo/threading.hpp>
 #include <pagmo/types.hpp>
 
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/random.hpp"
 #include "solvers/solver_spec.hpp"
@@ -125,36 +126,8 @@ const std::vector<std::string>& unconstrain_names() {
   return names;
 }
 
-std::string joined(const std::vector<std::string>& names) {
-  std::string list;
-  for (const auto& n : names) {
-    if (!list.empty()) list += ", ";
-    list += n;
-  }
-  return list;
-}
-
 bool contains(const std::vector<std::string>& names, std::string_view name) {
   return std::find(names.begin(), names.end(), name) != names.end();
-}
-
-/// "unknown X \"name\"; did you mean \"near\"? (known: ...)".
-std::string unknown_name_message(std::string_view what, const std::string& name,
-                                 const std::vector<std::string>& known) {
-  std::string message = "unknown ";
-  message += what;
-  message += " \"";
-  message += name;
-  message += "\"";
-  if (const std::string near = nearest_name(name, known); !near.empty()) {
-    message += "; did you mean \"";
-    message += near;
-    message += "\"?";
-  }
-  message += " (known: ";
-  message += joined(known);
-  message += ")";
-  return message;
 }
 
 // ---- validation --------------------------------------------------------------------------------
@@ -197,8 +170,8 @@ std::optional<SettingError> whole_in_range(std::string field, std::int64_t value
 std::optional<SettingError> invalid_pso(const PagmoSettings& s) {
   if (auto e = whole_in_range("variant", s.variant, 1, 6)) return e;
   if (!contains(neighbourhood_names(), s.neighbourhood)) {
-    return SettingError{"neighbourhood", unknown_name_message("neighbourhood", s.neighbourhood,
-                                                              neighbourhood_names())};
+    return SettingError{"neighbourhood",
+                        unknown_name("neighbourhood", s.neighbourhood, neighbourhood_names())};
   }
   if (auto e = whole_in_range("neighbourhood_size", s.neighbourhood_size, 1,
                               std::numeric_limits<int>::max())) {
@@ -292,8 +265,8 @@ std::optional<SettingError> invalid_algorithm_settings(const PagmoSettings& s,
 
 std::optional<SettingError> invalid_constraints(const PagmoSettings& s) {
   if (!contains(unconstrain_names(), s.unconstrain)) {
-    return SettingError{"unconstrain", unknown_name_message("unconstrain method", s.unconstrain,
-                                                            unconstrain_names())};
+    return SettingError{"unconstrain",
+                        unknown_name("unconstrain method", s.unconstrain, unconstrain_names())};
   }
   if (s.unconstrain == "weighted") {
     if (s.weights.empty()) {
@@ -351,7 +324,7 @@ std::optional<SettingError> first_invalid(const PagmoSettings& s) {
   const AlgorithmInfo* info = find_algorithm(s.algorithm);
   if (info == nullptr) {
     std::vector<std::string> names = pagmo_algorithm_names();
-    return SettingError{"algorithm", unknown_name_message("pagmo algorithm", s.algorithm, names)};
+    return SettingError{"algorithm", unknown_name("pagmo algorithm", s.algorithm, names)};
   }
   if (info->holds_eigen && !kEigenAlgorithmsSafe) {
     return SettingError{"algorithm",
@@ -401,7 +374,7 @@ void refuse_fields_of_other_algorithms(const nlohmann::json& spec, const Algorit
     message += "); ";
     message += info.name;
     message +=
-        info.fields.empty() ? " has no settings of its own" : " takes: " + joined(info.fields);
+        info.fields.empty() ? " has no settings of its own" : " takes: " + name_list(info.fields);
     throw InputError(join_path(path, key), message);
   }
 }
@@ -703,7 +676,7 @@ PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::st
   const AlgorithmInfo* info = find_algorithm(algorithm);
   if (info == nullptr) {
     throw InputError(join_path(path, "algorithm"),
-                     unknown_name_message("pagmo algorithm", algorithm, pagmo_algorithm_names()));
+                     unknown_name("pagmo algorithm", algorithm, pagmo_algorithm_names()));
   }
   refuse_fields_of_other_algorithms(spec, *info, path);
 

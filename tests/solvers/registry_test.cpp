@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 #include "solvers/pso/pso_solver.hpp"
 #include "tests/solvers/test_problems.hpp"
@@ -48,7 +49,9 @@ TEST(RegistryTest, PsoSpecIsReadAndTheSolverSolves) {
 TEST(RegistryTest, UnknownBackendSuggestsTheNearest) {
   const InputError e = make_solver_error({{"backend", "psoo"}});
   EXPECT_EQ(e.path(), "solver.backend");
-  EXPECT_NE(std::string(e.what()).find("did you mean \"pso\""), std::string::npos) << e.what();
+  EXPECT_EQ(std::string(e.what()),
+            "solver.backend: unknown backend \"psoo\"; did you mean \"pso\"? (known: " +
+                name_list(solver_names()) + ")");
 }
 
 TEST(RegistryTest, UnknownPsoFieldNamesItsPathAndSuggestsTheField) {
