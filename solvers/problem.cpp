@@ -44,6 +44,14 @@ void Problem::cost_batch(const ConstMatrixRef& points, VectorRef costs) const {
   for (Eigen::Index k = 0; k < points.cols(); ++k) costs[k] = cost(points.col(k));
 }
 
+void Problem::adopt_shape(const Problem& other) {
+  // Eigen's assignment keeps the storage when the size is unchanged.
+  lower_ = other.lower_;
+  upper_ = other.upper_;
+  num_inequalities_ = other.num_inequalities_;
+  num_equalities_ = other.num_equalities_;
+}
+
 double Problem::max_violation(const ConstVectorRef& x) const {
   double violation = 0.0;
   if (num_inequalities_ > 0) {

@@ -55,6 +55,11 @@ class Problem {
   /// evaluation; allocates, so not for hot loops.
   double max_violation(const ConstVectorRef& x) const;
 
+ protected:
+  /// Takes the bounds and constraint counts of `other`: for wrappers reused across problems
+  /// (EvaluationGuard), without allocating when the dimension and the counts are unchanged.
+  void adopt_shape(const Problem& other);
+
  private:
   Vector lower_;
   Vector upper_;

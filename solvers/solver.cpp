@@ -32,4 +32,21 @@ std::optional<Status> status_from_string(const std::string& name) {
 
 bool is_usable(Status status) { return status != Status::kInfeasible && status != Status::kFailed; }
 
+std::string start_error(const SolveRequest& request, Eigen::Index dimension, std::size_t count) {
+  for (std::size_t k = 0; k < request.starts.size() && k < count; ++k) {
+    const Eigen::VectorXd& start = request.starts[k];
+    if (start.size() != dimension) {
+      return "start " + std::to_string(k) + " has " + std::to_string(start.size()) +
+             " values, the problem has " + std::to_string(dimension) + " variables";
+    }
+    if (!start.allFinite()) return "start " + std::to_string(k) + " has a non-finite value";
+  }
+  return "";
+}
+
+Eigen::VectorXd local_start(const Problem& problem, const SolveRequest& request) {
+  if (request.starts.empty()) return 0.5 * (problem.lower() + problem.upper());
+  return request.starts.front().cwiseMax(problem.lower()).cwiseMin(problem.upper());
+}
+
 }  // namespace etdmpc::solvers

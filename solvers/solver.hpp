@@ -38,14 +38,29 @@ bool is_usable(Status status);
 /// studies (compare, sweep) use it as it is.
 inline constexpr double kFeasibilityTolerance = 1e-6;
 
+/// One improvement of the best feasible cost during a solve (SolveRequest::record_trace): the
+/// runtime-to-target measurements of etdmpc compare (COCO style) are read from these.
+struct TracePoint {
+  std::int64_t evaluations = 0;  ///< evaluations so far, this one included
+  double seconds = 0.0;          ///< since the solve began
+  double cost = 0.0;             ///< the new best cost among feasible points
+};
+
 struct Result {
   Eigen::VectorXd x;                                      ///< best point found
   double cost = std::numeric_limits<double>::infinity();  ///< f(x)
   Status status = Status::kFailed;
-  std::string message;           ///< the backend's own words, for records
-  std::int64_t evaluations = 0;  ///< cost evaluations
+  std::string message;  ///< the backend's own words, for records
+  /// Cost evaluations: one per Problem::cost(), per cost_and_gradient() and per column of
+  /// cost_batch() that returned (EvaluationGuard counts them). Recomputing Result::cost at the
+  /// returned point, when the backend did not know it, is not counted.
+  std::int64_t evaluations = 0;
   std::int64_t iterations = 0;
   double seconds = 0.0;  ///< wall-clock time inside solve()
+  /// With SolveRequest::record_trace: every evaluation that improved the best cost among the
+  /// feasible points seen (finite cost, inside the bounds, violation within the backend's
+  /// feasibility tolerance), in order. Empty otherwise.
+  std::vector<TracePoint> trace;
 };
 
 struct SolveRequest {
@@ -54,7 +69,18 @@ struct SolveRequest {
   std::vector<Eigen::VectorXd> starts;
   /// Seed of this solve's random stream (the closed loop keys it by seed, agent and instant).
   std::uint64_t seed = 0;
+  /// Fill Result::trace (it costs a constraint evaluation per improvement, and the vector).
+  bool record_trace = false;
 };
+
+/// Why one of the first `count` starts cannot be used for a problem of `dimension` variables
+/// ("start 1 has 2 values, the problem has 3 variables", "start 0 has a non-finite value"), or ""
+/// when all can. Local backends check the start they use, population backends every start.
+std::string start_error(const SolveRequest& request, Eigen::Index dimension,
+                        std::size_t count = std::numeric_limits<std::size_t>::max());
+
+/// Where a local backend starts: the first start clipped into the bounds, else the box centre.
+Eigen::VectorXd local_start(const Problem& problem, const SolveRequest& request);
 
 class Solver {
  public:

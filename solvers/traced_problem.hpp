@@ -10,14 +10,9 @@
 #include <vector>
 
 #include "solvers/problem.hpp"
+#include "solvers/solver.hpp"
 
 namespace etdmpc::solvers {
-
-struct TracePoint {
-  std::int64_t evaluations = 0;
-  double seconds = 0.0;
-  double cost = 0.0;
-};
 
 class TracedProblem final : public Problem {
  public:
