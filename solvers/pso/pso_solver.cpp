@@ -11,6 +11,7 @@
 
 #include "common/json_reader.hpp"
 #include "solvers/random.hpp"
+#include "solvers/solve_result.hpp"
 #include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
@@ -110,7 +111,10 @@ nlohmann::json PsoSettings::to_json() const {
           {"budget", budget_to_json(budget)}};
 }
 
-PsoSolver::PsoSolver(PsoSettings settings) : settings_(std::move(settings)) {
+PsoSolver::PsoSolver(PsoSettings settings)
+    : settings_(std::move(settings)),
+      // PSO keeps its own best (gbest) and tests the target on its own merit (J').
+      guard_(GuardOptions{/*keep_best=*/false, /*check_target=*/false, /*throw_on_stop=*/false}) {
   if (const std::string error = settings_.validation_error(); !error.empty()) {
     throw std::invalid_argument("PsoSettings: " + error);
   }
@@ -185,11 +189,11 @@ void PsoSolver::evaluate(const Problem& problem) {
 }
 
 Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
-  const auto started = std::chrono::steady_clock::now();
-  const auto elapsed = [&started] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
-  Result result;
+  // PSO's search is strict (an infeasible particle is +inf) and its stopping tests are its own;
+  // the guard counts, checks the evaluation and time budgets, times, and judges the answer
+  // with kFeasibilityTolerance.
+  guard_.arm(problem, settings_.budget, kFeasibilityTolerance, request.record_trace);
+  Proposal proposal;
   Swarm& s = swarm_;
   Eigen::Index global = -1;    // index of gbest among the pbests, once the swarm is evaluated
   std::int64_t iteration = 0;  // iterations completed (swarm evaluated)
@@ -201,22 +205,9 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
         budget.max_iterations > 0
             ? std::min<std::int64_t>(settings_.iterations, budget.max_iterations)
             : settings_.iterations;
-    for (std::size_t k = 0; k < request.starts.size(); ++k) {
-      const Eigen::VectorXd& start = request.starts[k];
-      if (start.size() != n) {
-        result.status = Status::kFailed;
-        result.message = "pso: start " + std::to_string(k) + " has " +
-                         std::to_string(start.size()) + " values, the problem has " +
-                         std::to_string(n) + " variables";
-        result.seconds = elapsed();
-        return result;
-      }
-      if (!start.allFinite()) {
-        result.status = Status::kFailed;
-        result.message = "pso: start " + std::to_string(k) + " has a non-finite value";
-        result.seconds = elapsed();
-        return result;
-      }
+    if (const std::string bad = start_error(request, n); !bad.empty()) {
+      proposal.message = "pso: " + bad;
+      return finish_result(guard_, std::move(proposal));
     }
 
     prepare(problem);
@@ -254,7 +245,6 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
     const double c1 = settings_.cognitive;
     const double c2 = settings_.social;
 
-    Status stop = Status::kMaxIterations;
     while (true) {
       if (iteration > 0) {
         // Move the swarm: iteration j + 1 from iteration j. The random numbers are drawn first,
@@ -289,10 +279,8 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
         x = x.max(s.lower_box.array()).min(s.upper_box.array());
       }
 
-      // Counted once the batch is back: a batch that throws is not counted.
-      evaluate(problem);
+      evaluate(guard_);
       ++iteration;
-      result.evaluations += particles;
 
       // pbest(m) and gbest, ranked by (fitness, violation) as in better().
       for (Eigen::Index k = 0; k < particles; ++k) {
@@ -313,74 +301,44 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
 
       // Stopping tests, between iterations: the target (on J'), NIT, then the other budgets.
       if (s.best_fitness[global] <= budget.target_cost) {
-        stop = Status::kTargetReached;
+        guard_.stop(Status::kTargetReached, budget.spent_text(Status::kTargetReached));
         break;
       }
-      if (iteration >= nit) {
-        stop = Status::kMaxIterations;
-        break;
-      }
-      if (budget.max_evaluations > 0 && result.evaluations + particles > budget.max_evaluations) {
-        stop = Status::kMaxEvaluations;
-        break;
-      }
-      if (budget.max_seconds > 0.0 && elapsed() >= budget.max_seconds) {
-        stop = Status::kMaxTime;
-        break;
-      }
+      if (iteration >= nit || !guard_.admits(particles)) break;
     }
 
-    result.x = s.best_position.col(global);
+    // gbest is the answer whatever the guard saw (authoritative): finish_result only judges
+    // it, with kFeasibilityTolerance (it matters for equalities, which (14) only penalises).
     const std::string size_text =
         std::to_string(particles) + " particles x " + std::to_string(iteration) + " iterations";
-    std::string why;
-    switch (stop) {
-      case Status::kTargetReached:
-        why = "target " + number_text(budget.target_cost) + " reached after " + size_text;
-        break;
-      case Status::kMaxEvaluations:
-        why = "evaluation budget " + std::to_string(budget.max_evaluations) + " spent after " +
-              size_text;
-        break;
-      case Status::kMaxTime:
-        why = "time budget " + number_text(budget.max_seconds) + " s spent after " + size_text;
-        break;
-      default:
-        why = size_text;
-        break;
-    }
+    proposal.status = Status::kMaxIterations;
+    proposal.message = guard_.stopped() ? guard_.stop_message() + " after " + size_text : size_text;
     if (s.best_fitness[global] < kInf) {
-      result.status = stop;
-      result.cost = s.best_cost[global];
-      result.message = why;
       if (problem.num_equalities() > 0) {
-        result.message += "; penalised cost J' (14) = " + number_text(s.best_fitness[global]);
+        proposal.message += "; penalised cost J' (14) = " + number_text(s.best_fitness[global]);
       }
     } else if (s.best_violation[global] > 0.0) {
-      result.status = Status::kInfeasible;
-      result.cost = kInf;
-      result.message = "no point satisfying the inequality constraints found in " + why +
-                       "; x is the least-violating position seen (total violation " +
-                       number_text(s.best_violation[global]) + ")";
-    } else {
-      result.status = Status::kFailed;
-      result.cost = kInf;
-      result.message = "every feasible point evaluated had a non-finite cost (" + why + ")";
+      proposal.message +=
+          "; no point satisfying the inequality constraints was found, x is the "
+          "least-violating position seen (total violation " +
+          number_text(s.best_violation[global]) + ")";
     }
+    proposal.x = s.best_position.col(global);
+    proposal.cost = s.best_cost[global];
+    proposal.authoritative = true;
   } catch (const std::exception& e) {
-    result.status = Status::kFailed;
-    result.message = std::string("pso: ") + e.what();
+    guard_.fail(e.what());
+    proposal.message = std::string("pso: ") + e.what();
   } catch (...) {
-    result.status = Status::kFailed;
-    result.message = "pso: unknown exception";
+    guard_.fail("unknown exception");
+    proposal.message = "pso: unknown exception";
   }
-  if (result.status == Status::kFailed && global >= 0 && result.x.size() == 0) {
+  if (guard_.failed() && global >= 0) {
     // Best point of the iterations completed before the failure, for the record; not usable.
-    result.x = s.best_position.col(global);
+    proposal.x = s.best_position.col(global);
   }
-  result.iterations = iteration;
-  result.seconds = elapsed();
-  return result;
+  proposal.iterations = iteration;
+  return finish_result(guard_, std::move(proposal));
 }
 
 std::unique_ptr<Solver> make_pso_solver(const nlohmann::json& spec, const std::string& path) {

@@ -20,6 +20,15 @@
 //  - Result::cost is the problem's J at the best point; the swarm ranks by J' of (14);
 //    Budget::target_cost is compared with J';
 //  - non-finite costs (NaN) rank as +inf.
+//
+// What every backend shares (solvers/evaluation_guard.hpp, solvers/solve_result.hpp): the swarm
+// is evaluated through an EvaluationGuard, which counts, answers the evaluation and time budgets
+// between iterations and times the solve; PSO keeps its own best (gbest), so the guard keeps
+// none and looks at the constraints only when a trace is requested. gbest is the answer, judged
+// by finish_result with solvers::kFeasibilityTolerance (PSO has no setting for it: its search
+// stays strict): an equality violated by more than that (the penalty (14) does not enforce it)
+// makes the result kInfeasible at the same x, a non-finite J kFailed; a kInfeasible result's
+// cost is J(x).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -27,6 +36,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "solvers/evaluation_guard.hpp"
 #include "solvers/solver.hpp"
 
 namespace etdmpc::solvers {
@@ -89,6 +99,7 @@ class PsoSolver final : public Solver {
 
   PsoSettings settings_;
   Swarm swarm_;
+  EvaluationGuard guard_;  ///< counts, the evaluation and time budgets, the clock, the verdict
 };
 
 /// Registry factory: reads {"backend":"pso", "particles":..., "iterations":..., "inertia":...,

@@ -233,14 +233,19 @@ TEST(PsoSolver, EqualityConstrainedOptimumThroughTheExactPenalty) {
   // min |x|^2 s.t. x0 + x1 = 1 through the penalty (14). The multiplier is 1, so any zeta > 1
   // is an exact penalty: J' has the constrained minimiser (0.5, 0.5) itself. With zeta = 2 and
   // 40 x 300 the measured errors over seeds 1..50 were |dx| <= 3.1e-3, |df| <= 1.8e-5,
-  // |d| <= 1e-5; we ask |dx| < 1e-2, |df| < 1e-4, |d| < 1e-4.
+  // |d| <= 1e-5; we ask |dx| < 1e-2, |df| < 1e-4, |d| < 1e-4. The penalty does not enforce
+  // |d| <= kFeasibilityTolerance, the verdict does: above it (seed 4: |d| = 9.6e-6) the
+  // answer is the same point, reported kInfeasible.
   const LineQuadratic line;
   PsoSettings settings = swarm(40, 300);
   settings.equality_penalty = 2.0;
+  int infeasible = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE(seed);
     const Result r = run(line, settings, seed);
-    ASSERT_EQ(r.status, Status::kMaxIterations);
+    const bool feasible = line.max_violation(r.x) <= kFeasibilityTolerance;
+    ASSERT_EQ(r.status, feasible ? Status::kMaxIterations : Status::kInfeasible) << r.message;
+    infeasible += !feasible;
     EXPECT_LT((r.x - line.solution()).cwiseAbs().maxCoeff(), 1e-2);
     EXPECT_NEAR(r.cost, line.optimal_cost(), 1e-4);
     EXPECT_LT(line.max_violation(r.x), 1e-4);
@@ -248,6 +253,7 @@ TEST(PsoSolver, EqualityConstrainedOptimumThroughTheExactPenalty) {
     EXPECT_DOUBLE_EQ(r.cost, line.cost(r.x));
     EXPECT_NE(r.message.find("J'"), std::string::npos) << r.message;
   }
+  EXPECT_EQ(infeasible, 1);
   // The default zeta = 1e3 enforces the constraint just as well (|d| < 1e-4 on these seeds),
   // but makes the valley so sharp that the swarm stalls on the line, often far from (0.5, 0.5)
   // (measured |dx| up to ~1 after 40 x 300): a large zeta is a poor choice for PSO. Only the
@@ -287,15 +293,15 @@ TEST(PsoSolver, InfeasibleParticlesNeverWinTheResultIsTheBestFeasibleEvaluated) 
 }
 
 TEST(PsoSolver, NoFeasiblePointGivesInfeasibleAtTheLeastViolatingPosition) {
-  // c(x) = 1 + |x|^2 > 0 everywhere: status kInfeasible, cost +inf, and x the least-violating
+  // c(x) = 1 + |x|^2 > 0 everywhere: status kInfeasible, cost J(x), and x the least-violating
   // point seen. Among +inf fitnesses the swarm ranks by violation, so it homes in on the origin
   // (violation 1); 1 + 1e-3 is loose against that.
   const NoFeasiblePoint problem;
   const Result r = run(problem, swarm(20, 100), 5);
   EXPECT_EQ(r.status, Status::kInfeasible);
   EXPECT_FALSE(is_usable(r.status));
-  EXPECT_EQ(r.cost, kInf);
   ASSERT_EQ(r.x.size(), 2);
+  EXPECT_EQ(r.cost, problem.cost(r.x));  // J there, like every backend's kInfeasible
   EXPECT_LT(problem.max_violation(r.x), 1.0 + 1e-3);
   EXPECT_NE(r.message.find("no point satisfying the inequality constraints"), std::string::npos)
       << r.message;
@@ -621,7 +627,9 @@ TEST(PsoSolver, SecondSolveAllocatesOnlyTheResult) {
     EXPECT_TRUE(is_usable(r.status));
     return g_mallocs.load();
   };
-  PsoSolver short_run(swarm(16, 5));
+  // 100 iterations, not fewer: the line problem's |d| is still above kFeasibilityTolerance
+  // after 50 (1.5e-4), and the verdict would call that answer infeasible.
+  PsoSolver short_run(swarm(16, 100));
   PsoSolver long_run(swarm(16, 200));
   count(short_run, disk);
   count(long_run, disk);
