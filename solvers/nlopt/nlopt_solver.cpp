@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
 #include <climits>
 #include <cmath>
 #include <exception>
@@ -21,6 +20,7 @@
 #include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/derivatives.hpp"
+#include "solvers/solve_result.hpp"
 #include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
@@ -31,7 +31,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // comparison inside NLopt ordered (NaN compares false both ways).
 constexpr double kBadValue = HUGE_VAL;
 
-using Clock = std::chrono::steady_clock;
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // ---- the algorithm table ---------------------------------------------------------------------
@@ -303,31 +302,21 @@ void check(nlopt_result r, const nlopt_opt opt, const char* what) {
 // ---- the workspace and the callbacks ----------------------------------------------------------
 
 struct NloptSolver::Workspace {
+  /// What the callbacks evaluate: the problem, counted and watched (budget, best point, target).
+  EvaluationGuard guard;
   // Set per solve.
-  const Problem* problem = nullptr;
   const NloptSettings* settings = nullptr;
   nlopt_opt outer = nullptr;  ///< force_stop goes here; NLopt passes it on to the subsidiary
-  Clock::time_point start;
-  bool local_start = true;  ///< a non-finite first cost is fatal (local algorithms)
+  bool local_start = true;    ///< a non-finite first cost is fatal (local algorithms)
   std::int64_t gradient_cost = 1;
-
-  // Counters and the reason we stopped NLopt, if we did.
-  std::int64_t evaluations = 0;
-  std::int64_t calls = 0;
-  std::optional<Status> stop_reason;
-  std::string stop_message;
-
-  // The best feasible finite point seen by the objective callback.
-  bool has_best = false;
-  double best_cost = kInf;
-  Eigen::VectorXd best_x;
+  std::int64_t calls = 0;  ///< objective calls: NLopt's notion of an iteration
 
   // Scratch, sized once per problem shape.
   Eigen::VectorXd x;         ///< the objective's point, clipped into the bounds
   Eigen::VectorXd gradient;  ///< n
   Eigen::VectorXd cx;        ///< the constraints' point, clipped
-  Eigen::VectorXd c, c_scratch, c_track;
-  Eigen::VectorXd d, d_scratch, d_track;
+  Eigen::VectorXd c, c_scratch;
+  Eigen::VectorXd d, d_scratch;
   Eigen::MatrixXd c_jacobian, d_jacobian;
   Eigen::VectorXd nlopt_x;  ///< the point NLopt works on
   std::vector<double> c_tolerance, d_tolerance;
@@ -339,73 +328,36 @@ struct NloptSolver::Workspace {
     x.resize(n);
     gradient.resize(n);
     cx.resize(n);
-    best_x.resize(n);
     nlopt_x.resize(n);
     c.resize(m);
     c_scratch.resize(m);
-    c_track.resize(m);
     d.resize(q);
     d_scratch.resize(q);
-    d_track.resize(q);
     c_jacobian.resize(m, n);
     d_jacobian.resize(q, n);
     c_tolerance.assign(static_cast<std::size_t>(m), settings->feasibility_tolerance);
     d_tolerance.assign(static_cast<std::size_t>(q), settings->feasibility_tolerance);
   }
 
-  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-  void stop(Status reason, std::string message = {}) {
-    if (!stop_reason) {
-      stop_reason = reason;
-      stop_message = std::move(message);
-    }
-    nlopt_force_stop(outer);
+  /// Stops NLopt; the guard holds the reason.
+  void halt() { nlopt_force_stop(outer); }
+  void fail(std::string message) {
+    guard.fail(std::move(message));
+    halt();
   }
 
-  /// Whether the next objective call may run; stops NLopt otherwise.
-  bool may_evaluate(std::int64_t cost) {
-    if (stop_reason) return false;
-    const Budget& b = settings->budget;
-    if (b.max_evaluations > 0 && evaluations + cost > b.max_evaluations) {
-      stop(Status::kMaxEvaluations);
-      return false;
+  /// Whether the next objective call (costing `evaluations`) may run; stops NLopt otherwise.
+  /// Before the call, so that Result::evaluations never exceeds the budget.
+  bool may_evaluate(std::int64_t evaluations) {
+    const std::int64_t max_calls = settings->budget.max_iterations;
+    if (guard.admits(evaluations)) {
+      if (max_calls <= 0 || calls < max_calls) return true;
+      guard.stop(Status::kMaxIterations,
+                 "iteration (objective call) budget " + std::to_string(max_calls) + " spent");
     }
-    if (b.max_iterations > 0 && calls >= b.max_iterations) {
-      stop(Status::kMaxIterations);
-      return false;
-    }
-    if (b.max_seconds > 0.0 && elapsed() >= b.max_seconds) {
-      stop(Status::kMaxTime);
-      return false;
-    }
-    return true;
+    halt();
+    return false;
   }
-
-  /// Max violation at `point`, with the tracker's own scratch (NaN counts as violated).
-  double violation(const Eigen::VectorXd& point) {
-    double v = 0.0;
-    if (c_track.size() > 0) {
-      problem->inequalities(point, c_track);
-      for (const double ci : c_track) v = std::isnan(ci) ? kInf : std::max(v, ci);
-    }
-    if (d_track.size() > 0) {
-      problem->equalities(point, d_track);
-      for (const double di : d_track) v = std::isnan(di) ? kInf : std::max(v, std::abs(di));
-    }
-    return v;
-  }
-
-  void track(double f) {
-    if (has_best && !(f < best_cost)) return;
-    if (violation(x) > settings->feasibility_tolerance) return;
-    has_best = true;
-    best_cost = f;
-    best_x = x;
-    if (best_cost <= settings->budget.target_cost) stop(Status::kTargetReached);
-  }
-
-  void fail(std::string message) { stop(Status::kFailed, std::move(message)); }
 };
 
 namespace {
@@ -420,24 +372,16 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   Workspace& w = *static_cast<Workspace*>(data);
   try {
     if (w.may_evaluate(grad != nullptr ? w.gradient_cost : 1)) {
-      const Problem& p = *w.problem;
+      const Problem& p = w.guard;  // counts the evaluations (n + 1 for a difference gradient)
       clip_into(p, n, x, w.x);
-      double f = 0.0;
-      if (grad != nullptr) {
-        const CostAndGradient r = cost_and_gradient(p, w.x, w.gradient);
-        f = r.cost;
-        w.evaluations += r.evaluations;
-      } else {
-        f = p.cost(w.x);
-        ++w.evaluations;
-      }
+      const double f = grad != nullptr ? cost_and_gradient(p, w.x, w.gradient).cost : p.cost(w.x);
       ++w.calls;
+      if (w.guard.stopped()) w.halt();  // the target, reached by this call
       if (!std::isfinite(f)) {
         if (w.calls == 1 && w.local_start) {
           w.fail("non-finite cost " + number_text(f) + " at the start");
         }
       } else {
-        w.track(f);
         if (grad == nullptr || w.gradient.allFinite()) {
           if (grad != nullptr) Eigen::Map<Eigen::VectorXd>(grad, n) = w.gradient;
           return f;
@@ -458,7 +402,7 @@ void constraint_callback(Workspace& w, unsigned m, double* result, unsigned n, c
                          double* grad, Values&& values, Jacobian&& jacobian) {
   Eigen::Map<Eigen::VectorXd> out(result, m);
   try {
-    clip_into(*w.problem, n, x, w.cx);
+    clip_into(w.guard, n, x, w.cx);
     values(w.cx, out);
     out = out.unaryExpr([](double v) { return std::isnan(v) ? kBadValue : v; });
     if (grad != nullptr) {
@@ -482,11 +426,11 @@ void inequality_constraints(unsigned m, double* result, unsigned n, const double
   constraint_callback(
       w, m, result, n, x, grad,
       [&](const Eigen::VectorXd& point, Eigen::Map<Eigen::VectorXd>& out) {
-        w.problem->inequalities(point, out);
+        w.guard.inequalities(point, out);
       },
       [&](const Eigen::VectorXd& point, const Eigen::Map<Eigen::VectorXd>& at) -> Eigen::MatrixXd& {
         w.c = at;
-        inequality_jacobian(*w.problem, point, w.c, w.c_jacobian, w.c_scratch);
+        inequality_jacobian(w.guard, point, w.c, w.c_jacobian, w.c_scratch);
         return w.c_jacobian;
       });
 }
@@ -497,11 +441,11 @@ void equality_constraints(unsigned m, double* result, unsigned n, const double* 
   constraint_callback(
       w, m, result, n, x, grad,
       [&](const Eigen::VectorXd& point, Eigen::Map<Eigen::VectorXd>& out) {
-        w.problem->equalities(point, out);
+        w.guard.equalities(point, out);
       },
       [&](const Eigen::VectorXd& point, const Eigen::Map<Eigen::VectorXd>& at) -> Eigen::MatrixXd& {
         w.d = at;
-        equality_jacobian(*w.problem, point, w.d, w.d_jacobian, w.d_scratch);
+        equality_jacobian(w.guard, point, w.d, w.d_jacobian, w.d_scratch);
         return w.d_jacobian;
       });
 }
@@ -601,15 +545,14 @@ bool involves_luksan(const Plan& plan, const NloptSettings& s) {
 /// error message (a setup error would): treated like ROUNDOFF_LIMITED, our choice (see the
 /// header). Any other FAILURE stays a failure.
 bool is_luksan_limit(nlopt_result r, const Workspace& w, const Plan& plan, nlopt_opt opt) {
-  return r == NLOPT_FAILURE && !w.stop_reason && w.has_best && nlopt_get_errmsg(opt) == nullptr &&
-         involves_luksan(plan, *w.settings);
+  return r == NLOPT_FAILURE && !w.guard.stopped() && w.guard.has_best() &&
+         nlopt_get_errmsg(opt) == nullptr && involves_luksan(plan, *w.settings);
 }
 
-/// The status for what NLopt returned (before the feasibility test).
+/// The status for what NLopt returned. Once we stopped NLopt, the guard's reason replaces it in
+/// finish_result, whatever NLopt returns after (LD_LBFGS, say, may report FAILURE for the line
+/// search that our refused call cut short).
 Status status_for(nlopt_result r, const Workspace& w) {
-  // Once we stopped NLopt, our reason is the status whatever NLopt returns after (LD_LBFGS, say,
-  // may report FAILURE for the line search that our refused call cut short).
-  if (w.stop_reason) return *w.stop_reason;
   switch (r) {
     case NLOPT_SUCCESS:
     case NLOPT_FTOL_REACHED:
@@ -621,47 +564,27 @@ Status status_for(nlopt_result r, const Workspace& w) {
     case NLOPT_MAXEVAL_REACHED: {
       const Budget& b = w.settings->budget;
       const bool iterations_cap = b.max_iterations > 0 && w.calls >= b.max_iterations;
-      const bool evaluations_cap = b.max_evaluations > 0 && w.evaluations >= b.max_evaluations;
+      const bool evaluations_cap =
+          b.max_evaluations > 0 && w.guard.evaluations() >= b.max_evaluations;
       return iterations_cap && !evaluations_cap ? Status::kMaxIterations : Status::kMaxEvaluations;
     }
     case NLOPT_MAXTIME_REACHED:
       return Status::kMaxTime;
-    case NLOPT_FORCED_STOP:
-      return w.stop_reason.value_or(Status::kFailed);
-    default:
+    default:  // FORCED_STOP (replaced by the guard's reason), FAILURE and the errors
       return Status::kFailed;
   }
 }
 
 /// What NLopt said, in its words, plus what our own stop meant.
-std::string describe(nlopt_result r, const Workspace& w, nlopt_opt opt, Status status,
-                     bool luksan_limit) {
-  const NloptSettings& s = *w.settings;
-  const Budget& b = s.budget;
+std::string describe(nlopt_result r, const Workspace& w, nlopt_opt opt, bool luksan_limit) {
   std::string text;
   if (r == NLOPT_ROUNDOFF_LIMITED || luksan_limit) text += "roundoff_limited: ";
   text += algorithm_name(nlopt_get_algorithm(opt));
   text += " ";
   text += nlopt_result_to_string(r);
   std::string detail;
-  if (w.stop_reason) {
-    switch (status) {
-      case Status::kMaxEvaluations:
-        detail = "evaluation budget " + std::to_string(b.max_evaluations) + " spent";
-        break;
-      case Status::kMaxIterations:
-        detail = "iteration (objective call) budget " + std::to_string(b.max_iterations) + " spent";
-        break;
-      case Status::kMaxTime:
-        detail = "time budget " + number_text(b.max_seconds) + " s spent";
-        break;
-      case Status::kTargetReached:
-        detail = "target " + number_text(b.target_cost) + " reached";
-        break;
-      default:
-        detail = w.stop_message;
-        break;
-    }
+  if (w.guard.stopped()) {
+    detail = w.guard.stop_message();
   } else if (r == NLOPT_ROUNDOFF_LIMITED) {
     detail = "NLopt: the result is usually useful";
   } else if (luksan_limit) {
@@ -675,8 +598,8 @@ std::string describe(nlopt_result r, const Workspace& w, nlopt_opt opt, Status s
     text += ": ";
     text += detail;
   }
-  text += "; " + std::to_string(w.calls) + " objective calls, " + std::to_string(w.evaluations) +
-          " evaluations";
+  text += "; " + std::to_string(w.calls) + " objective calls, " +
+          std::to_string(w.guard.evaluations()) + " evaluations";
   return text;
 }
 
@@ -768,46 +691,26 @@ NloptSolver::NloptSolver(NloptSettings settings)
 NloptSolver::~NloptSolver() = default;
 
 Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
-  const auto start = Clock::now();
-  Result result;
   Workspace& w = *work_;
-  w.problem = &problem;
+  w.guard.arm(problem, settings_.budget, settings_.feasibility_tolerance, request.record_trace);
   w.settings = &settings_;
-  w.start = start;
-  w.evaluations = 0;
   w.calls = 0;
-  w.stop_reason.reset();
-  w.stop_message.clear();
-  w.has_best = false;
-  w.best_cost = kInf;
+  Proposal proposal;
   std::string prefix;
   try {
     const Eigen::Index n = problem.dimension();
-    if (!request.starts.empty()) {
-      const Eigen::VectorXd& x0 = request.starts.front();
-      if (x0.size() != n || !x0.allFinite()) {
-        result.status = Status::kFailed;
-        result.message = "nlopt: start 0 has " + std::to_string(x0.size()) +
-                         " values (the problem has " + std::to_string(n) +
-                         " variables) or a non-finite value";
-        result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        return result;
-      }
+    if (const std::string bad = start_error(request, n, 1); !bad.empty()) {
+      proposal.message = "nlopt: " + bad;
+      return finish_result(w.guard, std::move(proposal));
     }
     w.prepare(problem);
-    if (request.starts.empty()) {
-      w.nlopt_x = 0.5 * (problem.lower() + problem.upper());
-    } else {
-      w.nlopt_x = request.starts.front().cwiseMax(problem.lower()).cwiseMin(problem.upper());
-    }
-    result.x = w.nlopt_x;  // the start, until something better is known
+    w.nlopt_x = local_start(problem, request);
+    proposal.x = w.nlopt_x;  // the start, until NLopt has evaluated something
 
     const Plan plan = plan_for(settings_, problem);
     if (!plan.refusal.empty()) {
-      result.status = Status::kFailed;
-      result.message = "nlopt: " + plan.refusal;
-      result.seconds = w.elapsed();
-      return result;
+      proposal.message = "nlopt: " + plan.refusal;
+      return finish_result(w.guard, std::move(proposal));
     }
     OptHandle opt = configured(plan.outer, settings_, problem);
     if (plan.wrapped) {
@@ -848,58 +751,23 @@ Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
     double nlopt_cost = kInf;
     const nlopt_result r = nlopt_optimize(opt.get(), w.nlopt_x.data(), &nlopt_cost);
     const bool luksan_limit = is_luksan_limit(r, w, plan, opt.get());
-    Status status = luksan_limit ? Status::kConverged : status_for(r, w);
-    result.message = prefix + describe(r, w, opt.get(), status, luksan_limit);
-
-    // NLopt's own answer when it ended by itself at a feasible finite point: it ranks points by
-    // its own merit (the tracker would prefer a slightly infeasible point of lower cost, within
-    // feasibility_tolerance). Otherwise (we stopped it, it failed, its point is infeasible) the
-    // best feasible point the callback saw.
-    const bool ended_by_itself =
-        !w.stop_reason && (r > 0 || r == NLOPT_ROUNDOFF_LIMITED || luksan_limit);
-    bool use_nlopt_point = false;
-    if (w.calls > 0) {
-      w.x = w.nlopt_x.cwiseMax(problem.lower()).cwiseMin(problem.upper());
-      use_nlopt_point = !w.has_best || (ended_by_itself && std::isfinite(nlopt_cost) &&
-                                        w.violation(w.x) <= settings_.feasibility_tolerance);
-    }
-    if (use_nlopt_point) {
-      result.x = w.x;
-    } else if (w.has_best) {
-      result.x = w.best_x;
-      result.cost = w.best_cost;
-    }
-    if (is_usable(status)) {
-      result.cost = problem.cost(result.x);  // recomputed at the returned point, not counted
-      const double violation = problem.max_violation(result.x);
-      if (!std::isfinite(result.cost)) {
-        status = Status::kFailed;
-        result.cost = kInf;
-        result.message += "; no finite cost was found";
-      } else if (!(violation <= settings_.feasibility_tolerance)) {
-        status = Status::kInfeasible;
-        result.message += "; the final point violates the constraints by " +
-                          number_text(violation) + " > feasibility_tolerance " +
-                          number_text(settings_.feasibility_tolerance);
-      }
-    }
-    result.status = status;
+    proposal.status = luksan_limit ? Status::kConverged : status_for(r, w);
+    proposal.message = prefix + describe(r, w, opt.get(), luksan_limit);
+    // NLopt's own answer stands when it ended by itself: it ranks points by its own merit (the
+    // guard would prefer a slightly infeasible point of lower cost, within the tolerance).
+    proposal.authoritative =
+        !w.guard.stopped() && (r > 0 || r == NLOPT_ROUNDOFF_LIMITED || luksan_limit);
+    if (w.calls > 0) proposal.x = w.nlopt_x;
   } catch (const std::exception& e) {
-    result.status = Status::kFailed;
-    result.message = prefix + "nlopt: " + e.what();
+    w.guard.fail(e.what());
+    proposal.message = prefix + "nlopt: " + e.what();
   } catch (...) {
-    result.status = Status::kFailed;
-    result.message = prefix + "nlopt: unknown exception";
-  }
-  if (result.status == Status::kFailed && w.has_best) {
-    result.x = w.best_x;  // for the record; not usable
-    result.cost = w.best_cost;
+    w.guard.fail("unknown exception");
+    proposal.message = prefix + "nlopt: unknown exception";
   }
   w.outer = nullptr;
-  result.evaluations = w.evaluations;
-  result.iterations = w.calls;
-  result.seconds = w.elapsed();
-  return result;
+  proposal.iterations = w.calls;
+  return finish_result(w.guard, std::move(proposal));
 }
 
 std::unique_ptr<Solver> make_nlopt_solver(const nlohmann::json& spec, const std::string& path) {

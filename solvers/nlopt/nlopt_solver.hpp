@@ -42,24 +42,27 @@
 //    an algorithm lacking a kind the problem has gives Status::kFailed (nothing is evaluated).
 //    "auglag": every constrained problem goes through AUGLAG (the AUGLAG family itself is never
 //    wrapped twice). A problem without constraints is never wrapped.
-//  - feasibility_tolerance is one number for three things: NLopt's constraint tolerance (every
-//    constraint gets it), the feasibility test of the best-point tracker, and the final test:
-//    problem.max_violation(x) > feasibility_tolerance gives Status::kInfeasible.
-//  - Best point: the objective callback keeps the lowest-cost feasible point it has seen (the
-//    constraints are evaluated only when a cost improves). Result::x is NLopt's returned point
-//    (clipped) when NLopt ended by itself (a positive nlopt_result or a usable roundoff end)
-//    there with a finite cost and feasibly; otherwise (we stopped it, it failed, its point is
-//    infeasible) the tracked point; with neither, NLopt's point, or the start when nothing was
-//    evaluated. NLopt's point comes first because the tracker, ranking by cost among points
+//  - feasibility_tolerance (default solvers::kFeasibilityTolerance) is one number for three
+//    things: NLopt's constraint tolerance (every constraint gets it), the feasibility test of
+//    the guard's best point, and the final verdict: a max violation above it is kInfeasible.
+//  - Best point: the callbacks evaluate the problem through an EvaluationGuard
+//    (solvers/evaluation_guard.hpp), which keeps the lowest-cost feasible point evaluated
+//    (difference-gradient steps included; constraints evaluated only when a cost improves).
+//    NLopt's returned point is authoritative when NLopt ended by itself (a positive
+//    nlopt_result or a usable roundoff end): finish_result (solvers/solve_result.hpp) keeps it
+//    (clipped) when its cost is finite and it is feasible; otherwise (we stopped it, it failed,
+//    its point is infeasible) the better of it and the guard's point; the start when nothing
+//    was evaluated. NLopt's point comes first because the guard, ranking by cost among points
 //    within feasibility_tolerance, prefers a slightly infeasible point of lower cost (COBYLA on
 //    LineQuadratic: 3e-5 from x* with |d| = 8.5e-7, where NLopt's own answer is 3e-8 from x*).
-//  - Budget: "evaluations" is enforced by us (the callback stops NLopt before a call that would
-//    exceed it, so Result::evaluations <= budget exactly) and also given to nlopt_set_maxeval;
-//    "seconds" goes to nlopt_set_maxtime and is checked by the callback too; "target" goes to
-//    nlopt_set_stopval and is checked by the callback on feasible points. NLopt has no iteration
-//    concept: an iteration is one objective call (Result::iterations = calls; "iterations" caps
-//    them through nlopt_set_maxeval). When both the evaluation and the iteration cap are hit,
-//    the status is kMaxEvaluations.
+//  - Budget: "evaluations" is enforced by the guard (the callback stops NLopt before a call
+//    that would exceed it, so Result::evaluations <= budget exactly) and also given to
+//    nlopt_set_maxeval; "seconds" goes to nlopt_set_maxtime and is checked before every call
+//    too; "target" goes to nlopt_set_stopval, and the guard records it at the first feasible
+//    point that reaches it (the callback then stops NLopt). NLopt has no iteration concept: an
+//    iteration is one objective call (Result::iterations = calls; "iterations" caps them
+//    through nlopt_set_maxeval and the callback). When both the evaluation and the iteration
+//    cap are hit, the status is kMaxEvaluations.
 //  - Global algorithms (GN_*, GD_*, G_MLSL*) need a budget: a spec where evaluations, seconds,
 //    iterations and target are all unlimited is refused (InputError on "budget"). So is a local
 //    one with every tolerance 0 and no budget (it might never stop).
@@ -74,7 +77,7 @@
 //    concurrent solves on different threads do not disturb each other; with an NLopt built
 //    without thread-local support they would (one NloptSolver per thread does not help then).
 //  - Non-finite values: a NaN/inf cost, or a cost whose gradient has a NaN/inf, is passed to
-//    NLopt as +HUGE_VAL (gradient zero) so that comparisons stay ordered; the tracker ignores
+//    NLopt as +HUGE_VAL (gradient zero) so that comparisons stay ordered; the guard ignores
 //    non-finite costs. A non-finite cost at the very first call of a local algorithm stops the
 //    solve with kFailed ("non-finite cost at the start"); NaN constraint values become +HUGE_VAL
 //    (violated).
@@ -90,8 +93,9 @@
 //   MAXTIME_REACHED                     -> kMaxTime
 //   ROUNDOFF_LIMITED                    -> kConverged, message "roundoff_limited: ..." (NLopt:
 //                                          "the result is usually useful")
-//   FORCED_STOP                         -> what stopped it: our evaluation/time/target budget,
-//                                          an exception (kFailed), a non-finite start (kFailed)
+//   FORCED_STOP                         -> what stopped it, as the guard recorded it: our
+//                                          evaluation/iteration/time budget, the target, an
+//                                          exception (kFailed), a non-finite start (kFailed)
 //   FAILURE, INVALID_ARGS, OUT_OF_MEMORY -> kFailed with NLopt's error message, except:
 //   FAILURE from Luksan's codes (LD_LBFGS, LD_VAR1/2, LD_TNEWTON*, also as the wrapped or
 //   subsidiary algorithm) with no error message after a feasible finite point was found
@@ -100,12 +104,14 @@
 //      (NLopt maps all of Luksan's negative exit codes to FAILURE, among them -10, "no descent
 //      after a restart", which is how LD_LBFGS ends at the optimum with forward-difference
 //      gradients: on Sphere(3) and Rosenbrock(2) it stops there with x within 1e-5.)
-// then, for a usable status, a final point violating the constraints by more than
+// A stop the guard recorded (budget, target, an exception, a non-finite start) replaces what NLopt
+// returned. Then, for a usable status, a final point violating the constraints by more than
 // feasibility_tolerance -> kInfeasible, and a non-finite final cost -> kFailed.
 // Result::message: [wrap prefix]["roundoff_limited: "]"<ALGORITHM> <RESULT>[: detail]; <k>
 // objective calls, <e> evaluations", e.g. "LD_LBFGS SUCCESS; 23 objective calls, 23
 // evaluations", where ALGORITHM is the outer one (AUGLAG when wrapped) and RESULT NLopt's
-// nlopt_result_to_string; then "; the final point violates ..." for kInfeasible.
+// nlopt_result_to_string; then "; x is the best feasible point evaluated" when the guard's
+// point replaced NLopt's, and "; the final point violates ..." for kInfeasible.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -144,7 +150,7 @@ struct NloptSettings {
 
 std::string to_string(ConstraintHandling handling);
 
-/// One object per thread: solve() reuses scratch vectors held in the object.
+/// One object per thread: solve() reuses the guard and scratch vectors held in the object.
 class NloptSolver final : public Solver {
  public:
   /// Throws std::invalid_argument when settings.validation_error() is not empty.
