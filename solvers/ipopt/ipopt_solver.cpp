@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -21,16 +20,16 @@
 #include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "solvers/derivatives.hpp"
+#include "solvers/evaluation_guard.hpp"
+#include "solvers/solve_result.hpp"
 #include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using Ipopt::Index;
 using Ipopt::Number;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Beyond Ipopt's nlp_lower_bound_inf / nlp_upper_bound_inf (-1e19 / 1e19): "no bound".
 constexpr double kIpoptNoBound = 2e19;
 /// Ipopt's own max_iter default, used when budget.iterations is 0.
@@ -167,22 +166,19 @@ struct Multipliers {
   Eigen::VectorXd z_lower, z_upper, lambda;
 };
 
-/// solvers::Problem as Ipopt's TNLP, for one solve. Owns every per-solve counter and cache.
-/// Every callback catches the problem's exceptions (Ipopt must not see them) and returns false.
+/// solvers::Problem as Ipopt's TNLP, for one solve, through the guard (which counts, checks the
+/// budget and keeps the best feasible point). Owns the per-solve caches. Every callback catches
+/// the problem's exceptions (Ipopt must not see them) and returns false.
 class ProblemNlp final : public Ipopt::TNLP {
  public:
-  ProblemNlp(const Problem& problem, const IpoptSettings& settings, Eigen::VectorXd start,
-             const Multipliers* warm_start, Clock::time_point started)
-      : problem_(problem),
-        budget_(settings.budget),
-        feasibility_tolerance_(settings.feasibility_tolerance),
+  ProblemNlp(EvaluationGuard& guard, Eigen::VectorXd start, const Multipliers* warm_start)
+      : guard_(guard),
         start_(std::move(start)),
         warm_start_(warm_start),
-        started_(started),
-        n_(problem.dimension()),
-        p_(problem.num_inequalities()),
-        q_(problem.num_equalities()),
-        min_iteration_cost_(problem.has_gradient() ? 1 : 1 + problem.dimension()) {
+        n_(guard.dimension()),
+        p_(guard.num_inequalities()),
+        q_(guard.num_equalities()),
+        min_iteration_cost_(guard.has_gradient() ? 1 : 1 + guard.dimension()) {
     cost_x_.resize(n_);
     gradient_.resize(n_);
     step_x_.resize(n_);
@@ -196,20 +192,10 @@ class ProblemNlp final : public Ipopt::TNLP {
   }
 
   // -- what solve() reads afterwards --
-  std::int64_t evaluations() const { return evaluations_; }
   std::int64_t iterations() const { return iterations_; }
-  /// The first exception a problem callback threw, if any.
-  const std::optional<std::string>& error() const { return error_; }
-  /// Why our intermediate_callback stopped Ipopt (kMaxEvaluations also when an evaluation was
-  /// refused for the budget), if it did.
-  std::optional<Status> stop_reason() const {
-    if (refused_evaluation_) return Status::kMaxEvaluations;
-    return stop_reason_;
-  }
   bool finalized() const { return finalized_; }
   const Eigen::VectorXd& final_x() const { return final_x_; }
   const Multipliers& final_multipliers() const { return final_multipliers_; }
-  bool has_best() const { return best_cost_ < kInf; }
   /// f(x) if x is one of the last points evaluated (so the record needs no recomputation).
   std::optional<double> seen_cost(const Eigen::VectorXd& x) const {
     for (const auto& [point, cost] : recent_) {
@@ -217,8 +203,6 @@ class ProblemNlp final : public Ipopt::TNLP {
     }
     return std::nullopt;
   }
-  const Eigen::VectorXd& best_x() const { return best_x_; }
-  double best_cost() const { return best_cost_; }
 
   // -- Ipopt::TNLP --
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
@@ -232,8 +216,8 @@ class ProblemNlp final : public Ipopt::TNLP {
   }
 
   bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
-    std::copy_n(problem_.lower().data(), n_, x_l);
-    std::copy_n(problem_.upper().data(), n_, x_u);
+    std::copy_n(guard_.lower().data(), n_, x_l);
+    std::copy_n(guard_.upper().data(), n_, x_u);
     for (Index r = 0; r < p_; ++r) {  // c(x) <= 0
       g_l[r] = -kIpoptNoBound;
       g_u[r] = 0.0;
@@ -298,8 +282,8 @@ class ProblemNlp final : public Ipopt::TNLP {
     return guarded([&] {
       constraints_at(x);
       const Eigen::Map<const Eigen::VectorXd> xv(x, n_);
-      if (p_ > 0) inequality_jacobian(problem_, xv, c_, jacobian_c_, scratch_c_);
-      if (q_ > 0) equality_jacobian(problem_, xv, d_, jacobian_d_, scratch_d_);
+      if (p_ > 0) inequality_jacobian(guard_, xv, c_, jacobian_c_, scratch_c_);
+      if (q_ > 0) equality_jacobian(guard_, xv, d_, jacobian_d_, scratch_d_);
       Index k = 0;
       for (Index r = 0; r < p_; ++r) {
         for (Index j = 0; j < n_; ++j) values[k++] = jacobian_c_(r, j);
@@ -315,7 +299,9 @@ class ProblemNlp final : public Ipopt::TNLP {
                              Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
-    return !should_stop();
+    // Our budget checks, once per iteration: a stop recorded (a refused evaluation, the target,
+    // an exception), the next iteration's minimum cost (1, or n + 1 without a gradient), time.
+    return guard_.admits(min_iteration_cost_);
   }
 
   void finalize_solution(Ipopt::SolverReturn, Index, const Number* x, const Number* z_l,
@@ -337,13 +323,13 @@ class ProblemNlp final : public Ipopt::TNLP {
   /// After one, no callback calls the problem again: the solve is over.
   template <typename Body>
   bool guarded(Body&& body) {
-    if (error_) return false;
+    if (guard_.failed()) return false;
     try {
       return body();
     } catch (const std::exception& e) {
-      error_ = e.what();
+      guard_.fail(e.what());
     } catch (...) {
-      error_ = "unknown exception";
+      guard_.fail("unknown exception");
     }
     return false;
   }
@@ -352,51 +338,38 @@ class ProblemNlp final : public Ipopt::TNLP {
     return valid && std::equal(cached.data(), cached.data() + cached.size(), x);
   }
 
-  /// Whether `count` more cost evaluations fit the budget; if not, remembers the refusal.
-  bool budget_allows(std::int64_t count) {
-    if (budget_.max_evaluations == 0 || evaluations_ + count <= budget_.max_evaluations) {
-      return true;
-    }
-    refused_evaluation_ = true;
-    return false;
-  }
-
   /// Makes cost_ hold f(x) (and gradient_ the exact gradient when the problem has one),
-  /// evaluating only when x is not the cached point. False when the budget refuses.
+  /// evaluating only when x is not the cached point. False when the guard refuses (budget,
+  /// target, time): Ipopt then backtracks, and the next intermediate_callback stops it.
   bool cost_at(const Number* x) {
     if (same_point(cost_x_, cost_valid_, x)) return true;
-    if (!budget_allows(1)) return false;
+    if (!guard_.admits(1)) return false;
     cost_valid_ = false;
     gradient_valid_ = false;
     cost_x_ = Eigen::Map<const Eigen::VectorXd>(x, n_);
-    if (problem_.has_gradient()) {
+    if (guard_.has_gradient()) {
       // Ipopt asks for grad f at (nearly) every point where it asks for f: computing both in
       // one call makes the pair cost one evaluation.
-      const CostAndGradient r = cost_and_gradient(problem_, cost_x_, gradient_);
-      cost_ = r.cost;
-      evaluations_ += r.evaluations;
+      cost_ = cost_and_gradient(guard_, cost_x_, gradient_).cost;
       gradient_valid_ = true;
     } else {
-      cost_ = problem_.cost(cost_x_);
-      evaluations_ += 1;
+      cost_ = guard_.cost(cost_x_);
     }
     cost_valid_ = true;
     recent_[recent_next_] = {cost_x_, cost_};
     recent_next_ = (recent_next_ + 1) % recent_.size();
-    consider_best();
     return true;
   }
 
   /// Forward differences at cost_x_ reusing cost_ (so the gradient costs n more evaluations,
   /// n + 1 with the cost), with derivatives.hpp's steps (never outside the bounds).
   bool difference_gradient() {
-    if (!budget_allows(n_)) return false;
+    if (!guard_.admits(n_)) return false;
     step_x_ = cost_x_;
     for (Index i = 0; i < n_; ++i) {
-      const double h = difference_step(cost_x_[i], problem_.lower()[i], problem_.upper()[i]);
+      const double h = difference_step(cost_x_[i], guard_.lower()[i], guard_.upper()[i]);
       step_x_[i] = cost_x_[i] + h;
-      const double f = problem_.cost(step_x_);
-      ++evaluations_;
+      const double f = guard_.cost(step_x_);
       gradient_[i] = (f - cost_) / (step_x_[i] - cost_x_[i]);
       step_x_[i] = cost_x_[i];
     }
@@ -409,57 +382,18 @@ class ProblemNlp final : public Ipopt::TNLP {
     if (p_ + q_ == 0 || same_point(constraint_x_, constraints_valid_, x)) return;
     constraints_valid_ = false;
     constraint_x_ = Eigen::Map<const Eigen::VectorXd>(x, n_);
-    problem_.inequalities(constraint_x_, c_);
-    problem_.equalities(constraint_x_, d_);
+    guard_.inequalities(constraint_x_, c_);
+    guard_.equalities(constraint_x_, d_);
     constraints_valid_ = true;
   }
 
-  /// Keeps cost_x_ if it is the best feasible point so far. The constraints it evaluates are
-  /// the ones Ipopt asks for next at the same point (cached), so this costs nothing extra.
-  void consider_best() {
-    if (!(cost_ < best_cost_)) return;  // also skips NaN
-    const auto x = cost_x_.array();
-    if ((x < problem_.lower().array()).any() || (x > problem_.upper().array()).any()) return;
-    if (p_ + q_ > 0) {
-      constraints_at(cost_x_.data());
-      const double violation =
-          std::max(p_ > 0 ? c_.maxCoeff() : 0.0, q_ > 0 ? d_.cwiseAbs().maxCoeff() : 0.0);
-      if (!(violation <= feasibility_tolerance_)) return;
-    }
-    best_x_ = cost_x_;
-    best_cost_ = cost_;
-  }
-
-  /// Our budget checks, once per iteration; records why.
-  bool should_stop() {
-    if (error_ || refused_evaluation_) return true;
-    if (has_best() && best_cost_ <= budget_.target_cost) {
-      stop_reason_ = Status::kTargetReached;
-    } else if (budget_.max_evaluations > 0 &&
-               evaluations_ + min_iteration_cost_ > budget_.max_evaluations) {
-      stop_reason_ = Status::kMaxEvaluations;
-    } else if (budget_.max_seconds > 0.0 &&
-               std::chrono::duration<double>(Clock::now() - started_).count() >=
-                   budget_.max_seconds) {
-      stop_reason_ = Status::kMaxTime;
-    }
-    return stop_reason_.has_value();
-  }
-
-  const Problem& problem_;
-  const Budget budget_;
-  const double feasibility_tolerance_;
+  EvaluationGuard& guard_;
   const Eigen::VectorXd start_;
   const Multipliers* warm_start_;
-  const Clock::time_point started_;
   const Index n_, p_, q_;
   const std::int64_t min_iteration_cost_;
 
-  std::int64_t evaluations_ = 0;
   std::int64_t iterations_ = 0;
-  bool refused_evaluation_ = false;
-  std::optional<Status> stop_reason_;
-  std::optional<std::string> error_;
 
   // The last point whose cost (and gradient) was computed.
   Eigen::VectorXd cost_x_;
@@ -476,8 +410,6 @@ class ProblemNlp final : public Ipopt::TNLP {
   Eigen::MatrixXd jacobian_c_, jacobian_d_;
   Eigen::VectorXd scratch_c_, scratch_d_;
 
-  Eigen::VectorXd best_x_;
-  double best_cost_ = kInf;
   // The last few points evaluated and their costs: Ipopt's final point is almost always one.
   std::array<std::pair<Eigen::VectorXd, double>, 8> recent_;
   std::size_t recent_next_ = 0;
@@ -486,39 +418,6 @@ class ProblemNlp final : public Ipopt::TNLP {
   Eigen::VectorXd final_x_;
   Multipliers final_multipliers_;
 };
-
-/// problem.cost(x) for the record (not counted as an evaluation); +inf if it throws.
-double recomputed_cost(const Problem& problem, const Eigen::VectorXd& x) {
-  try {
-    return problem.cost(x);
-  } catch (...) {
-    return kInf;
-  }
-}
-
-/// problem.max_violation(x); +inf if it throws or is NaN.
-double violation_at(const Problem& problem, const Eigen::VectorXd& x) {
-  try {
-    const double v = problem.max_violation(x);
-    return std::isnan(v) ? kInf : v;
-  } catch (...) {
-    return kInf;
-  }
-}
-
-std::string stop_text(Status reason, const Budget& budget, std::int64_t evaluations) {
-  switch (reason) {
-    case Status::kTargetReached:
-      return "target " + number_text(budget.target_cost) + " reached";
-    case Status::kMaxEvaluations:
-      return "evaluation budget " + std::to_string(budget.max_evaluations) + " spent (" +
-             std::to_string(evaluations) + " used)";
-    case Status::kMaxTime:
-      return "time budget " + number_text(budget.max_seconds) + " s spent";
-    default:
-      return to_string(reason);
-  }
-}
 
 }  // namespace
 
@@ -565,6 +464,8 @@ struct IpoptSolver::Impl {
   std::ostringstream log;
   /// The previous solve's final multipliers, when it ended usable.
   std::optional<Multipliers> previous;
+  /// The problem as Ipopt's callbacks see it: counted, within the budget, best point kept.
+  EvaluationGuard guard;
 
   std::string take_log() {
     std::string text = log.str();
@@ -627,26 +528,18 @@ IpoptSolver::IpoptSolver(IpoptSettings settings)
 IpoptSolver::~IpoptSolver() = default;
 
 Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
-  const auto started = Clock::now();
-  Result result;
-  std::optional<Multipliers> multipliers;  // this solve's, to keep for the next one
+  EvaluationGuard& guard = impl_->guard;
+  guard.arm(problem, settings_.budget, settings_.feasibility_tolerance, request.record_trace);
+  Proposal proposal;
+  Eigen::VectorXd final_x;  // Ipopt's final point, clipped, when it gave one
+  std::optional<Multipliers> final_multipliers;
   try {
     const Eigen::Index n = problem.dimension();
-    const Eigen::VectorXd& lower = problem.lower();
-    const Eigen::VectorXd& upper = problem.upper();
-    Eigen::VectorXd start = (lower + upper) / 2.0;  // the box centre, without starts
-    if (!request.starts.empty()) {
-      const Eigen::VectorXd& first = request.starts.front();
-      if (first.size() != n || !first.allFinite()) {
-        result.status = Status::kFailed;
-        result.message = "ipopt: start 0 has " + std::to_string(first.size()) +
-                         " values (the problem has " + std::to_string(n) +
-                         " variables) or a non-finite value";
-        result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
-        return result;
-      }
-      start = first.cwiseMax(lower).cwiseMin(upper);
+    if (const std::string bad = start_error(request, n, 1); !bad.empty()) {
+      proposal.message = "ipopt: " + bad;
+      return finish_result(guard, std::move(proposal));
     }
+    const Eigen::VectorXd start = local_start(problem, request);
 
     const Index m = problem.num_inequalities() + problem.num_equalities();
     const Multipliers* warm = nullptr;
@@ -656,7 +549,7 @@ Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
     }
     impl_->app->Options()->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
 
-    auto* nlp = new ProblemNlp(problem, settings_, start, warm, started);
+    auto* nlp = new ProblemNlp(guard, start, warm);
     const Ipopt::SmartPtr<Ipopt::TNLP> owner(nlp);  // keeps nlp alive until the end
     Ipopt::ApplicationReturnStatus ipopt_status;
     {
@@ -665,87 +558,63 @@ Result IpoptSolver::solve(const Problem& problem, const SolveRequest& request) {
     }
     const Outcome outcome = outcome_of(ipopt_status);
     const std::string ipopt_log = impl_->take_log();
-    result.evaluations = nlp->evaluations();
-    result.iterations = nlp->iterations();
+    proposal.iterations = nlp->iterations();
 
-    // Our own stops override Ipopt's status: a refused evaluation may surface as a line-search
-    // or restoration failure.
-    Status status = outcome.status;
+    // Our own stops replace Ipopt's status in finish_result: a refused evaluation may surface
+    // as a line-search or restoration failure.
     std::string why;
-    if (nlp->error()) {
-      status = Status::kFailed;
-    } else if (const auto reason = nlp->stop_reason()) {
-      status = *reason;
-      why = stop_text(*reason, settings_.budget, nlp->evaluations());
-    } else if (ipopt_status == Ipopt::User_Requested_Stop) {
+    if (guard.stopped() && !guard.failed()) {
+      why = guard.stop_message();
+      if (guard.stop_reason() == Status::kMaxEvaluations) {
+        why += " (" + std::to_string(guard.evaluations()) + " used)";
+      }
+    } else if (ipopt_status == Ipopt::User_Requested_Stop && !guard.failed()) {
       why = "stopped without a recorded reason";
     }
-
-    // The returned point: Ipopt's final one unless it is unusable, or (when Ipopt did not
-    // converge) a feasible evaluated point is better. The choice uses the costs seen during the
-    // solve; Result::cost is then problem.cost() at the chosen point, computed once (uncounted).
-    const bool converged = status == Status::kConverged;
-    std::optional<double> chosen_cost;  // problem.cost(result.x), when already computed here
-    bool from_best = false;
-    if (nlp->finalized() && nlp->final_x().allFinite()) {
-      result.x = nlp->final_x().cwiseMax(lower).cwiseMin(upper);
-      std::optional<double> final_cost = nlp->seen_cost(result.x);
-      if (!final_cost) chosen_cost = final_cost = recomputed_cost(problem, result.x);
-      const bool final_usable = std::isfinite(*final_cost) &&
-                                violation_at(problem, result.x) <= settings_.feasibility_tolerance;
-      from_best =
-          nlp->has_best() && (!final_usable || (!converged && nlp->best_cost() < *final_cost));
-    } else {
-      from_best = nlp->has_best();
-      if (!from_best) result.x = start;
-    }
-    if (from_best) {
-      result.x = nlp->best_x();
-      chosen_cost.reset();
-    }
-    result.cost = chosen_cost ? *chosen_cost : recomputed_cost(problem, result.x);
-
     // Messages in Ipopt's words first.
-    result.message = "Ipopt: ";
-    result.message += outcome.name;
-    result.message += " (";
-    result.message += outcome.description;
-    result.message += ')';
-    if (nlp->error()) {
-      result.message = "ipopt: the problem threw: " + *nlp->error() + "; " + result.message;
-    }
-    if (!why.empty()) result.message += "; " + why;
-    result.message += "; " + std::to_string(result.iterations) + " iterations, " +
-                      std::to_string(result.evaluations) + " evaluations";
-    if (from_best) result.message += "; x is the best feasible point evaluated";
-    if (!ipopt_log.empty()) result.message += "; Ipopt said: " + ipopt_log;
+    std::string& message = proposal.message;
+    message = "Ipopt: ";
+    message += outcome.name;
+    message += " (";
+    message += outcome.description;
+    message += ')';
+    if (guard.failed())
+      message = "ipopt: the problem threw: " + guard.stop_message() + "; " + message;
+    if (!why.empty()) message += "; " + why;
+    message += "; " + std::to_string(proposal.iterations) + " iterations, " +
+               std::to_string(guard.evaluations()) + " evaluations";
+    if (!ipopt_log.empty()) message += "; Ipopt said: " + ipopt_log;
 
-    if (is_usable(status)) {
-      const double violation = violation_at(problem, result.x);
-      if (violation > settings_.feasibility_tolerance) {
-        status = Status::kInfeasible;
-        result.message += "; final point violates the constraints by " + number_text(violation) +
-                          " > feasibility_tolerance " +
-                          number_text(settings_.feasibility_tolerance);
-      } else if (!std::isfinite(result.cost)) {
-        status = Status::kFailed;
-        result.message += "; the cost at the final point is not finite";
+    // Ipopt's final point stands when it converged by itself: a KKT point is never swapped for
+    // a point that is better only inside the tolerances. Otherwise finish_result takes the
+    // better of it and the best feasible point evaluated. Its cost is usually known: Ipopt's
+    // final point is almost always among the last points evaluated.
+    proposal.status = outcome.status;
+    proposal.authoritative = !guard.stopped() && outcome.status == Status::kConverged;
+    if (nlp->finalized() && nlp->final_x().allFinite()) {
+      final_x = nlp->final_x().cwiseMax(problem.lower()).cwiseMin(problem.upper());
+      proposal.x = final_x;
+      proposal.cost = nlp->seen_cost(final_x);
+      if (nlp->final_multipliers().z_lower.size() == n) {
+        final_multipliers = nlp->final_multipliers();
       }
-    }
-    result.status = status;
-    if (is_usable(status) && nlp->finalized() && !from_best &&
-        nlp->final_multipliers().z_lower.size() == n) {
-      multipliers = nlp->final_multipliers();
+    } else {
+      proposal.x = start;
     }
   } catch (const std::exception& e) {
-    result.status = Status::kFailed;
-    result.message = std::string("ipopt: ") + e.what();
+    guard.fail(e.what());
+    proposal.message = std::string("ipopt: ") + e.what();
   } catch (...) {
-    result.status = Status::kFailed;
-    result.message = "ipopt: unknown exception";
+    guard.fail("unknown exception");
+    proposal.message = "ipopt: unknown exception";
   }
-  impl_->previous = std::move(multipliers);
-  result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  Result result = finish_result(guard, std::move(proposal));
+  // The multipliers of a usable answer that is Ipopt's own point, for the next warm start.
+  const bool own_point = final_x.size() > 0 && result.x == final_x;
+  impl_->previous.reset();
+  if (is_usable(result.status) && own_point && final_multipliers) {
+    impl_->previous = std::move(final_multipliers);
+  }
   return result;
 }
 

@@ -31,28 +31,30 @@
 //  - options are set once, in the constructor; print_level 0, sb yes and no console journal at
 //    all, so nothing is ever printed (Ipopt's error lines are captured into Result::message);
 //    IpoptApplication::Initialize("") skips reading an ipopt.opt from the working directory;
-//  - evaluations: each call of Problem::cost() or Problem::cost_and_gradient() counts 1, and
-//    nothing else does (constraint evaluations are not cost evaluations). Points are cached,
-//    so Ipopt asking f and grad f at the same x costs 1 for a problem with an exact gradient
-//    (cost_and_gradient() at the first request) and 1 + n for one without (f, then n forward
-//    steps of derivatives.hpp's difference_step reusing that f). Result::cost is
-//    problem.cost(Result::x) called once more after the solve and not counted, so a wrapper
-//    that counts calls (RecordingProblem) sees Result::evaluations + 1 (+ 2 in the rare case
-//    where Ipopt's final point was not among the last 8 evaluated and is replaced, see below);
-//  - budget.evaluations is a hard limit: an evaluation that would exceed it is refused (the
-//    callback returns false, Ipopt backtracks) and the solve stops as kMaxEvaluations; between
-//    iterations the solve also stops when the next iteration's minimum cost (1, or n + 1 without
-//    a gradient) would not fit. budget.seconds is wall time, checked once per iteration; it is
-//    not passed as Ipopt's max_cpu_time, which 3.11 measures as the CPU time of the whole
-//    process (getrusage), inflated by any other busy thread. budget.target stops once a
-//    feasible evaluated point (violation <= feasibility_tolerance) has f <= target;
+//  - evaluations: the callbacks evaluate the problem through an EvaluationGuard
+//    (solvers/evaluation_guard.hpp): each call of Problem::cost() or
+//    Problem::cost_and_gradient() counts 1, and nothing else does (constraint evaluations are
+//    not cost evaluations). Points are cached, so Ipopt asking f and grad f at the same x costs 1
+//    for a problem with an exact gradient (cost_and_gradient() at the first request) and 1 + n
+//    for one without (f, then n forward steps of derivatives.hpp's difference_step reusing that
+//    f). Result::cost is the cost the returned point was evaluated at (Ipopt's final point is
+//    almost always among the last 8 evaluated); only otherwise is it computed once more after the
+//    solve, not counted;
+//  - budget: the guard refuses an evaluation that would exceed budget.evaluations, and every
+//    evaluation once the time is spent or a feasible point (violation <= feasibility_tolerance)
+//    reached f <= budget.target (the callback returns false, Ipopt backtracks); between
+//    iterations the solve stops on a stop so recorded, when the next iteration's minimum cost
+//    (1, or n + 1 without a gradient) would not fit, or when budget.seconds is spent. Those are
+//    wall seconds: they are not passed as Ipopt's max_cpu_time, which 3.11 measures as the CPU
+//    time of the whole process (getrusage), inflated by any other busy thread.
 //    budget.iterations is Ipopt's max_iter (0: Ipopt's default 3000);
 //  - Result::iterations: Ipopt's iteration counter at the last iteration (0 = start point);
-//  - Result::x is Ipopt's final point, except when that point is infeasible (max_violation >
-//    feasibility_tolerance) or has a non-finite cost, or Ipopt did not converge (budget stops,
-//    failures), and a feasible point evaluated on the way has a lower cost: then that point.
-//    A converged KKT point is never swapped for a point that is better only inside the
-//    tolerances;
+//  - Result::x (solvers/solve_result.hpp): Ipopt's final point when Ipopt converged by itself
+//    and the point is usable (feasible within feasibility_tolerance, finite cost): a converged
+//    KKT point is never swapped for a point that is better only inside the tolerances.
+//    Otherwise (budget stops, failures, an unusable final point) the better of the final point
+//    and the best feasible point the guard saw, with "; x is the best feasible point evaluated"
+//    when it is the latter;
 //  - status: Solve_Succeeded and Solved_To_Acceptable_Level => kConverged;
 //    Search_Direction_Becomes_Too_Small and Feasible_Point_Found => kConverged when the point is
 //    feasible (Ipopt can make no more progress from it), else kInfeasible by the rule below
@@ -68,9 +70,9 @@
 //    a non-finite cost kFailed. The message names Ipopt's status ("Ipopt: Solve_Succeeded (Optimal
 //    Solution Found); 22 iterations, 30 evaluations");
 //  - an exception thrown by the problem inside a callback is caught there (the callback returns
-//    false), the solve stops at the next iteration, and the result is kFailed with the
-//    exception's message; a non-finite cost or gradient is reported to Ipopt as an evaluation
-//    error (it backtracks);
+//    false, and no callback calls the problem again), the solve stops at the next iteration,
+//    and the result is kFailed with the exception's message; a non-finite cost or gradient is
+//    reported to Ipopt as an evaluation error (it backtracks);
 //  - warm_start_multipliers: when true and the previous solve on this object had the same
 //    numbers of variables and constraints and ended with usable multipliers, this solve starts
 //    from them (warm_start_init_point yes); otherwise it starts cold;

@@ -180,9 +180,10 @@ TEST(IpoptSolver, ExactGradientCountsOneEvaluationPerPoint) {
   const RecordingProblem problem(inner);
   const Result r = run(problem, {}, {vec2(-1.2, 1.0)});
   EXPECT_EQ(r.status, Status::kConverged) << r.message;
-  // + 1: Result::cost, recomputed once with cost() at the returned point and not counted.
-  EXPECT_EQ(problem.evaluations(), r.evaluations + 1);
-  for (std::size_t k = 1; k + 1 < problem.points().size(); ++k) {  // the last: the recomputation
+  // Result::cost is the cost Ipopt's final point was evaluated at (it is among the last points
+  // evaluated): nothing is evaluated after the solve.
+  EXPECT_EQ(problem.evaluations(), r.evaluations);
+  for (std::size_t k = 1; k < problem.points().size(); ++k) {
     EXPECT_NE(problem.points()[k], problem.points()[k - 1]) << "k = " << k;
   }
   // The first point is the start.
@@ -200,7 +201,7 @@ TEST(IpoptSolver, DifferenceGradientCountsNPlusOnePerGradient) {
   expect_consistent(hidden, r);  // (not through `problem`: that would record one more)
   EXPECT_EQ(r.status, Status::kConverged) << r.message;
   EXPECT_LT(r.x.norm(), 1e-6);
-  EXPECT_EQ(problem.evaluations(), r.evaluations + 1);  // + 1: the recomputed Result::cost
+  EXPECT_EQ(problem.evaluations(), r.evaluations);  // Result::cost as evaluated: not recomputed
 
   const int n = 5;
   const auto& points = problem.points();
@@ -307,7 +308,10 @@ TEST(IpoptSolver, EvaluationBudgetIsAHardLimit) {
     EXPECT_EQ(r.status, Status::kMaxEvaluations) << r.message;
     EXPECT_LE(r.evaluations, c.budget);
     EXPECT_GE(r.evaluations, c.budget - (p.has_gradient() ? 0 : 2));  // n + 1 = 3 did not fit
-    EXPECT_EQ(problem.evaluations(), r.evaluations + 1);  // + 1: the recomputed Result::cost
+    // At most one evaluation after the solve (Result::cost, when the final point's cost is not
+    // among the last ones evaluated), which Result::evaluations does not count.
+    EXPECT_GE(problem.evaluations(), r.evaluations);
+    EXPECT_LE(problem.evaluations(), r.evaluations + 1);
     EXPECT_LE(r.cost, p.cost(start));
     if (c.progress) {
       EXPECT_LT(r.cost, 0.1);
