@@ -32,7 +32,9 @@
 
 #include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
+#include "solvers/evaluation_guard.hpp"
 #include "solvers/random.hpp"
+#include "solvers/solve_result.hpp"
 #include "solvers/solver_spec.hpp"
 
 namespace etdmpc::solvers {
@@ -468,58 +470,16 @@ struct ProblemUdp {
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
 };
 
-/// Thrown out of pagmo's evolve by the monitor to end a run early. Deliberately not a
-/// std::exception, so that nothing on the way can take it for an error.
-struct StopSolve {};
-
-/// The state of one solve, shared by every copy of the monitored UDP (pagmo copies problems
-/// freely): evaluation count, best point seen, and the stopping tests that need them.
-struct SolveMonitor {
-  std::int64_t max_evaluations = 0;
-  double max_seconds = 0.0;
-  double target = -kInf;
-  std::chrono::steady_clock::time_point started;
-  pagmo::vector_double lower, upper;
-
-  std::int64_t evaluations = 0;
-  pagmo::vector_double best_x;  ///< clipped into the bounds, as evaluated
-  double best_fitness = kInf;
-  std::optional<Status> stop;  ///< why the run was cut short, once it was
-
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  }
-  /// A safety net: our generation count keeps within the evaluation budget exactly, so this
-  /// only fires if an algorithm evaluated more than its documented count.
-  void before_evaluation() {
-    if (max_evaluations > 0 && evaluations >= max_evaluations) halt(Status::kMaxEvaluations);
-  }
-  void after_evaluation(const pagmo::vector_double& x, double fitness) {
-    ++evaluations;
-    if (best_x.empty() || fitness < best_fitness) {
-      best_x = x;
-      best_fitness = fitness;
-    }
-    if (fitness <= target) halt(Status::kTargetReached);
-    if (max_seconds > 0.0 && elapsed() >= max_seconds) halt(Status::kMaxTime);
-  }
-  [[noreturn]] void halt(Status why) {
-    stop = why;
-    throw StopSolve{};
-  }
-};
-
 /// What the algorithm evaluates: the problem (through pagmo::unconstrain when it has
-/// constraints) at x clipped into the bounds, watched by the monitor.
-struct MonitoredUdp {
+/// constraints) at x clipped into the bounds (cmaes and xnes without force_bounds sample outside
+/// them). The problem is the solve's EvaluationGuard, which counts, keeps the best feasible point
+/// and throws its StopToken out of evolve once a limit is reached.
+struct ClippedUdp {
   ProblemUdp direct;                        ///< an unconstrained problem, called directly
   std::optional<pagmo::problem> penalised;  ///< pagmo::unconstrain around ProblemUdp, if any
-  SolveMonitor* monitor = nullptr;
+  pagmo::vector_double lower, upper;
 
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    monitor->before_evaluation();
-    const pagmo::vector_double& lower = monitor->lower;
-    const pagmo::vector_double& upper = monitor->upper;
     bool inside = true;
     for (std::size_t i = 0; i < x.size() && inside; ++i) {
       inside = x[i] >= lower[i] && x[i] <= upper[i];
@@ -530,12 +490,10 @@ struct MonitoredUdp {
       for (std::size_t i = 0; i < x.size(); ++i) clipped[i] = std::clamp(x[i], lower[i], upper[i]);
     }
     const pagmo::vector_double& point = inside ? x : clipped;
-    pagmo::vector_double f = penalised ? penalised->fitness(point) : direct.fitness(point);
-    monitor->after_evaluation(point, f[0]);
-    return f;
+    return penalised ? penalised->fitness(point) : direct.fitness(point);
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    return {monitor->lower, monitor->upper};
+    return {lower, upper};
   }
   std::string get_name() const { return direct.get_name(); }
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
@@ -745,23 +703,25 @@ nlohmann::json PagmoSettings::to_json() const {
 
 // ---- the solver --------------------------------------------------------------------------------
 
-struct PagmoSolver::Memory {
+struct PagmoSolver::Workspace {
+  /// Kept between solves only with settings.memory (pagmo's state is sized by the dimension).
   std::optional<pagmo::algorithm> algorithm;
   int dimension = -1;
+  /// The problem as pagmo evaluates it. Its StopToken ends evolve at the evaluation that
+  /// reaches the target, spends the time or would exceed the evaluation budget: pagmo cannot be
+  /// told to stop otherwise (and its "memory" chunking, evolve(gen = 1) repeated, would change
+  /// the run: pso and pso_gen keep only the velocities between calls).
+  EvaluationGuard guard{GuardOptions{/*keep_best=*/true, /*check_target=*/true,
+                                     /*throw_on_stop=*/true}};
 };
 
 namespace {
 
-/// Why a start cannot be used, or "" when every start is fine.
-std::string bad_start(const std::vector<Eigen::VectorXd>& starts, Eigen::Index n) {
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    if (starts[k].size() != n) {
-      return "start " + std::to_string(k) + " has " + std::to_string(starts[k].size()) +
-             " values, the problem has " + std::to_string(n) + " variables";
-    }
-    if (!starts[k].allFinite()) return "start " + std::to_string(k) + " has a non-finite value";
-  }
-  return "";
+/// Generations completed: the evaluations after the initial population, in whole generations.
+std::int64_t generations_done(const EvaluationGuard& guard, const PagmoSettings& s,
+                              const AlgorithmInfo& info) {
+  return std::max<std::int64_t>(0, guard.evaluations() - s.population) /
+         evaluations_per_generation(info, s.population);
 }
 
 /// Uniform in the box from our stream (every individual drawn, so that the others do not depend
@@ -791,76 +751,37 @@ struct Outcome {
   std::string why;
 };
 
-Outcome outcome_of(const SolveMonitor& monitor, const PagmoSettings& s, const AlgorithmInfo& info,
+Outcome outcome_of(const EvaluationGuard& guard, const PagmoSettings& s, const AlgorithmInfo& info,
                    const GenerationPlan& plan) {
-  const Budget& budget = s.budget;
   const std::int64_t planned = s.population + evaluations_per_generation(info, s.population) *
                                                   static_cast<std::int64_t>(plan.generations);
+  const std::optional<Status>& stop = guard.stop_reason();
   Outcome o;
-  if (monitor.stop == Status::kTargetReached) {
-    o = {Status::kTargetReached, "target " + number_text(budget.target_cost) + " reached"};
-  } else if (monitor.stop == Status::kMaxTime) {
-    o = {Status::kMaxTime, "time budget " + number_text(budget.max_seconds) + " s spent"};
-  } else if (!monitor.stop && info.has_tolerances && monitor.evaluations < planned) {
+  if (stop == Status::kTargetReached || stop == Status::kMaxTime) {
+    o = {*stop, guard.stop_message()};
+  } else if (!stop && info.has_tolerances && guard.evaluations() < planned) {
     // evolve returned before its generations: the algorithm's own ftol/xtol test ended it.
     o = {Status::kConverged, "population flat: ftol " + number_text(s.ftol) + " / xtol " +
                                  number_text(s.xtol) + " met"};
-  } else if (monitor.stop || plan.by_evaluations) {
-    o = {Status::kMaxEvaluations,
-         "evaluation budget " + std::to_string(budget.max_evaluations) + " spent"};
+  } else if (stop || plan.by_evaluations) {
+    o = {Status::kMaxEvaluations, s.budget.spent_text(Status::kMaxEvaluations)};
   } else {
     o = {Status::kMaxIterations, std::to_string(plan.generations) + " generations done"};
   }
-  const std::int64_t generations = std::max<std::int64_t>(0, monitor.evaluations - s.population) /
-                                   evaluations_per_generation(info, s.population);
-  o.why += " after " + std::to_string(generations) + " generations of " +
-           std::to_string(s.population) + " (" + std::to_string(monitor.evaluations) +
+  o.why += " after " + std::to_string(generations_done(guard, s, info)) + " generations of " +
+           std::to_string(s.population) + " (" + std::to_string(guard.evaluations()) +
            " evaluations)";
   return o;
 }
 
-/// Result::x, cost, status and message from the champion: the problem's J at x, kInfeasible
-/// beyond the constraint tolerance, kFailed for a non-finite point or cost.
-void judge_champion(const Problem& problem, const PagmoSettings& s, const std::string& name,
-                    const pagmo::vector_double& champion_x, double champion_f,
-                    const Outcome& outcome, Result& result) {
-  result.x = Eigen::Map<const Eigen::VectorXd>(champion_x.data(),
-                                               static_cast<Eigen::Index>(champion_x.size()))
-                 .cwiseMax(problem.lower())
-                 .cwiseMin(problem.upper());
-  if (result.x.size() != problem.dimension() || !result.x.allFinite()) {
-    result.status = Status::kFailed;
-    result.message = name + ": the champion is not a finite point (" + outcome.why + ")";
-    return;
-  }
-  result.cost = problem.cost(result.x);
-  const bool constrained = problem.num_equalities() + problem.num_inequalities() > 0;
-  const double violation = constrained ? problem.max_violation(result.x) : 0.0;
-  if (violation > s.feasibility_tolerance) {
-    result.status = Status::kInfeasible;
-    result.message = name + ": no point within feasibility_tolerance " +
-                     number_text(s.feasibility_tolerance) + " found (" + outcome.why +
-                     "); x is the champion under \"" + s.unconstrain + "\", violation " +
-                     number_text(violation);
-    if (std::isnan(result.cost)) result.cost = kInf;
-  } else if (!std::isfinite(result.cost)) {
-    result.status = Status::kFailed;
-    result.message = name + ": every point evaluated had a non-finite cost (" + outcome.why + ")";
-    result.cost = kInf;
-  } else {
-    result.status = outcome.status;
-    result.message = name + ": " + outcome.why;
-    if (constrained) {
-      result.message += "; constraints by unconstrain \"" + s.unconstrain + "\", fitness " +
-                        number_text(champion_f);
-    }
-  }
+Eigen::VectorXd from_pagmo(const pagmo::vector_double& x) {
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
 
 }  // namespace
 
 PagmoSolver::PagmoSolver(PagmoSettings settings)
-    : settings_(std::move(settings)), memory_(std::make_unique<Memory>()) {
+    : settings_(std::move(settings)), work_(std::make_unique<Workspace>()) {
   if (const std::string error = settings_.validation_error(); !error.empty()) {
     throw std::invalid_argument("PagmoSettings: " + error);
   }
@@ -869,73 +790,65 @@ PagmoSolver::PagmoSolver(PagmoSettings settings)
 PagmoSolver::~PagmoSolver() = default;
 
 Result PagmoSolver::solve(const Problem& problem, const SolveRequest& request) {
-  SolveMonitor monitor;
-  monitor.started = std::chrono::steady_clock::now();
-  Result result;
+  Workspace& w = *work_;
+  EvaluationGuard& guard = w.guard;
+  guard.arm(problem, settings_.budget, settings_.feasibility_tolerance, request.record_trace);
+  Proposal proposal;
   const std::string label = "pagmo " + settings_.algorithm;
   const AlgorithmInfo& info = *find_algorithm(settings_.algorithm);  // validated
   try {
-    if (const std::string bad = bad_start(request.starts, problem.dimension()); !bad.empty()) {
-      result.message = label + ": " + bad;
-      result.seconds = monitor.elapsed();
-      return result;  // kFailed
+    if (const std::string bad = start_error(request, problem.dimension()); !bad.empty()) {
+      proposal.message = label + ": " + bad;
+      return finish_result(guard, std::move(proposal));
     }
     const GenerationPlan plan = plan_generations(settings_, info);
-    monitor.max_evaluations = settings_.budget.max_evaluations;
-    monitor.max_seconds = settings_.budget.max_seconds;
-    monitor.target = settings_.budget.target_cost;
-    monitor.lower = to_pagmo(problem.lower());
-    monitor.upper = to_pagmo(problem.upper());
     const pagmo::problem evaluated{
-        MonitoredUdp{ProblemUdp{&problem}, penalised_problem(problem, settings_), &monitor}};
+        ClippedUdp{ProblemUdp{&guard}, penalised_problem(guard, settings_),
+                   to_pagmo(problem.lower()), to_pagmo(problem.upper())}};
 
     // The algorithm: fresh for every solve, or kept with its adapted state (memory; pagmo's
     // state is sized by the dimension), then seeded so that the random stream is the solve's.
-    if (!settings_.memory || !memory_->algorithm || memory_->dimension != problem.dimension()) {
-      memory_->algorithm = make_algorithm(settings_, plan.generations);
-      memory_->dimension = problem.dimension();
+    if (!settings_.memory || !w.algorithm || w.dimension != problem.dimension()) {
+      w.algorithm = make_algorithm(settings_, plan.generations);
+      w.dimension = problem.dimension();
     }
-    pagmo::algorithm& algorithm = *memory_->algorithm;
+    pagmo::algorithm& algorithm = *w.algorithm;
     algorithm.set_seed(static_cast<unsigned>(stream_seed(request.seed, 1) >> 32));
 
-    pagmo::vector_double champion_x;
-    double champion_f = kInf;
+    const std::vector<pagmo::vector_double> individuals =
+        initial_individuals(problem, request, settings_.population);
+    std::optional<double> champion_fitness;
     try {
       pagmo::population pop{evaluated, 0u, static_cast<unsigned>(stream_seed(request.seed, 2))};
-      for (const auto& x : initial_individuals(problem, request, settings_.population)) {
-        pop.push_back(x);
-      }
+      for (const auto& x : individuals) pop.push_back(x);
       pop = algorithm.evolve(pop);
-      champion_x = pop.champion_x();
-      champion_f = pop.champion_f()[0];
-    } catch (const StopSolve&) {
-      // Target or time (or the evaluation safety net): the population is lost with evolve's
-      // stack, the monitor kept the best point seen.
-      champion_x = monitor.best_x;
-      champion_f = monitor.best_fitness;
+      // pagmo's champion (the best individual ever, by the penalised fitness) is its answer.
+      proposal.x = from_pagmo(pop.champion_x());
+      champion_fitness = pop.champion_f()[0];
+      proposal.authoritative = true;
+    } catch (const EvaluationGuard::StopToken&) {
+      // Target, time or the evaluation budget: the population is lost with evolve's stack, and
+      // the answer is the guard's best feasible point; with none, the first point evaluated.
+      if (!guard.has_best()) proposal.x = from_pagmo(individuals.front());
     }
-    judge_champion(problem, settings_, algorithm.get_name(), champion_x, champion_f,
-                   outcome_of(monitor, settings_, info, plan), result);
+    const Outcome outcome = outcome_of(guard, settings_, info, plan);
+    proposal.status = outcome.status;
+    proposal.message = algorithm.get_name() + ": " + outcome.why;
+    if (problem.num_equalities() + problem.num_inequalities() > 0) {
+      proposal.message += "; constraints by unconstrain \"" + settings_.unconstrain + "\"";
+      if (champion_fitness) proposal.message += ", fitness " + number_text(*champion_fitness);
+    }
   } catch (const std::exception& e) {
-    result.status = Status::kFailed;
-    result.message = label + ": " + library_words(e);
-    memory_->algorithm.reset();  // its state may be half-updated: the next solve starts afresh
+    guard.fail(library_words(e));
+    proposal.message = label + ": " + library_words(e);
+    w.algorithm.reset();  // its state may be half-updated: the next solve starts afresh
   } catch (...) {
-    result.status = Status::kFailed;
-    result.message = label + ": unknown exception";
-    memory_->algorithm.reset();
+    guard.fail("unknown exception");
+    proposal.message = label + ": unknown exception";
+    w.algorithm.reset();
   }
-  if (result.status == Status::kFailed && result.x.size() == 0 && !monitor.best_x.empty()) {
-    // The best point evaluated before the failure, for the record; not usable.
-    result.x = Eigen::Map<const Eigen::VectorXd>(monitor.best_x.data(),
-                                                 static_cast<Eigen::Index>(monitor.best_x.size()));
-  }
-  if (result.status == Status::kFailed) result.cost = kInf;
-  result.evaluations = monitor.evaluations;
-  result.iterations = std::max<std::int64_t>(0, monitor.evaluations - settings_.population) /
-                      evaluations_per_generation(info, settings_.population);
-  result.seconds = monitor.elapsed();
-  return result;
+  proposal.iterations = generations_done(guard, settings_, info);
+  return finish_result(guard, std::move(proposal));
 }
 
 std::unique_ptr<Solver> make_pagmo_solver(const nlohmann::json& spec, const std::string& path) {

@@ -71,16 +71,18 @@
 // then 0 (none), the normal end is kMaxIterations, and an explicit budget.evaluations must
 // allow P + P G (else InputError). budget.iterations caps G (kMaxIterations when it binds).
 // budget.evaluations must be 0 or >= P. At least one of generations, budget.evaluations,
-// budget.iterations, budget.seconds must be set (pagmo needs a generation count). As a safety
-// net the monitor also refuses an evaluation beyond budget.evaluations (kMaxEvaluations).
-// Time and target: the problem pagmo evaluates is wrapped in a monitor that keeps the best
-// point seen; after the evaluation that reaches budget.target (fitness <= target) or spends
-// budget.seconds, it throws a private exception out of evolve, and the best point seen is the
-// result (kTargetReached / kMaxTime): exact to the evaluation, and one evolve call otherwise.
-// (Not pagmo's "memory" chunking, evolve(gen = 1) repeated: in pagmo 2.18 pso/pso_gen keep
-// only the velocities between calls, so chunks would restart every particle at its pbest and
-// change the run.) The target is compared with the fitness pagmo minimises: J for an
-// unconstrained problem, the penalised fitness under "unconstrain" (like our PSO's J').
+// budget.iterations, budget.seconds must be set (pagmo needs a generation count).
+// Time and target: the problem pagmo evaluates is wrapped in an EvaluationGuard
+// (solvers/evaluation_guard.hpp) that counts and keeps the best feasible point seen; after the
+// evaluation that reaches budget.target or spends budget.seconds it throws its StopToken out of
+// evolve, and the best feasible point seen is the result (kTargetReached / kMaxTime; with none,
+// the first point evaluated): exact to the evaluation, and one evolve call otherwise. As a safety
+// net it also stops before an evaluation beyond budget.evaluations (kMaxEvaluations). (Not
+// pagmo's "memory" chunking, evolve(gen = 1) repeated: in pagmo 2.18 pso/pso_gen keep only the
+// velocities between calls, so chunks would restart every particle at its pbest and change the
+// run.) The target is compared with the cost J of a feasible point (within
+// feasibility_tolerance), as for every backend; under the death penalty that is the fitness
+// pagmo minimises.
 // kConverged: the algorithm's own ftol/xtol test (de, sade, de1220, cmaes, xnes) ended the run
 // before its G generations (seen as fewer evaluations than P + P G).
 // Result::iterations = generations completed; Result::evaluations = evaluations made.
@@ -101,10 +103,12 @@
 // "feasibility_tolerance". An equality is almost never met by a random point, so with the death
 // penalty it is usually kInfeasible: use "weighted" (an exact penalty when w exceeds the
 // multiplier) for equalities; its penalty vanishes within the tolerance, so its optimum lies on
-// |d| = tol and the champion lands on either side: a run may be kInfeasible by a hair (CMA-ES
-// on LineQuadratic: 9 of 20 seeds, violation at most 1.02 tol); allow for it in the tolerance.
-// Result::cost is the problem's J at the result; kInfeasible when its max_violation exceeds
-// feasibility_tolerance (the death penalty's champion never does when a feasible point was found).
+// |d| = tol and the champion lands on either side (CMA-ES on LineQuadratic: outside on 9 of 20
+// seeds, by at most 2 %). The result (solvers/solve_result.hpp) is the champion when it is
+// feasible within feasibility_tolerance (pagmo's ranking stands); otherwise the best feasible
+// point evaluated, with "; x is the best feasible point evaluated" (so such a run, or one under
+// "ignore_c", is usable); kInfeasible only when no point evaluated was feasible (the death
+// penalty's champion is then infeasible too). Result::cost is the problem's J at the result.
 // An unconstrained problem is not wrapped.
 //
 // Where pagmo is silent, our choices:
@@ -208,9 +212,9 @@ class PagmoSolver final : public Solver {
   const PagmoSettings& pagmo_settings() const { return settings_; }
 
  private:
-  struct Memory;  // the pagmo::algorithm kept between solves (settings.memory)
+  struct Workspace;  // the pagmo::algorithm kept between solves (settings.memory), the guard
   PagmoSettings settings_;
-  std::unique_ptr<Memory> memory_;
+  std::unique_ptr<Workspace> work_;
 };
 
 /// Registry factory for {"backend":"pagmo", ...}; bad specs throw InputError naming the field.

@@ -171,25 +171,25 @@ TEST(PagmoSolver, PsoRosenbrockTwoDimensions) {
 TEST(PagmoSolver, EqualitiesThroughTheWeightedPenalty) {
   // min |x|^2 s.t. x0 + x1 = 1: "weighted" with w = 2 > the multiplier 1 adds 2 (|d| - tol)+, so
   // the penalised optimum lies on |d| = tol exactly and the champion lands on either side of
-  // it: usable when inside, kInfeasible by a hair when outside (CMA-ES: 9 of 20 seeds; DE: all
-  // of seeds 1..5 usable). DE with tol = 1e-5, measured over seeds 1..20: |df| <= 1.0e-5,
-  // |dx| <= 2.1e-4, |d| <= 1.0034e-5. We ask |df| < 1e-4, |dx| < 1e-2, |d| < 1.01e-5. With the
-  // death penalty no random point meets the equality: kInfeasible far from it.
+  // it (CMA-ES: outside on 9 of 20 seeds, by at most 2 %). A champion outside by a hair is not
+  // the answer: the best feasible point evaluated is, so every run is usable and within the
+  // tolerance. DE with tol = 1e-5, measured over seeds 1..20: |df| <= 1.0e-5, |dx| <= 2.1e-4.
+  // We ask |df| < 1e-4, |dx| < 1e-2 of DE and CMA-ES. With the death penalty no random point
+  // meets the equality: kInfeasible far from it.
   const LineQuadratic line;
-  const Json weighted = spec(
-      "de", {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"feasibility_tolerance", 1e-5}});
-  int usable = 0;
-  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    SCOPED_TRACE(seed);
-    const Result r = run(line, weighted, seed);
-    EXPECT_TRUE(is_usable(r.status) || r.status == Status::kInfeasible) << r.message;
-    usable += is_usable(r.status);
-    EXPECT_NEAR(r.cost, line.optimal_cost(), 1e-4);
-    EXPECT_LT((r.x - line.solution()).norm(), 1e-2);
-    EXPECT_LT(line.max_violation(r.x), 1.01e-5);
-    EXPECT_DOUBLE_EQ(r.cost, line.cost(r.x));  // J itself, not the penalised fitness
+  for (const std::string& a : available({"de", "cmaes"})) {
+    const Json weighted =
+        spec(a, {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"feasibility_tolerance", 1e-5}});
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      SCOPED_TRACE(a + " seed " + std::to_string(seed));
+      const Result r = run(line, weighted, seed);
+      EXPECT_TRUE(is_usable(r.status)) << r.message;
+      EXPECT_NEAR(r.cost, line.optimal_cost(), 1e-4);
+      EXPECT_LT((r.x - line.solution()).norm(), 1e-2);
+      EXPECT_LE(line.max_violation(r.x), 1e-5);
+      EXPECT_DOUBLE_EQ(r.cost, line.cost(r.x));  // J itself, not the penalised fitness
+    }
   }
-  EXPECT_GE(usable, 2);
   const Result death = run(line, spec("pso"), 1);
   EXPECT_EQ(death.status, Status::kInfeasible);
   EXPECT_FALSE(is_usable(death.status));
@@ -212,10 +212,14 @@ TEST(PagmoSolver, NoFeasiblePointIsInfeasibleAndTheOtherMethodsRun) {
   const Result kuri = run(disk, spec("pso", {{"unconstrain", "kuri"}}), 1);
   const Result death = run(disk, spec("pso"), 1);
   EXPECT_EQ(kuri.x, death.x);
-  // "ignore_c" drops the constraint: the unconstrained minimum (-2, -2) is outside the disk.
+  // "ignore_c" drops the constraint from the search: its champion is near the unconstrained
+  // minimum (-2, -2), outside the disk, so the answer is the best feasible point evaluated.
   const Result ignored = run(disk, spec("de", {{"unconstrain", "ignore_c"}}), 1);
-  EXPECT_EQ(ignored.status, Status::kInfeasible);
-  EXPECT_LT(ignored.cost, disk.optimal_cost());
+  EXPECT_TRUE(is_usable(ignored.status)) << ignored.message;
+  EXPECT_NE(ignored.message.find("x is the best feasible point evaluated"), std::string::npos)
+      << ignored.message;
+  EXPECT_LE(disk.max_violation(ignored.x), 1e-6);
+  EXPECT_GE(ignored.cost, disk.optimal_cost());
   // A weight count that does not match the problem is a failure at the solve, with a message.
   const Result bad_weights =
       run(disk, spec("pso", {{"unconstrain", "weighted"}, {"weights", {1.0, 2.0}}}), 1);
@@ -421,7 +425,7 @@ TEST(PagmoSolver, TargetStopsAtTheEvaluationThatReachesIt) {
     ASSERT_EQ(r.status, Status::kTargetReached) << r.message;
     EXPECT_LE(r.cost, 1e-2);
     EXPECT_LT(r.evaluations, 4000);
-    ASSERT_EQ(recorder.evaluations(), r.evaluations + 1);
+    ASSERT_EQ(recorder.evaluations(), r.evaluations);  // Result::cost as evaluated
     const auto last = static_cast<std::size_t>(r.evaluations - 1);
     EXPECT_EQ(recorder.costs()[last], r.cost);
     for (std::size_t k = 0; k < last; ++k) ASSERT_GT(recorder.costs()[k], 1e-2) << k;
