@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "bench/machine_info.hpp"
 #include "bench/study_spec.hpp"
@@ -20,7 +21,6 @@
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
 #include "solvers/solver_spec.hpp"
-#include "solvers/traced_problem.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -179,18 +179,17 @@ json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint6
 }
 
 RunOutcome solve_once(solvers::Solver& solver, const problems::LocalFhocp& problem,
-                      solvers::TracedProblem& traced, const problems::FhocpFile& file,
-                      bool warm_start, std::uint64_t seed) {
+                      const problems::FhocpFile& file, bool warm_start, std::uint64_t seed) {
   solvers::SolveRequest request;
   if (warm_start) request.starts = {file.start};
   request.seed = seed;
-  traced.start();
-  const solvers::Result result = solver.solve(traced, request);
+  request.record_trace = true;  // every new best feasible cost, for the runtime to target
+  solvers::Result result = solver.solve(problem, request);
   RunOutcome out;
   out.status = solvers::to_string(result.status);
   out.evaluations = result.evaluations;
   out.seconds = result.seconds;
-  out.trace = traced.trace();
+  out.trace = std::move(result.trace);
   if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {
     out.violation = problem.max_violation(result.x);
     out.feasible = out.violation <= solvers::kFeasibilityTolerance;
@@ -323,11 +322,10 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     settings.push_back(solver->settings());
     outcomes[b].resize(n_problems);
     for (std::size_t p = 0; p < n_problems; ++p) {
-      solvers::TracedProblem traced(*entries[p].problem, solvers::kFeasibilityTolerance);
       for (std::size_t s = 0; s < n_seeds; ++s) {
         const std::uint64_t seed = solvers::stream_seed(spec.seeds[s], p, 0);
-        outcomes[b][p].push_back(solve_once(*solver, *entries[p].problem, traced, entries[p].file,
-                                            spec.warm_start, seed));
+        outcomes[b][p].push_back(
+            solve_once(*solver, *entries[p].problem, entries[p].file, spec.warm_start, seed));
       }
     }
     if (options.progress) {
