@@ -541,12 +541,13 @@ bool involves_luksan(const Plan& plan, const NloptSettings& s) {
          (subsidiary && is_luksan(*find_algorithm(s.local_algorithm)));
 }
 
-/// Luksan's generic FAILURE at the end of a run that found a feasible finite point and set no
-/// error message (a setup error would): treated like ROUNDOFF_LIMITED, our choice (see the
-/// header). Any other FAILURE stays a failure.
+/// Luksan's generic FAILURE at the end of a run that set no error message (a setup error would)
+/// and that we did not stop: treated like ROUNDOFF_LIMITED, our choice (see the header). Whether
+/// its point is usable is then the verdict's: an infeasible one is kInfeasible, a non-finite
+/// cost kFailed. Any other FAILURE stays a failure.
 bool is_luksan_limit(nlopt_result r, const Workspace& w, const Plan& plan, nlopt_opt opt) {
-  return r == NLOPT_FAILURE && !w.guard.stopped() && w.guard.has_best() &&
-         nlopt_get_errmsg(opt) == nullptr && involves_luksan(plan, *w.settings);
+  return r == NLOPT_FAILURE && !w.guard.stopped() && nlopt_get_errmsg(opt) == nullptr &&
+         involves_luksan(plan, *w.settings);
 }
 
 /// The status for what NLopt returned. Once we stopped NLopt, the guard's reason replaces it in

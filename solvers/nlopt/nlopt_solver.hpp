@@ -98,9 +98,12 @@
 //                                          exception (kFailed), a non-finite start (kFailed)
 //   FAILURE, INVALID_ARGS, OUT_OF_MEMORY -> kFailed with NLopt's error message, except:
 //   FAILURE from Luksan's codes (LD_LBFGS, LD_VAR1/2, LD_TNEWTON*, also as the wrapped or
-//   subsidiary algorithm) with no error message after a feasible finite point was found
+//   subsidiary algorithm) with no error message, when we did not stop NLopt
 //                                       -> kConverged, message "roundoff_limited: ... FAILURE:
-//                                          Luksan's line search found no further descent ..."
+//                                          Luksan's line search found no further descent ...",
+//                                          then judged like every usable end (below): AUGLAG's
+//                                          LD_LBFGS on a problem without feasible points ends
+//                                          this way, and is kInfeasible, not kFailed
 //      (NLopt maps all of Luksan's negative exit codes to FAILURE, among them -10, "no descent
 //      after a restart", which is how LD_LBFGS ends at the optimum with forward-difference
 //      gradients: on Sphere(3) and Rosenbrock(2) it stops there with x within 1e-5.)

@@ -214,6 +214,12 @@ TEST(NloptSolver, InfeasibleProblemGivesInfeasible) {
   const Result r = run(NoFeasiblePoint(), with("LN_COBYLA"));
   EXPECT_EQ(r.status, Status::kInfeasible) << r.message;
   EXPECT_NE(r.message.find("violates the constraints"), std::string::npos) << r.message;
+  // AUGLAG's LD_LBFGS ends with Luksan's generic FAILURE there: judged by its point, which is
+  // infeasible, not a failure of the solver.
+  const Result lbfgs = run(NoFeasiblePoint(), with("LD_LBFGS"));
+  EXPECT_EQ(lbfgs.status, Status::kInfeasible) << lbfgs.message;
+  EXPECT_NE(lbfgs.message.find("roundoff_limited: AUGLAG FAILURE"), std::string::npos)
+      << lbfgs.message;
 }
 
 // ---- global algorithms, seeds -----------------------------------------------------------------
