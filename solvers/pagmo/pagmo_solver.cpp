@@ -490,7 +490,12 @@ struct ClippedUdp {
       for (std::size_t i = 0; i < x.size(); ++i) clipped[i] = std::clamp(x[i], lower[i], upper[i]);
     }
     const pagmo::vector_double& point = inside ? x : clipped;
-    return penalised ? penalised->fitness(point) : direct.fitness(point);
+    pagmo::vector_double f = penalised ? penalised->fitness(point) : direct.fitness(point);
+    // The worst fitness is the largest finite number, not +inf: pagmo 2.18's bee_colony picks
+    // its onlookers with probabilities 1 / (1 + f), which are all 0 (and loop forever) when
+    // every fitness is +inf. Every algorithm ranks DBL_MAX as the worst all the same.
+    if (!(f[0] < kInf)) f[0] = std::numeric_limits<double>::max();
+    return f;
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
     return {lower, upper};

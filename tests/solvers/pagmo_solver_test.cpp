@@ -496,6 +496,9 @@ TEST(PagmoSolver, NanCostsRankAsWorst) {
   EXPECT_EQ(all_nan.status, Status::kFailed);
   EXPECT_EQ(all_nan.cost, kInf);
   EXPECT_NE(all_nan.message.find("non-finite"), std::string::npos) << all_nan.message;
+  // bee_colony picks onlookers with probabilities 1 / (1 + f): all 0 for f = +inf, on which
+  // pagmo 2.18 loops forever. The worst fitness pagmo sees is DBL_MAX, so it ends.
+  EXPECT_EQ(run(NanProblem(-10.0), spec("bee_colony"), 1).status, Status::kFailed);
 }
 
 // ---- settings ------------------------------------------------------------------------------
