@@ -13,7 +13,7 @@ etdmpc_test(common_test SOURCES common/did_you_mean_test.cpp common/json_reader_
   LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
-          solvers/budget_test.cpp solvers/evaluation_guard_test.cpp
+          solvers/budget_test.cpp solvers/evaluation_guard_test.cpp solvers/backend_contract_test.cpp
           solvers/nlopt_solver_test.cpp solvers/ipopt_solver_test.cpp
           $<$<BOOL:${ETDMPC_WITH_PAGMO}>:solvers/pagmo_solver_test.cpp>
   LIBS etdmpc::solvers)

@@ -162,14 +162,6 @@ TEST(IpoptSolver, EveryStandardProblemFromTheBoxCentre) {
   }
 }
 
-TEST(IpoptSolver, NoFeasiblePointIsInfeasible) {
-  const NoFeasiblePoint problem;
-  const Result r = run(problem);
-  ASSERT_TRUE(inside_bounds(problem, r.x));
-  EXPECT_EQ(r.status, Status::kInfeasible) << r.message;
-  EXPECT_FALSE(r.message.empty());
-}
-
 // ---- evaluation counting
 // -------------------------------------------------------------------------
 
@@ -226,19 +218,6 @@ TEST(IpoptSolver, DifferenceGradientCountsNPlusOnePerGradient) {
   EXPECT_GE(r.evaluations, gradients * (n + 1));
 }
 
-TEST(IpoptSolver, EveryEvaluatedPointIsInsideTheBounds) {
-  // bound_relax_factor 0: the interior point never evaluates outside the box (the problem may
-  // be undefined there), also for the differenced gradient and at a bound optimum.
-  const BoundedQuadratic inner;
-  const WithoutGradient hidden(inner);
-  for (const Problem* p : std::vector<const Problem*>{&inner, &hidden}) {
-    const RecordingProblem problem(*p);
-    const Result r = run(problem, {}, {Vector::Constant(3, 0.99)});
-    EXPECT_EQ(r.status, Status::kConverged) << r.message;
-    for (const Vector& x : problem.points()) EXPECT_TRUE(inside_bounds(problem, x));
-  }
-}
-
 // ---- starts
 // ------------------------------------------------------------------------------------------
 
@@ -256,16 +235,6 @@ TEST(IpoptSolver, StartIsClippedIntoTheBoundsElseTheBoxCentre) {
     ASSERT_FALSE(problem.points().empty());
     EXPECT_EQ(problem.points().front(), vec2(0.0, 0.0));
   }
-}
-
-TEST(IpoptSolver, BadStartsFailWithAMessage) {
-  const Rosenbrock problem(2);
-  Result r;
-  EXPECT_NO_THROW(r = run(problem, {}, {Vector::Zero(3)}));
-  EXPECT_EQ(r.status, Status::kFailed);
-  EXPECT_NE(r.message.find("start"), std::string::npos) << r.message;
-  EXPECT_NO_THROW(r = run(problem, {}, {vec2(std::nan(""), 0.0)}));
-  EXPECT_EQ(r.status, Status::kFailed);
 }
 
 // ---- budgets
@@ -365,14 +334,8 @@ TEST(IpoptSolver, ThrowingProblemGivesFailedWithItsMessage) {
   }
 }
 
-TEST(IpoptSolver, NanEverywhereFailsNanRegionIsAvoided) {
-  {
-    const NanProblem problem(-10.0);  // NaN everywhere
-    Result r;
-    EXPECT_NO_THROW(r = run(problem));
-    EXPECT_EQ(r.status, Status::kFailed) << r.message;
-    EXPECT_FALSE(r.message.empty());
-  }
+TEST(IpoptSolver, NanRegionIsAvoided) {
+  // (NaN everywhere is the contract's, backend_contract_test.cpp.)
   {
     // NaN for x0 > 1; started just below it, the minimum at 0 is reached.
     const NanProblem problem(1.0);

@@ -264,28 +264,6 @@ TEST(PagmoSolver, EvaluationsFollowTheBudgetFormulaExactly) {
   EXPECT_EQ(run(sphere, spec_without_tolerances("sade"), 1).evaluations, 4000);
 }
 
-TEST(PagmoSolver, EveryEvaluatedPointIsInsideTheBounds) {
-  // The optimum (10, -10, 0.1) clipped is on the bounds, so the algorithms push outwards. Even
-  // CMA-ES without force_bounds (sampling outside the box) has the problem evaluated only at
-  // points clipped into it, and returns a point inside.
-  const BoundedQuadratic quadratic((Vector(3) << 10.0, -10.0, 0.1).finished(),
-                                   (Vector(3) << -1.0, -3.0, 0.0).finished(),
-                                   (Vector(3) << 2.0, 0.5, 0.2).finished());
-  std::vector<Json> specs;
-  for (const std::string& a : kAlgorithms) specs.push_back(spec(a, {{"generations", 20}}));
-  for (const std::string& a : available({"cmaes", "xnes"})) {
-    specs.push_back(spec(a, {{"generations", 20}, {"force_bounds", false}}));
-  }
-  for (const Json& s : specs) {
-    SCOPED_TRACE(s.dump());
-    RecordingProblem recorder(quadratic);
-    const Result r = run(recorder, s, 7);
-    ASSERT_TRUE(is_usable(r.status)) << r.message;
-    for (const Vector& x : recorder.points()) ASSERT_TRUE(inside_bounds(quadratic, x)) << x;
-    EXPECT_TRUE(inside_bounds(quadratic, r.x));
-  }
-}
-
 // ---- starts and seeds ----------------------------------------------------------------------
 
 TEST(PagmoSolver, StartsReplaceTheFirstIndividualsClipped) {
@@ -381,13 +359,6 @@ TEST(PagmoSolver, SameSeedIsIdenticalDifferentSeedDiffers) {
     EXPECT_EQ(first.evaluations, again.evaluations);
     EXPECT_NE(first.x, other.x);
   }
-  // A reused solver (memory off, the default) answers like a fresh one.
-  PagmoSolver solver(PagmoSettings::from_json(spec("sade", {{"generations", 30}}), "solver"));
-  SolveRequest request;
-  request.seed = 42;
-  solver.solve(Sphere(4, 2.0), request);
-  EXPECT_EQ(solver.solve(rosenbrock, request).x,
-            run(rosenbrock, spec("sade", {{"generations", 30}}), 42).x);
 }
 
 TEST(PagmoSolver, MemoryCarriesTheAdaptedStateToTheNextSolve) {
@@ -537,12 +508,8 @@ TEST(PagmoSettingsTest, DefaultsArePagmosWithOurPopulationAndBudget) {
   EXPECT_EQ(solver->settings(), j);
 }
 
-TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
-  for (const std::string& a : kAlgorithms) {
-    SCOPED_TRACE(a);
-    const Json resolved = PagmoSettings::from_json(spec(a), "solver").to_json();
-    EXPECT_EQ(PagmoSettings::from_json(resolved, "solver").to_json(), resolved);
-  }
+TEST(PagmoSettingsTest, JsonRoundTripKeepsEverySetting) {
+  // (Every algorithm's defaults round-trip in backend_contract_test.cpp.)
   const Json pso = {{"backend", "pagmo"},
                     {"algorithm", "pso_gen"},
                     {"population", 12},
