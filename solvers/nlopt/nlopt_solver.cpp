@@ -381,11 +381,9 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
         if (w.calls == 1 && w.local_start) {
           w.fail("non-finite cost " + number_text(f) + " at the start");
         }
-      } else {
-        if (grad == nullptr || w.gradient.allFinite()) {
-          if (grad != nullptr) Eigen::Map<Eigen::VectorXd>(grad, n) = w.gradient;
-          return f;
-        }
+      } else if (grad == nullptr || w.gradient.allFinite()) {
+        if (grad != nullptr) Eigen::Map<Eigen::VectorXd>(grad, n) = w.gradient;
+        return f;
       }
     }
   } catch (const std::exception& e) {

@@ -1,7 +1,6 @@
 #include "solvers/pso/pso_solver.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
