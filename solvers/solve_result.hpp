@@ -8,7 +8,8 @@
 //  - point: the library's, clipped into the bounds, when the library ended by itself
 //    (authoritative) and the point is usable (finite cost, max violation within the guard's
 //    feasibility tolerance): the library ranks points by its own merit (a KKT test, a penalised
-//    fitness), which may rightly prefer a point that a lower cost within the tolerance would not.
+//    fitness), which may rightly put a point above one of lower cost that is feasible only
+//    within the tolerance.
 //    Otherwise the better of the library's usable point and the guard's best feasible one (the
 //    library's on a tie), the guard's when the library's is not usable or absent, and the
 //    library's when the guard has none; for kFailed (x only for the record) the guard's when it
@@ -38,7 +39,8 @@ struct Proposal {
   Status status = Status::kFailed;  ///< the library's own ending, in our terms
   std::string message;              ///< the library's words (the backend's prefix included)
   Eigen::VectorXd x;                ///< the library's point; empty (or not finite) when none
-  std::optional<double> cost;       ///< f(x) when the backend knows it (PSO's J at gbest)
+  std::optional<double> cost;       ///< f(x) when the backend knows it (PSO's J at gbest,
+                                    ///< Ipopt's cost at its final point)
   bool authoritative = false;       ///< the library ended by itself: its usable point stands
   std::int64_t iterations = 0;      ///< Result::iterations, in the library's sense
 };
