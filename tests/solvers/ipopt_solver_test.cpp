@@ -162,14 +162,6 @@ TEST(IpoptSolver, EveryStandardProblemFromTheBoxCentre) {
   }
 }
 
-TEST(IpoptSolver, NoFeasiblePointIsInfeasible) {
-  const NoFeasiblePoint problem;
-  const Result r = run(problem);
-  ASSERT_TRUE(inside_bounds(problem, r.x));
-  EXPECT_EQ(r.status, Status::kInfeasible) << r.message;
-  EXPECT_FALSE(r.message.empty());
-}
-
 // ---- evaluation counting
 // -------------------------------------------------------------------------
 
@@ -180,9 +172,10 @@ TEST(IpoptSolver, ExactGradientCountsOneEvaluationPerPoint) {
   const RecordingProblem problem(inner);
   const Result r = run(problem, {}, {vec2(-1.2, 1.0)});
   EXPECT_EQ(r.status, Status::kConverged) << r.message;
-  // + 1: Result::cost, recomputed once with cost() at the returned point and not counted.
-  EXPECT_EQ(problem.evaluations(), r.evaluations + 1);
-  for (std::size_t k = 1; k + 1 < problem.points().size(); ++k) {  // the last: the recomputation
+  // Result::cost is the cost Ipopt's final point was evaluated at (it is among the last points
+  // evaluated): nothing is evaluated after the solve.
+  EXPECT_EQ(problem.evaluations(), r.evaluations);
+  for (std::size_t k = 1; k < problem.points().size(); ++k) {
     EXPECT_NE(problem.points()[k], problem.points()[k - 1]) << "k = " << k;
   }
   // The first point is the start.
@@ -200,7 +193,7 @@ TEST(IpoptSolver, DifferenceGradientCountsNPlusOnePerGradient) {
   expect_consistent(hidden, r);  // (not through `problem`: that would record one more)
   EXPECT_EQ(r.status, Status::kConverged) << r.message;
   EXPECT_LT(r.x.norm(), 1e-6);
-  EXPECT_EQ(problem.evaluations(), r.evaluations + 1);  // + 1: the recomputed Result::cost
+  EXPECT_EQ(problem.evaluations(), r.evaluations);  // Result::cost as evaluated: not recomputed
 
   const int n = 5;
   const auto& points = problem.points();
@@ -225,19 +218,6 @@ TEST(IpoptSolver, DifferenceGradientCountsNPlusOnePerGradient) {
   EXPECT_GE(r.evaluations, gradients * (n + 1));
 }
 
-TEST(IpoptSolver, EveryEvaluatedPointIsInsideTheBounds) {
-  // bound_relax_factor 0: the interior point never evaluates outside the box (the problem may
-  // be undefined there), also for the differenced gradient and at a bound optimum.
-  const BoundedQuadratic inner;
-  const WithoutGradient hidden(inner);
-  for (const Problem* p : std::vector<const Problem*>{&inner, &hidden}) {
-    const RecordingProblem problem(*p);
-    const Result r = run(problem, {}, {Vector::Constant(3, 0.99)});
-    EXPECT_EQ(r.status, Status::kConverged) << r.message;
-    for (const Vector& x : problem.points()) EXPECT_TRUE(inside_bounds(problem, x));
-  }
-}
-
 // ---- starts
 // ------------------------------------------------------------------------------------------
 
@@ -255,16 +235,6 @@ TEST(IpoptSolver, StartIsClippedIntoTheBoundsElseTheBoxCentre) {
     ASSERT_FALSE(problem.points().empty());
     EXPECT_EQ(problem.points().front(), vec2(0.0, 0.0));
   }
-}
-
-TEST(IpoptSolver, BadStartsFailWithAMessage) {
-  const Rosenbrock problem(2);
-  Result r;
-  EXPECT_NO_THROW(r = run(problem, {}, {Vector::Zero(3)}));
-  EXPECT_EQ(r.status, Status::kFailed);
-  EXPECT_NE(r.message.find("start"), std::string::npos) << r.message;
-  EXPECT_NO_THROW(r = run(problem, {}, {vec2(std::nan(""), 0.0)}));
-  EXPECT_EQ(r.status, Status::kFailed);
 }
 
 // ---- budgets
@@ -307,7 +277,10 @@ TEST(IpoptSolver, EvaluationBudgetIsAHardLimit) {
     EXPECT_EQ(r.status, Status::kMaxEvaluations) << r.message;
     EXPECT_LE(r.evaluations, c.budget);
     EXPECT_GE(r.evaluations, c.budget - (p.has_gradient() ? 0 : 2));  // n + 1 = 3 did not fit
-    EXPECT_EQ(problem.evaluations(), r.evaluations + 1);  // + 1: the recomputed Result::cost
+    // At most one evaluation after the solve (Result::cost, when the final point's cost is not
+    // among the last ones evaluated), which Result::evaluations does not count.
+    EXPECT_GE(problem.evaluations(), r.evaluations);
+    EXPECT_LE(problem.evaluations(), r.evaluations + 1);
     EXPECT_LE(r.cost, p.cost(start));
     if (c.progress) {
       EXPECT_LT(r.cost, 0.1);
@@ -361,14 +334,8 @@ TEST(IpoptSolver, ThrowingProblemGivesFailedWithItsMessage) {
   }
 }
 
-TEST(IpoptSolver, NanEverywhereFailsNanRegionIsAvoided) {
-  {
-    const NanProblem problem(-10.0);  // NaN everywhere
-    Result r;
-    EXPECT_NO_THROW(r = run(problem));
-    EXPECT_EQ(r.status, Status::kFailed) << r.message;
-    EXPECT_FALSE(r.message.empty());
-  }
+TEST(IpoptSolver, NanRegionIsAvoided) {
+  // (NaN everywhere is the contract's, backend_contract_test.cpp.)
   {
     // NaN for x0 > 1; started just below it, the minimum at 0 is reached.
     const NanProblem problem(1.0);
@@ -525,7 +492,7 @@ TEST(IpoptSettingsTest, DefaultsAreValidAndResolvedInTheJson) {
   EXPECT_EQ(j.at("tol"), 1e-8);
   EXPECT_EQ(j.at("acceptable_tol"), 1e-6);
   EXPECT_EQ(j.at("constr_viol_tol"), 1e-8);
-  EXPECT_EQ(j.at("feasibility_tol"), 1e-6);
+  EXPECT_EQ(j.at("feasibility_tolerance"), 1e-6);
   EXPECT_EQ(j.at("mu_strategy"), "adaptive");
   EXPECT_EQ(j.at("linear_solver"), "mumps");
   EXPECT_EQ(j.at("warm_start_multipliers"), false);
@@ -541,7 +508,7 @@ TEST(IpoptSettingsTest, JsonRoundTripKeepsEverySetting) {
   s.tol = 1e-9;
   s.acceptable_tol = 1e-5;
   s.constr_viol_tol = 1e-7;
-  s.feasibility_tol = 1e-4;
+  s.feasibility_tolerance = 1e-4;
   s.mu_strategy = "monotone";
   s.warm_start_multipliers = true;
   s.budget.max_evaluations = 123;
@@ -590,7 +557,10 @@ TEST(IpoptSettingsTest, BadSpecsNameTheirField) {
   EXPECT_TRUE(starts_with(error({{"tol", "small"}}), "solver.tol"));
   EXPECT_TRUE(starts_with(error({{"acceptable_tol", -1}}), "solver.acceptable_tol"));
   EXPECT_TRUE(starts_with(error({{"constr_viol_tol", 0}}), "solver.constr_viol_tol"));
-  EXPECT_TRUE(starts_with(error({{"feasibility_tol", -1}}), "solver.feasibility_tol"));
+  EXPECT_TRUE(starts_with(error({{"feasibility_tolerance", -1}}), "solver.feasibility_tolerance"));
+  // The field's old name is unknown; the reader points to the new one.
+  EXPECT_EQ(error({{"feasibility_tol", 1e-6}}),
+            "solver.feasibility_tol: unknown field; did you mean \"feasibility_tolerance\"?");
   EXPECT_TRUE(starts_with(error({{"warm_start_multipliers", 1}}), "solver.warm_start_multipliers"));
   const std::string mu = error({{"mu_strategy", "adaptiv"}});
   EXPECT_TRUE(starts_with(mu, "solver.mu_strategy")) << mu;

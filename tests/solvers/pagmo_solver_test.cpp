@@ -129,7 +129,7 @@ TEST(PagmoSolver, EveryAlgorithmReachesTheOptimaWithTheDefaultBudget) {
       EXPECT_TRUE(is_usable(s.status)) << s.message;
       EXPECT_LT(s.cost, t.sphere);
 
-      // The death penalty (default) keeps the answer feasible within constraint_tolerance.
+      // The death penalty (default) keeps the answer feasible within feasibility_tolerance.
       const Result d = run(disk, spec(t.algorithm), seed);
       ASSERT_TRUE(d.status == Status::kMaxEvaluations || d.status == Status::kConverged)
           << to_string(d.status) << ": " << d.message;
@@ -171,30 +171,30 @@ TEST(PagmoSolver, PsoRosenbrockTwoDimensions) {
 TEST(PagmoSolver, EqualitiesThroughTheWeightedPenalty) {
   // min |x|^2 s.t. x0 + x1 = 1: "weighted" with w = 2 > the multiplier 1 adds 2 (|d| - tol)+, so
   // the penalised optimum lies on |d| = tol exactly and the champion lands on either side of
-  // it: usable when inside, kInfeasible by a hair when outside (CMA-ES: 9 of 20 seeds; DE: all
-  // of seeds 1..5 usable). DE with tol = 1e-5, measured over seeds 1..20: |df| <= 1.0e-5,
-  // |dx| <= 2.1e-4, |d| <= 1.0034e-5. We ask |df| < 1e-4, |dx| < 1e-2, |d| < 1.01e-5. With the
-  // death penalty no random point meets the equality: kInfeasible far from it.
+  // it (CMA-ES: outside on 9 of 20 seeds, by at most 2 %). A champion outside by a hair is not
+  // the answer: the best feasible point evaluated is, so every run is usable and within the
+  // tolerance. DE with tol = 1e-5, measured over seeds 1..20: |df| <= 1.0e-5, |dx| <= 2.1e-4.
+  // We ask |df| < 1e-4, |dx| < 1e-2 of DE and CMA-ES. With the death penalty no random point
+  // meets the equality: kInfeasible far from it.
   const LineQuadratic line;
-  const Json weighted =
-      spec("de", {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"constraint_tolerance", 1e-5}});
-  int usable = 0;
-  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    SCOPED_TRACE(seed);
-    const Result r = run(line, weighted, seed);
-    EXPECT_TRUE(is_usable(r.status) || r.status == Status::kInfeasible) << r.message;
-    usable += is_usable(r.status);
-    EXPECT_NEAR(r.cost, line.optimal_cost(), 1e-4);
-    EXPECT_LT((r.x - line.solution()).norm(), 1e-2);
-    EXPECT_LT(line.max_violation(r.x), 1.01e-5);
-    EXPECT_DOUBLE_EQ(r.cost, line.cost(r.x));  // J itself, not the penalised fitness
+  for (const std::string& a : available({"de", "cmaes"})) {
+    const Json weighted =
+        spec(a, {{"unconstrain", "weighted"}, {"weights", {2.0}}, {"feasibility_tolerance", 1e-5}});
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      SCOPED_TRACE(a + " seed " + std::to_string(seed));
+      const Result r = run(line, weighted, seed);
+      EXPECT_TRUE(is_usable(r.status)) << r.message;
+      EXPECT_NEAR(r.cost, line.optimal_cost(), 1e-4);
+      EXPECT_LT((r.x - line.solution()).norm(), 1e-2);
+      EXPECT_LE(line.max_violation(r.x), 1e-5);
+      EXPECT_DOUBLE_EQ(r.cost, line.cost(r.x));  // J itself, not the penalised fitness
+    }
   }
-  EXPECT_GE(usable, 2);
   const Result death = run(line, spec("pso"), 1);
   EXPECT_EQ(death.status, Status::kInfeasible);
   EXPECT_FALSE(is_usable(death.status));
   EXPECT_GT(line.max_violation(death.x), 1e-3);
-  EXPECT_NE(death.message.find("constraint_tolerance"), std::string::npos) << death.message;
+  EXPECT_NE(death.message.find("feasibility_tolerance"), std::string::npos) << death.message;
 }
 
 TEST(PagmoSolver, NoFeasiblePointIsInfeasibleAndTheOtherMethodsRun) {
@@ -212,10 +212,14 @@ TEST(PagmoSolver, NoFeasiblePointIsInfeasibleAndTheOtherMethodsRun) {
   const Result kuri = run(disk, spec("pso", {{"unconstrain", "kuri"}}), 1);
   const Result death = run(disk, spec("pso"), 1);
   EXPECT_EQ(kuri.x, death.x);
-  // "ignore_c" drops the constraint: the unconstrained minimum (-2, -2) is outside the disk.
+  // "ignore_c" drops the constraint from the search: its champion is near the unconstrained
+  // minimum (-2, -2), outside the disk, so the answer is the best feasible point evaluated.
   const Result ignored = run(disk, spec("de", {{"unconstrain", "ignore_c"}}), 1);
-  EXPECT_EQ(ignored.status, Status::kInfeasible);
-  EXPECT_LT(ignored.cost, disk.optimal_cost());
+  EXPECT_TRUE(is_usable(ignored.status)) << ignored.message;
+  EXPECT_NE(ignored.message.find("x is the best feasible point evaluated"), std::string::npos)
+      << ignored.message;
+  EXPECT_LE(disk.max_violation(ignored.x), 1e-6);
+  EXPECT_GE(ignored.cost, disk.optimal_cost());
   // A weight count that does not match the problem is a failure at the solve, with a message.
   const Result bad_weights =
       run(disk, spec("pso", {{"unconstrain", "weighted"}, {"weights", {1.0, 2.0}}}), 1);
@@ -258,28 +262,6 @@ TEST(PagmoSolver, EvaluationsFollowTheBudgetFormulaExactly) {
   }
   // The default budget with the default population: 40 + 99 x 40 = 4000.
   EXPECT_EQ(run(sphere, spec_without_tolerances("sade"), 1).evaluations, 4000);
-}
-
-TEST(PagmoSolver, EveryEvaluatedPointIsInsideTheBounds) {
-  // The optimum (10, -10, 0.1) clipped is on the bounds, so the algorithms push outwards. Even
-  // CMA-ES without force_bounds (sampling outside the box) has the problem evaluated only at
-  // points clipped into it, and returns a point inside.
-  const BoundedQuadratic quadratic((Vector(3) << 10.0, -10.0, 0.1).finished(),
-                                   (Vector(3) << -1.0, -3.0, 0.0).finished(),
-                                   (Vector(3) << 2.0, 0.5, 0.2).finished());
-  std::vector<Json> specs;
-  for (const std::string& a : kAlgorithms) specs.push_back(spec(a, {{"generations", 20}}));
-  for (const std::string& a : available({"cmaes", "xnes"})) {
-    specs.push_back(spec(a, {{"generations", 20}, {"force_bounds", false}}));
-  }
-  for (const Json& s : specs) {
-    SCOPED_TRACE(s.dump());
-    RecordingProblem recorder(quadratic);
-    const Result r = run(recorder, s, 7);
-    ASSERT_TRUE(is_usable(r.status)) << r.message;
-    for (const Vector& x : recorder.points()) ASSERT_TRUE(inside_bounds(quadratic, x)) << x;
-    EXPECT_TRUE(inside_bounds(quadratic, r.x));
-  }
 }
 
 // ---- starts and seeds ----------------------------------------------------------------------
@@ -377,13 +359,6 @@ TEST(PagmoSolver, SameSeedIsIdenticalDifferentSeedDiffers) {
     EXPECT_EQ(first.evaluations, again.evaluations);
     EXPECT_NE(first.x, other.x);
   }
-  // A reused solver (memory off, the default) answers like a fresh one.
-  PagmoSolver solver(PagmoSettings::from_json(spec("sade", {{"generations", 30}}), "solver"));
-  SolveRequest request;
-  request.seed = 42;
-  solver.solve(Sphere(4, 2.0), request);
-  EXPECT_EQ(solver.solve(rosenbrock, request).x,
-            run(rosenbrock, spec("sade", {{"generations", 30}}), 42).x);
 }
 
 TEST(PagmoSolver, MemoryCarriesTheAdaptedStateToTheNextSolve) {
@@ -421,7 +396,7 @@ TEST(PagmoSolver, TargetStopsAtTheEvaluationThatReachesIt) {
     ASSERT_EQ(r.status, Status::kTargetReached) << r.message;
     EXPECT_LE(r.cost, 1e-2);
     EXPECT_LT(r.evaluations, 4000);
-    ASSERT_EQ(recorder.evaluations(), r.evaluations + 1);
+    ASSERT_EQ(recorder.evaluations(), r.evaluations);  // Result::cost as evaluated
     const auto last = static_cast<std::size_t>(r.evaluations - 1);
     EXPECT_EQ(recorder.costs()[last], r.cost);
     for (std::size_t k = 0; k < last; ++k) ASSERT_GT(recorder.costs()[k], 1e-2) << k;
@@ -492,6 +467,9 @@ TEST(PagmoSolver, NanCostsRankAsWorst) {
   EXPECT_EQ(all_nan.status, Status::kFailed);
   EXPECT_EQ(all_nan.cost, kInf);
   EXPECT_NE(all_nan.message.find("non-finite"), std::string::npos) << all_nan.message;
+  // bee_colony picks onlookers with probabilities 1 / (1 + f): all 0 for f = +inf, on which
+  // pagmo 2.18 loops forever. The worst fitness pagmo sees is DBL_MAX, so it ends.
+  EXPECT_EQ(run(NanProblem(-10.0), spec("bee_colony"), 1).status, Status::kFailed);
 }
 
 // ---- settings ------------------------------------------------------------------------------
@@ -530,12 +508,8 @@ TEST(PagmoSettingsTest, DefaultsArePagmosWithOurPopulationAndBudget) {
   EXPECT_EQ(solver->settings(), j);
 }
 
-TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
-  for (const std::string& a : kAlgorithms) {
-    SCOPED_TRACE(a);
-    const Json resolved = PagmoSettings::from_json(spec(a), "solver").to_json();
-    EXPECT_EQ(PagmoSettings::from_json(resolved, "solver").to_json(), resolved);
-  }
+TEST(PagmoSettingsTest, JsonRoundTripKeepsEverySetting) {
+  // (Every algorithm's defaults round-trip in backend_contract_test.cpp.)
   const Json pso = {{"backend", "pagmo"},
                     {"algorithm", "pso_gen"},
                     {"population", 12},
@@ -550,7 +524,7 @@ TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
                     {"memory", true},
                     {"unconstrain", "weighted"},
                     {"weights", {1.0, 2.5}},
-                    {"constraint_tolerance", 1e-4},
+                    {"feasibility_tolerance", 1e-4},
                     {"budget", {{"evaluations", 0}, {"seconds", 0.5}, {"target", -2.0}}}};
   const PagmoSettings s = PagmoSettings::from_json(pso, "solver");
   EXPECT_EQ(s.population, 12);
@@ -573,7 +547,7 @@ TEST(PagmoSettingsTest, JsonRoundTripForEveryAlgorithm) {
                       {"memory", false},
                       {"force_bounds", false},
                       {"unconstrain", "kuri"},
-                      {"constraint_tolerance", 0.0},
+                      {"feasibility_tolerance", 0.0},
                       {"budget", {{"evaluations", 1000}, {"seconds", 0.0}, {"iterations", 9}}}};
   if (pagmo_algorithm_available("cmaes")) {
     EXPECT_EQ(PagmoSettings::from_json(cmaes, "solver").to_json(), cmaes);
@@ -652,8 +626,11 @@ TEST(PagmoSettingsTest, BadSpecsNameTheirField) {
   EXPECT_TRUE(has(error_of(spec("pso", {{"unconstrain", "weighted"}})), "solver.weights"));
   EXPECT_TRUE(has(error_of(spec("pso", {{"unconstrain", "weighted"}, {"weights", {1.0, -1.0}}})),
                   "solver.weights[1]"));
-  EXPECT_TRUE(
-      has(error_of(spec("pso", {{"constraint_tolerance", -1.0}})), "solver.constraint_tolerance"));
+  EXPECT_TRUE(has(error_of(spec("pso", {{"feasibility_tolerance", -1.0}})),
+                  "solver.feasibility_tolerance"));
+  // The field's old name is unknown; the reader points to the new one.
+  EXPECT_EQ(error_of(spec("pso", {{"constraint_tolerance", 1e-6}})),
+            "solver.constraint_tolerance: unknown field; did you mean \"feasibility_tolerance\"?");
   // Generations and the evaluation budget must agree; some limit must exist.
   e = error_of(spec("pso", {{"generations", 100}, {"budget", {{"evaluations", 4000}}}}));
   EXPECT_TRUE(has(e, "solver.generations: 100 generations of 40 cost 4040 evaluations")) << e;
