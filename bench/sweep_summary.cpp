@@ -118,7 +118,8 @@ std::string format_sweep_summary(const json& summary) {
   };
   const json& th = summary.at("thresholds");
   out << "Quality/time Pareto front (library: median gap to the best known cost, median solve "
-         "time; closed loop: medians over seeds, maximum errors over the scenario's steady window):\n\n"
+         "time; closed loop: medians over seeds, maximum errors over the scenario's steady "
+         "window):\n\n"
       << "| M | NIT | evaluations | median gap | median solve ms | solves | centroid err m | "
          "pairwise err m | loop solver s |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const json& id : summary.at("pareto_front")) {

@@ -1,9 +1,9 @@
 #pragma once
-// Information exchange, (18)-(20), generalised to any connected topology (docs/design.md): what agent
-// i knows of agent g at t_c is g's state and plan as of hops(i, g) periods ago — a neighbour's
-// from the last period (19), a neighbour's neighbour's from two periods ago relayed through it
-// (20), and so on — rolled forward to t_c along that plan, and shifted and held over the horizon.
-// Before anything has been transmitted, estimates use the initial states and zero controls
+// Information exchange, (18)-(20), generalised to any connected topology (docs/design.md): what
+// agent i knows of agent g at t_c is g's state and plan as of hops(i, g) periods ago — a
+// neighbour's from the last period (19), a neighbour's neighbour's from two periods ago relayed
+// through it (20), and so on — rolled forward to t_c along that plan, and shifted and held over the
+// horizon. Before anything has been transmitted, estimates use the initial states and zero controls
 // (Algorithm 1, line 4).
 //
 // Scale: what i knows of g depends only on g and hops(i, g), not on who i is. So

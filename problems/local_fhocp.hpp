@@ -2,7 +2,8 @@
 // Problem 2, the local FHOCP of agent i at update instant t_c: choose K piecewise-constant
 // controls u_i = [a_0, omega_0, ..., a_{K-1}, omega_{K-1}] (bounds +-u_max) to minimise
 //   (23)  J_i = integral_{t_c}^{t_c+Tp} F_i ds   with the running cost (21),
-//         + gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds   (our control term; docs/design.md)
+//         + gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds   (our control term;
+//         docs/design.md)
 //         + sum over prediction nodes and zones of the penalty (28)-(29),
 // subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
 // within an interval), written as c(x) <= 0. With ZoneModel::kClearanceConstraint the penalty is

@@ -1,7 +1,7 @@
 #pragma once
 // The factories of the trigger conditions, one per file in mpc/triggers/: the paper's E1..E6
-// (Section III.C) and our extensions. Each reads only its own thresholds from the policy object; trigger_registry.cpp
-// maps names to them.
+// (Section III.C) and our extensions. Each reads only its own thresholds from the policy object;
+// trigger_registry.cpp maps names to them.
 #include <memory>
 
 #include "common/json_reader.hpp"
@@ -15,7 +15,6 @@ std::shared_ptr<const TriggerCondition> make_e3_relative_position(JsonObjectRead
 std::shared_ptr<const TriggerCondition> make_e4_centroid(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e5_cost_increase(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e6_horizon_used(JsonObjectReader& policy_fields);
-std::shared_ptr<const TriggerCondition> make_e4_age_aware_centroid(
-    JsonObjectReader& policy_fields);
+std::shared_ptr<const TriggerCondition> make_e4_age_aware_centroid(JsonObjectReader& policy_fields);
 
 }  // namespace etdmpc::mpc::triggers

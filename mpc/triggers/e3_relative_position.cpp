@@ -1,8 +1,8 @@
 // E3 (35)-(36): re-solve when some neighbour j is off its desired relative position,
 //   ||p_i^p(t_c) - p^_j(t_c) - p_ij^d|| >= eps_p.
 // The paper squares the norm and compares it with a threshold given in metres; we compare the
-// distance itself (docs/design.md), so eps_p is in metres. p^_j is i's estimate of j (19); p_ij^d is
-// the desired p_i - p_j. One neighbour past the threshold suffices. Parameter "eps_p" > 0,
+// distance itself (docs/design.md), so eps_p is in metres. p^_j is i's estimate of j (19); p_ij^d
+// is the desired p_i - p_j. One neighbour past the threshold suffices. Parameter "eps_p" > 0,
 // required.
 #include <cmath>
 #include <stdexcept>

@@ -1,7 +1,7 @@
 // E4 (37)-(38): re-solve when the estimated formation centre is off the reference,
 //   ||p^_O(t_c) - p_O^d(t_c)|| >= eps_o.
-// Two departures from the paper's text (docs/design.md): (37) averages own + neighbours over N_i and
-// squares the norm; we use the agent's full estimated centroid over all N agents (own position,
+// Two departures from the paper's text (docs/design.md): (37) averages own + neighbours over N_i
+// and squares the norm; we use the agent's full estimated centroid over all N agents (own position,
 // neighbours' and relayed non-neighbours' estimates), the same quantity cost (21) penalises, and
 // the distance itself, so eps_o is in metres. The closed loop fills ctx.estimated_centroid.
 // Parameter "eps_o" > 0, required.

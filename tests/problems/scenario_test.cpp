@@ -116,7 +116,8 @@ TEST(ScenarioPaper, SlotsReproduceEveryOffsetAndAreCentred) {
   expect_near(s.slots[1] - s.slots[2], {-1000, -1000});
   expect_near(s.slots[0] - s.slots[2], {0, -2000});
   expect_near(s.slots[0] + s.slots[1] + s.slots[2], {0, 0});
-  // UAV 1 flies 1000 m to the right of the centre (y = -1000): the zone of Example 3 (docs/design.md) relies on it.
+  // UAV 1 flies 1000 m to the right of the centre (y = -1000): the zone of Example 3
+  // (docs/design.md) relies on it.
   expect_near(s.slots[0], {1000.0 / 3.0, -1000});
   for (std::size_t a = 0; a < s.agents.size(); ++a) {
     for (std::size_t k = 0; k < s.agents[a].neighbors.size(); ++k) {
