@@ -178,7 +178,9 @@ TEST(ClosedLoop, BetweenStepsTheComingInstantIsOpenToRead) {
       const TriggerDecision d = policy.decide(contexts[i]);
       EXPECT_EQ(d.fired, rec.fired) << "agent " << i << " instant " << c;
       EXPECT_EQ(d.solve, rec.solved());
-      if (!rec.solved()) EXPECT_EQ(rec.cost, predicted[i]);  // a held plan records its cost
+      if (!rec.solved()) {
+        EXPECT_EQ(rec.cost, predicted[i]);  // a held plan records its cost
+      }
       (rec.solved() ? solved : held) += 1;
     }
   }
