@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "problems/fhocp_builder.hpp"
+#include "problems/prediction.hpp"
 #include "solvers/random.hpp"
 
 namespace etdmpc::mpc {
@@ -33,12 +34,24 @@ void AgentController::decide(FlightState& flight, std::vector<StepRecord>& out) 
   }
 }
 
-problems::LocalFhocp AgentController::local_problem(const FlightState& flight, int i) const {
-  return problems::LocalFhocp(
-      problems::local_fhocp_data(flight.scenario, i, flight.t(), flight.states[i],
-                                 [&](int j) -> const std::vector<Eigen::Vector2d>& {
-                                   return flight.information.known(i, j).track;
-                                 }));
+problems::LocalFhocp AgentController::local_problem(const FlightState& flight, int i,
+                                                    const Eigen::VectorXd& held) const {
+  const problems::Scenario& scenario = flight.scenario;
+  problems::OwnPlan own;
+  own.previous_control = flight.applied[i];
+  std::vector<Eigen::Vector2d> held_track;
+  if (problems::needs_held_track(scenario)) {
+    held_track = problems::node_positions(
+        flight.states[i], held.data(), scenario.timing.intervals(), scenario.timing.update_period,
+        scenario.timing.quadrature_substeps);
+    own.held_track = &held_track;
+  }
+  return problems::LocalFhocp(problems::local_fhocp_data(
+      scenario, i, flight.t(), flight.states[i],
+      [&](int j) -> const std::vector<Eigen::Vector2d>& {
+        return flight.information.known(i, j).track;
+      },
+      own));
 }
 
 TriggerContext AgentController::trigger_context(const FlightState& flight, int i,
@@ -86,8 +99,8 @@ StepRecord AgentController::decide_agent(FlightState& flight, int i) {
   StepRecord rec;
   rec.t = t;
   rec.state = flight.states[i];
-  const problems::LocalFhocp problem = local_problem(flight, i);
   const Eigen::VectorXd held = shift_and_hold(flight.plans[i], t, delta);  // (19)
+  const problems::LocalFhocp problem = local_problem(flight, i, held);
   const double predicted = problem.cost(held);
 
   // Algorithm 2, line 4: everyone solves at t_0; then the policy decides (always, for

@@ -28,8 +28,10 @@ class AgentController final : public Controller {
   void decide(FlightState& flight, std::vector<StepRecord>& out) override;
   nlohmann::json solver_settings() const override { return solvers_.front()->settings(); }
 
-  /// Agent i's Problem 2 at flight.instant, from what it knows then (after prepare()).
-  problems::LocalFhocp local_problem(const FlightState& flight, int i) const;
+  /// Agent i's Problem 2 at flight.instant, from what it knows then (after prepare()); `held` is
+  /// its plan shifted to t_c (19).
+  problems::LocalFhocp local_problem(const FlightState& flight, int i,
+                                     const Eigen::VectorXd& held) const;
   /// What agent i's trigger policy sees at flight.instant when it holds `held` (its plan shifted
   /// to t_c) whose cost in today's `problem` is `predicted`: the one place a TriggerContext is
   /// built.

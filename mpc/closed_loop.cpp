@@ -4,9 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
+#include "common/input_error.hpp"
+#include "common/json_reader.hpp"
 #include "mpc/agent_controller.hpp"
+#include "mpc/avoidance.hpp"
 #include "mpc/centralized_controller.hpp"
 #include "problems/no_fly_zone.hpp"
 #include "solvers/registry.hpp"
@@ -41,6 +45,27 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
 }  // namespace
 
 ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
+  // With the escape turn on, every UAV must start where it can escape (avoidance.hpp): from
+  // there on the loop keeps it so; from anywhere else no control can.
+  if (scenario.safety.escape_turn) {
+    for (std::size_t i = 0; i < scenario.agents.size(); ++i) {
+      const Escapability e = escapability(scenario, scenario.agents[i].initial_state);
+      if (!e.escapable) {
+        std::ostringstream what;
+        what.precision(4);
+        what << "UAV " << scenario.agents[i].id << " starts where even its hardest turn ";
+        if (e.clearance < 0) {
+          what << "enters a no-fly zone, " << -e.clearance << " m deep";
+        } else {
+          what << "comes within " << e.clearance
+               << " m of a zone, less than safety.margin_m = " << scenario.safety.margin << " m";
+        }
+        what << ": start it farther from the zones or heading away, or set safety.avoidance to "
+                "\"off\"";
+        throw InputError(index_path("agents", i) + ".state", what.str());
+      }
+    }
+  }
   ClosedLoopOptions options;
   options.controller = controller_from_string(scenario.controller, "controller");
   options.trigger = TriggerPolicy::from_json(scenario.trigger, "trigger");
@@ -102,7 +127,15 @@ void ClosedLoop::step() {
   const double t = flight_.t();
   controller_->decide(flight_, instant_);
   for (std::size_t i = 0; i < instant_.size(); ++i) {
-    instant_[i].control = problems::clip(flight_.plans[i].control_at(t, delta), scenario_.limits);
+    const problems::UnicycleControl<double> planned =
+        problems::clip(flight_.plans[i].control_at(t, delta), scenario_.limits);
+    const AvoidanceDecision safe = supervise(scenario_, flight_.states[i], planned);
+    if (safe.avoiding) {
+      flight_.plans[i] = escape_plan(scenario_, flight_.states[i], safe.direction, t);
+    }
+    instant_[i].control = safe.control;
+    instant_[i].avoiding = safe.avoiding;
+    flight_.applied[i] = instant_[i].control;
     result_.steps[i].push_back(instant_[i]);
   }
   flight_.information.publish(flight_.instant, flight_.states, flight_.plans);
@@ -129,14 +162,17 @@ const AgentController& ClosedLoop::agent_controller() const {
 }
 
 problems::LocalFhocp ClosedLoop::local_problem(int agent) const {
-  return agent_controller().local_problem(flight_, agent);
+  const AgentController& agents = agent_controller();
+  return agents.local_problem(
+      flight_, agent,
+      shift_and_hold(flight_.plans[agent], flight_.t(), scenario_.timing.update_period));
 }
 
 TriggerContext ClosedLoop::trigger_context(int agent) const {
   const AgentController& agents = agent_controller();
-  const problems::LocalFhocp problem = agents.local_problem(flight_, agent);
   const Eigen::VectorXd held =
       shift_and_hold(flight_.plans[agent], flight_.t(), scenario_.timing.update_period);
+  const problems::LocalFhocp problem = agents.local_problem(flight_, agent, held);
   return agents.trigger_context(flight_, agent, held, problem.cost(held));
 }
 

@@ -6,6 +6,7 @@ FlightState::FlightState(const problems::Scenario& flown)
     : scenario(flown),
       plans(static_cast<std::size_t>(flown.num_agents()),
             Plan{0.0, problems::zero_plan(flown.timing.intervals())}),  // Algorithm 1, line 4
+      applied(static_cast<std::size_t>(flown.num_agents()), {0.0, 0.0}),
       costs(static_cast<std::size_t>(flown.num_agents())),
       information(flown) {
   states.reserve(static_cast<std::size_t>(flown.num_agents()));

@@ -18,6 +18,8 @@ struct FlightState {
   int instant = 0;  ///< c: the next update instant to decide, t_c = c * delta
   std::vector<problems::UnicycleState<double>> states;  ///< true (measured) states at t_c
   std::vector<Plan> plans;                              ///< the plan each agent holds
+  /// The control each agent applied over the last period (zero before t_0).
+  std::vector<problems::UnicycleControl<double>> applied;
   std::vector<std::vector<double>> costs;  ///< [agent][c']: J_i recorded at each past instant
   InformationExchange information;         ///< what each agent knows of the others
 

@@ -21,6 +21,7 @@ json steps_json(const std::vector<StepRecord>& steps) {
                  {"solved", s.solved()},
                  {"fired", s.fired},
                  {"cost", s.cost}};
+    if (s.avoiding) step["avoiding"] = true;
     if (s.solved()) {
       step["solver"] = {{"status", solvers::to_string(*s.solver_status)},
                         {"evaluations", s.evaluations},

@@ -96,9 +96,10 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   s.instants_by_agents_solving.assign(n + 1, 0);
   std::vector<int> solving_per_instant(run.steps.empty() ? 0 : run.steps.front().size(), 0);
   for (std::size_t i = 0; i < n; ++i) {
-    int count = 0;
+    int count = 0, avoiding = 0;
     for (std::size_t c = 0; c < run.steps[i].size(); ++c) {
       const StepRecord& step = run.steps[i][c];
+      avoiding += step.avoiding;
       if (!step.solved()) continue;
       ++count;
       ++solving_per_instant[c];
@@ -110,6 +111,7 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
       s.failed_solves += !step.solved_usably();
     }
     s.solves.push_back(count);
+    s.avoidance_steps.push_back(avoiding);
   }
   for (int k : solving_per_instant) ++s.instants_by_agents_solving[static_cast<std::size_t>(k)];
   s.messages = run.messages;
@@ -131,6 +133,7 @@ json RunSummary::to_json() const {
           {"solves_by_condition", solves_by_condition},
           {"instants_by_agents_solving", instants_by_agents_solving},
           {"failed_solves", failed_solves},
+          {"avoidance_steps", avoidance_steps},
           {"messages", messages},
           {"steady_after_s", steady_after_s},
           {"centroid_error_m", error_json(centroid_error_m)},
@@ -156,6 +159,7 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
   s.instants_by_agents_solving = int_list(r.value("instants_by_agents_solving"),
                                           join_path(path, "instants_by_agents_solving"));
   s.failed_solves = r.integer("failed_solves");
+  s.avoidance_steps = int_list(r.value("avoidance_steps"), join_path(path, "avoidance_steps"));
   s.messages = r.integer("messages");
   s.steady_after_s = r.number("steady_after_s");
   s.centroid_error_m =

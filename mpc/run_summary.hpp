@@ -41,7 +41,8 @@ struct RunSummary {
   std::map<std::string, std::vector<int>> solves_by_condition;
   /// [k]: instants at which exactly k agents solved (E4's synchronisation shows here).
   std::vector<int> instants_by_agents_solving;
-  std::int64_t failed_solves = 0;  ///< solves whose answer was not usable
+  std::int64_t failed_solves = 0;    ///< solves whose answer was not usable
+  std::vector<int> avoidance_steps;  ///< per agent: periods flown on the escape turn
   std::int64_t messages = 0;
   double steady_after_s = 40.0;  ///< the steady window starts here (the scenario's metrics)
   ErrorSummary centroid_error_m;

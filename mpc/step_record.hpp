@@ -16,6 +16,9 @@ struct StepRecord {
   double t = 0.0;                             ///< t_c, s
   problems::UnicycleState<double> state;      ///< the measured state at t_c
   problems::UnicycleControl<double> control;  ///< applied on [t_c, t_c + delta)
+  /// The escape turn replaced the planned control (mpc/avoidance.hpp); the escape is then the
+  /// plan the agent holds.
+  bool avoiding = false;
   std::vector<std::string> fired;  ///< conditions that fired ("initial" at t_0, "always", "E4"...)
   std::string trigger;             ///< the condition that decided (first fired), or "" (held)
   double cost = 0.0;               ///< the solved cost, or the held plan's predicted cost

@@ -180,4 +180,28 @@ inline Lanes<L> lane_control_effort(const double* columns, Eigen::Index stride, 
   return gamma * delta * effort;
 }
 
+/// control_rate_cost for L candidates at once, the same sums in the same order per lane.
+template <int L>
+inline Lanes<L> lane_control_rate(const double* columns, Eigen::Index stride, int intervals,
+                                  double delta, double weight,
+                                  const UnicycleControl<double>& previous,
+                                  const UnicycleLimits& limits) {
+  Lanes<L> sum = Lanes<L>::Zero();
+  if (weight == 0.0) return sum;
+  Lanes<L> a_before = Lanes<L>::Constant(previous.a), w_before = Lanes<L>::Constant(previous.omega);
+  for (int k = 0; k < intervals; ++k) {
+    Lanes<L> a, w;
+    for (int l = 0; l < L; ++l) {
+      a[l] = columns[l * stride + 2 * k];
+      w[l] = columns[l * stride + 2 * k + 1];
+    }
+    const Lanes<L> da = (a - a_before) / limits.a_max;
+    const Lanes<L> dw = (w - w_before) / limits.omega_max;
+    sum += da * da + dw * dw;
+    a_before = a;
+    w_before = w;
+  }
+  return weight * delta * sum;
+}
+
 }  // namespace etdmpc::problems

@@ -26,8 +26,13 @@ std::vector<AgentEstimate> initial_estimates(const Scenario& scenario) {
   return estimates;
 }
 
+bool needs_held_track(const Scenario& scenario) {
+  return scenario.centroid_term == CentroidTerm::kOwnShare || scenario.weights.consistency > 0.0;
+}
+
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
-                                const std::vector<AgentEstimate>& estimates) {
+                                const std::vector<AgentEstimate>& estimates,
+                                UnicycleControl<double> previous_control) {
   const int n_agents = scenario.num_agents();
   if (agent < 0 || agent >= n_agents || static_cast<int>(estimates.size()) != n_agents) {
     throw std::invalid_argument("local_fhocp_data: agent index or estimate count out of range");
@@ -44,13 +49,26 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     tracks[j] = node_positions(e.state, e.controls.data(), intervals, timing.update_period,
                                timing.quadrature_substeps);
   }
+  OwnPlan own;
+  own.previous_control = previous_control;
+  std::vector<Eigen::Vector2d> held;
+  if (needs_held_track(scenario)) {
+    const AgentEstimate& me = estimates[agent];
+    if (me.controls.size() != 2 * intervals) {
+      throw std::invalid_argument("local_fhocp_data: the agent's own plan has the wrong size");
+    }
+    held = node_positions(me.state, me.controls.data(), intervals, timing.update_period,
+                          timing.quadrature_substeps);
+    own.held_track = &held;
+  }
   return local_fhocp_data(
       scenario, agent, t_c, estimates[agent].state,
-      [&tracks](int j) -> const std::vector<Eigen::Vector2d>& { return tracks[j]; });
+      [&tracks](int j) -> const std::vector<Eigen::Vector2d>& { return tracks[j]; }, own);
 }
 
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
-                                const UnicycleState<double>& own_state, const TrackOf& track_of) {
+                                const UnicycleState<double>& own_state, const TrackOf& track_of,
+                                const OwnPlan& own) {
   const int n_agents = scenario.num_agents();
   if (agent < 0 || agent >= n_agents) {
     throw std::invalid_argument("local_fhocp_data: agent index out of range");
@@ -68,8 +86,17 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.zones = scenario.zones;
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
+  d.centroid_term = scenario.centroid_term;
+  if (d.centroid_term == CentroidTerm::kSlot) d.slot = scenario.slots[agent];
+  d.previous_control = own.previous_control;
   d.reference = reference_nodes(scenario, t_c);
   const int nodes = d.num_nodes();
+  if (d.needs_own_track()) {
+    if (own.held_track == nullptr || static_cast<int>(own.held_track->size()) != nodes) {
+      throw std::invalid_argument("local_fhocp_data: the cost needs the agent's held track");
+    }
+    d.own_track = *own.held_track;
+  }
   d.others_sum.assign(static_cast<std::size_t>(nodes), Eigen::Vector2d::Zero());
   // The centroid term's sum over all others, in index order (the order fixes the rounding).
   for (int j = 0; j < n_agents; ++j) {

@@ -23,10 +23,19 @@ struct AgentEstimate {
 /// Algorithm 1, line 4: at t_0 everyone's initial state and zero controls.
 std::vector<AgentEstimate> initial_estimates(const Scenario& scenario);
 
-/// Problem 2 for `agent` at t_c. estimates[agent].state is its measured state (its controls are
-/// not used); the others' entries are what `agent` believes of them.
+/// What the optional cost terms need of the agent itself: the predicted track of the plan it
+/// holds (the own-share centroid term, the consistency term) and the control it applied over the
+/// last period (the control-rate term). What the scenario does not use may be left unset.
+struct OwnPlan {
+  const std::vector<Eigen::Vector2d>* held_track = nullptr;  ///< [node], from the measured state
+  UnicycleControl<double> previous_control{0.0, 0.0};
+};
+
+/// Problem 2 for `agent` at t_c. estimates[agent] is its measured state and the plan it holds
+/// (shifted to t_c); the others' entries are what `agent` believes of them.
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
-                                const std::vector<AgentEstimate>& estimates);
+                                const std::vector<AgentEstimate>& estimates,
+                                UnicycleControl<double> previous_control = {0.0, 0.0});
 
 /// What `agent` believes agent j's positions at the prediction nodes 0 .. K*substeps are (one
 /// entry per node), for any j != agent.
@@ -36,7 +45,10 @@ using TrackOf = std::function<const std::vector<Eigen::Vector2d>&(int j)>;
 /// once per instant for everyone who asks): `own_state` is the agent's measured state. Gives the
 /// same data, bit for bit, as the estimates overload with those tracks.
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
-                                const UnicycleState<double>& own_state, const TrackOf& track_of);
+                                const UnicycleState<double>& own_state, const TrackOf& track_of,
+                                const OwnPlan& own = {});
+/// Whether the scenario's cost needs the agent's held track (OwnPlan::held_track).
+bool needs_held_track(const Scenario& scenario);
 
 /// Problem 1 at t_c from every agent's measured state.
 CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,

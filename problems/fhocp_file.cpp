@@ -133,6 +133,9 @@ json to_json(const LocalFhocpData& d) {
                     {"beta", d.weights.beta},
                     {"mu", d.weights.mu},
                     {"gamma", d.weights.gamma}};
+  // The optional terms are written only when used, so files of (21)'s problem stay as they were.
+  if (d.weights.consistency != 0.0) out["weights"]["consistency"] = d.weights.consistency;
+  if (d.weights.control_rate != 0.0) out["weights"]["control_rate"] = d.weights.control_rate;
   out["num_agents"] = d.num_agents;
   out["neighbors"] = neighbors;
   out["others_sum"] = track_json(d.others_sum);
@@ -140,6 +143,12 @@ json to_json(const LocalFhocpData& d) {
   out["zones"] = zones;
   out["zone_model"] = to_string(d.zone_model);
   out["zone_margin"] = d.zone_margin;
+  if (d.centroid_term != CentroidTerm::kPaper) out["centroid_term"] = to_string(d.centroid_term);
+  if (d.centroid_term == CentroidTerm::kSlot) out["slot"] = vec_json(d.slot);
+  if (d.needs_own_track()) out["own_track"] = track_json(d.own_track);
+  if (d.weights.control_rate != 0.0) {
+    out["previous_control"] = {d.previous_control.a, d.previous_control.omega};
+  }
   return out;
 }
 
@@ -165,6 +174,10 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
     JsonObjectReader w(r.value("weights"), join_path(path, "weights"));
     d.weights = {read_non_negative(w, "alpha"), read_non_negative(w, "beta"),
                  read_non_negative(w, "mu"), read_non_negative(w, "gamma")};
+    if (w.has("consistency")) d.weights.consistency = read_non_negative(w, "consistency");
+    if (w.has("control_rate")) d.weights.control_rate = read_non_negative(w, "control_rate");
+    w.allow("consistency");
+    w.allow("control_rate");
     w.finish();
   }
   d.num_agents = read_positive_int(r, "num_agents");
@@ -205,6 +218,32 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
         "expected \"paper-penalty\" or \"clearance-constraint\", got \"" + model + "\"");
   }
   d.zone_margin = read_non_negative(r, "zone_margin");
+  if (r.has("centroid_term")) {
+    const std::string term = r.string("centroid_term");
+    bool known = false;
+    for (CentroidTerm t : {CentroidTerm::kPaper, CentroidTerm::kSlot, CentroidTerm::kOwnShare}) {
+      if (term == to_string(t)) {
+        d.centroid_term = t;
+        known = true;
+      }
+    }
+    if (!known) {
+      throw InputError(join_path(path, "centroid_term"),
+                       unknown_name("centroid term", term, centroid_term_names()));
+    }
+  }
+  r.allow("centroid_term");
+  if (d.centroid_term == CentroidTerm::kSlot) {
+    d.slot = read_pair(r.value("slot"), join_path(path, "slot"));
+  }
+  if (d.needs_own_track()) {
+    d.own_track = read_track(r.value("own_track"), join_path(path, "own_track"), nodes);
+  }
+  if (d.weights.control_rate != 0.0) {
+    const Eigen::Vector2d u =
+        read_pair(r.value("previous_control"), join_path(path, "previous_control"));
+    d.previous_control = {u.x(), u.y()};
+  }
   r.finish();
   if (!(d.limits.v_max > d.limits.v_min)) {
     throw InputError(join_path(path, "limits.v_max"), "must be greater than limits.v_min");

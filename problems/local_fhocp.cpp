@@ -60,6 +60,7 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   for (const auto& track : data_.neighbor_positions) check_size(track.size(), nodes, "a track");
   check_size(data_.others_sum.size(), nodes, "others_sum");
   check_size(data_.reference.size(), nodes, "reference");
+  if (data_.needs_own_track()) check_size(data_.own_track.size(), nodes, "own_track");
   if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
     throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
   }
@@ -69,12 +70,19 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   //     = alpha n ||p - q_mean||^2 + alpha spread + (beta/N^2) ||p - g||^2        (exact identity)
   //     = A ||p - m||^2 + (A1 A2 / A) ||q_mean - g||^2 + alpha spread,
   // with A1 = alpha n, A2 = beta / N^2, A = A1 + A2, m = (A1 q_mean + A2 g) / A: one quadratic
-  // per node, no cancellation (all differences are of nearby points).
+  // per node, no cancellation (all differences are of nearby points). The other centroid terms
+  // have the same form A2 ||p - g||^2 with A2 = beta and g = p_O^d + s_i (slot) or
+  // g = p^_i - e^ (own share); the consistency term adds A3 ||p - h||^2 with A3 = rho, h = p^_i,
+  // folded the same way: sum_k w_k ||p - x_k||^2 = W ||p - m||^2 + sum_k w_k ||x_k - m||^2.
   const double n = static_cast<double>(neighbors);
   const double big_n = static_cast<double>(data_.num_agents);
   const double a1 = data_.weights.alpha * n;
-  const double a2 = data_.weights.beta / (big_n * big_n);
-  node_weight_ = a1 + a2;
+  const double a2 = data_.centroid_term == CentroidTerm::kPaper
+                        ? data_.weights.beta / (big_n * big_n)
+                        : data_.weights.beta;
+  const double a3 = data_.weights.consistency;
+  centroid_weight_ = a2;
+  node_weight_ = a1 + a2 + a3;
   const double h = data_.delta / data_.substeps;
   quadrature_.assign(nodes, h);  // trapezoid
   quadrature_.front() = quadrature_.back() = h / 2;
@@ -97,14 +105,35 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
     for (std::size_t j = 0; j < neighbors; ++j) {
       spread += (data_.neighbor_positions[j][k] + data_.neighbor_offsets[j] - mean).squaredNorm();
     }
-    const Eigen::Vector2d g = big_n * data_.reference[k] - data_.others_sum[k];
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    switch (data_.centroid_term) {
+      case CentroidTerm::kPaper:
+        g = big_n * data_.reference[k] - data_.others_sum[k];
+        break;
+      case CentroidTerm::kSlot:
+        g = data_.reference[k] + data_.slot;
+        break;
+      case CentroidTerm::kOwnShare: {
+        // Move by the estimated centre error e^ (own held track included), not N times it.
+        const Eigen::Vector2d error =
+            (data_.own_track[k] + data_.others_sum[k]) / big_n - data_.reference[k];
+        g = data_.own_track[k] - error;
+        break;
+      }
+    }
     neighbor_mean_[k] = mean;
     neighbor_spread_[k] = spread;
     centroid_target_[k] = g;
     double constant = data_.weights.alpha * spread;
-    if (node_weight_ > 0.0) {
+    if (node_weight_ > 0.0 && a3 == 0.0) {
       targets_[k] = (a1 * mean + a2 * g) / node_weight_;
       constant += a1 * a2 / node_weight_ * (mean - g).squaredNorm();
+    } else if (node_weight_ > 0.0) {
+      const Eigen::Vector2d& held = data_.own_track[k];
+      const Eigen::Vector2d m = (a1 * mean + a2 * g + a3 * held) / node_weight_;
+      targets_[k] = m;
+      constant += a1 * (mean - m).squaredNorm() + a2 * (g - m).squaredNorm() +
+                  a3 * (held - m).squaredNorm();
     } else {
       targets_[k].setZero();
     }
@@ -118,13 +147,17 @@ template <bool kSplit>
 LocalCostTerms LocalFhocp::evaluate(const double* x) const {
   LocalCostTerms terms;
   const double alpha_n = data_.weights.alpha * static_cast<double>(data_.neighbor_offsets.size());
-  const double beta_over_n2 =
-      data_.weights.beta / (static_cast<double>(data_.num_agents) * data_.num_agents);
+  const double rho = data_.weights.consistency;
+  // The consistency term's part at a node (for the split only; cost() folds it into targets_).
+  const auto consistency = [&](int node, const Eigen::Vector2d& p) {
+    return rho == 0.0 ? 0.0 : quadrature_[node] * rho * (p - data_.own_track[node]).squaredNorm();
+  };
   if constexpr (kSplit) {
     const Eigen::Vector2d p0(data_.state.px, data_.state.py);
     terms.formation = quadrature_[0] * (alpha_n * (p0 - neighbor_mean_[0]).squaredNorm() +
                                         data_.weights.alpha * neighbor_spread_[0]);
-    terms.centroid = quadrature_[0] * beta_over_n2 * (p0 - centroid_target_[0]).squaredNorm();
+    terms.centroid = quadrature_[0] * centroid_weight_ * (p0 - centroid_target_[0]).squaredNorm();
+    terms.consistency = consistency(0, p0);
   } else {
     terms.formation = constant_cost_;
   }
@@ -138,7 +171,8 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
               quadrature_[node] * (alpha_n * (p - neighbor_mean_[node]).squaredNorm() +
                                    data_.weights.alpha * neighbor_spread_[node]);
           terms.centroid +=
-              quadrature_[node] * beta_over_n2 * (p - centroid_target_[node]).squaredNorm();
+              quadrature_[node] * centroid_weight_ * (p - centroid_target_[node]).squaredNorm();
+          terms.consistency += consistency(node, p);
         } else {
           terms.formation += quadrature_[node] * node_weight_ * (p - targets_[node]).squaredNorm();
         }
@@ -151,6 +185,9 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
       });
   terms.control =
       control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
+  terms.control_rate =
+      control_rate_cost(x, data_.intervals, data_.delta, data_.weights.control_rate,
+                        data_.previous_control, data_.limits);
   return terms;
 }
 
@@ -177,8 +214,11 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
                    });
   const Lanes<L> control = lane_control_effort<L>(columns, stride, data_.intervals, data_.delta,
                                                   data_.weights.gamma, data_.limits);
+  const Lanes<L> rate =
+      lane_control_rate<L>(columns, stride, data_.intervals, data_.delta,
+                           data_.weights.control_rate, data_.previous_control, data_.limits);
   for (int l = 0; l < L; ++l) {
-    costs[l] = LocalCostTerms{formation[l], 0.0, control[l], penalty[l]}.total();
+    costs[l] = LocalCostTerms{formation[l], 0.0, control[l], penalty[l], 0.0, rate[l]}.total();
   }
 }
 
@@ -231,9 +271,14 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
                   data_.delta, data_.substeps, gradient.data());
   add_control_effort_gradient(x.data(), data_.intervals, data_.delta, data_.weights.gamma,
                               data_.limits, gradient.data());
+  add_control_rate_gradient(x.data(), data_.intervals, data_.delta, data_.weights.control_rate,
+                            data_.previous_control, data_.limits, gradient.data());
   const double control =
       control_effort(x.data(), data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
-  return LocalCostTerms{formation, 0.0, control, penalty}.total();
+  const double rate =
+      control_rate_cost(x.data(), data_.intervals, data_.delta, data_.weights.control_rate,
+                        data_.previous_control, data_.limits);
+  return LocalCostTerms{formation, 0.0, control, penalty, 0.0, rate}.total();
 }
 
 void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {

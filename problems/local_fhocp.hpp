@@ -5,6 +5,11 @@
 //         + gamma * integral ((a/a_max)^2 + (omega/omega_max)^2) ds   (our control term;
 //         docs/design.md)
 //         + sum over prediction nodes and zones of the penalty (28)-(29),
+// and, where the scenario asks for them (docs/design.md, "Controller options"): the centroid
+// term in its slot or own-share form instead of (21)'s, the consistency term
+// rho * integral ||p_i - p^_i||^2 (deviation from the held plan's track p^_i), and the control
+// rate term gamma_rate * delta * sum_k ||(u_k - u_{k-1}) / u_max||^2 (u_{-1}: the control applied
+// over the last period),
 // subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
 // within an interval), written as c(x) <= 0. With ZoneModel::kClearanceConstraint the penalty is
 // replaced by the constraints of zone_clearance.hpp, after the 2K airspeed rows.
@@ -44,17 +49,32 @@ struct LocalFhocpData {
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, for ZoneModel::kClearanceConstraint
+  CentroidTerm centroid_term = CentroidTerm::kPaper;
+  Eigen::Vector2d slot{0.0, 0.0};  ///< s_i, this agent's slot about the centre (kSlot)
+  /// [node]: p^_i, the agent's held plan predicted from its measured state (what the others
+  /// assume of it); required by kOwnShare and by weights.consistency > 0, else may be empty.
+  std::vector<Eigen::Vector2d> own_track;
+  /// u_{-1}: the control applied over the last period (weights.control_rate).
+  UnicycleControl<double> previous_control{0.0, 0.0};
 
   int num_nodes() const { return intervals * substeps + 1; }
+  /// Whether own_track is used (and so required).
+  bool needs_own_track() const {
+    return centroid_term == CentroidTerm::kOwnShare || weights.consistency > 0.0;
+  }
 };
 
 /// The parts of J_i, for records and tests.
 struct LocalCostTerms {
-  double formation = 0.0;  ///< integral of alpha * sum_j ||p_i - p^_j - p_ij^d||^2
-  double centroid = 0.0;   ///< integral of beta * ||centroid - p_O^d||^2
-  double control = 0.0;    ///< gamma term
-  double penalty = 0.0;    ///< (28) summed over nodes and zones
-  double total() const { return formation + centroid + control + penalty; }
+  double formation = 0.0;     ///< integral of alpha * sum_j ||p_i - p^_j - p_ij^d||^2
+  double centroid = 0.0;      ///< integral of the centroid term (paper, slot or own-share)
+  double control = 0.0;       ///< gamma term
+  double penalty = 0.0;       ///< (28) summed over nodes and zones
+  double consistency = 0.0;   ///< integral of rho * ||p_i - p^_i||^2
+  double control_rate = 0.0;  ///< the control-rate term
+  double total() const {
+    return formation + centroid + control + penalty + consistency + control_rate;
+  }
 };
 
 class LocalFhocp final : public solvers::Problem {
@@ -94,7 +114,8 @@ class LocalFhocp final : public solvers::Problem {
   void cost_lanes(const double* columns, Eigen::Index stride, double* costs) const;
 
   LocalFhocpData data_;
-  double node_weight_ = 0.0;              ///< A = alpha |N_i| + beta / N^2
+  double centroid_weight_ = 0.0;  ///< A2: beta / N^2 for (21), beta for the slot and own share
+  double node_weight_ = 0.0;      ///< A = alpha |N_i| + A2 + rho
   std::vector<Eigen::Vector2d> targets_;  ///< [node] m_n: F_i = A ||p - m_n||^2 + const_n
   double constant_cost_ = 0.0;            ///< quadrature of const_n and of node 0's F_i
   std::vector<double> quadrature_;        ///< trapezoid weights [node]
@@ -102,7 +123,7 @@ class LocalFhocp final : public solvers::Problem {
   // For cost_terms only: the formation and centroid parts kept apart.
   std::vector<Eigen::Vector2d> neighbor_mean_;    ///< [node] mean of p^_j + p_ij^d
   std::vector<double> neighbor_spread_;           ///< [node] sum_j ||q_j - mean||^2
-  std::vector<Eigen::Vector2d> centroid_target_;  ///< [node] N p_O^d - others_sum
+  std::vector<Eigen::Vector2d> centroid_target_;  ///< [node] g: F's centroid part is A2 ||p - g||^2
 };
 
 /// The interleaved zero plan [0, 0, ..., 0] of K intervals (Algorithm 1, line 4).

@@ -32,6 +32,47 @@ inline void add_control_effort_gradient(const double* controls, int intervals, d
   }
 }
 
+/// Our control-rate term (docs/design.md): weight * delta * sum_k (((a_k - a_{k-1})/a_max)^2 +
+/// ((omega_k - omega_{k-1})/omega_max)^2), with (a_{-1}, omega_{-1}) = `previous`, the control
+/// applied over the last period. It penalises what the plant sees as a jump between two periods.
+inline double control_rate_cost(const double* controls, int intervals, double delta, double weight,
+                                const UnicycleControl<double>& previous,
+                                const UnicycleLimits& limits) {
+  if (weight == 0.0) return 0.0;
+  double sum = 0.0;
+  double a_before = previous.a, w_before = previous.omega;
+  for (int k = 0; k < intervals; ++k) {
+    const double da = (controls[2 * k] - a_before) / limits.a_max;
+    const double dw = (controls[2 * k + 1] - w_before) / limits.omega_max;
+    sum += da * da + dw * dw;
+    a_before = controls[2 * k];
+    w_before = controls[2 * k + 1];
+  }
+  return weight * delta * sum;
+}
+
+/// Adds the gradient of control_rate_cost to gradient[0 .. 2K).
+inline void add_control_rate_gradient(const double* controls, int intervals, double delta,
+                                      double weight, const UnicycleControl<double>& previous,
+                                      const UnicycleLimits& limits, double* gradient) {
+  if (weight == 0.0) return;
+  const double wa = 2.0 * weight * delta / (limits.a_max * limits.a_max);
+  const double ww = 2.0 * weight * delta / (limits.omega_max * limits.omega_max);
+  double a_before = previous.a, w_before = previous.omega;
+  for (int k = 0; k < intervals; ++k) {
+    // d/du_k of (u_k - u_{k-1})^2 and of (u_{k+1} - u_k)^2.
+    const double da = controls[2 * k] - a_before, dw = controls[2 * k + 1] - w_before;
+    gradient[2 * k] += wa * da;
+    gradient[2 * k + 1] += ww * dw;
+    if (k > 0) {
+      gradient[2 * (k - 1)] -= wa * da;
+      gradient[2 * (k - 1) + 1] -= ww * dw;
+    }
+    a_before = controls[2 * k];
+    w_before = controls[2 * k + 1];
+  }
+}
+
 /// The airspeed bounds (26) as 2K values c <= 0: [v_min - v_1, v_1 - v_max, ...]. v is linear
 /// within an interval, so its values at interval ends are the whole constraint.
 inline void airspeed_constraints(double v0, const double* controls, int intervals, double delta,

@@ -140,8 +140,17 @@ ZoneModel read_zone_model(JsonObjectReader& top) {
   fail("zone_model", unknown_name("zone model", name, {"paper-penalty", "clearance-constraint"}));
 }
 
+CentroidTerm read_centroid_term(JsonObjectReader& top) {
+  const std::string name = top.string_or("centroid_term", to_string(CentroidTerm::kPaper));
+  for (CentroidTerm t : {CentroidTerm::kPaper, CentroidTerm::kSlot, CentroidTerm::kOwnShare}) {
+    if (name == to_string(t)) return t;
+  }
+  fail("centroid_term", unknown_name("centroid term", name, centroid_term_names()));
+}
+
 FormationWeights read_weights(const json& value, bool has_zones) {
-  auto r = open_object(value, "weights", {"alpha", "beta", "mu", "gamma"});
+  auto r = open_object(value, "weights",
+                       {"alpha", "beta", "mu", "gamma", "consistency", "control_rate"});
   FormationWeights w;
   w.alpha = bounded(r, "alpha", true);
   w.beta = bounded(r, "beta", true);
@@ -155,6 +164,8 @@ FormationWeights read_weights(const json& value, bool has_zones) {
     w.mu = bounded(r, "mu", true, 0.0);
   }
   w.gamma = bounded(r, "gamma", true, 0.0);
+  w.consistency = bounded(r, "consistency", true, 0.0);
+  w.control_rate = bounded(r, "control_rate", true, 0.0);
   return w;
 }
 
@@ -380,6 +391,19 @@ json read_spec(const json* value, const std::string& path, const json& fallback,
   return *value;
 }
 
+Safety read_safety(const json* value) {
+  Safety s;
+  if (value == nullptr) return s;
+  auto r = open_object(*value, "safety", {"avoidance", "margin_m"});
+  const std::string avoidance = r.string_or("avoidance", "escape-turn");
+  if (avoidance != "escape-turn" && avoidance != "off") {
+    fail("safety.avoidance", unknown_name("avoidance", avoidance, {"escape-turn", "off"}));
+  }
+  s.escape_turn = avoidance == "escape-turn";
+  s.margin = bounded(r, "margin_m", true, s.margin);
+  return s;
+}
+
 Metrics read_metrics(const json* value) {
   Metrics m;
   if (value == nullptr) return m;
@@ -451,9 +475,10 @@ std::vector<std::pair<int, int>> Scenario::edges() const {
 
 Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
-                         {"schema", "name", "description", "agents", "desired_offsets", "reference",
-                          "zones", "zone_model", "zone_margin", "weights", "limits", "timing",
-                          "metrics", "solver", "seed", "controller", "trigger", "variants"});
+                         {"schema",    "name",    "description", "agents",      "desired_offsets",
+                          "reference", "zones",   "zone_model",  "zone_margin", "centroid_term",
+                          "safety",    "weights", "limits",      "timing",      "metrics",
+                          "solver",    "seed",    "controller",  "trigger",     "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }
@@ -467,6 +492,7 @@ Scenario scenario_from_json(const json& document) {
   s.zone_model = read_zone_model(top);
   s.zone_margin = top.number_or("zone_margin", 0.0);
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
+  s.centroid_term = read_centroid_term(top);
   // mu is required only where the penalty (28) is what keeps UAVs out of the zones.
   s.weights = read_weights(top.value("weights"),
                            !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
@@ -478,6 +504,7 @@ Scenario scenario_from_json(const json& document) {
   const std::int64_t seed = top.integer_or("seed", 1);
   if (seed < 0) fail("seed", seed, " is negative; expected an integer >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
+  s.safety = read_safety(top.optional("safety"));
   s.metrics = read_metrics(top.optional("metrics"));
   // The controller's name is checked where controllers are made (mpc/controller.hpp).
   s.controller = top.string_or("controller", "event");
@@ -486,6 +513,20 @@ Scenario scenario_from_json(const json& document) {
   s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
   return s;
 }
+
+std::string to_string(CentroidTerm term) {
+  switch (term) {
+    case CentroidTerm::kSlot:
+      return "slot";
+    case CentroidTerm::kOwnShare:
+      return "own-share";
+    case CentroidTerm::kPaper:
+      break;
+  }
+  return "paper";
+}
+
+std::vector<std::string> centroid_term_names() { return {"paper", "slot", "own-share"}; }
 
 std::string to_string(ZoneModel model) {
   return model == ZoneModel::kClearanceConstraint ? "clearance-constraint" : "paper-penalty";
@@ -522,7 +563,13 @@ json to_json(const Scenario& s) {
   out["zone_model"] = to_string(s.zone_model);
   out["zone_margin"] = s.zone_margin;
   const FormationWeights& w = s.weights;
-  out["weights"] = {{"alpha", w.alpha}, {"beta", w.beta}, {"mu", w.mu}, {"gamma", w.gamma}};
+  out["centroid_term"] = to_string(s.centroid_term);
+  out["weights"] = {{"alpha", w.alpha},
+                    {"beta", w.beta},
+                    {"mu", w.mu},
+                    {"gamma", w.gamma},
+                    {"consistency", w.consistency},
+                    {"control_rate", w.control_rate}};
   const UnicycleLimits& l = s.limits;
   out["limits"] = {{"a_max", l.a_max}, {"omega_max", l.omega_max}, {"v_min", l.v_min}};
   out["limits"]["v_max"] = l.v_max;
@@ -531,6 +578,8 @@ json to_json(const Scenario& s) {
                    {"update_period_s", t.update_period}};
   out["timing"]["duration_s"] = t.duration;
   out["timing"]["quadrature_substeps"] = t.quadrature_substeps;
+  out["safety"] = {{"avoidance", s.safety.escape_turn ? "escape-turn" : "off"},
+                   {"margin_m", s.safety.margin}};
   out["metrics"] = {{"steady_after_s", s.metrics.steady_after}};
   // A Scenario built in code may leave these unset: write the defaults the reader would use.
   out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;

@@ -47,13 +47,38 @@ enum class ZoneModel {
 /// "paper-penalty" / "clearance-constraint".
 std::string to_string(ZoneModel model);
 
-/// Weights of the running cost (21)/(16), the penalty (28) and our control-effort term.
+/// Weights of the running cost (21)/(16), the penalty (28) and our terms (docs/design.md).
 struct FormationWeights {
   double alpha = 1.0;  ///< relative-position term
   double beta = 1.0;   ///< formation-centre (centroid) term
   double mu = 0.0;     ///< no-fly-zone penalty (28)
   double gamma = 0.0;  ///< control effort: gamma * integral ((a/a_max)^2 + (omega/omega_max)^2)
+  /// Consistency: consistency * integral ||p_i - p^_i||^2, the new plan's deviation from the
+  /// held plan (what the others assume of agent i); damps agents that all re-plan at once.
+  double consistency = 0.0;
+  /// Control rate: control_rate * delta * sum_k ((a_k - a_{k-1})/a_max)^2 + ((omega_k -
+  /// omega_{k-1})/omega_max)^2, u_{-1} the control applied over the last period.
+  double control_rate = 0.0;
 };
+
+/// How Problem 2 weighs the formation centre (the second term of (21)).
+enum class CentroidTerm {
+  /// (21) to the letter: beta ||(p_i + sum_{j != i} p^_j)/N - p_O^d||^2. Each agent's pull on the
+  /// centre falls like 1/N^2 in its own variables, and an agent that re-solves corrects the whole
+  /// centre error as if the others held still (all re-solving at once overshoot N-fold).
+  kPaper,
+  /// beta ||p_i - (p_O^d + s_i)||^2: each agent tracks its own slot s_i of the formation about the
+  /// reference (the centre follows as the mean of the slots); needs no relayed information.
+  kSlot,
+  /// beta ||p_i - p^_i + e^||^2 with e^ = (p^_i + sum_{j != i} p^_j)/N - p_O^d: each agent
+  /// answers for its own share of the estimated centre error, moving by e^ itself, so that all
+  /// agents re-solving at once move the centre by e^, not N e^.
+  kOwnShare,
+};
+/// "paper" / "slot" / "own-share".
+std::string to_string(CentroidTerm term);
+/// The accepted names, in documentation order.
+std::vector<std::string> centroid_term_names();
 
 struct Timing {
   double prediction_horizon = 4.0;  ///< Tp, s
@@ -67,6 +92,15 @@ struct Timing {
   double substep() const { return update_period / quadrature_substeps; }
   /// Update instants t_c = 0, delta, ... strictly before the duration.
   int instants() const;
+};
+
+/// Zone safety on the plant (docs/design.md, "Zone safety").
+struct Safety {
+  /// Before each period, the closed loop checks that the UAV, after flying its planned control,
+  /// can still escape every zone (problems/zone_escape.hpp), and flies the escape turn instead
+  /// when it could not. Off: the zones are kept out by the FHOCP alone (the paper's scheme).
+  bool escape_turn = true;
+  double margin = 0.0;  ///< m: the clearance the escape must keep from every zone's edge
 };
 
 /// How runs of the scenario are judged (the summary of its run record).
@@ -91,9 +125,11 @@ struct Scenario {
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
+  CentroidTerm centroid_term = CentroidTerm::kPaper;
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;
+  Safety safety;
   Metrics metrics;
   nlohmann::json solver;  ///< solver spec (validated by solvers::make_solver)
   std::uint64_t seed = 1;

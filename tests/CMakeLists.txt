@@ -23,11 +23,12 @@ etdmpc_test(problems_test
           problems/scenario_test.cpp problems/no_fly_zone_test.cpp
           problems/local_fhocp_test.cpp problems/central_fhocp_test.cpp
           problems/fhocp_gradient_test.cpp problems/scenario_generator_test.cpp
-          problems/local_fhocp_batch_test.cpp
+          problems/local_fhocp_batch_test.cpp problems/cost_options_test.cpp
+          problems/zone_escape_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp
-          mpc/closed_loop_test.cpp mpc/run_summary_test.cpp
+          mpc/closed_loop_test.cpp mpc/run_summary_test.cpp mpc/avoidance_test.cpp
           mpc/fhocp_capture_test.cpp
   LIBS etdmpc::mpc)
 etdmpc_test(bench_test

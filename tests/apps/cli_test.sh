@@ -54,6 +54,17 @@ check "variant controller typo exit code" test "$rc" = 2
 check "variant controller typo names the variant" \
   grep -q 'variants\[2\] (centralized): controller: .*did you mean "centralized"' "$work/err"
 
+# A UAV that starts where no turn keeps it out of a zone: refused by validate (and run), with why.
+"$etdmpc" validate "$src/data/scenarios/paper-example-3.json" --set 'agents[0].state.px=6000' \
+  --set 'agents[0].state.py=-1850' --set 'agents[0].state.theta=0' 2>"$work/err"; rc=$?
+check "unescapable start exit code" test "$rc" = 2
+check "unescapable start names the agent" \
+  grep -q 'agents\[0\].state: UAV 1 starts where even its hardest turn enters a no-fly zone' "$work/err"
+"$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set 'agents[0].state.px=6000' \
+  --set 'agents[0].state.py=-1850' --set 'agents[0].state.theta=0' --out "$work/unsafe.json" \
+  2>"$work/err"; rc=$?
+check "unescapable start refused by run too" test "$rc" = 2 -a ! -e "$work/unsafe.json"
+
 # solve: the JSON result, and the default PSO improves on the zero plan.
 "$etdmpc" solve "$ex1" --agent 1 > "$work/solve.json"; rc=$?
 check "solve exit code" test "$rc" = 0

@@ -448,6 +448,33 @@ TEST(ScenarioValidation, MetricsWindowIsReadCheckedAndWrittenOut) {
   expect_error(with(base, "metrics=40"), "metrics", {"expected an object"});
 }
 
+TEST(ScenarioValidation, SafetyAndCostOptionsAreReadCheckedAndWrittenOut) {
+  const json base = example_document(1);
+  const pr::Scenario defaults = pr::scenario_from_json(base);
+  EXPECT_TRUE(defaults.safety.escape_turn);  // safe unless asked otherwise
+  EXPECT_EQ(defaults.safety.margin, 0.0);
+  EXPECT_EQ(defaults.centroid_term, pr::CentroidTerm::kPaper);
+  EXPECT_EQ(defaults.weights.consistency, 0.0);
+  EXPECT_EQ(defaults.weights.control_rate, 0.0);
+  json d = with(base, R"(safety={"avoidance":"off","margin_m":50})");
+  d = with(d, "centroid_term=own-share");
+  d = with(d, "weights.consistency=2");
+  d = with(d, "weights.control_rate=30");
+  const pr::Scenario s = pr::scenario_from_json(d);
+  EXPECT_FALSE(s.safety.escape_turn);
+  EXPECT_EQ(s.safety.margin, 50.0);
+  EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kOwnShare);
+  EXPECT_EQ(s.weights.consistency, 2.0);
+  EXPECT_EQ(s.weights.control_rate, 30.0);
+  const pr::Scenario back = pr::scenario_from_json(pr::to_json(s));
+  EXPECT_EQ(pr::to_json(back), pr::to_json(s));
+  expect_error(with(base, R"(safety={"avoidance":"escape_turn"})"), "safety.avoidance",
+               {"did you mean \"escape-turn\""});
+  expect_error(with(base, R"(safety={"margin_m":-1})"), "safety.margin_m", {">= 0"});
+  expect_error(with(base, "centroid_term=slots"), "centroid_term", {"did you mean \"slot\""});
+  expect_error(with(base, "weights.consistency=-1"), "weights.consistency", {">= 0"});
+}
+
 TEST(ScenarioValidation, SolverTriggerSeedController) {
   const json base = example_document(1);
   expect_error(with(base, "solver=pso"), "solver", {"expected an object"});

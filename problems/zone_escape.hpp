@@ -1,0 +1,41 @@
+#pragma once
+// The escape manoeuvre from no-fly zones: the hardest turn one way, slowing to v_min on the way,
+// held until a full circle at v_min has been flown. It is the loiter a fixed-wing UAV can always
+// fall back on: once on its v_min circle the path repeats, so if neither the turn nor the circle
+// comes near a zone, the UAV is safe forever from that state. A state from which one of the two
+// turns keeps out of every zone is *escapable*. Controls are constant over each update period,
+// as the plant applies them: a = max(-a_max, (v_min - v) / delta), omega = +-omega_max. Flying the
+// escape for one period and escaping again from there is the same path (the manoeuvre is
+// consistent), which is what lets mpc/avoidance.hpp keep an escapable UAV escapable for ever.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "problems/scenario.hpp"
+#include "problems/unicycle.hpp"
+
+namespace etdmpc::problems {
+
+enum class TurnDirection { kLeft, kRight };  ///< omega = +omega_max / -omega_max
+
+/// The escape's control for one period from state z.
+UnicycleControl<double> escape_control(const UnicycleState<double>& z, TurnDirection direction,
+                                       const UnicycleLimits& limits, double delta);
+
+/// The least clearance (distance to a zone's edge, negative inside) along the escape from z,
+/// sampled at every sub-step (delta / substeps) until a full circle at v_min is done; +inf
+/// without zones, and zones too far to be reached by the escape are skipped.
+double escape_clearance(const UnicycleState<double>& z, TurnDirection direction,
+                        const UnicycleLimits& limits, const std::vector<NoFlyZone>& zones,
+                        double delta, int substeps);
+
+/// The least clearance along one period flown under control u from z (sub-steps, the end
+/// included); z is advanced to the period's end.
+double period_clearance(UnicycleState<double>& z, const UnicycleControl<double>& u,
+                        const std::vector<NoFlyZone>& zones, double delta, int substeps);
+
+/// How far (m) from its start any point of the escape can be: the slowing turn's path length
+/// plus the v_min circle's diameter. Zones whose edge is farther than this do not matter.
+double escape_reach(double v, const UnicycleLimits& limits);
+
+}  // namespace etdmpc::problems
