@@ -10,15 +10,51 @@ namespace {
 
 using nlohmann::json;
 
+/// Whether instant time t is in the steady window (the same instant as steady_after even when
+/// t_c = c * delta rounds a hair below it).
+bool in_window(double t, double steady_after) { return t >= steady_after - 1e-9; }
+
 ErrorSummary error_summary(const std::vector<double>& t, const std::vector<double>& e,
                            double steady_after) {
   ErrorSummary s;
+  double squares = 0.0;
+  int count = 0;
   for (std::size_t k = 0; k < t.size(); ++k) {
-    // The same instant as steady_after even when t_c = c * delta rounds a hair below it.
-    if (t[k] >= steady_after - 1e-9) s.max_steady = std::max(s.max_steady.value_or(0.0), e[k]);
+    if (!in_window(t[k], steady_after)) continue;
+    s.max_steady = std::max(s.max_steady.value_or(0.0), e[k]);
+    squares += e[k] * e[k];
+    ++count;
   }
+  if (count > 0) s.rms_steady = std::sqrt(squares / count);
   s.final = e.empty() ? 0.0 : e.back();
   return s;
+}
+
+std::optional<double> settle_time(const FormationErrors& f, double centroid_threshold,
+                                  double pairwise_threshold) {
+  std::size_t k = f.t.size();
+  while (k > 0 && f.centroid[k - 1] < centroid_threshold && f.pairwise[k - 1] < pairwise_threshold) {
+    --k;
+  }
+  if (k == f.t.size()) return std::nullopt;  // above a threshold at the last instant
+  return f.t[k];
+}
+
+std::optional<double> chattering_index(const ClosedLoopResult& run,
+                                       const problems::UnicycleLimits& limits,
+                                       double steady_after) {
+  int jumps = 0, pairs = 0;
+  for (const auto& agent : run.steps) {
+    for (std::size_t c = 1; c < agent.size(); ++c) {
+      if (!in_window(agent[c - 1].t, steady_after)) continue;
+      ++pairs;
+      const double da = std::abs(agent[c].control.a - agent[c - 1].control.a);
+      const double dw = std::abs(agent[c].control.omega - agent[c - 1].control.omega);
+      jumps += da >= 1.5 * limits.a_max || dw >= 1.5 * limits.omega_max;
+    }
+  }
+  if (pairs == 0) return std::nullopt;
+  return static_cast<double>(jumps) / pairs;
 }
 
 json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
@@ -29,13 +65,16 @@ std::optional<double> optional_number(const json& value, const std::string& path
 }
 
 json error_json(const ErrorSummary& e) {
-  return {{"max_steady", optional_json(e.max_steady)}, {"final", e.final}};
+  return {{"max_steady", optional_json(e.max_steady)},
+          {"rms_steady", optional_json(e.rms_steady)},
+          {"final", e.final}};
 }
 
 ErrorSummary error_from_json(const json& value, const std::string& path) {
   JsonObjectReader r(value, path);
   ErrorSummary e;
   e.max_steady = optional_number(r.value("max_steady"), join_path(path, "max_steady"));
+  e.rms_steady = optional_number(r.value("rms_steady"), join_path(path, "rms_steady"));
   e.final = r.number("final");
   r.finish();
   return e;
@@ -119,6 +158,9 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   const FormationErrors errors = formation_errors(scenario, run);
   s.centroid_error_m = error_summary(errors.t, errors.centroid, s.steady_after_s);
   s.pairwise_error_m = error_summary(errors.t, errors.pairwise, s.steady_after_s);
+  s.settle_time_s = settle_time(errors, scenario.metrics.centroid_threshold,
+                                scenario.metrics.pairwise_threshold);
+  s.chattering_index = chattering_index(run, scenario.limits, s.steady_after_s);
   for (double c : run.min_zone_clearance) {
     s.min_zone_clearance_m.push_back(std::isfinite(c) ? std::optional<double>(c) : std::nullopt);
   }
@@ -136,6 +178,8 @@ json RunSummary::to_json() const {
           {"avoidance_steps", avoidance_steps},
           {"messages", messages},
           {"steady_after_s", steady_after_s},
+          {"settle_time_s", optional_json(settle_time_s)},
+          {"chattering_index", optional_json(chattering_index)},
           {"centroid_error_m", error_json(centroid_error_m)},
           {"pairwise_error_m", error_json(pairwise_error_m)},
           {"min_zone_clearance_m", clearance},
@@ -162,6 +206,9 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
   s.avoidance_steps = int_list(r.value("avoidance_steps"), join_path(path, "avoidance_steps"));
   s.messages = r.integer("messages");
   s.steady_after_s = r.number("steady_after_s");
+  s.settle_time_s = optional_number(r.value("settle_time_s"), join_path(path, "settle_time_s"));
+  s.chattering_index =
+      optional_number(r.value("chattering_index"), join_path(path, "chattering_index"));
   s.centroid_error_m =
       error_from_json(r.value("centroid_error_m"), join_path(path, "centroid_error_m"));
   s.pairwise_error_m =

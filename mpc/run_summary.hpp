@@ -32,6 +32,7 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
 /// One error's reading over the flight.
 struct ErrorSummary {
   std::optional<double> max_steady;  ///< the largest value in the steady window; empty if none
+  std::optional<double> rms_steady;  ///< the root mean square over the steady window
   double final = 0.0;                ///< at the last update instant
 };
 
@@ -45,6 +46,13 @@ struct RunSummary {
   std::vector<int> avoidance_steps;  ///< per agent: periods flown on the escape turn
   std::int64_t messages = 0;
   double steady_after_s = 40.0;  ///< the steady window starts here (the scenario's metrics)
+  /// The first instant from which both errors stay below the scenario's thresholds to the end
+  /// (metrics.centroid_threshold_m, pairwise_threshold_m); empty if they never do.
+  std::optional<double> settle_time_s;
+  /// Over the steady window: the fraction of consecutive steps at which some control component
+  /// jumps by at least 1.5 times its bound (|a_k - a_{k-1}| >= 1.5 a_max, or the same for
+  /// omega): bang-bang chattering. Empty without two steps in the window.
+  std::optional<double> chattering_index;
   ErrorSummary centroid_error_m;
   ErrorSummary pairwise_error_m;
   /// Per agent, over every plant sub-step; empty for a scenario without zones.

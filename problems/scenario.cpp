@@ -407,8 +407,11 @@ Safety read_safety(const json* value) {
 Metrics read_metrics(const json* value) {
   Metrics m;
   if (value == nullptr) return m;
-  auto r = open_object(*value, "metrics", {"steady_after_s"});
+  auto r = open_object(*value, "metrics",
+                       {"steady_after_s", "centroid_threshold_m", "pairwise_threshold_m"});
   m.steady_after = bounded(r, "steady_after_s", true, m.steady_after);
+  m.centroid_threshold = bounded(r, "centroid_threshold_m", false, m.centroid_threshold);
+  m.pairwise_threshold = bounded(r, "pairwise_threshold_m", false, m.pairwise_threshold);
   return m;
 }
 
@@ -580,7 +583,9 @@ json to_json(const Scenario& s) {
   out["timing"]["quadrature_substeps"] = t.quadrature_substeps;
   out["safety"] = {{"avoidance", s.safety.escape_turn ? "escape-turn" : "off"},
                    {"margin_m", s.safety.margin}};
-  out["metrics"] = {{"steady_after_s", s.metrics.steady_after}};
+  out["metrics"] = {{"steady_after_s", s.metrics.steady_after},
+                    {"centroid_threshold_m", s.metrics.centroid_threshold},
+                    {"pairwise_threshold_m", s.metrics.pairwise_threshold}};
   // A Scenario built in code may leave these unset: write the defaults the reader would use.
   out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;
   out["seed"] = s.seed;

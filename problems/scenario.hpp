@@ -109,6 +109,9 @@ struct Metrics {
   /// the largest inside it (40 s for the paper's examples: Section IV sees the formation settle
   /// by then).
   double steady_after = 40.0;
+  /// The formation is settled once its centroid and pairwise errors stay below these, m.
+  double centroid_threshold = 30.0;
+  double pairwise_threshold = 30.0;
 };
 
 struct Scenario {

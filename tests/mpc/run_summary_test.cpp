@@ -1,6 +1,8 @@
 #include "mpc/run_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +85,59 @@ TEST(RunSummary, CountsFollowTheSteps) {
   double least = 1e300;
   for (const auto& c : s.min_zone_clearance_m) least = std::min(least, c.value());
   EXPECT_EQ(s.least_zone_clearance(), least);
+}
+
+/// Three UAVs on their slots about the reference at every instant (zero errors), displaced where
+/// a test says so, with the given controls: a flight whose summary is known by hand.
+ClosedLoopResult on_slots(const problems::Scenario& s, int instants) {
+  ClosedLoopResult run;
+  run.steps.assign(3, {});
+  for (int c = 0; c < instants; ++c) {
+    const double t = 0.5 * c;
+    for (int i = 0; i < 3; ++i) {
+      StepRecord step;
+      step.t = t;
+      const Eigen::Vector2d p = s.reference.position(t) + s.slots[i];
+      step.state = {p.x(), p.y(), 0.0, 150.0};
+      run.steps[i].push_back(step);
+    }
+  }
+  run.min_zone_clearance.assign(3, std::numeric_limits<double>::infinity());
+  return run;
+}
+
+TEST(RunSummary, SettleTimeIsWhenBothErrorsStayBelowTheThresholds) {
+  const auto s = example(1, {R"(metrics={"steady_after_s":2,"centroid_threshold_m":30,)"
+                             R"("pairwise_threshold_m":30})"});
+  ClosedLoopResult run = on_slots(s, 10);
+  // UAV 1 is 90 m off its slot at instants 0..3: the centroid is 30 m off (at the threshold, not
+  // below it), the pairwise error 90 m; from instant 4 (t = 2 s) everything is on the slots.
+  for (int c = 0; c < 4; ++c) run.steps[0][c].state.px += 90.0;
+  RunSummary summary = summarize(s, run);
+  EXPECT_EQ(summary.settle_time_s, 2.0);
+  EXPECT_NEAR(summary.centroid_error_m.max_steady.value(), 0.0, 1e-9);
+  // An error back above a threshold at the last instant: not settled.
+  run.steps[2].back().state.py += 31.0;
+  summary = summarize(s, run);
+  EXPECT_FALSE(summary.settle_time_s.has_value());
+  // RMS over the window (instants 4..9): the pairwise error is 31 m at the last instant (UAV 3's
+  // one edge) and 0 at the five before.
+  EXPECT_NEAR(summary.pairwise_error_m.rms_steady.value(), std::sqrt(31.0 * 31.0 / 6.0), 1e-9);
+}
+
+TEST(RunSummary, ChatteringIndexCountsJumpsOfAtLeastOneAndAHalfBoundsInTheWindow) {
+  const auto s = example(1, {R"(metrics={"steady_after_s":2})"});
+  ClosedLoopResult run = on_slots(s, 10);
+  // UAV 1 flips between +a_max and -a_max at every step from t = 2 s (instant 4): its 5 pairs
+  // (4,5) .. (8,9) all jump by 2 a_max; UAV 2 jumps by 1.4 omega_max once (below 1.5: not
+  // counted); UAV 3 flips only before the window (not counted).
+  for (int c = 4; c < 10; ++c) run.steps[0][c].control.a = c % 2 == 0 ? 10.0 : -10.0;
+  run.steps[1][7].control.omega = 0.7 * 0.15;
+  run.steps[1][8].control.omega = -0.7 * 0.15;
+  for (int c = 0; c < 4; ++c) run.steps[2][c].control.a = c % 2 == 0 ? 10.0 : -10.0;
+  const RunSummary summary = summarize(s, run);
+  // Pairs start at a step inside the window: 5 per agent, 15 in all; UAV 1's 5 jump.
+  EXPECT_DOUBLE_EQ(summary.chattering_index.value(), 5.0 / 15.0);
 }
 
 TEST(RunSummary, JsonRoundTripKeepsEveryField) {
