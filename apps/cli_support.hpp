@@ -55,5 +55,7 @@ void add_sweep_commands(CLI::App& app);
 void add_generate_command(CLI::App& app);
 /// etdmpc scale: the scaling study (bench/scale.hpp).
 void add_scale_command(CLI::App& app);
+/// etdmpc suite: the formation suite (bench/suite.hpp).
+void add_suite_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

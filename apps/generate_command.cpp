@@ -20,6 +20,7 @@ struct GenerateArguments {
   std::string formation;
   std::string topology;
   std::string zones = "0";
+  std::string zone_placement = "on-track";
   std::string seed = "1";
   std::string spacing;
   std::string scatter;
@@ -44,6 +45,7 @@ void generate(const GenerateArguments& a) {
   o.formation = a.formation;
   o.topology = a.topology;
   o.zones = parse_number<int>(a.zones, "--zones", "a whole number >= 0");
+  o.zone_placement = a.zone_placement;
   o.seed = parse_number<std::int64_t>(a.seed, "--seed", "a whole number >= 0");
   if (!a.spacing.empty()) o.spacing = parse_number<double>(a.spacing, "--spacing", "a number (m)");
   if (!a.scatter.empty()) o.scatter = parse_number<double>(a.scatter, "--scatter", "a number (m)");
@@ -82,6 +84,9 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option(
       "--zones", arguments.zones,
       "Number of no-fly zones on UAVs' tracks, 5-12 km ahead of the formation (default 0)");
+  cmd->add_option("--zone-placement", arguments.zone_placement,
+                  "on-track (centred on a UAV's nominal track; the formation must split or detour) "
+                  "| beside (beside its outermost track, edge 150-400 m out; default on-track)");
   cmd->add_option("--seed", arguments.seed,
                   "Seed of the initial states and zones, and the scenario's run seed (default 1)");
   cmd->add_option("--spacing", arguments.spacing,

@@ -1,17 +1,21 @@
 #include "bench/cell_store.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -151,6 +155,37 @@ void CellStore::append(const json& line) const {
   }
   if (::fsync(fd) != 0) fail("flush");
   ::close(fd);
+}
+
+void measure_cells(const CellStore& store, const std::vector<int>& todo, int threads,
+                   const std::function<json(int)>& measure,
+                   const std::function<void(int, const json&)>& finished) {
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  auto worker = [&] {
+    while (true) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      try {
+        const json line = measure(todo[k]);
+        const std::lock_guard lock(mutex);
+        store.append(line);
+        if (finished) finished(todo[k], line);
+      } catch (...) {
+        const std::lock_guard lock(mutex);
+        if (!failure) failure = std::current_exception();
+        next = todo.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(threads, static_cast<int>(todo.size())); ++t) {
+    pool.emplace_back(worker);
+  }
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 Shard parse_shard(const std::string& text) {

@@ -15,6 +15,7 @@
 // - a cell appears at most once.
 // Shards (i/K) split the cells of one study between jobs, each with its own file;
 // merge_cell_files joins those files.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,14 @@ class CellStore {
   std::string schema_;
   std::string digest_;
 };
+
+/// Measures the cells `todo` (indices into the study's cells) on `threads` threads, each finished
+/// line appended to `store` at once (one at a time, under a lock) and handed to `finished` (also
+/// under the lock, e.g. for a progress line). The first exception stops the others from taking
+/// new cells and is rethrown once every thread is done; the lines finished before it are kept.
+void measure_cells(const CellStore& store, const std::vector<int>& todo, int threads,
+                   const std::function<nlohmann::json(int)>& measure,
+                   const std::function<void(int cell, const nlohmann::json& line)>& finished);
 
 /// "i/K" with 0 <= i < K: the cells with index % K == i.
 struct Shard {

@@ -1,15 +1,12 @@
 #include "bench/sweep.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "bench/statistics.hpp"
 #include "bench/study_spec.hpp"
@@ -272,34 +269,19 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
   }
   double work_total = 0.0, work_done = 0.0;
   for (const PsoCell* c : todo) work_total += static_cast<double>(c->evaluations_per_solve());
-  std::mutex mutex;
-  std::atomic<std::size_t> next{0};
+  std::vector<int> cells;
+  for (const PsoCell* c : todo) cells.push_back(c->index);
   int finished = skipped;
-  std::exception_ptr failure;
-  auto worker = [&] {
-    while (true) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      try {
-        json line = measure_cell(spec, *todo[k]);
-        const std::lock_guard lock(mutex);
-        store.append(line);
-        lines.push_back(std::move(line));
+  measure_cells(
+      store, cells, options.threads,
+      [&](int cell) { return measure_cell(spec, spec.cells[static_cast<std::size_t>(cell)]); },
+      [&](int cell, const json& line) {
+        lines.push_back(line);
         ++finished;
-        work_done += static_cast<double>(todo[k]->evaluations_per_solve());
+        work_done +=
+            static_cast<double>(spec.cells[static_cast<std::size_t>(cell)].evaluations_per_solve());
         if (options.progress) options.progress(finished, in_shard, work_done / work_total);
-      } catch (...) {
-        const std::lock_guard lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = todo.size();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < options.threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+      });
   return lines;
 }
 

@@ -47,6 +47,11 @@
 //   penalty regions) or contains an initial position; after 1000 (Z + 1) candidates the generator
 //   gives up with an InputError naming --zones. weights.mu = 3e10 (Example 3's) when there are
 //   zones.
+// - The controller: the slot form of the centroid term (centroid_term "slot") and the event
+//   trigger's thresholds halved against Example 1's (eps_p = 15 m, eps_O = 10 m, against the
+//   30 m the suite judges by): the configuration the formation suite shows best
+//   (docs/design.md, "Controller options"); Example 1's cost (21) and 30/20 m thresholds leave
+//   the centre hundreds of metres off at N >= 10 and save no solves at N = 30.
 // - Everything else is Example 1's (data/scenarios/paper-example-1.json), hard-coded below so
 //   the generator reads no file; with zones the trigger gets E1 first (as Example 3's), since
 //   otherwise an event-triggered UAV would not re-solve on entering a zone's safe distance.
@@ -81,11 +86,13 @@ inline constexpr double kAMax = 10.0;      ///< m/s^2
 inline constexpr double kOmegaMax = 0.15;  ///< rad/s
 inline constexpr double kVMin = 60.0;      ///< m/s
 inline constexpr double kVMax = 250.0;     ///< m/s
-// Example 1: PSO M x NIT and the event trigger E3, E4, E6.
+// Example 1: PSO M x NIT and the event trigger E3, E4, E6; ours: its thresholds and the
+// centroid term (see above).
 inline constexpr int kParticles = 40;
 inline constexpr int kIterations = 100;
-inline constexpr double kEpsP = 30.0;  ///< m, E3
-inline constexpr double kEpsO = 20.0;  ///< m, E4
+inline constexpr double kEpsP = 15.0;                 ///< m, E3 (Example 1: 30)
+inline constexpr double kEpsO = 10.0;                 ///< m, E4 (Example 1: 20)
+inline constexpr const char* kCentroidTerm = "slot";  ///< Example 1: "paper"
 // Example 1: the reference's speed along +x (its start is ours: the origin).
 inline constexpr double kReferenceSpeed = 150.0;  ///< m/s
 // Ours.
@@ -98,6 +105,8 @@ inline constexpr double kZoneRadius = 800.0;      ///< m
 inline constexpr double kZoneSafeMargin = 200.0;  ///< m, d_safe = R + margin
 inline constexpr double kZoneAheadMin = 5000.0;   ///< m ahead of the leading slot
 inline constexpr double kZoneAheadMax = 12000.0;  ///< m ahead of the leading slot
+inline constexpr double kZoneBesideMin = 150.0;   ///< m from the outermost track to the edge
+inline constexpr double kZoneBesideMax = 400.0;   ///< m
 inline constexpr int kMaxAgents = 100000;
 }  // namespace generator_defaults
 
@@ -109,6 +118,10 @@ struct GeneratorOptions {
   std::int64_t seed = 1;            ///< >= 0
   double spacing = generator_defaults::kSpacing;  ///< m, > 0
   double scatter = generator_defaults::kScatter;  ///< m, >= 0
+  /// "on-track": centred on a UAV's nominal track (the formation must split or detour);
+  /// "beside": beside the formation's outermost track, its edge 150 to 400 m (uniform) out from
+  /// it, on a uniformly drawn side (the formation can pass it in formation).
+  std::string zone_placement = "on-track";
 };
 
 /// The scenario document, named "generated-<formation>-<N>-<topology>" (knn:K written knnK, so

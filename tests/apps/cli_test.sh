@@ -158,6 +158,29 @@ check "scale unknown controller exit code" test "$rc" = 2
 check "scale unknown controller suggestion" \
   grep -q 'controllers\[1\].controller: .*did you mean "centralized"' "$work/err"
 check "scale unknown controller writes nothing" test ! -e "$work/scale-bad-out.json"
+
+# suite: a tiny family flown, its table printed and its summary written; a bad spec writes nothing.
+cat > "$work/suite.json" <<'EOF'
+{"schema": "etdmpc.suite/1", "name": "mini",
+ "scenarios": [{"generate": {"agents": 3, "formation": ["line", "ring"], "topology": "line"}}],
+ "set": {"timing.duration_s": 3, "metrics": {"steady_after_s": 1},
+         "solver": {"backend": "pso", "particles": 6, "iterations": 3}},
+ "configurations": [{"label": "paper", "set": {"centroid_term": "paper"}}],
+ "controllers": ["distributed", "event"]}
+EOF
+"$etdmpc" suite "$work/suite.json" --out "$work/suite.jsonl" > "$work/suite.out" 2>/dev/null; rc=$?
+check "suite exit code" test "$rc" = 0
+check "suite cells" test "$(wc -l < "$work/suite.jsonl")" = 4
+check "suite table" grep -q '^| paper / event | 2 |' "$work/suite.out"
+check "suite summary" py "
+import json; s = json.load(open('$work/suite.summary.json'))
+assert s['schema'] == 'etdmpc.suite-summary/1' and s['cells'] == 4 and not s['missing_cells']"
+sed 's/"distributed", "event"/"distributed", "evnt"/' "$work/suite.json" > "$work/suite-bad.json"
+"$etdmpc" suite "$work/suite-bad.json" --out "$work/suite-bad.jsonl" >/dev/null 2>"$work/err"; rc=$?
+check "suite bad spec exit code" test "$rc" = 2
+check "suite bad spec names the field" \
+  grep -q 'suite-bad.json.controllers\[1\]: unknown controller "evnt"; did you mean "event"?' "$work/err"
+check "suite bad spec writes nothing" test ! -e "$work/suite-bad.jsonl"
 "$etdmpc" scale "$work/scale.json" --out "$work/scale-out.json" --threads 2 > "$work/stdout" \
   2>/dev/null; rc=$?
 check "scale exit code" test "$rc" = 0

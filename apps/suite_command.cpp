@@ -1,0 +1,99 @@
+// etdmpc suite SPEC: the formation suite (bench/suite.hpp): a family of formations flown under
+// each configuration and controller; resumable JSON Lines, shardable.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <unistd.h>
+
+#include "apps/cli_support.hpp"
+#include "bench/suite.hpp"
+#include "common/atomic_file.hpp"
+#include "common/input_error.hpp"
+
+namespace etdmpc::apps {
+namespace {
+
+struct SuiteCommandOptions {
+  std::string spec;
+  std::string out;
+  std::string shard = "0/1";
+  int threads = 1;
+  int stop_after = 0;
+};
+
+std::string summary_path(const std::string& jsonl) {
+  const std::string suffix = ".jsonl";
+  const bool has = jsonl.size() > suffix.size() &&
+                   jsonl.compare(jsonl.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return (has ? jsonl.substr(0, jsonl.size() - suffix.size()) : jsonl) + ".summary.json";
+}
+
+void suite(const SuiteCommandOptions& o) {
+  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
+  const bench::SuiteSpec spec = bench::read_suite_spec(o.spec);
+  bench::SuiteOptions options;
+  options.shard = bench::parse_shard(o.shard);
+  options.threads = o.threads;
+  options.stop_after = o.stop_after;
+  const std::string out =
+      o.out.empty() ? "results/suite-" + spec.name +
+                          (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
+                                                   : std::string()) +
+                          ".jsonl"
+                    : o.out;
+  const auto start = std::chrono::steady_clock::now();
+  const bool terminal = isatty(STDERR_FILENO);
+  options.progress = [&](int done, int total) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (terminal) {
+      std::fprintf(stderr, "\r  cells %d/%d, %.0f s", done, total, elapsed);
+      if (done == total) std::fprintf(stderr, "\n");
+    } else if (done == total || done % std::max(1, total / 20) == 0) {
+      std::fprintf(stderr, "  cells %d/%d, %.0f s\n", done, total, elapsed);  // every 5 %
+    }
+  };
+  std::cerr << "etdmpc suite " << spec.name << ": " << spec.scenarios.size() << " scenarios x "
+            << spec.configurations.size() << " configurations x " << spec.controllers.size()
+            << " controllers x " << spec.seeds.size() << " seeds = " << spec.cells.size()
+            << " cells (shard " << o.shard << "); appending to " << out << '\n';
+  const auto lines = bench::run_suite(spec, out, options);
+  if (options.shard.count > 1) {
+    std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out << '\n';
+    return;
+  }
+  const nlohmann::json summary = bench::suite_summary(spec, lines);
+  const std::string summary_file = summary_path(out);
+  write_file_atomically(summary_file, summary.dump(1) + "\n");
+  std::cout << bench::format_suite_summary(summary) << "\ncells: " << out
+            << "\nsummary: " << summary_file << '\n';
+}
+
+}  // namespace
+
+void add_suite_command(CLI::App& app) {
+  static SuiteCommandOptions options;
+  auto* cmd = app.add_subcommand(
+      "suite",
+      "The formation suite: scenario files and generated formations (N x formation x topology x "
+      "zones x seed) flown under each configuration and controller; settle time, steady errors, "
+      "solves, zone clearance on the plant, chattering; resumable JSON Lines, shardable "
+      "(docs/suite-format.md)");
+  cmd->add_option("SPEC", options.spec, "Suite spec, e.g. data/studies/formations.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", options.out,
+                  "Cells file, appended to and resumed (default results/suite-<name>[-shard<i>]"
+                  ".jsonl; the summary goes beside it as .summary.json)");
+  cmd->add_option("--shard", options.shard, "i/K: only the cells with index % K == i")
+      ->capture_default_str();
+  cmd->add_option("--threads", options.threads, "Cells flown at once (default 1)");
+  cmd->add_option("--stop-after", options.stop_after,
+                  "Stop after this many cells (0: all); rerun to continue");
+  cmd->callback([] { suite(options); });
+}
+
+}  // namespace etdmpc::apps

@@ -1,0 +1,518 @@
+#include "bench/suite.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bench/statistics.hpp"
+#include "bench/study_spec.hpp"
+#include "common/did_you_mean.hpp"
+#include "common/json_path.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/run_result.hpp"
+#include "problems/scenario_generator.hpp"
+
+namespace etdmpc::bench {
+namespace {
+
+using nlohmann::json;
+constexpr const char* kSpecSchema = "etdmpc.suite/1";
+constexpr const char* kLineSchema = "etdmpc.suite/1";
+constexpr const char* kSummarySchema = "etdmpc.suite-summary/1";
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// An axis of the generated family: one value or a non-empty list of distinct values.
+std::vector<json> axis(const json& value, const std::string& path) {
+  if (!value.is_array()) return {value};
+  if (value.empty()) throw InputError(path, "expected at least one value");
+  std::vector<json> out;
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    if (std::find(out.begin(), out.end(), value[k]) != out.end()) {
+      throw InputError(index_path(path, k), "repeated value " + value[k].dump());
+    }
+    out.push_back(value[k]);
+  }
+  return out;
+}
+
+std::string topology_label(std::string topology) {
+  std::replace(topology.begin(), topology.end(), ':', '-');
+  return topology;
+}
+
+/// The generated scenarios of one "generate" entry: every combination, formation outermost.
+void read_generated(const json& value, const std::string& path, std::vector<SuiteScenario>& out) {
+  JsonObjectReader r(value, path);
+  const auto agents = axis(r.value("agents"), join_path(path, "agents"));
+  const auto formations = axis(r.value("formation"), join_path(path, "formation"));
+  const auto topologies = axis(r.value("topology"), join_path(path, "topology"));
+  const auto zones = r.has("zones") ? axis(r.value("zones"), join_path(path, "zones"))
+                                    : std::vector<json>{json(0)};
+  const auto seeds =
+      r.has("seed") ? axis(r.value("seed"), join_path(path, "seed")) : std::vector<json>{json(1)};
+  const auto placements = r.has("zone_placement")
+                              ? axis(r.value("zone_placement"), join_path(path, "zone_placement"))
+                              : std::vector<json>{json("on-track")};
+  r.allow("zones");
+  r.allow("seed");
+  r.allow("zone_placement");
+  r.finish();
+  for (const json& formation : formations) {
+    for (const json& n : agents) {
+      for (const json& z : zones) {
+        for (const json& placement : placements) {
+          // Without zones, where they would be placed makes no difference: fly it once.
+          if (z == json(0) && placement != placements.front()) continue;
+          for (const json& topology : topologies) {
+            for (const json& seed : seeds) {
+              problems::GeneratorOptions o;
+              o.formation = expect_string(formation, join_path(path, "formation"));
+              o.agents = static_cast<int>(expect_integer(n, join_path(path, "agents")));
+              o.topology = expect_string(topology, join_path(path, "topology"));
+              o.zones = static_cast<int>(expect_integer(z, join_path(path, "zones")));
+              o.seed = expect_integer(seed, join_path(path, "seed"));
+              o.zone_placement = expect_string(placement, join_path(path, "zone_placement"));
+              const std::string where = o.zones == 0 ? "" : "-" + o.zone_placement;
+              SuiteScenario s;
+              try {
+                s.document = problems::generate_scenario(o);
+              } catch (const InputError& e) {
+                // The generator names its command-line flag ("--agents"); here it is a field.
+                const std::string field = e.path().rfind("--", 0) == 0 ? e.path().substr(2) : "";
+                throw InputError(join_path(path, field), e.reason());
+              }
+              s.label = o.formation + "-" + std::to_string(o.agents) + "-" +
+                        topology_label(o.topology) + "-z" + std::to_string(o.zones) + where + "-s" +
+                        std::to_string(o.seed);
+              s.family = o.formation + " N=" + std::to_string(o.agents) +
+                         " zones=" + std::to_string(o.zones) +
+                         (o.zones == 0 ? "" : " " + o.zone_placement);
+              s.description = {{"generated",
+                                {{"formation", o.formation},
+                                 {"agents", o.agents},
+                                 {"topology", o.topology},
+                                 {"zones", o.zones},
+                                 {"zone_placement", o.zone_placement},
+                                 {"seed", o.seed}}}};
+              out.push_back(std::move(s));
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void read_file_entry(const json& value, const std::string& path, const std::filesystem::path& base,
+                     std::vector<SuiteScenario>& out) {
+  JsonObjectReader r(value, path);
+  const std::string file = resolve_path(base, r.string("file"));
+  const std::string variant = r.string_or("variant", "");
+  SuiteScenario s;
+  s.family = r.string_or("family", "files");
+  r.finish();
+  const problems::Scenario scenario = problems::read_scenario_file(file);
+  const problems::Scenario flown =
+      variant.empty() ? scenario : problems::scenario_variant(scenario, variant);
+  s.document = problems::to_json(flown);
+  s.document.erase("variants");
+  s.label = std::filesystem::path(file).stem().string() + (variant.empty() ? "" : "/" + variant);
+  s.description = {{"file", file}, {"variant", variant}};
+  out.push_back(std::move(s));
+}
+
+std::vector<SuiteConfiguration> read_configurations(const json* value, const std::string& path) {
+  if (value == nullptr) return {{"as-given", json::object()}};
+  const json& array = expect_array(*value, path);
+  if (array.empty()) throw InputError(path, "expected at least one configuration");
+  std::vector<SuiteConfiguration> out;
+  std::set<std::string> labels;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string p = index_path(path, k);
+    JsonObjectReader r(array[k], p);
+    SuiteConfiguration c;
+    c.label = r.string("label");
+    if (c.label.empty() || !labels.insert(c.label).second) {
+      throw InputError(join_path(p, "label"), "expected a non-empty label used once");
+    }
+    if (const json* set = r.optional("set")) {
+      if (!set->is_object()) throw InputError(join_path(p, "set"), "expected {\"path\": value}");
+      c.set = *set;
+    }
+    r.finish();
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<std::string> read_controllers(const json* value, const std::string& path) {
+  if (value == nullptr) return {"event"};
+  const json& array = expect_array(*value, path);
+  if (array.empty()) throw InputError(path, "expected at least one controller");
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string name = expect_string(array[k], index_path(path, k));
+    mpc::controller_from_string(name, index_path(path, k));  // a known name
+    if (std::find(out.begin(), out.end(), name) != out.end()) {
+      throw InputError(index_path(path, k), "\"" + name + "\" is listed twice");
+    }
+    out.push_back(name);
+  }
+  return out;
+}
+
+/// The document a cell flies: the scenario with the configuration's overrides, the controller and
+/// the run seed.
+json cell_document(const SuiteSpec& spec, const SuiteCell& cell, const std::string& where) {
+  json document = spec.scenarios[static_cast<std::size_t>(cell.scenario)].document;
+  apply_overrides(document, spec.configurations[static_cast<std::size_t>(cell.configuration)].set,
+                  where);
+  document["controller"] = cell.controller;
+  document["seed"] = cell.seed;
+  return document;
+}
+
+json optional_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+
+double number_or_nan(const json& x) { return x.is_number() ? x.get<double>() : kNaN; }
+
+/// The median of values where NaN stands for "never" (larger than every number), or NaN when
+/// half or more never happened.
+double median_never_last(std::vector<double> values) {
+  for (double& v : values) {
+    if (std::isnan(v)) v = std::numeric_limits<double>::infinity();
+  }
+  const double m = median(values);
+  return std::isfinite(m) ? m : kNaN;
+}
+
+struct Group {
+  int runs = 0;
+  int settled = 0;  ///< settled by settle_by_s and within the thresholds in the steady window
+  int chattering = 0;
+  int zone_entries = 0;
+  std::int64_t failed_solves = 0;
+  std::int64_t escape_turns = 0;
+  double worst_chattering = 0.0;
+  double least_clearance = std::numeric_limits<double>::infinity();
+  std::vector<double> settle, centroid, pairwise, fraction;
+};
+
+void add_to(Group& g, const json& line) {
+  const json& r = line.at("result");
+  ++g.runs;
+  const double settle = number_or_nan(r.at("settle_time_s"));
+  const double c = number_or_nan(r.at("centroid_error_m").at("max_steady"));
+  const double p = number_or_nan(r.at("pairwise_error_m").at("max_steady"));
+  const bool within = c <= r.at("thresholds_m").at("centroid").get<double>() &&
+                      p <= r.at("thresholds_m").at("pairwise").get<double>();
+  g.settled += settle <= line.at("settle_by_s").get<double>() && within;
+  g.settle.push_back(settle);
+  g.centroid.push_back(c);
+  g.pairwise.push_back(p);
+  g.fraction.push_back(r.at("solve_fraction").get<double>());
+  const double chat = number_or_nan(r.at("chattering_index"));
+  if (!std::isnan(chat)) {
+    g.worst_chattering = std::max(g.worst_chattering, chat);
+    g.chattering += chat >= line.at("chattering_limit").get<double>();
+  }
+  if (r.at("least_zone_clearance_m").is_number()) {
+    const double clear = r.at("least_zone_clearance_m").get<double>();
+    g.least_clearance = std::min(g.least_clearance, clear);
+    g.zone_entries += clear < 0.0;
+  }
+  g.failed_solves += r.at("failed_solves").get<std::int64_t>();
+  g.escape_turns += r.at("escape_turns").get<std::int64_t>();
+}
+
+json group_json(const Group& g) {
+  return {{"runs", g.runs},
+          {"settled", g.settled},
+          {"settled_share", g.runs > 0 ? static_cast<double>(g.settled) / g.runs : 0.0},
+          {"median_settle_time_s", number_or_null(median_never_last(g.settle))},
+          {"median_centroid_error_m", number_or_null(median_never_last(g.centroid))},
+          {"median_pairwise_error_m", number_or_null(median_never_last(g.pairwise))},
+          {"median_solve_fraction", number_or_null(median(g.fraction))},
+          {"worst_chattering_index", g.worst_chattering},
+          {"chattering_runs", g.chattering},
+          {"zone_entries", g.zone_entries},
+          {"least_zone_clearance_m", number_or_null(g.least_clearance)},
+          {"failed_solves", g.failed_solves},
+          {"escape_turns", g.escape_turns}};
+}
+
+std::string fixed(const json& x, int digits) {
+  if (!x.is_number()) return "-";
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << x.get<double>();
+  return out.str();
+}
+
+}  // namespace
+
+SuiteSpec read_suite_spec(const std::string& file) {
+  const json document = read_json_file(file);
+  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  JsonObjectReader r(document, file);
+  const StudyHeader header = read_study_header(r, kSpecSchema);
+  SuiteSpec spec;
+  spec.file = file;
+  spec.name = header.name;
+  spec.description = header.description;
+  {
+    const std::string path = join_path(file, "scenarios");
+    const json& entries = expect_array(r.value("scenarios"), path);
+    if (entries.empty()) throw InputError(path, "expected at least one scenario entry");
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      const std::string p = index_path(path, k);
+      if (!entries[k].is_object())
+        throw InputError(p, "expected {\"file\": ...} or {\"generate\": ...}");
+      if (entries[k].contains("generate")) {
+        JsonObjectReader e(entries[k], p);
+        read_generated(e.value("generate"), join_path(p, "generate"), spec.scenarios);
+        e.finish();
+      } else {
+        read_file_entry(entries[k], p, base, spec.scenarios);
+      }
+    }
+  }
+  json common = json::object();
+  if (const json* set = r.optional("set")) {
+    if (!set->is_object()) throw InputError(join_path(file, "set"), "expected {\"path\": value}");
+    common = *set;
+    for (SuiteScenario& s : spec.scenarios) {
+      apply_overrides(s.document, common, join_path(file, "set"));
+    }
+  }
+  spec.configurations =
+      read_configurations(r.optional("configurations"), join_path(file, "configurations"));
+  spec.controllers = read_controllers(r.optional("controllers"), join_path(file, "controllers"));
+  spec.seeds = r.has("seeds") ? read_seeds(r.value("seeds"), join_path(file, "seeds"))
+                              : std::vector<std::uint64_t>{1};
+  r.allow("seeds");
+  spec.settle_by_s = r.number_or("settle_by_s", spec.settle_by_s);
+  if (!(spec.settle_by_s > 0.0)) {
+    throw InputError(join_path(file, "settle_by_s"), "expected a time > 0 s");
+  }
+  spec.chattering_limit = r.number_or("chattering_limit", spec.chattering_limit);
+  if (!(spec.chattering_limit > 0.0) || spec.chattering_limit > 1.0) {
+    throw InputError(join_path(file, "chattering_limit"), "expected a fraction in (0, 1]");
+  }
+  r.finish();
+
+  for (std::size_t s = 0; s < spec.scenarios.size(); ++s) {
+    for (std::size_t c = 0; c < spec.configurations.size(); ++c) {
+      for (const std::string& controller : spec.controllers) {
+        for (std::uint64_t seed : spec.seeds) {
+          spec.cells.push_back({static_cast<int>(spec.cells.size()), static_cast<int>(s),
+                                static_cast<int>(c), controller, seed});
+        }
+      }
+    }
+  }
+  // Everything must fly before anything does: each scenario under each configuration and
+  // controller is read and its loop options built (the seeds change nothing of that).
+  for (const SuiteCell& cell : spec.cells) {
+    if (cell.seed != spec.seeds.front()) continue;
+    const std::string where =
+        join_path(join_path(file, "configurations"),
+                  spec.configurations[static_cast<std::size_t>(cell.configuration)].label);
+    try {
+      const problems::Scenario scenario =
+          problems::scenario_from_json(cell_document(spec, cell, where + ".set"));
+      mpc::closed_loop_options(scenario);
+    } catch (const InputError& e) {
+      throw InputError(join_path(file, "scenarios"),
+                       spec.scenarios[static_cast<std::size_t>(cell.scenario)].label + " under " +
+                           spec.configurations[static_cast<std::size_t>(cell.configuration)].label +
+                           " (" + cell.controller + "): " + e.what());
+    }
+  }
+  // The digest covers what a cell's measurement depends on, not the name or the targets.
+  spec.canonical = json::object();
+  for (const char* key : {"scenarios", "set", "configurations", "controllers", "seeds"}) {
+    if (document.contains(key)) spec.canonical[key] = document.at(key);
+  }
+  spec.digest = spec_digest(spec.canonical);
+  return spec;
+}
+
+json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
+  const auto started = std::chrono::steady_clock::now();
+  const SuiteScenario& family = spec.scenarios[static_cast<std::size_t>(cell.scenario)];
+  const problems::Scenario scenario =
+      problems::scenario_from_json(cell_document(spec, cell, "configurations.set"));
+  const mpc::RunSummary s = mpc::fly(scenario, mpc::closed_loop_options(scenario)).summary;
+  const int agents = scenario.num_agents();
+  const int instants = scenario.timing.instants();
+  std::int64_t escapes = 0;
+  for (int e : s.avoidance_steps) escapes += e;
+  const json summary = s.to_json();
+  json result = {
+      {"settle_time_s", optional_json(s.settle_time_s)},
+      {"thresholds_m",
+       {{"centroid", scenario.metrics.centroid_threshold},
+        {"pairwise", scenario.metrics.pairwise_threshold}}},
+      {"steady_after_s", s.steady_after_s},
+      {"centroid_error_m", summary.at("centroid_error_m")},
+      {"pairwise_error_m", summary.at("pairwise_error_m")},
+      {"solves", s.total_solves()},
+      // The centralized controller solves one problem for all: every agent counts as solving.
+      {"solve_fraction", static_cast<double>(s.total_solves()) / (agents * instants)},
+      {"messages", s.messages},
+      {"least_zone_clearance_m", optional_json(s.least_zone_clearance())},
+      {"chattering_index", optional_json(s.chattering_index)},
+      {"failed_solves", s.failed_solves},
+      {"escape_turns", escapes},
+      {"solver_seconds", s.solver_seconds}};
+  return {
+      {"schema", kLineSchema},
+      {"spec", {{"digest", spec.digest}, {"name", spec.name}}},
+      {"cell", cell.index},
+      {"scenario", family.label},
+      {"family", family.family},
+      {"agents", agents},
+      {"instants", instants},
+      {"configuration", spec.configurations[static_cast<std::size_t>(cell.configuration)].label},
+      {"controller", cell.controller},
+      {"seed", cell.seed},
+      {"settle_by_s", spec.settle_by_s},
+      {"chattering_limit", spec.chattering_limit},
+      {"result", result},
+      {"wall_seconds",
+       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()}};
+}
+
+std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
+                            const SuiteOptions& options) {
+  const CellStore store(path, kLineSchema, spec.digest);
+  std::vector<json> lines = store.read(true);
+  std::set<int> done;
+  for (const json& l : lines) done.insert(cell_index(l));
+  std::vector<int> todo;
+  int in_shard = 0, finished = 0;
+  for (const SuiteCell& c : spec.cells) {
+    if (!options.shard.contains(c.index)) continue;
+    ++in_shard;
+    if (done.count(c.index) != 0) {
+      ++finished;
+    } else {
+      todo.push_back(c.index);
+    }
+  }
+  if (options.stop_after > 0 && static_cast<int>(todo.size()) > options.stop_after) {
+    todo.resize(static_cast<std::size_t>(options.stop_after));
+  }
+  measure_cells(
+      store, todo, options.threads,
+      [&](int cell) {
+        return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)]);
+      },
+      [&](int, const json& line) {
+        lines.push_back(line);
+        ++finished;
+        if (options.progress) options.progress(finished, in_shard);
+      });
+  return lines;
+}
+
+json suite_summary(const SuiteSpec& spec, const std::vector<json>& lines) {
+  std::map<std::string, std::map<std::string, Group>> by_family;  // family -> "config / controller"
+  std::map<std::string, Group> overall;
+  std::vector<std::string> family_order;
+  for (const SuiteScenario& s : spec.scenarios) {
+    if (std::find(family_order.begin(), family_order.end(), s.family) == family_order.end()) {
+      family_order.push_back(s.family);
+    }
+  }
+  std::set<int> present;
+  for (const json& line : lines) {
+    present.insert(cell_index(line));
+    const std::string key = line.at("configuration").get<std::string>() + " / " +
+                            line.at("controller").get<std::string>();
+    add_to(by_family[line.at("family").get<std::string>()][key], line);
+    add_to(overall[key], line);
+  }
+  std::vector<std::string> keys;
+  for (const SuiteConfiguration& c : spec.configurations) {
+    for (const std::string& controller : spec.controllers)
+      keys.push_back(c.label + " / " + controller);
+  }
+  json families = json::array();
+  for (const std::string& family : family_order) {
+    json rows = json::array();
+    for (const std::string& key : keys) {
+      const auto it = by_family[family].find(key);
+      if (it == by_family[family].end()) continue;
+      json row = group_json(it->second);
+      row["configuration"] = key;
+      rows.push_back(std::move(row));
+    }
+    families.push_back({{"family", family}, {"rows", rows}});
+  }
+  json totals = json::array();
+  for (const std::string& key : keys) {
+    const auto it = overall.find(key);
+    if (it == overall.end()) continue;
+    json row = group_json(it->second);
+    row["configuration"] = key;
+    totals.push_back(std::move(row));
+  }
+  json missing = json::array();
+  for (const SuiteCell& c : spec.cells) {
+    if (present.count(c.index) == 0) missing.push_back(c.index);
+  }
+  return {{"schema", kSummarySchema},
+          {"name", spec.name},
+          {"digest", spec.digest},
+          {"cells", spec.cells.size()},
+          {"settle_by_s", spec.settle_by_s},
+          {"chattering_limit", spec.chattering_limit},
+          {"overall", totals},
+          {"families", families},
+          {"missing_cells", missing}};
+}
+
+std::string format_suite_summary(const json& summary) {
+  std::ostringstream out;
+  const auto table = [&](const json& rows) {
+    out << "| configuration / controller | runs | settled | median settle s | steady centroid m "
+           "| steady pairwise m | solve fraction | worst chattering | zone entries | least "
+           "clearance m | failed | escape turns "
+           "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const json& r : rows) {
+      out << "| " << r.at("configuration").get<std::string>() << " | " << r.at("runs").get<int>()
+          << " | " << fixed(r.at("settled_share").get<double>() * 100.0, 0) << " % | "
+          << fixed(r.at("median_settle_time_s"), 1) << " | "
+          << fixed(r.at("median_centroid_error_m"), 1) << " | "
+          << fixed(r.at("median_pairwise_error_m"), 1) << " | "
+          << fixed(r.at("median_solve_fraction"), 2) << " | "
+          << fixed(r.at("worst_chattering_index"), 3) << " | " << r.at("zone_entries").get<int>()
+          << " | " << fixed(r.at("least_zone_clearance_m"), 0) << " | "
+          << r.at("failed_solves").get<std::int64_t>() << " | "
+          << r.at("escape_turns").get<std::int64_t>() << " |\n";
+    }
+  };
+  out << "Formation suite " << summary.at("name").get<std::string>()
+      << ": settled = settle time <= " << summary.at("settle_by_s").get<double>()
+      << " s and steady maxima within the scenario's thresholds; medians over runs (- : half or "
+         "more never settled); solve fraction: solves / (N x instants), 1 for time-triggered; "
+         "zone entries: runs with a UAV inside a zone on the plant\n\nAll scenarios:\n\n";
+  table(summary.at("overall"));
+  for (const json& f : summary.at("families")) {
+    out << "\n" << f.at("family").get<std::string>() << ":\n\n";
+    table(f.at("rows"));
+  }
+  if (!summary.at("missing_cells").empty()) {
+    out << "\nIncomplete: " << summary.at("missing_cells").size() << " cells missing\n";
+  }
+  return out.str();
+}
+
+}  // namespace etdmpc::bench

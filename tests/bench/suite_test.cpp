@@ -1,0 +1,143 @@
+// The formation suite (`etdmpc suite`): the family it enumerates, each cell's line against a
+// flight flown directly, resuming, and spec errors that name the field.
+#include "bench/suite.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "common/input_error.hpp"
+#include "common/json_path.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/run_result.hpp"
+
+namespace etdmpc::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class Suite : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("etdmpc-suite-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Two generated 3-UAV formations (line, ring) and Example 1, 4 s flights judged from 2 s, a
+  // cheap PSO, two configurations, both per-agent controllers.
+  static json tiny() {
+    return {{"name", "tiny"},
+            {"scenarios",
+             {{{"file", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
+               {"family", "paper"}},
+              {{"generate",
+                {{"agents", 3}, {"formation", {"line", "ring"}}, {"topology", "line"}}}}}},
+            {"set",
+             {{"timing.duration_s", 4},
+              {"metrics", {{"steady_after_s", 2}}},
+              {"solver", {{"backend", "pso"}, {"particles", 6}, {"iterations", 3}}}}},
+            {"configurations",
+             {{{"label", "paper"}}, {{"label", "slot"}, {"set", {{"centroid_term", "slot"}}}}}},
+            {"controllers", {"distributed", "event"}},
+            {"seeds", 1}};
+  }
+  std::string write(const json& spec, const std::string& name = "spec.json") {
+    const std::string file = (dir_ / name).string();
+    std::ofstream(file) << spec.dump();
+    return file;
+  }
+  std::string error_path(const json& spec) {
+    try {
+      read_suite_spec(write(spec));
+    } catch (const InputError& e) {
+      return e.path();
+    }
+    return "(no error)";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Suite, CellsAreEveryScenarioConfigurationControllerAndSeed) {
+  const SuiteSpec spec = read_suite_spec(write(tiny()));
+  ASSERT_EQ(spec.scenarios.size(), 3u);
+  EXPECT_EQ(spec.scenarios[0].label, "paper-example-1");
+  EXPECT_EQ(spec.scenarios[1].label, "line-3-line-z0-s1");
+  EXPECT_EQ(spec.scenarios[2].family, "ring N=3 zones=0");
+  EXPECT_EQ(spec.cells.size(), 3u * 2 * 2 * 1);
+  EXPECT_EQ(spec.cells[5].scenario, 1);
+  EXPECT_EQ(spec.cells[5].configuration, 0);
+  EXPECT_EQ(spec.cells[5].controller, "event");
+}
+
+TEST_F(Suite, ALineIsWhatTheRunSummaryOfTheSameFlightSays) {
+  const SuiteSpec spec = read_suite_spec(write(tiny()));
+  const SuiteCell& cell = spec.cells[11];  // scenario 2 (ring), slot, event
+  const json line = measure_suite_cell(spec, cell);
+  EXPECT_EQ(line.at("scenario"), "ring-3-line-z0-s1");
+  EXPECT_EQ(line.at("configuration"), "slot");
+  // The same flight, flown directly.
+  json document = spec.scenarios[2].document;
+  apply_override(document, "centroid_term=slot");
+  document["controller"] = "event";
+  const problems::Scenario scenario = problems::scenario_from_json(document);
+  const mpc::RunSummary s = mpc::fly(scenario, mpc::closed_loop_options(scenario)).summary;
+  const json& r = line.at("result");
+  EXPECT_EQ(r.at("centroid_error_m"), s.to_json().at("centroid_error_m"));
+  EXPECT_EQ(r.at("solves"), s.total_solves());
+  EXPECT_DOUBLE_EQ(r.at("solve_fraction").get<double>(),
+                   static_cast<double>(s.total_solves()) / (3 * 8));
+  EXPECT_EQ(r.at("settle_time_s").is_null(), !s.settle_time_s.has_value());
+}
+
+TEST_F(Suite, ResumesAndSummarisesByFamily) {
+  const SuiteSpec spec = read_suite_spec(write(tiny()));
+  const std::string out = (dir_ / "cells.jsonl").string();
+  SuiteOptions first;
+  first.stop_after = 5;
+  EXPECT_EQ(run_suite(spec, out, first).size(), 5u);
+  SuiteOptions rest;
+  rest.threads = 2;
+  const auto lines = run_suite(spec, out, rest);
+  EXPECT_EQ(lines.size(), spec.cells.size());
+  const json summary = suite_summary(spec, lines);
+  EXPECT_TRUE(summary.at("missing_cells").empty());
+  ASSERT_EQ(summary.at("families").size(), 3u);
+  for (const json& row : summary.at("overall")) {
+    EXPECT_EQ(row.at("runs"), 3);
+    if (row.at("configuration").get<std::string>().find("distributed") != std::string::npos) {
+      EXPECT_EQ(row.at("median_solve_fraction"), 1.0);  // time-triggered: every instant
+    }
+  }
+  // A third run has nothing left to do and changes nothing.
+  const auto again = run_suite(spec, out, {});
+  EXPECT_EQ(again.size(), lines.size());
+}
+
+TEST_F(Suite, SpecErrorsNameTheField) {
+  const std::string file = (dir_ / "spec.json").string();
+  json spec = tiny();
+  spec["controllers"] = {"distributd"};
+  EXPECT_EQ(error_path(spec), file + ".controllers[0]");
+  spec = tiny();
+  spec["configurations"] = json::array();
+  EXPECT_EQ(error_path(spec), file + ".configurations");
+  spec = tiny();
+  spec["scenarios"][1]["generate"]["formation"] = {"ring", "ring"};
+  EXPECT_EQ(error_path(spec), file + ".scenarios[1].generate.formation[1]");
+  spec = tiny();
+  spec["scenarios"][1]["generate"]["formation"] = "star";
+  EXPECT_EQ(error_path(spec), file + ".scenarios[1].generate.formation");
+  spec = tiny();
+  spec["configurations"][1]["set"] = {{"weights.alpah", 1}};  // the scenario refuses it
+  EXPECT_EQ(error_path(spec), file + ".scenarios");
+  spec = tiny();
+  spec["settle_by_s"] = 0;
+  EXPECT_EQ(error_path(spec), file + ".settle_by_s");
+}
+
+}  // namespace
+}  // namespace etdmpc::bench
