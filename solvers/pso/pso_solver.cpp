@@ -23,6 +23,11 @@ std::optional<SettingError> first_invalid(const PsoSettings& s) {
     return SettingError{"particles",
                         "expected a whole number >= 1, got " + std::to_string(s.particles)};
   }
+  if (!(s.max_velocity > 0.0) || s.max_velocity > 1e6) {
+    return SettingError{"max_velocity",
+                        "expected a fraction of the box's width > 0 (1 is (11)), got " +
+                            number_text(s.max_velocity)};
+  }
   if (s.iterations < 1) {
     return SettingError{"iterations",
                         "expected a whole number >= 1, got " + std::to_string(s.iterations)};
@@ -79,6 +84,20 @@ bool better(double fitness, double violation, double than_fitness, double than_v
 
 }  // namespace
 
+std::string to_string(BoundHandling handling) {
+  switch (handling) {
+    case BoundHandling::kReflect:
+      return "reflect";
+    case BoundHandling::kRandom:
+      return "random";
+    case BoundHandling::kDamped:
+      return "damped";
+    case BoundHandling::kStop:
+      break;
+  }
+  return "stop";
+}
+
 std::string PsoSettings::validation_error() const { return error_text(first_invalid(*this)); }
 
 PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string& path) {
@@ -92,6 +111,21 @@ PsoSettings PsoSettings::from_json(const nlohmann::json& spec, const std::string
   s.cognitive = reader.number_or("cognitive", s.cognitive);
   s.social = reader.number_or("social", s.social);
   s.equality_penalty = reader.number_or("equality_penalty", s.equality_penalty);
+  const std::string handling = reader.string_or("bound_handling", to_string(s.bound_handling));
+  const std::vector<std::string> handlings{"stop", "reflect", "random", "damped"};
+  bool known = false;
+  for (const BoundHandling h : {BoundHandling::kStop, BoundHandling::kReflect,
+                                BoundHandling::kRandom, BoundHandling::kDamped}) {
+    if (handling == to_string(h)) {
+      s.bound_handling = h;
+      known = true;
+    }
+  }
+  if (!known) {
+    throw InputError(join_path(path, "bound_handling"),
+                     unknown_name("bound handling", handling, handlings));
+  }
+  s.max_velocity = reader.number_or("max_velocity", s.max_velocity);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
   throw_if_invalid(first_invalid(s), path);
@@ -107,6 +141,8 @@ nlohmann::json PsoSettings::to_json() const {
           {"cognitive", cognitive},
           {"social", social},
           {"equality_penalty", equality_penalty},
+          {"bound_handling", to_string(bound_handling)},
+          {"max_velocity", max_velocity},
           {"budget", budget_to_json(budget)}};
 }
 
@@ -146,6 +182,7 @@ void PsoSolver::prepare(const Problem& problem) {
   s.lower_box.colwise() = problem.lower();
   s.upper_box.colwise() = problem.upper();
   s.span_box = s.upper_box - s.lower_box;
+  if (settings_.max_velocity != 1.0) s.span_box *= settings_.max_velocity;  // 1: (11) exactly
 }
 
 void PsoSolver::evaluate(const Problem& problem) {
@@ -184,6 +221,28 @@ void PsoSolver::evaluate(const Problem& problem) {
     // NaN ranks as the worst value; otherwise every comparison with it would be false and a
     // NaN could never be replaced as pbest, or could hide as gbest.
     s.fitness[k] = std::isnan(fitness) ? kInf : fitness;
+  }
+}
+
+void PsoSolver::leave_the_walls(Xoshiro256pp& rng) {
+  Swarm& s = swarm_;
+  const BoundHandling handling = settings_.bound_handling;
+  // Column by column, coordinate by coordinate: the random draws (random, damped) happen in a
+  // fixed order, so a seed gives the same swarm.
+  for (Eigen::Index k = 0; k < s.position.cols(); ++k) {
+    for (Eigen::Index i = 0; i < s.position.rows(); ++i) {
+      double& x = s.position(i, k);
+      double& v = s.velocity(i, k);
+      const double lo = s.lower_box(i, k), hi = s.upper_box(i, k);
+      if (x >= lo && x <= hi) continue;
+      if (handling == BoundHandling::kRandom) {
+        x = rng.uniform(lo, hi);
+        continue;
+      }
+      // Mirrored at the bound it crossed; a jump of more than the box's width ends on the bound.
+      x = x < lo ? std::min(2.0 * lo - x, hi) : std::max(2.0 * hi - x, lo);
+      v = handling == BoundHandling::kDamped ? -rng.uniform() * v : -v;
+    }
   }
 }
 
@@ -262,7 +321,8 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
         // -(x - gbest) so that gbest broadcasts over the columns without a temporary.
         v = w * v + c1 * s.r1.array() * (s.best_position.array() - x) -
             c2 * s.r2.array() * (x.colwise() - s.best_position.col(global).array());
-        // (11): |v_i| <= |lb_i - la_i|. With the absorbing wall below this limit rarely binds
+        // (11): |v_i| <= |lb_i - la_i| (times max_velocity; span_box holds the product). With the
+        // absorbing wall below this limit rarely binds
         // (a larger |v_i| would leave the box from anywhere and be zeroed); it differs only
         // when a particle on one wall jumps exactly onto the other. Kept because (11) says so.
         v = v.min(s.span_box.array()).max(-s.span_box.array());
@@ -274,8 +334,12 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
         // (11): la_i <= x_i <= lb_i. A particle that hits a wall stops there in that coordinate
         // (absorbing wall, our choice): keeping the velocity would push it into the wall again
         // on the next update.
-        v = (x < s.lower_box.array() || x > s.upper_box.array()).select(0.0, v);
-        x = x.max(s.lower_box.array()).min(s.upper_box.array());
+        if (settings_.bound_handling == BoundHandling::kStop) {
+          v = (x < s.lower_box.array() || x > s.upper_box.array()).select(0.0, v);
+          x = x.max(s.lower_box.array()).min(s.upper_box.array());
+        } else {
+          leave_the_walls(rng);
+        }
       }
 
       evaluate(guard_);

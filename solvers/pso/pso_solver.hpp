@@ -13,7 +13,9 @@
 //    replace the first particles' positions (clipped into the bounds; starts beyond M ignored);
 //  - iteration 1 evaluates the initial swarm, each later iteration moves then evaluates, so
 //    NIT iterations cost exactly M * NIT evaluations;
-//  - a position clipped by (11) also loses that velocity component (absorbing wall);
+//  - a position clipped by (11) also loses that velocity component (absorbing wall,
+//    bound_handling "stop", the default; "reflect", "random" and "damped" are the alternatives
+//    the PSO literature compares, see BoundHandling), and max_velocity scales the limit on |v|;
 //  - among particles that are all infeasible (fitness +inf), pbest/gbest prefer the smaller
 //    total inequality violation; with no feasible point at all the result is kInfeasible at the
 //    least-violating position seen;
@@ -41,6 +43,19 @@
 
 namespace etdmpc::solvers {
 
+class Xoshiro256pp;
+
+/// What a particle that leaves the box (11) does, from the PSO literature (Helwig, Branke and
+/// Mostaghim, IEEE TEVC 2013), per coordinate that left it:
+enum class BoundHandling {
+  kStop,     ///< put on the bound, that velocity component zeroed (the paper's (11); default)
+  kReflect,  ///< mirrored into the box at the bound, that velocity component reversed
+  kRandom,   ///< that coordinate re-drawn uniformly in [la, lb], the velocity kept
+  kDamped,   ///< mirrored as kReflect, the velocity component reversed and scaled by U(0, 1)
+};
+/// "stop" / "reflect" / "random" / "damped".
+std::string to_string(BoundHandling handling);
+
 struct PsoSettings {
   int particles = 40;       ///< swarm size M
   int iterations = 100;     ///< NIT; each iteration evaluates the whole swarm once
@@ -51,6 +66,10 @@ struct PsoSettings {
   double cognitive = 1.49618;     ///< c1
   double social = 1.49618;        ///< c2
   double equality_penalty = 1e3;  ///< zeta in (14), one weight for every equality constraint
+  BoundHandling bound_handling = BoundHandling::kStop;
+  /// |v_i| <= max_velocity * (lb_i - la_i): 1 is (11); smaller values clamp velocities as pagmo's
+  /// PSO does (its default 0.5).
+  double max_velocity = 1.0;
   /// Extra limits; NIT still applies. JSON "budget": {"evaluations": max_evaluations (0 or
   /// >= particles), "seconds": max_seconds, "target": target_cost, "iterations": max_iterations
   /// (caps NIT when > 0)}. Absent or 0 means no limit of that kind.
@@ -87,15 +106,18 @@ class PsoSolver final : public Solver {
     Eigen::VectorXd violation;      ///< sum of max(0, c_i(x)) (+inf if some c_i is NaN)
     Eigen::VectorXd best_fitness, best_cost, best_violation;  ///< the same at pbest(m)
     Eigen::MatrixXd r1, r2;                                   ///< the random factors of (12), n x M
-    Eigen::MatrixXd lower_box, upper_box, span_box;           ///< la, lb and lb - la of (11), n x M
-    Eigen::VectorXd inequality;                               ///< scratch c(x), num_inequalities()
-    Eigen::VectorXd equality;                                 ///< scratch d(x), num_equalities()
+    /// la, lb and the velocity limit max_velocity (lb - la) of (11), n x M.
+    Eigen::MatrixXd lower_box, upper_box, span_box;
+    Eigen::VectorXd inequality;  ///< scratch c(x), num_inequalities()
+    Eigen::VectorXd equality;    ///< scratch d(x), num_equalities()
   };
   /// Sizes the workspace (a no-op when the sizes did not change).
   void prepare(const Problem& problem);
   /// Evaluates the whole swarm at its current positions: fitness, violation, and zero velocity
   /// for inequality-violating particles.
   void evaluate(const Problem& problem);
+  /// Bound handling other than kStop, for every coordinate that left the box after a move.
+  void leave_the_walls(Xoshiro256pp& rng);
 
   PsoSettings settings_;
   Swarm swarm_;
@@ -103,7 +125,8 @@ class PsoSolver final : public Solver {
 };
 
 /// Registry factory: reads {"backend":"pso", "particles":..., "iterations":..., "inertia":...,
-/// "inertia_end":..., "cognitive":..., "social":..., "equality_penalty":...,
+/// "inertia_end":..., "cognitive":..., "social":..., "equality_penalty":..., "bound_handling":
+/// "stop" | "reflect" | "random" | "damped", "max_velocity":...,
 /// "budget":{"evaluations":..., "seconds":..., "target":..., "iterations":...}}. Unknown fields and
 /// bad values throw InputError naming the field's path, e.g. "solver.particles".
 std::unique_ptr<Solver> make_pso_solver(const nlohmann::json& spec, const std::string& path);

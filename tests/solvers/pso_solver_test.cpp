@@ -644,6 +644,59 @@ TEST(PsoSolver, SecondSolveAllocatesOnlyTheResult) {
 #endif
 }
 
+// ---- bound handling -------------------------------------------------------------------------
+
+TEST(PsoSolver, EveryBoundHandlingKeepsTheSwarmInTheBoxAndReproduces) {
+  // The bounded quadratic's optimum lies on the bounds, so particles hit them constantly.
+  const BoundedQuadratic problem;
+  for (const BoundHandling h : {BoundHandling::kStop, BoundHandling::kReflect,
+                                BoundHandling::kRandom, BoundHandling::kDamped}) {
+    SCOPED_TRACE(to_string(h));
+    PsoSettings s = swarm(20, 60);
+    s.bound_handling = h;
+    const RecordingProblem recording(problem);
+    const Result r = run(recording, s, 3);
+    ASSERT_TRUE(is_usable(r.status));
+    for (const Eigen::VectorXd& x : recording.points()) {
+      EXPECT_TRUE((x.array() >= problem.lower().array()).all());
+      EXPECT_TRUE((x.array() <= problem.upper().array()).all());
+    }
+    EXPECT_EQ(run(problem, s, 3).x, r.x);  // the same seed, the same swarm
+  }
+}
+
+TEST(PsoSolver, StopPutsParticlesOnTheBoundsTheOthersKeepThemInside) {
+  // The bounded quadratic's optimum lies on the bounds: particles cross them constantly. "stop"
+  // puts a crossing coordinate exactly on the bound; "reflect", "damped" and "random" put it
+  // strictly inside (a mirrored or re-drawn value lands on the bound with probability 0).
+  const BoundedQuadratic problem;
+  const auto on_a_bound = [&](BoundHandling h) {
+    PsoSettings s = swarm(20, 60);
+    s.bound_handling = h;
+    const RecordingProblem recording(problem);
+    run(recording, s, 4);
+    int count = 0;
+    for (const Eigen::VectorXd& x : recording.points()) {
+      count +=
+          ((x.array() == problem.lower().array()) || (x.array() == problem.upper().array())).any();
+    }
+    return count;
+  };
+  EXPECT_GT(on_a_bound(BoundHandling::kStop), 100);
+  EXPECT_EQ(on_a_bound(BoundHandling::kReflect), 0);
+  EXPECT_EQ(on_a_bound(BoundHandling::kDamped), 0);
+  EXPECT_EQ(on_a_bound(BoundHandling::kRandom), 0);
+}
+
+TEST(PsoSolver, MaxVelocityOneIsThePapersLimitExactly) {
+  const Rosenbrock problem;
+  PsoSettings a = swarm(20, 50), b = a;
+  b.max_velocity = 1.0;
+  EXPECT_EQ(run(problem, a, 9).x, run(problem, b, 9).x);
+  b.max_velocity = 0.2;
+  EXPECT_NE(run(problem, a, 9).x, run(problem, b, 9).x);
+}
+
 // ---- settings --------------------------------------------------------------------------------
 
 TEST(PsoSettingsTest, DefaultsAreThePaperChoicesAndValid) {
@@ -669,8 +722,12 @@ TEST(PsoSettingsTest, JsonRoundTripKeepsEverySetting) {
       {"cognitive", 1.2},
       {"social", 1.7},
       {"equality_penalty", 50.0},
+      {"bound_handling", "damped"},
+      {"max_velocity", 0.5},
       {"budget", {{"evaluations", 400}, {"seconds", 0.25}, {"target", -3.5}, {"iterations", 20}}}};
   const PsoSettings s = PsoSettings::from_json(spec, "solver");
+  EXPECT_EQ(s.bound_handling, BoundHandling::kDamped);
+  EXPECT_EQ(s.max_velocity, 0.5);
   EXPECT_EQ(s.particles, 12);
   EXPECT_EQ(s.iterations, 34);
   EXPECT_EQ(s.inertia, 0.9);
