@@ -208,5 +208,26 @@ expect_bad_input "scale --figure without python" "$work/scale-nopy.json" \
 check "scale names --python" grep -q '^error: --python: ' "$work/bad.err"
 check "scale no figure" test ! -e "$work/nopy.png"
 
+# --- plot_suite.py on a real, tiny formation suite: two 3-UAV formations, both controllers -------
+cat > "$work/suite.json" <<'EOF'
+{"schema": "etdmpc.suite/1", "name": "mini",
+ "scenarios": [{"generate": {"agents": 3, "formation": ["line", "ring"], "topology": "line"}}],
+ "set": {"timing.duration_s": 3, "metrics": {"steady_after_s": 1},
+         "solver": {"backend": "pso", "particles": 6, "iterations": 3}},
+ "configurations": [{"label": "paper", "set": {"centroid_term": "paper"}},
+                    {"label": "slot", "set": {"centroid_term": "slot"}}],
+ "controllers": ["distributed", "event"]}
+EOF
+"$etdmpc" suite "$work/suite.json" --out "$work/suite.jsonl" > /dev/null 2>&1
+check "suite summary written" test -s "$work/suite.summary.json"
+"$python" "$tools/plot_suite.py" "$work/suite.summary.json" --out "$work/suite-figs" \
+  > "$work/stdout"; rc=$?
+check "plot_suite exit code" test "$rc" = 0
+expect_pngs "plot_suite" "$work/stdout" "$work/suite-figs" mini_settled.png mini_savings.png \
+  mini_scatter.png
+expect_bad_input "plot_suite on a run record" "$work/bad-suite-figs" \
+  "$python" "$tools/plot_suite.py" "$work/run.json" --out "$work/bad-suite-figs"
+check "plot_suite names the schema" grep -q 'not an etdmpc.suite-summary/1 file' "$work/bad.err"
+
 echo "$passes checks passed, $failures failed"
 test "$failures" = 0
