@@ -82,7 +82,7 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
   for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
     const auto& s = info.known(i, me.neighbors[k]).estimate.state;
     ctx.neighbor_positions.emplace_back(s.px, s.py);
-    ctx.neighbor_offsets.push_back(me.offsets[k]);
+    ctx.neighbor_offsets.push_back(scenario.offset_at(me.offsets[k], ctx.t));  // p_ij^d at t
   }
   ctx.reference = scenario.reference.position(ctx.t);
   ctx.zones = scenario.zones;

@@ -105,7 +105,7 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
     for (const auto& [i, j] : edges) {
       const auto& zi = run.steps[i][c].state;
       const auto& zj = run.steps[j][c].state;
-      const Eigen::Vector2d desired = scenario.slots[i] - scenario.slots[j];  // p_ij^d
+      const Eigen::Vector2d desired = scenario.offset_at(scenario.slots[i] - scenario.slots[j], t);
       pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
     }
     f.t.push_back(t);

@@ -33,8 +33,11 @@ CentralFhocp::CentralFhocp(CentralFhocpData data)
                        rows_per_agent(data) * data.num_agents()),
       data_(std::move(data)) {
   if (data_.edges.size() != data_.edge_offsets.size() ||
-      data_.reference.size() != static_cast<std::size_t>(data_.num_nodes())) {
-    throw std::invalid_argument("CentralFhocpData: edges/offsets or reference size mismatch");
+      data_.reference.size() != static_cast<std::size_t>(data_.num_nodes()) ||
+      (!data_.offset_rotation.empty() &&
+       data_.offset_rotation.size() != static_cast<std::size_t>(data_.num_nodes()))) {
+    throw std::invalid_argument(
+        "CentralFhocpData: edges/offsets, reference or offset_rotation size mismatch");
   }
   for (const auto& [i, j] : data_.edges) {
     if (i < 0 || j < 0 || i >= data_.num_agents() || j >= data_.num_agents() || i == j) {
@@ -74,7 +77,7 @@ double CentralFhocp::cost(const ConstVectorRef& x) const {
     for (std::size_t e = 0; e < data_.edges.size(); ++e) {
       const auto [i, j] = data_.edges[e];
       running += data_.weights.alpha *
-                 (positions[i * nodes + node] - positions[j * nodes + node] - data_.edge_offsets[e])
+                 (positions[i * nodes + node] - positions[j * nodes + node] - data_.offset(e, node))
                      .squaredNorm();
     }
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
@@ -138,7 +141,7 @@ double CentralFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradie
     double running = 0.0;
     for (std::size_t e = 0; e < data_.edges.size(); ++e) {
       const auto [i, j] = data_.edges[e];
-      const Eigen::Vector2d r = position(i, node) - position(j, node) - data_.edge_offsets[e];
+      const Eigen::Vector2d r = position(i, node) - position(j, node) - data_.offset(e, node);
       running += data_.weights.alpha * r.squaredNorm();
       add(i, node, 2.0 * w * data_.weights.alpha * r);
       add(j, node, -2.0 * w * data_.weights.alpha * r);

@@ -31,12 +31,18 @@ struct CentralFhocpData {
   std::vector<std::pair<int, int>> edges;     ///< A: (i, j), i < j
   std::vector<Eigen::Vector2d> edge_offsets;  ///< p_ij^d per edge
   std::vector<Eigen::Vector2d> reference;     ///< [node]
+  /// [node]: (cos, sin) of the offsets' rotation (the path frame); empty: as given.
+  std::vector<Eigen::Vector2d> offset_rotation;
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;
 
   int num_agents() const { return static_cast<int>(states.size()); }
   int num_nodes() const { return intervals * substeps + 1; }
+  /// p_ij^d of edge e at the node.
+  Eigen::Vector2d offset(std::size_t e, int node) const {
+    return offset_rotation.empty() ? edge_offsets[e] : rotated(offset_rotation[node], edge_offsets[e]);
+  }
 };
 
 class CentralFhocp final : public solvers::Problem {

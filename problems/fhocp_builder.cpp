@@ -16,6 +16,16 @@ std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_
   return reference;
 }
 
+// [node]: the rotation of the offsets at each node, or nothing in the world frame.
+std::vector<Eigen::Vector2d> offset_rotation_nodes(const Scenario& scenario, double t_c) {
+  if (!scenario.offsets_turn()) return {};
+  const Timing& timing = scenario.timing;
+  const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
+  std::vector<Eigen::Vector2d> rotation(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n) rotation[n] = scenario.offset_rotation(t_c + n * timing.substep());
+  return rotation;
+}
+
 }  // namespace
 
 std::vector<AgentEstimate> initial_estimates(const Scenario& scenario) {
@@ -90,6 +100,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   if (d.centroid_term == CentroidTerm::kSlot) d.slot = scenario.slots[agent];
   d.previous_control = own.previous_control;
   d.reference = reference_nodes(scenario, t_c);
+  d.offset_rotation = offset_rotation_nodes(scenario, t_c);
   const int nodes = d.num_nodes();
   if (d.needs_own_track()) {
     if (own.held_track == nullptr || static_cast<int>(own.held_track->size()) != nodes) {
@@ -130,6 +141,7 @@ CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
   d.reference = reference_nodes(scenario, t_c);
+  d.offset_rotation = offset_rotation_nodes(scenario, t_c);
   for (const auto& [i, j] : scenario.edges()) {
     const AgentSpec& a = scenario.agents[i];
     for (std::size_t k = 0; k < a.neighbors.size(); ++k) {

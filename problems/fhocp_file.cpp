@@ -1,6 +1,7 @@
 #include "problems/fhocp_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "common/json_reader.hpp"
@@ -140,6 +141,7 @@ json to_json(const LocalFhocpData& d) {
   out["neighbors"] = neighbors;
   out["others_sum"] = track_json(d.others_sum);
   out["reference"] = track_json(d.reference);
+  if (!d.offset_rotation.empty()) out["offset_rotation"] = track_json(d.offset_rotation);
   out["zones"] = zones;
   out["zone_model"] = to_string(d.zone_model);
   out["zone_margin"] = d.zone_margin;
@@ -194,6 +196,16 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
   }
   d.others_sum = read_track(r.value("others_sum"), join_path(path, "others_sum"), nodes);
   d.reference = read_track(r.value("reference"), join_path(path, "reference"), nodes);
+  if (r.has("offset_rotation")) {
+    const std::string p = join_path(path, "offset_rotation");
+    d.offset_rotation = read_track(r.value("offset_rotation"), p, nodes);
+    for (std::size_t k = 0; k < nodes; ++k) {
+      if (std::abs(d.offset_rotation[k].norm() - 1.0) > 1e-9) {
+        throw InputError(index_path(p, k), "is not a unit vector [cos, sin] of a rotation");
+      }
+    }
+  }
+  r.allow("offset_rotation");
   const std::string zones_path = join_path(path, "zones");
   const json& zones = expect_array(r.value("zones"), zones_path);
   for (std::size_t k = 0; k < zones.size(); ++k) {

@@ -60,6 +60,9 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   for (const auto& track : data_.neighbor_positions) check_size(track.size(), nodes, "a track");
   check_size(data_.others_sum.size(), nodes, "others_sum");
   check_size(data_.reference.size(), nodes, "reference");
+  if (!data_.offset_rotation.empty()) {
+    check_size(data_.offset_rotation.size(), nodes, "offset_rotation");
+  }
   if (data_.needs_own_track()) check_size(data_.own_track.size(), nodes, "own_track");
   if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
     throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
@@ -95,15 +98,21 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   centroid_target_.resize(nodes);
   const Eigen::Vector2d p0(data_.state.px, data_.state.py);
   constant_cost_ = 0.0;
+  const bool turning = !data_.offset_rotation.empty();
+  // The offset or slot at node k: as given, or turned with the path (the same sums either way).
+  const auto at_node = [&](const Eigen::Vector2d& v, std::size_t k) -> Eigen::Vector2d {
+    return turning ? rotated(data_.offset_rotation[k], v) : v;
+  };
   for (std::size_t k = 0; k < nodes; ++k) {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     for (std::size_t j = 0; j < neighbors; ++j) {
-      mean += data_.neighbor_positions[j][k] + data_.neighbor_offsets[j];
+      mean += data_.neighbor_positions[j][k] + at_node(data_.neighbor_offsets[j], k);
     }
     if (neighbors > 0) mean /= n;
     double spread = 0.0;
     for (std::size_t j = 0; j < neighbors; ++j) {
-      spread += (data_.neighbor_positions[j][k] + data_.neighbor_offsets[j] - mean).squaredNorm();
+      spread += (data_.neighbor_positions[j][k] + at_node(data_.neighbor_offsets[j], k) - mean)
+                    .squaredNorm();
     }
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     switch (data_.centroid_term) {
@@ -111,7 +120,7 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
         g = big_n * data_.reference[k] - data_.others_sum[k];
         break;
       case CentroidTerm::kSlot:
-        g = data_.reference[k] + data_.slot;
+        g = data_.reference[k] + at_node(data_.slot, k);
         break;
       case CentroidTerm::kOwnShare: {
         // Move by the estimated centre error e^ (own held track included), not N times it.

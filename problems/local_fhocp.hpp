@@ -46,6 +46,9 @@ struct LocalFhocpData {
   std::vector<std::vector<Eigen::Vector2d>> neighbor_positions;  ///< [j][node]: p^_j
   std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
   std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d
+  /// [node]: (cos, sin) of the angle the offsets and the slot are turned by at the node (the
+  /// scenario's path frame); empty: as given (the world frame).
+  std::vector<Eigen::Vector2d> offset_rotation;
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, for ZoneModel::kClearanceConstraint

@@ -140,6 +140,14 @@ ZoneModel read_zone_model(JsonObjectReader& top) {
   fail("zone_model", unknown_name("zone model", name, {"paper-penalty", "clearance-constraint"}));
 }
 
+OffsetsFrame read_offsets_frame(JsonObjectReader& top) {
+  const std::string name = top.string_or("offsets_frame", "world");
+  for (OffsetsFrame f : {OffsetsFrame::kWorld, OffsetsFrame::kPath}) {
+    if (name == to_string(f)) return f;
+  }
+  fail("offsets_frame", unknown_name("offsets frame", name, {"world", "path"}));
+}
+
 CentroidTerm read_centroid_term(JsonObjectReader& top) {
   const std::string name = top.string_or("centroid_term", to_string(CentroidTerm::kPaper));
   for (CentroidTerm t : {CentroidTerm::kPaper, CentroidTerm::kSlot, CentroidTerm::kOwnShare}) {
@@ -480,8 +488,9 @@ Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
                          {"schema",    "name",    "description", "agents",      "desired_offsets",
                           "reference", "zones",   "zone_model",  "zone_margin", "centroid_term",
-                          "safety",    "weights", "limits",      "timing",      "metrics",
-                          "solver",    "seed",    "controller",  "trigger",     "variants"});
+                          "offsets_frame", "safety",    "weights", "limits",      "timing",
+                          "metrics",   "solver",    "seed",    "controller",  "trigger",
+                          "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }
@@ -496,6 +505,7 @@ Scenario scenario_from_json(const json& document) {
   s.zone_margin = top.number_or("zone_margin", 0.0);
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
   s.centroid_term = read_centroid_term(top);
+  s.offsets_frame = read_offsets_frame(top);
   // mu is required only where the penalty (28) is what keeps UAVs out of the zones.
   s.weights = read_weights(top.value("weights"),
                            !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
@@ -530,6 +540,16 @@ std::string to_string(CentroidTerm term) {
 }
 
 std::vector<std::string> centroid_term_names() { return {"paper", "slot", "own-share"}; }
+
+std::string to_string(OffsetsFrame frame) {
+  return frame == OffsetsFrame::kPath ? "path" : "world";
+}
+
+Eigen::Vector2d Scenario::offset_rotation(double t) const {
+  if (!offsets_turn()) return {1.0, 0.0};
+  const double angle = reference.heading(t) - reference.heading(0.0);
+  return {std::cos(angle), std::sin(angle)};
+}
 
 std::string to_string(ZoneModel model) {
   return model == ZoneModel::kClearanceConstraint ? "clearance-constraint" : "paper-penalty";
@@ -567,6 +587,7 @@ json to_json(const Scenario& s) {
   out["zone_margin"] = s.zone_margin;
   const FormationWeights& w = s.weights;
   out["centroid_term"] = to_string(s.centroid_term);
+  out["offsets_frame"] = to_string(s.offsets_frame);
   out["weights"] = {{"alpha", w.alpha},
                     {"beta", w.beta},
                     {"mu", w.mu},

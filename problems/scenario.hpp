@@ -80,6 +80,21 @@ std::string to_string(CentroidTerm term);
 /// The accepted names, in documentation order.
 std::vector<std::string> centroid_term_names();
 
+/// The frame the desired offsets p_ij^d (and so the slots) are given in.
+enum class OffsetsFrame {
+  kWorld,  ///< fixed axes: the formation keeps its orientation when the reference turns
+  /// the offsets as given hold at t = 0 and turn with the reference's heading: at t they are
+  /// rotated by heading(t) - heading(0), so the formation turns with its path
+  kPath,
+};
+/// "world" / "path".
+std::string to_string(OffsetsFrame frame);
+
+/// v rotated by the angle whose (cos, sin) is `rotation`.
+inline Eigen::Vector2d rotated(const Eigen::Vector2d& rotation, const Eigen::Vector2d& v) {
+  return {rotation.x() * v.x() - rotation.y() * v.y(), rotation.y() * v.x() + rotation.x() * v.y()};
+}
+
 struct Timing {
   double prediction_horizon = 4.0;  ///< Tp, s
   double update_period = 0.5;       ///< delta, s (controls are piecewise constant on it)
@@ -129,6 +144,7 @@ struct Scenario {
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
   CentroidTerm centroid_term = CentroidTerm::kPaper;
+  OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;
@@ -145,6 +161,15 @@ struct Scenario {
   int index_of(int id) const;
   /// Undirected edges (i, j), i < j, as indices: the set A of (16).
   std::vector<std::pair<int, int>> edges() const;
+  /// Whether the desired offsets turn with the reference (OffsetsFrame::kPath).
+  bool offsets_turn() const { return offsets_frame == OffsetsFrame::kPath; }
+  /// (cos, sin) of the angle the desired offsets are rotated by at t: heading(t) - heading(0)
+  /// in the path frame, 0 (exactly (1, 0)) in the world frame.
+  Eigen::Vector2d offset_rotation(double t) const;
+  /// p_ij^d at t: the offset as given, rotated by offset_rotation(t) in the path frame.
+  Eigen::Vector2d offset_at(const Eigen::Vector2d& offset, double t) const {
+    return offsets_turn() ? rotated(offset_rotation(t), offset) : offset;
+  }
 };
 
 /// Reads and validates a scenario (and each of its variants).
