@@ -21,6 +21,8 @@ struct GenerateArguments {
   std::string topology;
   std::string zones = "0";
   std::string zone_placement = "on-track";
+  std::string reference = "straight";
+  std::string offsets_frame = "world";
   std::string seed = "1";
   std::string spacing;
   std::string scatter;
@@ -46,6 +48,8 @@ void generate(const GenerateArguments& a) {
   o.topology = a.topology;
   o.zones = parse_number<int>(a.zones, "--zones", "a whole number >= 0");
   o.zone_placement = a.zone_placement;
+  o.reference = a.reference;
+  o.offsets_frame = a.offsets_frame;
   o.seed = parse_number<std::int64_t>(a.seed, "--seed", "a whole number >= 0");
   if (!a.spacing.empty()) o.spacing = parse_number<double>(a.spacing, "--spacing", "a number (m)");
   if (!a.scatter.empty()) o.scatter = parse_number<double>(a.scatter, "--scatter", "a number (m)");
@@ -74,10 +78,12 @@ void add_generate_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "generate",
       "Write a generated formation scenario: N UAVs in a formation on a topology, initial states "
-      "scattered around the slots, a reference line along +x, optional no-fly zones on some "
-      "UAVs' tracks (every choice: problems/scenario_generator.hpp)");
+      "scattered around the slots, a reference along +x (straight, or with a 60-degree turn), "
+      "optional no-fly zones on or beside the UAVs' tracks (every choice: "
+      "problems/scenario_generator.hpp)");
   cmd->add_option("--agents", arguments.agents, "Number of UAVs N (>= 2)")->required();
-  cmd->add_option("--formation", arguments.formation, "wedge | line | grid | ring")->required();
+  cmd->add_option("--formation", arguments.formation, "wedge | line | grid | ring | hexagon (the ring of 6)")
+      ->required();
   cmd->add_option("--topology", arguments.topology,
                   "line | ring | knn:K (each UAV linked to its K nearest slots) | complete")
       ->required();
@@ -87,6 +93,12 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--zone-placement", arguments.zone_placement,
                   "on-track (centred on a UAV's nominal track; the formation must split or detour) "
                   "| beside (beside its outermost track, edge 150-400 m out; default on-track)");
+  cmd->add_option("--reference", arguments.reference,
+                  "straight (along +x at 150 m/s; default) | turning (the same, then from 45 s a "
+                  "left turn of up to 60 degrees at a rate the formation's airspeed margin allows)");
+  cmd->add_option("--offsets-frame", arguments.offsets_frame,
+                  "world (the formation keeps its orientation; default) | path (the formation "
+                  "turns with the reference)");
   cmd->add_option("--seed", arguments.seed,
                   "Seed of the initial states and zones, and the scenario's run seed (default 1)");
   cmd->add_option("--spacing", arguments.spacing,

@@ -16,6 +16,8 @@
 
 #include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
+#include "problems/reference_trajectory.hpp"
+#include "problems/scenario.hpp"
 
 namespace etdmpc::problems {
 
@@ -53,7 +55,7 @@ class Uniform {
 };
 
 void check_formation(const std::string& formation) {
-  static const std::vector<std::string> kFormations{"wedge", "line", "grid", "ring"};
+  static const std::vector<std::string> kFormations{"wedge", "line", "grid", "ring", "hexagon"};
   if (std::find(kFormations.begin(), kFormations.end(), formation) == kFormations.end()) {
     throw InputError("--formation", unknown_name("formation", formation, kFormations));
   }
@@ -65,6 +67,17 @@ void check_options(const GeneratorOptions& o) {
     throw InputError("--agents", cat(o.agents, " is too many; expected at most ", d::kMaxAgents));
   }
   check_formation(o.formation);
+  if (o.formation == "hexagon" && o.agents != 6) {
+    throw InputError("--agents", cat(o.agents, " UAVs cannot fly a hexagon; expected --agents 6 "
+                                               "(or --formation ring for other N)"));
+  }
+  if (o.reference != "straight" && o.reference != "turning") {
+    throw InputError("--reference", unknown_name("reference", o.reference, {"straight", "turning"}));
+  }
+  if (o.offsets_frame != "world" && o.offsets_frame != "path") {
+    throw InputError("--offsets-frame",
+                     unknown_name("offsets frame", o.offsets_frame, {"world", "path"}));
+  }
   if (o.zones < 0) throw InputError("--zones", "expected a whole number >= 0");
   if (o.zone_placement != "on-track" && o.zone_placement != "beside") {
     throw InputError("--zone-placement",
@@ -239,6 +252,7 @@ std::vector<Eigen::Vector2d> place_zones(int count, const std::string& placement
                                          const std::vector<Eigen::Vector2d>& slots,
                                          const Eigen::Vector2d& start,
                                          const std::vector<InitialState>& states,
+                                         const ReferenceTrajectory* turning, bool path_frame,
                                          Uniform& uniform) {
   const double d_safe = d::kZoneRadius + d::kZoneSafeMargin;
   std::vector<Eigen::Vector2d> centres;
@@ -254,15 +268,48 @@ std::vector<Eigen::Vector2d> place_zones(int count, const std::string& placement
   for (long attempt = 0; attempt < attempts && static_cast<int>(centres.size()) < count;
        ++attempt) {
     double across = 0.0;
-    if (placement == "beside") {
-      const bool to_the_left = uniform.index(2) == 1;
-      const double out = d::kZoneRadius + uniform.in(d::kZoneBesideMin, d::kZoneBesideMax);
-      across = to_the_left ? left + out : right - out;
+    Eigen::Vector2d centre;
+    if (turning == nullptr) {
+      if (placement == "beside") {
+        const bool to_the_left = uniform.index(2) == 1;
+        const double out = d::kZoneRadius + uniform.in(d::kZoneBesideMin, d::kZoneBesideMax);
+        across = to_the_left ? left + out : right - out;
+      } else {
+        across = slots[uniform.index(static_cast<int>(slots.size()))].y();
+      }
+      centre = {start.x() + front + uniform.in(d::kZoneAheadMin, d::kZoneAheadMax),
+                start.y() + across};
     } else {
-      across = slots[uniform.index(static_cast<int>(slots.size()))].y();
+      // Along the path: the same draws in the same order, measured from the reference's point
+      // `ahead` metres of arc length on and across its left normal there.
+      const bool to_the_left = placement == "beside" && uniform.index(2) == 1;
+      const double out =
+          placement == "beside" ? d::kZoneRadius + uniform.in(d::kZoneBesideMin, d::kZoneBesideMax)
+                                : 0.0;
+      const int slot = placement == "beside" ? 0 : uniform.index(static_cast<int>(slots.size()));
+      const double ahead = front + uniform.in(d::kZoneAheadMin, d::kZoneAheadMax);
+      const double t = ahead / d::kReferenceSpeed;
+      const double heading = turning->heading(t);
+      const Eigen::Vector2d normal(-std::sin(heading), std::cos(heading));
+      // The slots as they lie across the path there: turned with it in the path frame, as
+      // given in the world frame.
+      const double turn = heading - turning->heading(0.0);
+      const auto across_of = [&](const Eigen::Vector2d& v) {
+        return (path_frame ? rotated({std::cos(turn), std::sin(turn)}, v) : v).dot(normal);
+      };
+      if (placement == "beside") {
+        double most_left = -std::numeric_limits<double>::infinity();
+        double most_right = std::numeric_limits<double>::infinity();
+        for (const Eigen::Vector2d& v : slots) {
+          most_left = std::max(most_left, across_of(v));
+          most_right = std::min(most_right, across_of(v));
+        }
+        across = to_the_left ? most_left + out : most_right - out;
+      } else {
+        across = across_of(slots[slot]);
+      }
+      centre = turning->position(t) + across * normal;
     }
-    const Eigen::Vector2d centre(start.x() + front + uniform.in(d::kZoneAheadMin, d::kZoneAheadMax),
-                                 start.y() + across);
     const bool overlaps = std::any_of(centres.begin(), centres.end(), [&](const auto& other) {
       return (other - centre).norm() < 2.0 * d_safe;
     });
@@ -284,11 +331,24 @@ std::vector<Eigen::Vector2d> place_zones(int count, const std::string& placement
 
 json vec_json(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
 
+// The turning reference's one turn (scenario_generator.hpp): slow enough that the slot farthest
+// from the centre needs at most half the airspeed margin in the path frame.
+Turn generated_turn(const std::vector<Eigen::Vector2d>& slots) {
+  double reach = 0.0;
+  for (const Eigen::Vector2d& slot : slots) reach = std::max(reach, slot.norm());
+  const double margin = std::min(d::kVMax - d::kReferenceSpeed, d::kReferenceSpeed - d::kVMin);
+  const double rate = std::min(d::kTurnRateMax, 0.5 * margin / reach);
+  const double duration = std::min(d::kTurnAngle / rate, d::kTurnDurationMax);
+  return {d::kTurnStartS, duration, rate};
+}
+
 std::string description(const GeneratorOptions& o, const Topology& t, std::size_t edges,
-                        int added) {
+                        int added, const Turn& turn) {
   std::string text = cat("Generated by `etdmpc generate --agents ", o.agents, " --formation ",
                          o.formation, " --topology ", o.topology, " --zones ", o.zones,
-                         o.zone_placement == "beside" ? " --zone-placement beside" : "", " --seed ",
+                         o.zone_placement == "beside" ? " --zone-placement beside" : "",
+                         o.reference == "turning" ? " --reference turning" : "",
+                         o.offsets_frame == "path" ? " --offsets-frame path" : "", " --seed ",
                          o.seed, " --spacing ", o.spacing, " --scatter ", o.scatter, "`. ");
   text += cat(o.agents, " UAVs in a ", o.formation, " formation, slots ", o.spacing,
               " m from their nearest neighbour, centred on the reference");
@@ -309,7 +369,13 @@ std::string description(const GeneratorOptions& o, const Topology& t, std::size_
               o.scatter, ") m per axis, heading U(-", d::kHeadingSpread, ", ", d::kHeadingSpread,
               ") rad about +x, airspeed U(", d::kAirspeedLow, ", ", d::kAirspeedHigh,
               ") m/s (std::mt19937_64, seed ", o.seed,
-              "). Reference line from (0, 0) m along +x at ", d::kReferenceSpeed, " m/s. ");
+              "). Reference line from (0, 0) m along +x at ", d::kReferenceSpeed, " m/s");
+  if (o.reference == "turning") {
+    text += cat(", turning left from t = ", turn.t, " s for ", turn.duration, " s at ", turn.rate,
+                " rad/s (", turn.rate * turn.duration * 180.0 / std::numbers::pi, " degrees)");
+  }
+  text += o.offsets_frame == "path" ? "; offsets in the path frame (the formation turns with it). "
+                                    : ". ";
   if (o.zones > 0) {
     text +=
         cat(o.zones, " no-fly zones (R = ", d::kZoneRadius,
@@ -357,7 +423,7 @@ std::vector<Eigen::Vector2d> formation_slots(const std::string& formation, int n
       const int column = row % 2 == 0 ? in_row : columns - 1 - in_row;
       slots.emplace_back(-row * s, column * s);
     }
-  } else {  // ring: consecutive chords of length s
+  } else {  // ring (and the hexagon, its N = 6): consecutive chords of length s
     const double radius = s / (2.0 * std::sin(std::numbers::pi / n));
     for (int k = 0; k < n; ++k) {
       const double phi = 2.0 * std::numbers::pi * k / n;
@@ -389,11 +455,22 @@ json generate_scenario(const GeneratorOptions& o) {
   const std::vector<Edge> edges = topology_edges(topology, slots, added);
   const Eigen::Vector2d start(0.0, 0.0), velocity(d::kReferenceSpeed, 0.0);
   const double heading = std::atan2(velocity.y(), velocity.x());
+  const bool turning = o.reference == "turning";
+  const Turn turn = turning ? generated_turn(slots) : Turn{};
+  const ReferenceTrajectory path =
+      ReferenceTrajectory::arcs(start, velocity, turning ? std::vector<Turn>{turn} : std::vector<Turn>{});
+  const bool path_frame = o.offsets_frame == "path";
   Uniform uniform(o.seed);
   const std::vector<InitialState> states =
       initial_states(slots, start, heading, o.scatter, uniform);
-  const std::vector<Eigen::Vector2d> centres =
-      place_zones(o.zones, o.zone_placement, slots, start, states, uniform);
+  const std::vector<Eigen::Vector2d> centres = place_zones(
+      o.zones, o.zone_placement, slots, start, states, turning ? &path : nullptr, path_frame,
+      uniform);
+  json reference = {{"type", "line"}, {"start", vec_json(start)}, {"velocity", vec_json(velocity)}};
+  if (turning) reference = path.to_json();
+  std::string name = cat("generated-", o.formation, "-", o.agents, "-", name_token(topology));
+  if (turning) name += "-turning";
+  if (path_frame) name += "-path";
 
   std::vector<std::vector<int>> neighbors(slots.size());
   json offsets = json::array();
@@ -424,12 +501,11 @@ json generate_scenario(const GeneratorOptions& o) {
   }
   json document = {
       {"schema", "etdmpc.scenario/1"},
-      {"name", cat("generated-", o.formation, "-", o.agents, "-", name_token(topology))},
-      {"description", description(o, topology, edges.size(), added)},
+      {"name", name},
+      {"description", description(o, topology, edges.size(), added, turn)},
       {"agents", std::move(agents)},
       {"desired_offsets", std::move(offsets)},
-      {"reference",
-       {{"type", "line"}, {"start", vec_json(start)}, {"velocity", vec_json(velocity)}}},
+      {"reference", std::move(reference)},
       {"zones", std::move(zones)},
       {"centroid_term", d::kCentroidTerm},
       {"weights", std::move(weights)},
@@ -450,6 +526,7 @@ json generate_scenario(const GeneratorOptions& o) {
       {"trigger",
        {{"policy", "event"}, {"conditions", conditions}, {"eps_p", d::kEpsP}, {"eps_o", d::kEpsO}}},
   };
+  if (path_frame) document["offsets_frame"] = "path";
   document["variants"] =
       json::array({{{"name", "time-triggered"},
                     {"description", "Distributed MPC solving Problem 2 every delta (Algorithm 1)."},

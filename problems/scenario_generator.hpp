@@ -21,6 +21,15 @@
 //   last row may be partial (filled from the side the previous row ended on).
 // - ring: on a circle whose chord between consecutive slots is `spacing`
 //   (radius spacing / (2 sin(pi/N))), slot 1 ahead of the centre, counter-clockwise.
+//   hexagon: the ring of N = 6 (any other N is refused).
+// - Reference. straight: the line from the origin along +x at 150 m/s. turning: the same, then
+//   from t = 45 s (after the formation has settled) a left turn of 60 degrees at a constant
+//   rate (an "arcs" reference): rate = min(0.035 rad/s, 0.5 min(v_max - v, v - v_min) / r),
+//   r the largest slot distance from the centre, so that a UAV keeping its slot in the path
+//   frame needs at most half the airspeed margin (its speed is about v (1 +- rate r / v)); the
+//   turn lasts 60 degrees / rate, at most 60 s (the angle is cut to 60 s x rate when the rate is
+//   lower). Offsets: in the world frame (default) or the path frame (--offsets-frame path: the
+//   formation turns with the path).
 // - Topology. line: the chain 1-2-...-N. ring: the chain and the edge N-1 (for N = 2 the two
 //   coincide: one edge). knn:K: each agent linked to its K nearest slots, then symmetrised;
 //   distances are compared in micrometres and ties go to the lower id, so rounding noise never
@@ -55,6 +64,10 @@
 // - Everything else is Example 1's (data/scenarios/paper-example-1.json), hard-coded below so
 //   the generator reads no file; with zones the trigger gets E1 first (as Example 3's), since
 //   otherwise an event-triggered UAV would not re-solve on entering a zone's safe distance.
+// - With a turning reference the zones are placed along the path: the point of the reference
+//   the same 5-12 km ahead of the front (arc length), plus the across distance along the
+//   path's left normal there (on-track: a UAV's slot projected on that normal; beside: past
+//   the outermost projection).
 //   Variants "time-triggered" (distributed, always) and "centralized", as in the examples.
 // Bad options throw InputError whose path is the command-line flag ("--agents", ...).
 #include <cstdint>
@@ -107,12 +120,16 @@ inline constexpr double kZoneAheadMin = 5000.0;   ///< m ahead of the leading sl
 inline constexpr double kZoneAheadMax = 12000.0;  ///< m ahead of the leading slot
 inline constexpr double kZoneBesideMin = 150.0;   ///< m from the outermost track to the edge
 inline constexpr double kZoneBesideMax = 400.0;   ///< m
+inline constexpr double kTurnStartS = 45.0;        ///< s, the turning reference's turn
+inline constexpr double kTurnAngle = 1.0471975511965976;  ///< rad, 60 degrees, left
+inline constexpr double kTurnRateMax = 0.035;      ///< rad/s (2 degrees/s)
+inline constexpr double kTurnDurationMax = 60.0;   ///< s
 inline constexpr int kMaxAgents = 100000;
 }  // namespace generator_defaults
 
 struct GeneratorOptions {
   int agents = 3;                   ///< N >= 2
-  std::string formation = "wedge";  ///< "wedge" | "line" | "grid" | "ring"
+  std::string formation = "wedge";  ///< "wedge" | "line" | "grid" | "ring" | "hexagon" (N = 6)
   std::string topology = "line";    ///< "line" | "ring" | "knn:K" (1 <= K <= N-1) | "complete"
   int zones = 0;                    ///< Z >= 0
   std::int64_t seed = 1;            ///< >= 0
@@ -122,12 +139,14 @@ struct GeneratorOptions {
   /// "beside": beside the formation's outermost track, its edge 150 to 400 m (uniform) out from
   /// it, on a uniformly drawn side (the formation can pass it in formation).
   std::string zone_placement = "on-track";
+  std::string reference = "straight";  ///< "straight" | "turning" (see above)
+  std::string offsets_frame = "world";  ///< "world" | "path": the scenario's offsets_frame
 };
 
 /// The scenario document, named "generated-<formation>-<N>-<topology>" (knn:K written knnK, so
 /// the name is safe in file names), its description listing every choice. Throws InputError
 /// naming the flag ("--agents", "--formation", "--topology", "--zones", "--seed", "--spacing",
-/// "--scatter") for a bad option, or "--zones" when the zones cannot all be placed.
+/// "--scatter", "--reference", "--offsets-frame") for a bad option, or "--zones" when the zones cannot all be placed.
 nlohmann::json generate_scenario(const GeneratorOptions& options);
 
 /// The formation's slots s_1..s_N (index 0 is id 1), centred on zero, as described above.

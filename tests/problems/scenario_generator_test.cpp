@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <queue>
 #include <set>
 #include <string>
@@ -258,6 +259,67 @@ TEST(GeneratorZones, DeepFormationsGetZonesAheadOfThem) {
   }
 }
 
+TEST(GeneratorScenario, HexagonIsTheRingOfSix) {
+  const json hexagon = pr::generate_scenario(options(6, "hexagon", "ring"));
+  const json ring = pr::generate_scenario(options(6, "ring", "ring"));
+  EXPECT_EQ(hexagon["desired_offsets"], ring["desired_offsets"]);
+  EXPECT_EQ(hexagon["agents"], ring["agents"]);
+  // The ring of 6 with chords of 1000 m is the regular hexagon of side 1000 m.
+  const pr::Scenario s = pr::scenario_from_json(hexagon);
+  for (const auto& slot : s.slots) EXPECT_NEAR(slot.norm(), 1000.0, 1e-9);
+}
+
+// The turning reference: straight along +x until 45 s, then a left turn at a constant rate no
+// faster than the slot farthest from the centre can follow in the path frame with half the
+// airspeed margin, ending after 60 degrees or 60 s; its zones lie along the path.
+TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
+  for (const std::string& formation : kFormations) {
+    for (int agents : {6, 30}) {
+      auto o = options(agents, formation, "knn:3", 2, 3);
+      o.reference = "turning";
+      o.offsets_frame = "path";
+      o.zone_placement = "beside";
+      const pr::Scenario s = pr::scenario_from_json(pr::generate_scenario(o));
+      SCOPED_TRACE(s.name);
+      EXPECT_EQ(s.offsets_frame, pr::OffsetsFrame::kPath);
+      ASSERT_EQ(s.reference.turns().size(), 1u);
+      const pr::Turn& turn = s.reference.turns()[0];
+      double reach = 0.0;
+      for (const auto& slot : s.slots) reach = std::max(reach, slot.norm());
+      EXPECT_EQ(turn.t, 45.0);
+      EXPECT_NEAR(turn.rate, std::min(0.035, 0.5 * 90.0 / reach), 1e-15);
+      EXPECT_NEAR(turn.rate * turn.duration, std::min(std::numbers::pi / 3, 60.0 * turn.rate),
+                  1e-12);
+      // A UAV holding the farthest slot turns on a radius 150 / rate +- reach: its speed stays
+      // inside [v_min, v_max] with half the margin to spare.
+      EXPECT_LE(150.0 + turn.rate * reach, 250.0 - 45.0 + 1e-9);
+      EXPECT_GE(150.0 - turn.rate * reach, 60.0 + 45.0 - 1e-9);
+      // Beside the path: every zone's edge is 150-400 m out from the outermost slot's track
+      // at the point of the path nearest to it (sampled finely).
+      for (const pr::NoFlyZone& zone : s.zones) {
+        double nearest = std::numeric_limits<double>::infinity();
+        double t_nearest = 0.0;
+        for (double t = 0.0; t < 200.0; t += 0.01) {
+          const double d = (s.reference.position(t) - zone.center).norm();
+          if (d < nearest) nearest = d, t_nearest = t;
+        }
+        double widest = 0.0;
+        for (const auto& slot : s.slots) {
+          const Eigen::Vector2d toward = (zone.center - s.reference.position(t_nearest)).normalized();
+          widest = std::max(widest, s.offset_at(slot, t_nearest).dot(toward));
+        }
+        const double gap = nearest - zone.radius - widest;
+        EXPECT_GE(gap, 150.0 - 80.0);  // the path's curvature: at most 800^2 / (2 * 4.3 km)
+        EXPECT_LE(gap, 400.0 + 1.0);
+      }
+    }
+  }
+  // Straight stays the line it always was.
+  const pr::Scenario straight = pr::scenario_from_json(pr::generate_scenario(options(6, "ring", "ring")));
+  EXPECT_TRUE(straight.reference.is_line());
+  EXPECT_EQ(straight.offsets_frame, pr::OffsetsFrame::kWorld);
+}
+
 // The InputError that generating with `o` raises (a test failure if none).
 InputError error_of(const pr::GeneratorOptions& o) {
   try {
@@ -275,7 +337,17 @@ TEST(GeneratorOptions, BadOptionsNameTheFlag) {
             "--agents: expected a whole number >= 2");
   EXPECT_EQ(error_of(options(5, "star", "line")).path(), "--formation");
   EXPECT_EQ(error_of(options(5, "rng", "line")).reason(),
-            "unknown formation \"rng\"; did you mean \"ring\"? (known: wedge, line, grid, ring)");
+            "unknown formation \"rng\"; did you mean \"ring\"? (known: wedge, line, grid, ring, "
+            "hexagon)");
+  EXPECT_EQ(error_of(options(7, "hexagon", "ring")).path(), "--agents");
+  {
+    auto bad = options(6, "ring", "ring");
+    bad.reference = "curvy";
+    EXPECT_EQ(error_of(bad).path(), "--reference");
+    bad = options(6, "ring", "ring");
+    bad.offsets_frame = "body";
+    EXPECT_EQ(error_of(bad).path(), "--offsets-frame");
+  }
   EXPECT_EQ(error_of(options(5, "line", "knn:0")).path(), "--topology");
   EXPECT_EQ(error_of(options(5, "line", "knn:5")).path(), "--topology");  // K > N - 1
   EXPECT_EQ(error_of(options(5, "line", "knn:2x")).path(), "--topology");
