@@ -46,66 +46,83 @@ std::string topology_label(std::string topology) {
   return topology;
 }
 
+/// Every combination of the axes' values, the first axis outermost.
+std::vector<std::vector<json>> combinations(const std::vector<std::vector<json>>& axes) {
+  std::vector<std::vector<json>> out{{}};
+  for (const std::vector<json>& values : axes) {
+    std::vector<std::vector<json>> longer;
+    for (const std::vector<json>& prefix : out) {
+      for (const json& value : values) {
+        longer.push_back(prefix);
+        longer.back().push_back(value);
+      }
+    }
+    out = std::move(longer);
+  }
+  return out;
+}
+
 /// The generated scenarios of one "generate" entry: every combination, formation outermost.
 void read_generated(const json& value, const std::string& path, std::vector<SuiteScenario>& out) {
   JsonObjectReader r(value, path);
-  const auto agents = axis(r.value("agents"), join_path(path, "agents"));
-  const auto formations = axis(r.value("formation"), join_path(path, "formation"));
-  const auto topologies = axis(r.value("topology"), join_path(path, "topology"));
-  const auto zones = r.has("zones") ? axis(r.value("zones"), join_path(path, "zones"))
-                                    : std::vector<json>{json(0)};
-  const auto seeds =
-      r.has("seed") ? axis(r.value("seed"), join_path(path, "seed")) : std::vector<json>{json(1)};
-  const auto placements = r.has("zone_placement")
-                              ? axis(r.value("zone_placement"), join_path(path, "zone_placement"))
-                              : std::vector<json>{json("on-track")};
-  r.allow("zones");
-  r.allow("seed");
-  r.allow("zone_placement");
-  r.finish();
-  for (const json& formation : formations) {
-    for (const json& n : agents) {
-      for (const json& z : zones) {
-        for (const json& placement : placements) {
-          // Without zones, where they would be placed makes no difference: fly it once.
-          if (z == json(0) && placement != placements.front()) continue;
-          for (const json& topology : topologies) {
-            for (const json& seed : seeds) {
-              problems::GeneratorOptions o;
-              o.formation = expect_string(formation, join_path(path, "formation"));
-              o.agents = static_cast<int>(expect_integer(n, join_path(path, "agents")));
-              o.topology = expect_string(topology, join_path(path, "topology"));
-              o.zones = static_cast<int>(expect_integer(z, join_path(path, "zones")));
-              o.seed = expect_integer(seed, join_path(path, "seed"));
-              o.zone_placement = expect_string(placement, join_path(path, "zone_placement"));
-              const std::string where = o.zones == 0 ? "" : "-" + o.zone_placement;
-              SuiteScenario s;
-              try {
-                s.document = problems::generate_scenario(o);
-              } catch (const InputError& e) {
-                // The generator names its command-line flag ("--agents"); here it is a field.
-                const std::string field = e.path().rfind("--", 0) == 0 ? e.path().substr(2) : "";
-                throw InputError(join_path(path, field), e.reason());
-              }
-              s.label = o.formation + "-" + std::to_string(o.agents) + "-" +
-                        topology_label(o.topology) + "-z" + std::to_string(o.zones) + where + "-s" +
-                        std::to_string(o.seed);
-              s.family = o.formation + " N=" + std::to_string(o.agents) +
-                         " zones=" + std::to_string(o.zones) +
-                         (o.zones == 0 ? "" : " " + o.zone_placement);
-              s.description = {{"generated",
-                                {{"formation", o.formation},
-                                 {"agents", o.agents},
-                                 {"topology", o.topology},
-                                 {"zones", o.zones},
-                                 {"zone_placement", o.zone_placement},
-                                 {"seed", o.seed}}}};
-              out.push_back(std::move(s));
-            }
-          }
-        }
-      }
+  // The axes in loop order, each with its default when absent.
+  const std::vector<std::pair<const char*, json>> fields = {
+      {"formation", json()},       {"agents", json()},          {"zones", json(0)},
+      {"zone_placement", "on-track"}, {"reference", "straight"}, {"offsets_frame", "world"},
+      {"topology", json()},        {"seed", json(1)}};
+  std::vector<std::vector<json>> axes;
+  for (const auto& [field, fallback] : fields) {
+    if (fallback.is_null() || r.has(field)) {
+      axes.push_back(axis(r.value(field), join_path(path, field)));
+    } else {
+      axes.push_back({fallback});
     }
+    r.allow(field);
+  }
+  r.finish();
+  const auto at = [&](const char* field) { return join_path(path, field); };
+  for (const std::vector<json>& c : combinations(axes)) {
+    // Without zones, where they would be placed makes no difference, nor does the frame of the
+    // offsets on a straight reference: fly each such scenario once.
+    if (c[2] == json(0) && c[3] != axes[3].front()) continue;
+    if (c[4] == json("straight") && c[5] != axes[5].front()) continue;
+    problems::GeneratorOptions o;
+    o.formation = expect_string(c[0], at("formation"));
+    o.agents = static_cast<int>(expect_integer(c[1], at("agents")));
+    o.zones = static_cast<int>(expect_integer(c[2], at("zones")));
+    o.zone_placement = expect_string(c[3], at("zone_placement"));
+    o.reference = expect_string(c[4], at("reference"));
+    o.offsets_frame = expect_string(c[5], at("offsets_frame"));
+    o.topology = expect_string(c[6], at("topology"));
+    o.seed = expect_integer(c[7], at("seed"));
+    SuiteScenario s;
+    try {
+      s.document = problems::generate_scenario(o);
+    } catch (const InputError& e) {
+      // The generator names its command-line flag ("--offsets-frame"); here it is a field.
+      std::string field = e.path().rfind("--", 0) == 0 ? e.path().substr(2) : "";
+      std::replace(field.begin(), field.end(), '-', '_');
+      throw InputError(join_path(path, field), e.reason());
+    }
+    const bool turning = o.reference == "turning";
+    const std::string where = o.zones == 0 ? "" : "-" + o.zone_placement;
+    const std::string shape =
+        std::string(turning ? "-turning" : "") + (o.offsets_frame == "path" ? "-path" : "");
+    s.label = o.formation + "-" + std::to_string(o.agents) + "-" + topology_label(o.topology) +
+              "-z" + std::to_string(o.zones) + where + shape + "-s" + std::to_string(o.seed);
+    s.family = o.formation + " N=" + std::to_string(o.agents) +
+               " zones=" + std::to_string(o.zones) + (o.zones == 0 ? "" : " " + o.zone_placement) +
+               (turning ? " turning" : "") + (o.offsets_frame == "path" ? " path" : "");
+    s.description = {{"generated",
+                      {{"formation", o.formation},
+                       {"agents", o.agents},
+                       {"topology", o.topology},
+                       {"zones", o.zones},
+                       {"zone_placement", o.zone_placement},
+                       {"reference", o.reference},
+                       {"offsets_frame", o.offsets_frame},
+                       {"seed", o.seed}}}};
+    out.push_back(std::move(s));
   }
 }
 

@@ -73,6 +73,34 @@ TEST_F(Suite, CellsAreEveryScenarioConfigurationControllerAndSeed) {
   EXPECT_EQ(spec.cells[5].controller, "event");
 }
 
+TEST_F(Suite, ReferenceAndFrameAxesSkipTheScenariosThatWouldRepeat) {
+  json spec = tiny();
+  const json axes = {{"agents", 6},
+                     {"formation", "hexagon"},
+                     {"topology", "ring"},
+                     {"zones", {0, 2}},
+                     {"zone_placement", {"beside", "on-track"}},
+                     {"reference", {"straight", "turning"}},
+                     {"offsets_frame", {"world", "path"}}};
+  spec["scenarios"] = json::array({json{{"generate", axes}}});
+  const SuiteSpec s = read_suite_spec(write(spec));
+  // zones 0: one placement; zones 2: two. Straight: one frame; turning: two. (1 + 2) x 3 = 9.
+  std::vector<std::string> labels;
+  for (const auto& scenario : s.scenarios) labels.push_back(scenario.label);
+  EXPECT_EQ(labels, (std::vector<std::string>{
+                        "hexagon-6-ring-z0-s1", "hexagon-6-ring-z0-turning-s1",
+                        "hexagon-6-ring-z0-turning-path-s1", "hexagon-6-ring-z2-beside-s1",
+                        "hexagon-6-ring-z2-beside-turning-s1",
+                        "hexagon-6-ring-z2-beside-turning-path-s1", "hexagon-6-ring-z2-on-track-s1",
+                        "hexagon-6-ring-z2-on-track-turning-s1",
+                        "hexagon-6-ring-z2-on-track-turning-path-s1"}));
+  EXPECT_EQ(s.scenarios[5].family, "hexagon N=6 zones=2 beside turning path");
+  EXPECT_EQ(s.scenarios[5].document.at("offsets_frame"), "path");
+  EXPECT_EQ(s.scenarios[5].document.at("reference").at("type"), "arcs");
+  spec["scenarios"][0]["generate"]["offsets_frame"] = "body";
+  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".scenarios[0].generate.offsets_frame");
+}
+
 TEST_F(Suite, ALineIsWhatTheRunSummaryOfTheSameFlightSays) {
   const SuiteSpec spec = read_suite_spec(write(tiny()));
   const SuiteCell& cell = spec.cells[11];  // scenario 2 (ring), slot, event
