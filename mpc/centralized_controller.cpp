@@ -3,11 +3,17 @@
 #include "problems/central_fhocp.hpp"
 #include "problems/fhocp_builder.hpp"
 #include "solvers/random.hpp"
+#include "solvers/registry.hpp"
 
 namespace etdmpc::mpc {
 
-CentralizedController::CentralizedController(const SolverFactory& make_solver, std::uint64_t seed)
-    : solver_(make_solver()), seed_(seed) {}
+CentralizedController::CentralizedController(const SolverFactory& make_solver, std::uint64_t seed,
+                                             double budget_scale)
+    : solver_(make_solver()), seed_(seed) {
+  if (budget_scale != 1.0) {
+    solver_ = solvers::make_solver(solver_->settings_with_budget_scaled(budget_scale), "solver");
+  }
+}
 
 void CentralizedController::decide(FlightState& flight, std::vector<StepRecord>& out) {
   const problems::Scenario& scenario = flight.scenario;

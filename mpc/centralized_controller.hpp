@@ -13,7 +13,10 @@ namespace etdmpc::mpc {
 
 class CentralizedController final : public Controller {
  public:
-  CentralizedController(const SolverFactory& make_solver, std::uint64_t seed);
+  /// With budget_scale > 1 the solver gets that many times the budget of make_solver()'s
+  /// (Solver::settings_with_budget_scaled): N for the scenario's "centralized_budget": "scaled".
+  CentralizedController(const SolverFactory& make_solver, std::uint64_t seed,
+                        double budget_scale = 1.0);
 
   void prepare(FlightState&) override {}
   void decide(FlightState& flight, std::vector<StepRecord>& out) override;

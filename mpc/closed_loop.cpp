@@ -86,7 +86,11 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
   switch (options_.controller) {
     case ControllerKind::kCentralized:
       pool_ = std::make_unique<ThreadPool>(1);  // one Problem 1 per instant
-      controller_ = std::make_unique<CentralizedController>(options_.make_solver, options_.seed);
+      // Problem 1 has N times one local problem's variables: N times its budget, unless the
+      // scenario says "centralized_budget": "same".
+      controller_ = std::make_unique<CentralizedController>(
+          options_.make_solver, options_.seed,
+          scenario_.scale_centralized_budget ? static_cast<double>(n) : 1.0);
       break;
     case ControllerKind::kDistributed:
     case ControllerKind::kEvent: {

@@ -488,7 +488,7 @@ Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
                          {"schema",    "name",    "description", "agents",      "desired_offsets",
                           "reference", "zones",   "zone_model",  "zone_margin", "centroid_term",
-                          "offsets_frame", "safety",    "weights", "limits",      "timing",
+                          "offsets_frame", "centralized_budget", "safety",    "weights", "limits",      "timing",
                           "metrics",   "solver",    "seed",    "controller",  "trigger",
                           "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
@@ -506,6 +506,12 @@ Scenario scenario_from_json(const json& document) {
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
   s.centroid_term = read_centroid_term(top);
   s.offsets_frame = read_offsets_frame(top);
+  if (const std::string budget = top.string_or("centralized_budget", "scaled");
+      budget == "same" || budget == "scaled") {
+    s.scale_centralized_budget = budget == "scaled";
+  } else {
+    fail("centralized_budget", unknown_name("centralized budget", budget, {"scaled", "same"}));
+  }
   // mu is required only where the penalty (28) is what keeps UAVs out of the zones.
   s.weights = read_weights(top.value("weights"),
                            !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
@@ -588,6 +594,7 @@ json to_json(const Scenario& s) {
   const FormationWeights& w = s.weights;
   out["centroid_term"] = to_string(s.centroid_term);
   out["offsets_frame"] = to_string(s.offsets_frame);
+  out["centralized_budget"] = s.scale_centralized_budget ? "scaled" : "same";
   out["weights"] = {{"alpha", w.alpha},
                     {"beta", w.beta},
                     {"mu", w.mu},

@@ -145,6 +145,10 @@ struct Scenario {
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
+  /// The centralized baseline's solver budget: N times the spec's (its Problem 1 has N times
+  /// the variables of one local problem; "centralized_budget": "scaled", the default) or the
+  /// spec's as given ("same").
+  bool scale_centralized_budget = true;
   FormationWeights weights;
   UnicycleLimits limits;
   Timing timing;

@@ -1,6 +1,8 @@
 #include "solvers/solver.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <utility>
 
 namespace etdmpc::solvers {
@@ -15,6 +17,25 @@ constexpr std::array<std::pair<Status, const char*>, 7> kStatusNames{{
     {Status::kFailed, "failed"},
 }};
 }  // namespace
+
+nlohmann::json Solver::settings_with_budget_scaled(double factor) const {
+  nlohmann::json spec = settings();
+  if (!spec.contains("budget") || !spec["budget"].is_object()) return spec;
+  nlohmann::json& budget = spec["budget"];
+  for (const char* count : {"evaluations", "iterations"}) {
+    if (budget.contains(count) && budget[count].is_number_integer() && budget[count] > 0) {
+      budget[count] = scaled_count(budget[count].get<std::int64_t>(), factor);
+    }
+  }
+  if (budget.contains("seconds") && budget["seconds"].is_number() && budget["seconds"] > 0) {
+    budget["seconds"] = budget["seconds"].get<double>() * std::max(factor, 1.0);
+  }
+  return spec;
+}
+
+std::int64_t scaled_count(std::int64_t count, double factor) {
+  return std::max(count, static_cast<std::int64_t>(std::llround(static_cast<double>(count) * factor)));
+}
 
 std::string to_string(Status status) {
   for (const auto& [s, name] : kStatusNames) {

@@ -91,6 +91,14 @@ class Solver {
   virtual std::string name() const = 0;
   /// The fully resolved settings (every default filled in), for records.
   virtual nlohmann::json settings() const = 0;
+  /// settings() with the evaluation budget multiplied by `factor` (>= 1), as a spec for
+  /// make_solver: what a problem `factor` times larger gets (the centralized baseline). This
+  /// default scales the shared budget's evaluation, iteration and time limits that are set;
+  /// backends whose budget is their own (PSO's iterations, pagmo's generations) scale that too.
+  virtual nlohmann::json settings_with_budget_scaled(double factor) const;
 };
+
+/// `count` * factor rounded, at least `count` (a budget never shrinks): for budget scaling.
+std::int64_t scaled_count(std::int64_t count, double factor);
 
 }  // namespace etdmpc::solvers

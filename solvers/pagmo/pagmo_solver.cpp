@@ -664,6 +664,12 @@ PagmoSettings PagmoSettings::from_json(const nlohmann::json& spec, const std::st
   return s;
 }
 
+nlohmann::json PagmoSolver::settings_with_budget_scaled(double factor) const {
+  nlohmann::json spec = Solver::settings_with_budget_scaled(factor);
+  spec["generations"] = scaled_count(settings_.generations, factor);
+  return spec;
+}
+
 nlohmann::json PagmoSettings::to_json() const {
   nlohmann::json j{{"backend", "pagmo"},
                    {"algorithm", algorithm},

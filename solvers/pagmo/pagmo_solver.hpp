@@ -209,6 +209,8 @@ class PagmoSolver final : public Solver {
   Result solve(const Problem& problem, const SolveRequest& request) override;
   std::string name() const override { return "pagmo"; }
   nlohmann::json settings() const override { return settings_.to_json(); }
+  /// Scales the generations, and the budget's limits as every backend does.
+  nlohmann::json settings_with_budget_scaled(double factor) const override;
   const PagmoSettings& pagmo_settings() const { return settings_; }
 
  private:

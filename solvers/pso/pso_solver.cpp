@@ -146,6 +146,12 @@ nlohmann::json PsoSettings::to_json() const {
           {"budget", budget_to_json(budget)}};
 }
 
+nlohmann::json PsoSolver::settings_with_budget_scaled(double factor) const {
+  nlohmann::json spec = Solver::settings_with_budget_scaled(factor);
+  spec["iterations"] = scaled_count(settings_.iterations, factor);
+  return spec;
+}
+
 PsoSolver::PsoSolver(PsoSettings settings)
     : settings_(std::move(settings)),
       // PSO keeps its own best (gbest) and tests the target on its own merit (J').

@@ -91,6 +91,8 @@ class PsoSolver final : public Solver {
   Result solve(const Problem& problem, const SolveRequest& request) override;
   std::string name() const override { return "pso"; }
   nlohmann::json settings() const override { return settings_.to_json(); }
+  /// Scales NIT (so M * NIT evaluations), and the budget's limits as every backend does.
+  nlohmann::json settings_with_budget_scaled(double factor) const override;
   const PsoSettings& pso_settings() const { return settings_; }
 
  private:

@@ -238,6 +238,31 @@ TEST(ClosedLoop, CentralizedHasNoLocalProblems) {
   EXPECT_TRUE(loop.steps()[2][1].solved());
 }
 
+// Problem 1 has N times one local problem's variables, so by default it gets N times the
+// evaluations: the PSO's iterations times N, counted on the first agent's records.
+TEST(ClosedLoop, CentralizedBudgetScalesWithTheNumberOfAgents) {
+  for (const char* budget : {"scaled", "same"}) {
+    SCOPED_TRACE(budget);
+    auto overrides = kCheapSolver;
+    overrides.push_back("controller=centralized");
+    overrides.push_back("timing.duration_s=1");
+    overrides.push_back(std::string("centralized_budget=") + budget);
+    const auto scenario = example1(overrides);
+    const RunResult r = fly(scenario, closed_loop_options(scenario));
+    const int factor = std::string(budget) == "scaled" ? 3 : 1;
+    EXPECT_EQ(r.loop.solver_settings.at("iterations"), 3 * factor);
+    EXPECT_EQ(r.loop.solver_settings.at("particles"), 6);
+    for (const auto& step : r.loop.steps[0]) EXPECT_EQ(step.evaluations, 6 * 3 * factor);
+    EXPECT_EQ(run_record(r).at("scenario").at("centralized_budget"), budget);
+  }
+  // The distributed agents keep the spec's budget.
+  auto overrides = kCheapSolver;
+  overrides.push_back("controller=distributed");
+  overrides.push_back("timing.duration_s=1");
+  const auto scenario = example1(overrides);
+  EXPECT_EQ(fly(scenario, closed_loop_options(scenario)).loop.solver_settings.at("iterations"), 3);
+}
+
 TEST(ClosedLoop, RejectsUnknownController) {
   problems::Scenario scenario = example1({});
   scenario.controller = "centralised";

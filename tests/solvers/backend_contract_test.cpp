@@ -137,6 +137,36 @@ TEST_P(BackendContract, SettingsRoundTripThroughMakeSolver) {
   EXPECT_EQ(make_solver(resolved, "solver")->settings(), resolved);
 }
 
+// What the centralized baseline gets for a problem N times larger (Solver::
+// settings_with_budget_scaled): a valid spec whose budget limits are the factor times the
+// original's, the backend's own budget (PSO's iterations, pagmo's generations) included.
+TEST_P(BackendContract, AScaledBudgetIsAValidSpecWithTheLimitsMultiplied) {
+  const auto base = solver({{"budget", {{"evaluations", 157}, {"seconds", 2.5}}}});
+  EXPECT_EQ(base->settings_with_budget_scaled(1.0), base->settings());
+  const Json scaled = base->settings_with_budget_scaled(3.0);
+  const auto bigger = make_solver(scaled, "solver");
+  const Json settings = bigger->settings();
+  EXPECT_EQ(settings.at("budget").at("evaluations"), 471);
+  EXPECT_DOUBLE_EQ(settings.at("budget").at("seconds").get<double>(), 7.5);
+  Json rest = settings, original = base->settings();
+  for (Json* j : {&rest, &original}) {
+    (*j)["budget"].erase("evaluations");
+    (*j)["budget"].erase("seconds");
+  }
+  const std::string backend = GetParam().spec.at("backend");
+  if (backend == "pso") {
+    EXPECT_EQ(settings.at("iterations"), 3 * original.at("iterations").get<int>());
+    rest.erase("iterations");
+    original.erase("iterations");
+  }
+  if (backend == "pagmo") {
+    EXPECT_EQ(settings.at("generations"), 3 * original.at("generations").get<int>());
+    rest.erase("generations");
+    original.erase("generations");
+  }
+  EXPECT_EQ(rest, original);  // nothing else changes
+}
+
 TEST_P(BackendContract, AnEvaluationBudgetIsNeverExceeded) {
   // Counted independently by the recorder: every cost call the backend made, plus at most one
   // after the solve (Result::cost, when the backend did not know it), which is not counted.
