@@ -7,6 +7,7 @@
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
+#include "mpc/avoidance.hpp"
 
 namespace etdmpc::apps {
 
@@ -50,6 +51,13 @@ void print_error(const char* what, const mpc::ErrorSummary& e, double steady_aft
 }
 
 }  // namespace
+
+void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file) {
+  if (!scenario.safety.warn_unsafe_zones) return;
+  for (const mpc::UnsafeZoneSetting& u : mpc::unsafe_zone_settings(scenario)) {
+    std::cerr << "warning: " << file << ": zones[" << u.zone << "].d_safe: " << u.reason << '\n';
+  }
+}
 
 void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
   const mpc::RunSummary& s = run.summary;

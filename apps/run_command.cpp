@@ -50,6 +50,7 @@ void run(const RunOptions& o) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
   const problems::Scenario scenario = scenario_from_document(document, o.file);
   mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
+  warn_about_unsafe_zones(scenario, o.file);
   options.threads = o.threads;
   if (isatty(STDERR_FILENO)) {
     options.on_instant = [](int done, int total) {

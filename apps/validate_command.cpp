@@ -19,6 +19,7 @@ void add_validate_command(CLI::App& app) {
     std::string where;
     try {
       mpc::closed_loop_options(scenario);
+      warn_about_unsafe_zones(scenario, file);
       for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
         where = "variants[" + std::to_string(k) + "] (" +
                 scenario.variants[k]["name"].get<std::string>() + "): ";

@@ -1,6 +1,8 @@
 #include "mpc/avoidance.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 namespace etdmpc::mpc {
 namespace {
@@ -20,6 +22,28 @@ Escapability escapability(const problems::Scenario& scenario,
   const double best = std::max(escape(scenario, z, TurnDirection::kLeft),
                                escape(scenario, z, TurnDirection::kRight));
   return {best >= scenario.safety.margin, best};
+}
+
+std::vector<UnsafeZoneSetting> unsafe_zone_settings(const problems::Scenario& scenario) {
+  std::vector<UnsafeZoneSetting> out;
+  if (scenario.safety.escape_turn) return out;
+  const problems::Timing& t = scenario.timing;
+  for (std::size_t k = 0; k < scenario.zones.size(); ++k) {
+    const problems::NoFlyZone& zone = scenario.zones[k];
+    const double needed = problems::required_safe_distance(
+        zone.radius, scenario.limits, t.prediction_horizon, t.update_period, t.quadrature_substeps);
+    if (zone.d_safe >= needed) continue;
+    std::ostringstream reason;
+    reason.precision(5);
+    reason << "d_safe = " << zone.d_safe << " m is less than the " << std::ceil(needed)
+           << " m a UAV needs to see this zone in time to turn away without the escape turn (its "
+              "turn radius up to v_max / omega_max = "
+           << scenario.limits.v_max / scenario.limits.omega_max << " m, look-ahead v (Tp - delta)); "
+           << "raise d_safe, set safety.avoidance to \"escape-turn\", or safety.unsafe_zones to "
+              "\"warn\" to fly it anyway";
+    out.push_back({k, zone.d_safe, needed, reason.str()});
+  }
+  return out;
 }
 
 AvoidanceDecision supervise(const problems::Scenario& scenario,

@@ -8,6 +8,8 @@
 // escapable UAV stays escapable, so no UAV that starts escapable ever enters a zone, whatever the
 // controller, trigger, solver or zone model; `etdmpc validate` refuses starts that are not.
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "mpc/plan.hpp"
 #include "problems/scenario.hpp"
@@ -40,5 +42,17 @@ struct Escapability {
 };
 Escapability escapability(const problems::Scenario& scenario,
                           const problems::UnicycleState<double>& z);
+
+/// A zone whose d_safe is below what the FHOCP alone needs (problems::required_safe_distance).
+struct UnsafeZoneSetting {
+  std::size_t zone = 0;  ///< index into scenario.zones
+  double d_safe = 0.0;   ///< m, as given
+  double needed = 0.0;   ///< m
+  std::string reason;    ///< one line: what is wrong and the fixes
+};
+/// With the escape turn off, every zone whose d_safe is too small for the UAVs' dynamics, the
+/// horizon and the update period; empty with the escape turn on (it keeps UAVs out whatever
+/// d_safe is).
+std::vector<UnsafeZoneSetting> unsafe_zone_settings(const problems::Scenario& scenario);
 
 }  // namespace etdmpc::mpc

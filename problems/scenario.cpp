@@ -402,13 +402,18 @@ json read_spec(const json* value, const std::string& path, const json& fallback,
 Safety read_safety(const json* value) {
   Safety s;
   if (value == nullptr) return s;
-  auto r = open_object(*value, "safety", {"avoidance", "margin_m"});
+  auto r = open_object(*value, "safety", {"avoidance", "margin_m", "unsafe_zones"});
   const std::string avoidance = r.string_or("avoidance", "escape-turn");
   if (avoidance != "escape-turn" && avoidance != "off") {
     fail("safety.avoidance", unknown_name("avoidance", avoidance, {"escape-turn", "off"}));
   }
   s.escape_turn = avoidance == "escape-turn";
   s.margin = bounded(r, "margin_m", true, s.margin);
+  const std::string unsafe = r.string_or("unsafe_zones", "refuse");
+  if (unsafe != "refuse" && unsafe != "warn") {
+    fail("safety.unsafe_zones", unknown_name("unsafe-zone handling", unsafe, {"refuse", "warn"}));
+  }
+  s.warn_unsafe_zones = unsafe == "warn";
   return s;
 }
 
@@ -610,7 +615,8 @@ json to_json(const Scenario& s) {
   out["timing"]["duration_s"] = t.duration;
   out["timing"]["quadrature_substeps"] = t.quadrature_substeps;
   out["safety"] = {{"avoidance", s.safety.escape_turn ? "escape-turn" : "off"},
-                   {"margin_m", s.safety.margin}};
+                   {"margin_m", s.safety.margin},
+                   {"unsafe_zones", s.safety.warn_unsafe_zones ? "warn" : "refuse"}};
   out["metrics"] = {{"steady_after_s", s.metrics.steady_after},
                     {"centroid_threshold_m", s.metrics.centroid_threshold},
                     {"pairwise_threshold_m", s.metrics.pairwise_threshold}};

@@ -116,6 +116,10 @@ struct Safety {
   /// when it could not. Off: the zones are kept out by the FHOCP alone (the paper's scheme).
   bool escape_turn = true;
   double margin = 0.0;  ///< m: the clearance the escape must keep from every zone's edge
+  /// With the escape turn off: zones whose d_safe is too small for the FHOCP alone to turn a
+  /// UAV away in time (mpc/avoidance.hpp, unsafe_zone_settings) are refused ("unsafe_zones":
+  /// "refuse", the default) or only warned about ("warn").
+  bool warn_unsafe_zones = false;
 };
 
 /// How runs of the scenario are judged (the summary of its run record).

@@ -44,6 +44,34 @@ double escape_reach(double v, const UnicycleLimits& limits) {
   return slowing + 2.0 * std::max(limits.v_min, 1e-9) / limits.omega_max + v * 1e-3;
 }
 
+double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits,
+                               double delta, int substeps) {
+  const std::vector<NoFlyZone> zone{NoFlyZone{{0.0, 0.0}, radius, radius}};
+  // Heading at the centre from (d, 0); one side is as good as the other.
+  const auto escapes = [&](double d) {
+    const UnicycleState<double> z{d, 0.0, std::numbers::pi, v};
+    return escape_clearance(z, TurnDirection::kLeft, limits, zone, delta, substeps) >= 0.0;
+  };
+  double low = radius, high = radius + escape_reach(v, limits);
+  if (!escapes(high)) return high;  // cannot happen: the escape never reaches past its reach
+  while (high - low > 0.1) {
+    const double mid = 0.5 * (low + high);
+    (escapes(mid) ? high : low) = mid;
+  }
+  return high;
+}
+
+double required_safe_distance(double radius, const UnicycleLimits& limits, double horizon,
+                              double delta, int substeps) {
+  double needed = radius;
+  for (int k = 0; k <= 8; ++k) {
+    const double v = limits.v_min + (limits.v_max - limits.v_min) * k / 8.0;
+    needed = std::max(needed, head_on_escape_distance(radius, v, limits, delta, substeps) -
+                                  v * std::max(0.0, horizon - delta));
+  }
+  return needed;
+}
+
 double escape_clearance(const UnicycleState<double>& z0, TurnDirection direction,
                         const UnicycleLimits& limits, const std::vector<NoFlyZone>& zones,
                         double delta, int substeps) {

@@ -34,6 +34,21 @@ double escape_clearance(const UnicycleState<double>& z, TurnDirection direction,
 double period_clearance(UnicycleState<double>& z, const UnicycleControl<double>& u,
                         const std::vector<NoFlyZone>& zones, double delta, int substeps);
 
+/// The least distance from a zone's centre at which a UAV at airspeed v heading straight at it
+/// can still escape it (its escape turn keeps clearance >= 0), by bisection to 0.1 m.
+double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits,
+                               double delta, int substeps);
+
+/// The d_safe a zone of this radius needs for the FHOCP alone (no escape turn) to have a chance
+/// of keeping a UAV out: the zone's penalty or constraint is seen once a predicted node comes
+/// within d_safe, i.e. at d_safe + v Tp from the centre for a UAV heading at it, and acted on
+/// at the next update, d_safe + v (Tp - delta); from there the UAV must still be able to turn
+/// away (head_on_escape_distance). The maximum over airspeeds in [v_min, v_max] (9 values) of
+/// head_on_escape_distance(v) - v (Tp - delta), and at least the radius. Necessary, not
+/// sufficient: whether the solver does turn depends on the penalty's weight and the solver.
+double required_safe_distance(double radius, const UnicycleLimits& limits, double horizon,
+                              double delta, int substeps);
+
 /// How far (m) from its start any point of the escape can be: the slowing turn's path length
 /// plus the v_min circle's diameter. Zones whose edge is farther than this do not matter.
 double escape_reach(double v, const UnicycleLimits& limits);

@@ -65,6 +65,22 @@ check "unescapable start names the agent" \
   2>"$work/err"; rc=$?
 check "unescapable start refused by run too" test "$rc" = 2 -a ! -e "$work/unsafe.json"
 
+# Without the escape turn, a zone whose d_safe is too small to turn away in time is refused
+# (naming the zone's d_safe and the fixes), or flown with a warning where the scenario asks.
+ex3="$src/data/scenarios/paper-example-3.json"
+"$etdmpc" validate "$ex3" --set 'safety={"avoidance":"off"}' --set 'zones[0].d_safe=1010' \
+  2>"$work/err"; rc=$?
+check "unsafe d_safe without the escape turn exit code" test "$rc" = 2
+check "unsafe d_safe names the field and the fixes" \
+  grep -q 'zones\[0\].d_safe: d_safe = 1010 m is less than the .* raise d_safe, set safety.avoidance' \
+  "$work/err"
+out=$("$etdmpc" validate "$ex3" --set 'safety={"avoidance":"off","unsafe_zones":"warn"}' \
+  --set 'zones[0].d_safe=1010' 2>"$work/err"); rc=$?
+check "unsafe d_safe with warn validates" test "$rc" = 0 -a "$out" = ok
+check "unsafe d_safe with warn warns" grep -q '^warning: .*zones\[0\].d_safe: d_safe = 1010 m' "$work/err"
+out=$("$etdmpc" validate "$ex3" --set 'zones[0].d_safe=1010' 2>&1); rc=$?
+check "the escape turn makes any d_safe safe" test "$rc" = 0 -a "$out" = ok
+
 # solve: the JSON result, and the default PSO improves on the zero plan.
 "$etdmpc" solve "$ex1" --agent 1 > "$work/solve.json"; rc=$?
 check "solve exit code" test "$rc" = 0

@@ -1,6 +1,7 @@
 // The escape turn (problems/zone_escape.hpp) against geometry worked by hand.
 #include "problems/zone_escape.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -59,6 +60,32 @@ TEST(ZoneEscape, HeadOnTheTurnMustStartFarEnough) {
   // Closest approach from sqrt(D^2 + r^2) - r - R, sampled at the sub-steps.
   const double d = needed + 100.0;
   EXPECT_NEAR(clearance(d), std::sqrt(d * d + 400.0 * 400.0) - 400.0 - 800.0, 0.5);
+}
+
+TEST(ZoneEscape, HeadOnEscapeDistanceIsTheCircleGeometryAtVMin) {
+  // At v_min nothing slows: the least distance is sqrt(R^2 + 2 R r), r = v_min / omega_max.
+  EXPECT_NEAR(head_on_escape_distance(800.0, 60.0, kLimits, kDelta, kSubsteps),
+              std::sqrt(800.0 * 800.0 + 2 * 800.0 * 400.0), 1.0);
+  // Faster UAVs need more room (they turn wider while they slow).
+  EXPECT_GT(head_on_escape_distance(800.0, 150.0, kLimits, kDelta, kSubsteps),
+            head_on_escape_distance(800.0, 60.0, kLimits, kDelta, kSubsteps) + 100.0);
+}
+
+TEST(ZoneEscape, RequiredSafeDistanceIsTheWorstAirspeedsEscapeLessItsLookAhead) {
+  const double needed = required_safe_distance(800.0, kLimits, 4.0, kDelta, kSubsteps);
+  double worst = 800.0;
+  for (int k = 0; k <= 8; ++k) {
+    const double v = 60.0 + 190.0 * k / 8.0;
+    worst = std::max(worst, head_on_escape_distance(800.0, v, kLimits, kDelta, kSubsteps) - v * 3.5);
+  }
+  EXPECT_EQ(needed, worst);
+  // At v_min the bound alone is sqrt(R^2 + 2 R r) - v_min (Tp - delta) = 1131.4 - 210 m.
+  EXPECT_GE(needed, std::sqrt(800.0 * 800.0 + 2 * 800.0 * 400.0) - 210.0 - 1.0);
+  // A longer horizon sees farther: it needs less; with no look-ahead left, more.
+  EXPECT_LT(required_safe_distance(800.0, kLimits, 8.0, kDelta, kSubsteps), needed);
+  EXPECT_GT(required_safe_distance(800.0, kLimits, 0.5, kDelta, kSubsteps), needed);
+  // Never less than the radius.
+  EXPECT_GE(required_safe_distance(10.0, kLimits, 40.0, kDelta, kSubsteps), 10.0);
 }
 
 TEST(ZoneEscape, FarZonesAreOutOfReach) {
