@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/run_result.hpp"
@@ -27,8 +28,10 @@ problems::Scenario head_on(const std::string& zone_model, const std::string& con
   apply_override(d, "controller=" + controller);
   apply_override(d, R"(solver={"backend":"pso","particles":20,"iterations":20})");
   apply_override(d, "timing.duration_s=60");
-  apply_override(
-      d, std::string("safety={\"avoidance\": \"") + (avoidance ? "escape-turn" : "off") + "\"}");
+  // Without the escape turn this d_safe is refused as unsafe (unsafe_zone_settings) unless the
+  // scenario asks to be warned only, as here, to show what happens.
+  apply_override(d, avoidance ? R"(safety={"avoidance": "escape-turn"})"
+                              : R"(safety={"avoidance": "off", "unsafe_zones": "warn"})");
   d.erase("variants");
   return problems::scenario_from_json(d);
 }
@@ -38,6 +41,10 @@ TEST(Avoidance, TheEscapeTurnKeepsAHeadOnUavOutOfTheZone) {
     for (const std::string controller : {"distributed", "event"}) {
       SCOPED_TRACE(model + " " + controller);
       const problems::Scenario without = head_on(model, controller, false);
+      ASSERT_EQ(unsafe_zone_settings(without).size(), 1u);  // the check sees it coming
+      problems::Scenario refused = without;
+      refused.safety.warn_unsafe_zones = false;
+      EXPECT_THROW(closed_loop_options(refused), InputError);
       const RunSummary entered = fly(without, closed_loop_options(without)).summary;
       EXPECT_LT(entered.min_zone_clearance_m[0].value(), 0.0);  // the test can fail
       EXPECT_EQ(entered.avoidance_steps[0], 0);
