@@ -82,7 +82,8 @@ void add_generate_command(CLI::App& app) {
       "optional no-fly zones on or beside the UAVs' tracks (every choice: "
       "problems/scenario_generator.hpp)");
   cmd->add_option("--agents", arguments.agents, "Number of UAVs N (>= 2)")->required();
-  cmd->add_option("--formation", arguments.formation, "wedge | line | grid | ring | hexagon (the ring of 6)")
+  cmd->add_option("--formation", arguments.formation,
+                  "wedge | line | grid | ring | hexagon (the ring of 6)")
       ->required();
   cmd->add_option("--topology", arguments.topology,
                   "line | ring | knn:K (each UAV linked to its K nearest slots) | complete")
@@ -93,9 +94,10 @@ void add_generate_command(CLI::App& app) {
   cmd->add_option("--zone-placement", arguments.zone_placement,
                   "on-track (centred on a UAV's nominal track; the formation must split or detour) "
                   "| beside (beside its outermost track, edge 150-400 m out; default on-track)");
-  cmd->add_option("--reference", arguments.reference,
-                  "straight (along +x at 150 m/s; default) | turning (the same, then from 45 s a "
-                  "left turn of up to 60 degrees at a rate the formation's airspeed margin allows)");
+  cmd->add_option(
+      "--reference", arguments.reference,
+      "straight (along +x at 150 m/s; default) | turning (the same, then from 45 s a "
+      "left turn of up to 60 degrees at a rate the formation's airspeed margin allows)");
   cmd->add_option("--offsets-frame", arguments.offsets_frame,
                   "world (the formation keeps its orientation; default) | path (the formation "
                   "turns with the reference)");

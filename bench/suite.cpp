@@ -67,9 +67,9 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
   JsonObjectReader r(value, path);
   // The axes in loop order, each with its default when absent.
   const std::vector<std::pair<const char*, json>> fields = {
-      {"formation", json()},       {"agents", json()},          {"zones", json(0)},
+      {"formation", json()},          {"agents", json()},        {"zones", json(0)},
       {"zone_placement", "on-track"}, {"reference", "straight"}, {"offsets_frame", "world"},
-      {"topology", json()},        {"seed", json(1)}};
+      {"topology", json()},           {"seed", json(1)}};
   std::vector<std::vector<json>> axes;
   for (const auto& [field, fallback] : fields) {
     if (fallback.is_null() || r.has(field)) {

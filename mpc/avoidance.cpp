@@ -38,7 +38,8 @@ std::vector<UnsafeZoneSetting> unsafe_zone_settings(const problems::Scenario& sc
     reason << "d_safe = " << zone.d_safe << " m is less than the " << std::ceil(needed)
            << " m a UAV needs to see this zone in time to turn away without the escape turn (its "
               "turn radius up to v_max / omega_max = "
-           << scenario.limits.v_max / scenario.limits.omega_max << " m, look-ahead v (Tp - delta)); "
+           << scenario.limits.v_max / scenario.limits.omega_max
+           << " m, look-ahead v (Tp - delta)); "
            << "raise d_safe, set safety.avoidance to \"escape-turn\", or safety.unsafe_zones to "
               "\"warn\" to fly it anyway";
     out.push_back({k, zone.d_safe, needed, reason.str()});

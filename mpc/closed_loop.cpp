@@ -69,8 +69,7 @@ ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
   // With it off, zones the FHOCP alone cannot keep UAVs out of are refused unless asked to warn.
   if (!scenario.safety.warn_unsafe_zones) {
     if (const auto unsafe = unsafe_zone_settings(scenario); !unsafe.empty()) {
-      throw InputError(index_path("zones", unsafe.front().zone) + ".d_safe",
-                       unsafe.front().reason);
+      throw InputError(index_path("zones", unsafe.front().zone) + ".d_safe", unsafe.front().reason);
     }
   }
   ClosedLoopOptions options;

@@ -33,7 +33,8 @@ ErrorSummary error_summary(const std::vector<double>& t, const std::vector<doubl
 std::optional<double> settle_time(const FormationErrors& f, double centroid_threshold,
                                   double pairwise_threshold) {
   std::size_t k = f.t.size();
-  while (k > 0 && f.centroid[k - 1] < centroid_threshold && f.pairwise[k - 1] < pairwise_threshold) {
+  while (k > 0 && f.centroid[k - 1] < centroid_threshold &&
+         f.pairwise[k - 1] < pairwise_threshold) {
     --k;
   }
   if (k == f.t.size()) return std::nullopt;  // above a threshold at the last instant
@@ -158,8 +159,8 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   const FormationErrors errors = formation_errors(scenario, run);
   s.centroid_error_m = error_summary(errors.t, errors.centroid, s.steady_after_s);
   s.pairwise_error_m = error_summary(errors.t, errors.pairwise, s.steady_after_s);
-  s.settle_time_s = settle_time(errors, scenario.metrics.centroid_threshold,
-                                scenario.metrics.pairwise_threshold);
+  s.settle_time_s =
+      settle_time(errors, scenario.metrics.centroid_threshold, scenario.metrics.pairwise_threshold);
   s.chattering_index = chattering_index(run, scenario.limits, s.steady_after_s);
   for (double c : run.min_zone_clearance) {
     s.min_zone_clearance_m.push_back(std::isfinite(c) ? std::optional<double>(c) : std::nullopt);

@@ -41,7 +41,8 @@ struct CentralFhocpData {
   int num_nodes() const { return intervals * substeps + 1; }
   /// p_ij^d of edge e at the node.
   Eigen::Vector2d offset(std::size_t e, int node) const {
-    return offset_rotation.empty() ? edge_offsets[e] : rotated(offset_rotation[node], edge_offsets[e]);
+    return offset_rotation.empty() ? edge_offsets[e]
+                                   : rotated(offset_rotation[node], edge_offsets[e]);
   }
 };
 

@@ -22,7 +22,8 @@ std::vector<Eigen::Vector2d> offset_rotation_nodes(const Scenario& scenario, dou
   const Timing& timing = scenario.timing;
   const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
   std::vector<Eigen::Vector2d> rotation(static_cast<std::size_t>(nodes));
-  for (int n = 0; n < nodes; ++n) rotation[n] = scenario.offset_rotation(t_c + n * timing.substep());
+  for (int n = 0; n < nodes; ++n)
+    rotation[n] = scenario.offset_rotation(t_c + n * timing.substep());
   return rotation;
 }
 

@@ -491,11 +491,12 @@ std::vector<std::pair<int, int>> Scenario::edges() const {
 
 Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
-                         {"schema",    "name",    "description", "agents",      "desired_offsets",
-                          "reference", "zones",   "zone_model",  "zone_margin", "centroid_term",
-                          "offsets_frame", "centralized_budget", "safety",    "weights", "limits",      "timing",
-                          "metrics",   "solver",    "seed",    "controller",  "trigger",
-                          "variants"});
+                         {"schema",          "name",          "description",   "agents",
+                          "desired_offsets", "reference",     "zones",         "zone_model",
+                          "zone_margin",     "centroid_term", "offsets_frame", "centralized_budget",
+                          "safety",          "weights",       "limits",        "timing",
+                          "metrics",         "solver",        "seed",          "controller",
+                          "trigger",         "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }

@@ -120,10 +120,10 @@ inline constexpr double kZoneAheadMin = 5000.0;   ///< m ahead of the leading sl
 inline constexpr double kZoneAheadMax = 12000.0;  ///< m ahead of the leading slot
 inline constexpr double kZoneBesideMin = 150.0;   ///< m from the outermost track to the edge
 inline constexpr double kZoneBesideMax = 400.0;   ///< m
-inline constexpr double kTurnStartS = 45.0;        ///< s, the turning reference's turn
+inline constexpr double kTurnStartS = 45.0;       ///< s, the turning reference's turn
 inline constexpr double kTurnAngle = 1.0471975511965976;  ///< rad, 60 degrees, left
-inline constexpr double kTurnRateMax = 0.035;      ///< rad/s (2 degrees/s)
-inline constexpr double kTurnDurationMax = 60.0;   ///< s
+inline constexpr double kTurnRateMax = 0.035;             ///< rad/s (2 degrees/s)
+inline constexpr double kTurnDurationMax = 60.0;          ///< s
 inline constexpr int kMaxAgents = 100000;
 }  // namespace generator_defaults
 
@@ -139,14 +139,15 @@ struct GeneratorOptions {
   /// "beside": beside the formation's outermost track, its edge 150 to 400 m (uniform) out from
   /// it, on a uniformly drawn side (the formation can pass it in formation).
   std::string zone_placement = "on-track";
-  std::string reference = "straight";  ///< "straight" | "turning" (see above)
+  std::string reference = "straight";   ///< "straight" | "turning" (see above)
   std::string offsets_frame = "world";  ///< "world" | "path": the scenario's offsets_frame
 };
 
 /// The scenario document, named "generated-<formation>-<N>-<topology>" (knn:K written knnK, so
 /// the name is safe in file names), its description listing every choice. Throws InputError
 /// naming the flag ("--agents", "--formation", "--topology", "--zones", "--seed", "--spacing",
-/// "--scatter", "--reference", "--offsets-frame") for a bad option, or "--zones" when the zones cannot all be placed.
+/// "--scatter", "--reference", "--offsets-frame") for a bad option, or "--zones" when the zones
+/// cannot all be placed.
 nlohmann::json generate_scenario(const GeneratorOptions& options);
 
 /// The formation's slots s_1..s_N (index 0 is id 1), centred on zero, as described above.

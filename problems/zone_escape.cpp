@@ -44,8 +44,8 @@ double escape_reach(double v, const UnicycleLimits& limits) {
   return slowing + 2.0 * std::max(limits.v_min, 1e-9) / limits.omega_max + v * 1e-3;
 }
 
-double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits,
-                               double delta, int substeps) {
+double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits, double delta,
+                               int substeps) {
   const std::vector<NoFlyZone> zone{NoFlyZone{{0.0, 0.0}, radius, radius}};
   // Heading at the centre from (d, 0); one side is as good as the other.
   const auto escapes = [&](double d) {

@@ -36,8 +36,8 @@ double period_clearance(UnicycleState<double>& z, const UnicycleControl<double>&
 
 /// The least distance from a zone's centre at which a UAV at airspeed v heading straight at it
 /// can still escape it (its escape turn keeps clearance >= 0), by bisection to 0.1 m.
-double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits,
-                               double delta, int substeps);
+double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits, double delta,
+                               int substeps);
 
 /// The d_safe a zone of this radius needs for the FHOCP alone (no escape turn) to have a chance
 /// of keeping a UAV out: the zone's penalty or constraint is seen once a predicted node comes

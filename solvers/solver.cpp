@@ -34,7 +34,8 @@ nlohmann::json Solver::settings_with_budget_scaled(double factor) const {
 }
 
 std::int64_t scaled_count(std::int64_t count, double factor) {
-  return std::max(count, static_cast<std::int64_t>(std::llround(static_cast<double>(count) * factor)));
+  return std::max(count,
+                  static_cast<std::int64_t>(std::llround(static_cast<double>(count) * factor)));
 }
 
 std::string to_string(Status status) {

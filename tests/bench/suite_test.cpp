@@ -29,20 +29,20 @@ class Suite : public ::testing::Test {
   // Two generated 3-UAV formations (line, ring) and Example 1, 4 s flights judged from 2 s, a
   // cheap PSO, two configurations, both per-agent controllers.
   static json tiny() {
-    return {{"name", "tiny"},
-            {"scenarios",
-             {{{"file", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
-               {"family", "paper"}},
-              {{"generate",
-                {{"agents", 3}, {"formation", {"line", "ring"}}, {"topology", "line"}}}}}},
-            {"set",
-             {{"timing.duration_s", 4},
-              {"metrics", {{"steady_after_s", 2}}},
-              {"solver", {{"backend", "pso"}, {"particles", 6}, {"iterations", 3}}}}},
-            {"configurations",
-             {{{"label", "paper"}}, {{"label", "slot"}, {"set", {{"centroid_term", "slot"}}}}}},
-            {"controllers", {"distributed", "event"}},
-            {"seeds", 1}};
+    return {
+        {"name", "tiny"},
+        {"scenarios",
+         {{{"file", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
+           {"family", "paper"}},
+          {{"generate", {{"agents", 3}, {"formation", {"line", "ring"}}, {"topology", "line"}}}}}},
+        {"set",
+         {{"timing.duration_s", 4},
+          {"metrics", {{"steady_after_s", 2}}},
+          {"solver", {{"backend", "pso"}, {"particles", 6}, {"iterations", 3}}}}},
+        {"configurations",
+         {{{"label", "paper"}}, {{"label", "slot"}, {"set", {{"centroid_term", "slot"}}}}}},
+        {"controllers", {"distributed", "event"}},
+        {"seeds", 1}};
   }
   std::string write(const json& spec, const std::string& name = "spec.json") {
     const std::string file = (dir_ / name).string();
@@ -87,18 +87,19 @@ TEST_F(Suite, ReferenceAndFrameAxesSkipTheScenariosThatWouldRepeat) {
   // zones 0: one placement; zones 2: two. Straight: one frame; turning: two. (1 + 2) x 3 = 9.
   std::vector<std::string> labels;
   for (const auto& scenario : s.scenarios) labels.push_back(scenario.label);
-  EXPECT_EQ(labels, (std::vector<std::string>{
-                        "hexagon-6-ring-z0-s1", "hexagon-6-ring-z0-turning-s1",
-                        "hexagon-6-ring-z0-turning-path-s1", "hexagon-6-ring-z2-beside-s1",
-                        "hexagon-6-ring-z2-beside-turning-s1",
-                        "hexagon-6-ring-z2-beside-turning-path-s1", "hexagon-6-ring-z2-on-track-s1",
-                        "hexagon-6-ring-z2-on-track-turning-s1",
-                        "hexagon-6-ring-z2-on-track-turning-path-s1"}));
+  EXPECT_EQ(labels,
+            (std::vector<std::string>{
+                "hexagon-6-ring-z0-s1", "hexagon-6-ring-z0-turning-s1",
+                "hexagon-6-ring-z0-turning-path-s1", "hexagon-6-ring-z2-beside-s1",
+                "hexagon-6-ring-z2-beside-turning-s1", "hexagon-6-ring-z2-beside-turning-path-s1",
+                "hexagon-6-ring-z2-on-track-s1", "hexagon-6-ring-z2-on-track-turning-s1",
+                "hexagon-6-ring-z2-on-track-turning-path-s1"}));
   EXPECT_EQ(s.scenarios[5].family, "hexagon N=6 zones=2 beside turning path");
   EXPECT_EQ(s.scenarios[5].document.at("offsets_frame"), "path");
   EXPECT_EQ(s.scenarios[5].document.at("reference").at("type"), "arcs");
   spec["scenarios"][0]["generate"]["offsets_frame"] = "body";
-  EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".scenarios[0].generate.offsets_frame");
+  EXPECT_EQ(error_path(spec),
+            (dir_ / "spec.json").string() + ".scenarios[0].generate.offsets_frame");
 }
 
 TEST_F(Suite, ALineIsWhatTheRunSummaryOfTheSameFlightSays) {

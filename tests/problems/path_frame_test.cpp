@@ -25,8 +25,8 @@ using Vector = Eigen::VectorXd;
 // Example 1 with an arcs reference: straight along +x, then from t = 2 s a left turn at
 // 0.05 rad/s for 20 s (one radian), offsets in the path frame.
 Scenario turning_example1(OffsetsFrame frame) {
-  Scenario s = read_scenario_file(std::string(ETDMPC_SOURCE_DIR) +
-                                  "/data/scenarios/paper-example-1.json");
+  Scenario s =
+      read_scenario_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
   s.reference = ReferenceTrajectory::arcs({-1000, 0}, {150, 0}, {{2.0, 20.0, 0.05}});
   s.offsets_frame = frame;
   return s;
@@ -70,7 +70,8 @@ TEST(PathFrame, LocalCostIsTheCostWithTheOffsetsTurnedByHand) {
     Scenario s = turning_example1(OffsetsFrame::kPath);
     s.centroid_term = term;
     std::vector<AgentEstimate> estimates = initial_estimates(s);
-    for (AgentEstimate& e : estimates) e.controls = random_plan(s.timing.intervals(), s.limits, rng);
+    for (AgentEstimate& e : estimates)
+      e.controls = random_plan(s.timing.intervals(), s.limits, rng);
     const double t_c = 4.0;  // inside the turn: every node has its own rotation
     const LocalFhocpData d = local_fhocp_data(s, 1, t_c, estimates, {0.0, 0.0});
     ASSERT_EQ(d.offset_rotation.size(), static_cast<std::size_t>(d.num_nodes()));
@@ -87,9 +88,9 @@ TEST(PathFrame, LocalCostIsTheCostWithTheOffsetsTurnedByHand) {
       const double angle = 0.05 * (t_c + n * h - 2.0);
       const Eigen::Vector2d c(std::cos(angle), std::sin(angle));
       for (std::size_t j = 0; j < d.neighbor_offsets.size(); ++j) {
-        formation += w * d.weights.alpha *
-                     (p[n] - d.neighbor_positions[j][n] - rotated(c, d.neighbor_offsets[j]))
-                         .squaredNorm();
+        formation +=
+            w * d.weights.alpha *
+            (p[n] - d.neighbor_positions[j][n] - rotated(c, d.neighbor_offsets[j])).squaredNorm();
       }
       if (term == CentroidTerm::kSlot) {
         centroid += w * d.weights.beta * (p[n] - d.reference[n] - rotated(c, d.slot)).squaredNorm();
@@ -167,8 +168,8 @@ TEST(PathFrame, CentralCostChargesTheTurnedOffsets) {
   const double h = d.delta / d.substeps;
   std::vector<std::vector<Eigen::Vector2d>> p;
   for (int i = 0; i < s.num_agents(); ++i) {
-    p.push_back(node_positions(states[i], x.data() + i * turned.block_size(), d.intervals,
-                               d.delta, d.substeps));
+    p.push_back(node_positions(states[i], x.data() + i * turned.block_size(), d.intervals, d.delta,
+                               d.substeps));
   }
   for (int n = 0; n < d.num_nodes(); ++n) {
     const double w = (n == 0 || n == d.num_nodes() - 1) ? h / 2 : h;
@@ -195,8 +196,8 @@ TEST(PathFrame, CentralCostChargesTheTurnedOffsets) {
 }
 
 TEST(PathFrame, ScenarioFieldReadsWritesAndRefusesUnknownNames) {
-  nlohmann::json doc = read_json_file(std::string(ETDMPC_SOURCE_DIR) +
-                                      "/data/scenarios/paper-example-1.json");
+  nlohmann::json doc =
+      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
   EXPECT_EQ(scenario_from_json(doc).offsets_frame, OffsetsFrame::kWorld);
   doc["offsets_frame"] = "path";
   const Scenario s = scenario_from_json(doc);

@@ -77,7 +77,6 @@ TEST(ReferenceTrajectory, PolylineRejectsBadWaypoints) {
                std::invalid_argument);
 }
 
-
 // 10 m/s along +x from the origin; from t = 2 s a left quarter turn at 0.1 rad/s (radius 100 m,
 // 5 pi s), then straight along +y.
 ReferenceTrajectory quarter_turn() {
@@ -111,8 +110,8 @@ TEST(ReferenceTrajectory, ArcsFollowTheCircleWorkedByHand) {
 }
 
 TEST(ReferenceTrajectory, ArcsKeepTheirSpeedAndAreContinuous) {
-  const auto r = ReferenceTrajectory::arcs({5, -3}, {0, 150},
-                                           {{0.0, 10.0, 0.02}, {10.0, 20.0, -0.05}, {50, 5, 1e-13}});
+  const auto r = ReferenceTrajectory::arcs(
+      {5, -3}, {0, 150}, {{0.0, 10.0, 0.02}, {10.0, 20.0, -0.05}, {50, 5, 1e-13}});
   double previous_heading = r.heading(-1);
   for (double t = -1.0; t < 70.0; t += 0.25) {
     // A finite difference of the position has the reference's speed, and the heading moves
@@ -163,10 +162,11 @@ TEST(ReferenceTrajectory, JsonRoundTrip) {
   EXPECT_EQ(back.to_json(), pj);
   expect_at(back, 15, 100, 25);
   const json aj = quarter_turn().to_json();
-  EXPECT_EQ(aj, json({{"type", "arcs"},
-                      {"start", {0.0, 0.0}},
-                      {"velocity", {10.0, 0.0}},
-                      {"turns", {{{"t", 2.0}, {"duration", 5.0 * std::numbers::pi}, {"rate", 0.1}}}}}));
+  EXPECT_EQ(aj,
+            json({{"type", "arcs"},
+                  {"start", {0.0, 0.0}},
+                  {"velocity", {10.0, 0.0}},
+                  {"turns", {{{"t", 2.0}, {"duration", 5.0 * std::numbers::pi}, {"rate", 0.1}}}}}));
   const auto arcs = reference_from_json(aj, "reference");
   EXPECT_EQ(arcs.to_json(), aj);
   EXPECT_EQ(arcs.position(9.5), quarter_turn().position(9.5));
@@ -224,8 +224,9 @@ TEST(ReferenceTrajectory, JsonErrorsNameTheField) {
                "expected a duration > 0");
   expect_error(arcs({{{"t", 0}, {"duration", 1}, {"rte", 0.01}}}), "reference.turns[0].rte",
                "did you mean \"rate\"?");
-  expect_error({{"type", "arcs"}, {"start", {0, 0}}, {"velocity", {0, 0}}, {"turns", json::array()}},
-               "reference.velocity", "non-zero velocity");
+  expect_error(
+      {{"type", "arcs"}, {"start", {0, 0}}, {"velocity", {0, 0}}, {"turns", json::array()}},
+      "reference.velocity", "non-zero velocity");
   expect_error({{"type", "arcs"}, {"start", {0, 0}}, {"velocity", {1, 0}}}, "reference.turns",
                "missing");
 }

@@ -305,7 +305,8 @@ TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
         }
         double widest = 0.0;
         for (const auto& slot : s.slots) {
-          const Eigen::Vector2d toward = (zone.center - s.reference.position(t_nearest)).normalized();
+          const Eigen::Vector2d toward =
+              (zone.center - s.reference.position(t_nearest)).normalized();
           widest = std::max(widest, s.offset_at(slot, t_nearest).dot(toward));
         }
         const double gap = nearest - zone.radius - widest;
@@ -315,7 +316,8 @@ TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
     }
   }
   // Straight stays the line it always was.
-  const pr::Scenario straight = pr::scenario_from_json(pr::generate_scenario(options(6, "ring", "ring")));
+  const pr::Scenario straight =
+      pr::scenario_from_json(pr::generate_scenario(options(6, "ring", "ring")));
   EXPECT_TRUE(straight.reference.is_line());
   EXPECT_EQ(straight.offsets_frame, pr::OffsetsFrame::kWorld);
 }

@@ -439,10 +439,9 @@ TEST(ScenarioValidation, MetricsWindowIsReadCheckedAndWrittenOut) {
   EXPECT_EQ(pr::scenario_from_json(base).metrics.steady_after, 40.0);  // the paper's examples
   const pr::Scenario s = pr::scenario_from_json(with(base, R"(metrics={"steady_after_s":12.5})"));
   EXPECT_EQ(s.metrics.steady_after, 12.5);
-  EXPECT_EQ(pr::to_json(s).at("metrics"),
-            json({{"steady_after_s", 12.5},
-                  {"centroid_threshold_m", 30.0},
-                  {"pairwise_threshold_m", 30.0}}));
+  EXPECT_EQ(pr::to_json(s).at("metrics"), json({{"steady_after_s", 12.5},
+                                                {"centroid_threshold_m", 30.0},
+                                                {"pairwise_threshold_m", 30.0}}));
   EXPECT_EQ(pr::scenario_from_json(pr::to_json(s)).metrics.steady_after, 12.5);
   EXPECT_EQ(pr::scenario_from_json(with(base, R"(metrics={})")).metrics.steady_after, 40.0);
   expect_error(with(base, R"(metrics={"steady_after_s":-1})"), "metrics.steady_after_s", {">= 0"});

@@ -76,7 +76,8 @@ TEST(ZoneEscape, RequiredSafeDistanceIsTheWorstAirspeedsEscapeLessItsLookAhead) 
   double worst = 800.0;
   for (int k = 0; k <= 8; ++k) {
     const double v = 60.0 + 190.0 * k / 8.0;
-    worst = std::max(worst, head_on_escape_distance(800.0, v, kLimits, kDelta, kSubsteps) - v * 3.5);
+    worst =
+        std::max(worst, head_on_escape_distance(800.0, v, kLimits, kDelta, kSubsteps) - v * 3.5);
   }
   EXPECT_EQ(needed, worst);
   // At v_min the bound alone is sqrt(R^2 + 2 R r) - v_min (Tp - delta) = 1131.4 - 210 m.
