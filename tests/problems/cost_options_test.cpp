@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fhocp_test_support.hpp"
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/local_fhocp.hpp"
@@ -17,20 +18,12 @@ namespace etdmpc::problems {
 namespace {
 
 using Vector = Eigen::VectorXd;
+using testing::central_difference_gradient;
+using testing::random_plan;
 
 Scenario example1() {
   return read_scenario_file(std::string(ETDMPC_SOURCE_DIR) +
                             "/data/scenarios/paper-example-1.json");
-}
-
-Vector random_plan(int intervals, const UnicycleLimits& limits, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Vector x(2 * intervals);
-  for (int k = 0; k < intervals; ++k) {
-    x[2 * k] = u(rng) * limits.a_max;
-    x[2 * k + 1] = u(rng) * limits.omega_max;
-  }
-  return x;
 }
 
 /// Agent 1 of Example 1 at t = 3 s, everyone (itself included) holding random plans.
@@ -42,18 +35,6 @@ LocalFhocpData data_with(Scenario s, CentroidTerm term, double consistency, doub
   std::vector<AgentEstimate> estimates = initial_estimates(s);
   for (AgentEstimate& e : estimates) e.controls = random_plan(s.timing.intervals(), s.limits, rng);
   return local_fhocp_data(s, 1, 3.0, estimates, {3.0, -0.05});
-}
-
-Vector central_difference_gradient(const LocalFhocp& p, const Vector& x) {
-  Vector g(x.size());
-  for (int i = 0; i < x.size(); ++i) {
-    const double h = 1e-6 * (p.upper()[i] - p.lower()[i]);
-    Vector xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    g[i] = (p.cost(xp) - p.cost(xm)) / (2 * h);
-  }
-  return g;
 }
 
 /// The running cost of one quadratic term, integrated by the FHOCP's own trapezoid rule over the

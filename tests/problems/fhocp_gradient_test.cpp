@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fhocp_test_support.hpp"
 #include "problems/central_fhocp.hpp"
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
@@ -16,6 +17,7 @@ namespace etdmpc::problems {
 namespace {
 
 using Vector = Eigen::VectorXd;
+using testing::central_difference_gradient;
 
 Scenario example(int number) {
   return read_scenario_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-" +
@@ -27,19 +29,6 @@ Vector random_point(const solvers::Problem& p, std::mt19937_64& rng) {
   Vector x(p.dimension());
   for (int i = 0; i < x.size(); ++i) x[i] = p.lower()[i] + u(rng) * (p.upper()[i] - p.lower()[i]);
   return x;
-}
-
-// Central differences with a step relative to each coordinate's range.
-Vector central_difference_gradient(const solvers::Problem& p, const Vector& x) {
-  Vector g(x.size());
-  for (int i = 0; i < x.size(); ++i) {
-    const double h = 1e-6 * (p.upper()[i] - p.lower()[i]);
-    Vector xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    g[i] = (p.cost(xp) - p.cost(xm)) / (2 * h);
-  }
-  return g;
 }
 
 Eigen::MatrixXd central_difference_jacobian(const solvers::Problem& p, const Vector& x) {

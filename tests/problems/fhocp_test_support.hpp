@@ -2,11 +2,13 @@
 // Independent, literal evaluations of the paper's costs for the FHOCP tests: every node state
 // comes from propagate() afresh (not the rollout's recurrences), and the running costs are
 // written exactly as (16) and (21) print them.
+#include <random>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "problems/unicycle.hpp"
+#include "solvers/problem.hpp"
 
 namespace etdmpc::problems::testing {
 
@@ -26,6 +28,32 @@ inline std::vector<UnicycleState<double>> literal_nodes(const UnicycleState<doub
 }
 
 inline Eigen::Vector2d position(const UnicycleState<double>& z) { return {z.px, z.py}; }
+
+/// K interleaved controls (a, omega), each uniform within +-its limit.
+inline Eigen::VectorXd random_plan(int intervals, const UnicycleLimits& limits,
+                                   std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd x(2 * intervals);
+  for (int k = 0; k < intervals; ++k) {
+    x[2 * k] = u(rng) * limits.a_max;
+    x[2 * k + 1] = u(rng) * limits.omega_max;
+  }
+  return x;
+}
+
+/// Central differences of the cost with a step relative to each coordinate's range.
+inline Eigen::VectorXd central_difference_gradient(const solvers::Problem& p,
+                                                   const Eigen::VectorXd& x) {
+  Eigen::VectorXd g(x.size());
+  for (int i = 0; i < x.size(); ++i) {
+    const double h = 1e-6 * (p.upper()[i] - p.lower()[i]);
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    g[i] = (p.cost(xp) - p.cost(xm)) / (2 * h);
+  }
+  return g;
+}
 
 /// Trapezoid weight of node n of `nodes` with step h.
 inline double trapezoid(int n, int nodes, double h) {

@@ -10,6 +10,7 @@
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "fhocp_test_support.hpp"
 #include "problems/central_fhocp.hpp"
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
@@ -21,6 +22,8 @@ namespace etdmpc::problems {
 namespace {
 
 using Vector = Eigen::VectorXd;
+using testing::central_difference_gradient;
+using testing::random_plan;
 
 // Example 1 with an arcs reference: straight along +x, then from t = 2 s a left turn at
 // 0.05 rad/s for 20 s (one radian), offsets in the path frame.
@@ -30,16 +33,6 @@ Scenario turning_example1(OffsetsFrame frame) {
   s.reference = ReferenceTrajectory::arcs({-1000, 0}, {150, 0}, {{2.0, 20.0, 0.05}});
   s.offsets_frame = frame;
   return s;
-}
-
-Vector random_plan(int intervals, const UnicycleLimits& limits, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Vector x(2 * intervals);
-  for (int k = 0; k < intervals; ++k) {
-    x[2 * k] = u(rng) * limits.a_max;
-    x[2 * k + 1] = u(rng) * limits.omega_max;
-  }
-  return x;
 }
 
 TEST(PathFrame, TheRotationIsTheReferencesHeadingChange) {
@@ -110,14 +103,7 @@ TEST(PathFrame, LocalCostIsTheCostWithTheOffsetsTurnedByHand) {
     // Exact gradient, batch bit for bit.
     Vector g(turned.dimension());
     EXPECT_EQ(turned.cost_and_gradient(x, g), turned.cost(x));
-    Vector fd(x.size());
-    for (int i = 0; i < x.size(); ++i) {
-      const double step = 1e-6 * (turned.upper()[i] - turned.lower()[i]);
-      Vector xp = x, xm = x;
-      xp[i] += step;
-      xm[i] -= step;
-      fd[i] = (turned.cost(xp) - turned.cost(xm)) / (2 * step);
-    }
+    const Vector fd = central_difference_gradient(turned, x);
     EXPECT_LE((g - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-6);
     Eigen::MatrixXd points(x.size(), 5);
     for (int k = 0; k < 5; ++k) points.col(k) = random_plan(d.intervals, d.limits, rng);
