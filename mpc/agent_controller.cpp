@@ -84,6 +84,21 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     ctx.neighbor_positions.emplace_back(s.px, s.py);
     ctx.neighbor_offsets.push_back(scenario.offset_at(me.offsets[k], ctx.t));  // p_ij^d at t
   }
+  // The coming horizon, for the predictive conditions: i's held plan from its measured state, the
+  // neighbours' predicted tracks as i knows them, and the offsets at each node.
+  const problems::Timing& timing = scenario.timing;
+  ctx.substeps = timing.quadrature_substeps;
+  ctx.own_track = problems::node_positions(ctx.state, held.data(), timing.intervals(),
+                                           timing.update_period, timing.quadrature_substeps);
+  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
+    ctx.neighbor_tracks.push_back(info.known(i, me.neighbors[k]).track);
+    std::vector<Eigen::Vector2d> offsets(ctx.own_track.size());
+    for (std::size_t n = 0; n < offsets.size(); ++n) {
+      offsets[n] =
+          scenario.offset_at(me.offsets[k], ctx.t + static_cast<double>(n) * timing.substep());
+    }
+    ctx.offsets_ahead.push_back(std::move(offsets));
+  }
   ctx.reference = scenario.reference.position(ctx.t);
   ctx.zones = scenario.zones;
   ctx.predicted_cost = predicted;

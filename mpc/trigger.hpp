@@ -30,8 +30,13 @@ struct TriggerContext {
   problems::UnicycleLimits limits;
   std::vector<Eigen::Vector2d> neighbor_positions;  ///< p^_j(t_c), j in N_i
   std::vector<Eigen::Vector2d> neighbor_offsets;    ///< p_ij^d, j in N_i
-  Eigen::Vector2d estimated_centroid{0.0, 0.0};     ///< (p_i + sum_{j != i} p^_j(t_c)) / N
-  Eigen::Vector2d reference{0.0, 0.0};              ///< p_O^d(t_c)
+  /// The coming horizon at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps:
+  int substeps = 5;
+  std::vector<Eigen::Vector2d> own_track;  ///< p_i^p under the held plan, from the measured state
+  std::vector<std::vector<Eigen::Vector2d>> neighbor_tracks;  ///< [j][node]: p^_j
+  std::vector<std::vector<Eigen::Vector2d>> offsets_ahead;    ///< [j][node]: p_ij^d at the node
+  Eigen::Vector2d estimated_centroid{0.0, 0.0};  ///< (p_i + sum_{j != i} p^_j(t_c)) / N
+  Eigen::Vector2d reference{0.0, 0.0};           ///< p_O^d(t_c)
   std::vector<problems::NoFlyZone> zones;
   /// Age of the oldest information agent i's estimates of the others rest on, s: the largest
   /// over g != i of min(hops(i, g), c) * delta (what was relayed over the most hops, or the t_0

@@ -16,5 +16,7 @@ std::shared_ptr<const TriggerCondition> make_e4_centroid(JsonObjectReader& polic
 std::shared_ptr<const TriggerCondition> make_e5_cost_increase(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e6_horizon_used(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e4_age_aware_centroid(JsonObjectReader& policy_fields);
+std::shared_ptr<const TriggerCondition> make_e3_predictive_relative_position(
+    JsonObjectReader& policy_fields);
 
 }  // namespace etdmpc::mpc::triggers

@@ -266,6 +266,79 @@ TEST(TriggerE4Age, ParametersAreCheckedAndWrittenOut) {
                                {"eps_o_per_s", 1.5}}));
 }
 
+// ---------------------------------------------------------------- E3-ahead
+
+/// One neighbour; over 2 periods of 5 nodes each the own track drifts off the neighbour's by
+/// drift_per_node metres in x per node (the error at node n is n * drift_per_node), the offset
+/// constant and as desired at node 0.
+TriggerContext with_tracks(double drift_per_node, int periods = 2) {
+  TriggerContext ctx = quiet_context();
+  ctx.substeps = 5;
+  const int nodes = periods * ctx.substeps + 1;
+  const Eigen::Vector2d offset = ctx.neighbor_offsets[0];
+  std::vector<Eigen::Vector2d> own, neighbour, offsets;
+  for (int n = 0; n < nodes; ++n) {
+    const Eigen::Vector2d p_j(-1000.0 + 75.0 * n, 1000.0);
+    neighbour.push_back(p_j);
+    own.push_back(p_j + offset + Eigen::Vector2d(n * drift_per_node, 0.0));
+    offsets.push_back(offset);
+  }
+  ctx.own_track = own;
+  ctx.neighbor_tracks = {neighbour};
+  ctx.offsets_ahead = {offsets};
+  return ctx;
+}
+
+TEST(TriggerE3Ahead, FiresWhenThePredictedErrorReachesEpsPWithinTheLookAhead) {
+  // The error grows 3 m per node: 30 m at node 10 (2 periods), 15 m at node 5 (1 period).
+  const TriggerContext ctx = with_tracks(3.0);
+  EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 2}}));
+  EXPECT_FALSE(fires("E3-ahead", with_tracks(2.99), {{"eps_p", 30.0}, {"lookahead_periods", 2}}));
+  EXPECT_FALSE(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 1}}));
+  EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 15.0}, {"lookahead_periods", 1}}));
+  EXPECT_FALSE(fires("E3", ctx, {{"eps_p", 15.0}}));  // at t_c the formation is exact
+  // A look-ahead beyond the tracks is the whole horizon.
+  EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 40}}));
+}
+
+TEST(TriggerE3Ahead, ZeroLookAheadIsE3) {
+  for (const double dx : {29.0, below(30.0), 30.0, 31.0}) {
+    TriggerContext ctx = with_tracks(5.0);
+    ctx.own_track[0].x() += dx;
+    ctx.neighbor_positions = {ctx.neighbor_tracks[0][0]};
+    ctx.state.px = ctx.own_track[0].x();
+    ctx.state.py = ctx.own_track[0].y();
+    EXPECT_EQ(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 0}}),
+              fires("E3", ctx, {{"eps_p", 30.0}}))
+        << dx;
+  }
+}
+
+TEST(TriggerE3Ahead, ReadsTheOffsetAtEachNode) {
+  // The offset turns: with the own track keeping the node-0 offset, the error at node n is the
+  // difference of the two offsets.
+  TriggerContext ctx = with_tracks(0.0);
+  for (std::size_t n = 0; n < ctx.offsets_ahead[0].size(); ++n) {
+    ctx.offsets_ahead[0][n] += Eigen::Vector2d(0.0, 4.0 * static_cast<double>(n));  // 40 m at 10
+  }
+  EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 40.0}, {"lookahead_periods", 2}}));
+  EXPECT_FALSE(fires("E3-ahead", ctx, {{"eps_p", 40.0}, {"lookahead_periods", 1}}));
+}
+
+TEST(TriggerE3Ahead, ParametersAreCheckedAndWrittenOut) {
+  EXPECT_EQ(policy_error(event_spec({"E3-ahead"}, {{"eps_p", 30.0}})).path(),
+            "trigger.lookahead_periods");
+  EXPECT_EQ(
+      policy_error(event_spec({"E3-ahead"}, {{"eps_p", 30.0}, {"lookahead_periods", -1}})).path(),
+      "trigger.lookahead_periods");
+  EXPECT_EQ(
+      policy_error(event_spec({"E3-ahead"}, {{"eps_p", 30.0}, {"lookahead_periods", 1.5}})).path(),
+      "trigger.lookahead_periods");
+  const TriggerPolicy p = TriggerPolicy::from_json(
+      event_spec({"E3-ahead", "E4"}, {{"eps_p", 30.0}, {"lookahead_periods", 2}, {"eps_o", 20}}));
+  EXPECT_EQ(p.spec().at("lookahead_periods"), 2);
+}
+
 // ---------------------------------------------------------------- E5 (40)
 
 TriggerContext with_costs(int instant, std::vector<double> history, double predicted) {
@@ -533,8 +606,9 @@ TEST(TriggerPolicySpec, RoundTrip) {
 // ---------------------------------------------------------------- registry
 
 TEST(TriggerRegistry, KnowsThePapersSixConditionsInOrderThenOurs) {
-  EXPECT_EQ(trigger_condition_names(), (Names{"E1", "E2", "E3", "E4", "E5", "E6", "E4-age"}));
-  const json fields = {{"eps_p", 30}, {"eps_o", 20}, {"eps_o_per_s", 1}};
+  EXPECT_EQ(trigger_condition_names(),
+            (Names{"E1", "E2", "E3", "E4", "E5", "E6", "E4-age", "E3-ahead"}));
+  const json fields = {{"eps_p", 30}, {"eps_o", 20}, {"eps_o_per_s", 1}, {"lookahead_periods", 2}};
   for (const std::string& name : trigger_condition_names()) {
     JsonObjectReader reader(fields, "trigger");
     EXPECT_EQ(make_trigger_condition(name, reader, "trigger.conditions[0]")->name(), name);

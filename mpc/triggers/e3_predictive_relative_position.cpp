@@ -1,0 +1,69 @@
+// E3-ahead: E3 (35)-(36) checked over the coming m periods of the held plans instead of at t_c
+// alone: re-solve when, for some neighbour j and some FHOCP node t_c + n delta / s with
+// n <= m s,
+//   ||p_i^p(t_n) - p^_j(t_n) - p_ij^d(t_n)|| >= eps_p,
+// p_i^p the agent's held plan flown from its measured state, p^_j its estimate of j's plan, and
+// p_ij^d the desired offset at t_n (it turns with the path in the path frame). A static E3 fires
+// only once the error has grown past eps_p; this one fires as soon as the plans the agents hold
+// are predicted to let it grow, e.g. before a turn the held plans did not see coming. m = 0 is E3.
+// Parameters "eps_p" > 0 (m, shared with E3), required, and "lookahead_periods" m, a whole
+// number in [0, K], required.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mpc/triggers/conditions.hpp"
+
+namespace etdmpc::mpc::triggers {
+namespace {
+
+class PredictiveRelativePositionCondition final : public TriggerCondition {
+ public:
+  PredictiveRelativePositionCondition(double eps_p, std::int64_t periods)
+      : eps_p_(eps_p), periods_(periods) {}
+  bool fires(const TriggerContext& ctx) const override {
+    if (ctx.neighbor_tracks.size() != ctx.offsets_ahead.size()) {
+      throw std::logic_error("E3-ahead: neighbor_tracks and offsets_ahead differ in size");
+    }
+    const std::size_t last = std::min<std::size_t>(
+        static_cast<std::size_t>(periods_ * ctx.substeps), ctx.own_track.size() - 1);
+    for (std::size_t k = 0; k < ctx.neighbor_tracks.size(); ++k) {
+      const auto& track = ctx.neighbor_tracks[k];
+      const auto& offsets = ctx.offsets_ahead[k];
+      if (track.size() <= last || offsets.size() <= last) {
+        throw std::logic_error("E3-ahead: a neighbour's track is shorter than the look-ahead");
+      }
+      for (std::size_t n = 0; n <= last; ++n) {
+        const Eigen::Vector2d e = ctx.own_track[n] - track[n] - offsets[n];
+        if (std::hypot(e.x(), e.y()) >= eps_p_) return true;
+      }
+    }
+    return false;
+  }
+  std::string name() const override { return "E3-ahead"; }
+  nlohmann::json parameters() const override {
+    return {{"eps_p", eps_p_}, {"lookahead_periods", periods_}};
+  }
+
+ private:
+  double eps_p_;
+  std::int64_t periods_;
+};
+
+}  // namespace
+
+std::shared_ptr<const TriggerCondition> make_e3_predictive_relative_position(
+    JsonObjectReader& policy_fields) {
+  const double eps_p = read_positive_threshold(policy_fields, "eps_p");
+  const std::int64_t periods = policy_fields.integer("lookahead_periods");
+  if (periods < 0 || periods > 10000) {
+    throw InputError(join_path(policy_fields.path(), "lookahead_periods"),
+                     std::to_string(periods) +
+                         " is out of range; expected a whole number of periods in [0, K] "
+                         "(0 is E3; larger than K looks over the whole horizon)");
+  }
+  return std::make_shared<PredictiveRelativePositionCondition>(eps_p, periods);
+}
+
+}  // namespace etdmpc::mpc::triggers
