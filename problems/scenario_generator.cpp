@@ -398,7 +398,8 @@ std::string description(const GeneratorOptions& o, const Topology& t, std::size_
               "; a_max = ", d::kAMax, ", omega_max = ", d::kOmegaMax, ", v in [", d::kVMin, ", ",
               d::kVMax, "]; PSO ", d::kParticles, " x ", d::kIterations,
               ". Ours, chosen by the formation suite: centroid term \"", d::kCentroidTerm,
-              "\" and the event trigger E3, E4, E6 with eps_p = ", d::kEpsP,
+              "\" and the event trigger ", o.offsets_frame == "path" ? "E3-ahead (K periods)" : "E3",
+              ", E4, E6 with eps_p = ", d::kEpsP,
               " m, eps_o = ", d::kEpsO, " m (Example 1: \"paper\", 30 and 20 m).");
   return text;
 }
@@ -496,7 +497,9 @@ json generate_scenario(const GeneratorOptions& o) {
                      {"d_safe", d::kZoneRadius + d::kZoneSafeMargin}});
   }
   json weights = {{"alpha", d::kAlpha}, {"beta", d::kBeta}, {"gamma", d::kGamma}};
-  json conditions = json::array({"E3", "E4", "E6"});
+  // In the path frame the offsets turn with the reference, which a static E3 sees only once the
+  // error has grown: E3-ahead checks the held plans over the whole horizon instead.
+  json conditions = json::array({path_frame ? "E3-ahead" : "E3", "E4", "E6"});
   if (!centres.empty()) {
     weights["mu"] = d::kMu;
     conditions.insert(conditions.begin(), "E1");
@@ -528,6 +531,10 @@ json generate_scenario(const GeneratorOptions& o) {
       {"trigger",
        {{"policy", "event"}, {"conditions", conditions}, {"eps_p", d::kEpsP}, {"eps_o", d::kEpsO}}},
   };
+  if (path_frame) {
+    document["trigger"]["lookahead_periods"] =
+        static_cast<int>(std::lround(d::kPredictionHorizonS / d::kUpdatePeriodS));  // K
+  }
   if (path_frame) document["offsets_frame"] = "path";
   document["variants"] =
       json::array({{{"name", "time-triggered"},

@@ -282,6 +282,9 @@ TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
       const pr::Scenario s = pr::scenario_from_json(pr::generate_scenario(o));
       SCOPED_TRACE(s.name);
       EXPECT_EQ(s.offsets_frame, pr::OffsetsFrame::kPath);
+      // The path frame's trigger looks ahead over the whole horizon (K = 8 periods).
+      EXPECT_EQ(s.trigger.at("conditions"), json({"E1", "E3-ahead", "E4", "E6"}));
+      EXPECT_EQ(s.trigger.at("lookahead_periods"), 8);
       ASSERT_EQ(s.reference.turns().size(), 1u);
       const pr::Turn& turn = s.reference.turns()[0];
       double reach = 0.0;
@@ -320,6 +323,7 @@ TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
       pr::scenario_from_json(pr::generate_scenario(options(6, "ring", "ring")));
   EXPECT_TRUE(straight.reference.is_line());
   EXPECT_EQ(straight.offsets_frame, pr::OffsetsFrame::kWorld);
+  EXPECT_EQ(straight.trigger.at("conditions"), json({"E3", "E4", "E6"}));
 }
 
 // The InputError that generating with `o` raises (a test failure if none).
