@@ -106,7 +106,7 @@ TEST(ScenarioPaper, Example1MatchesSectionIVAndTable1) {
   EXPECT_EQ(s.trigger["eps_p"], 30);
   EXPECT_EQ(s.solver["particles"], 40);
   EXPECT_EQ(s.seed, 1u);
-  EXPECT_EQ(s.variants.size(), 5u);
+  EXPECT_EQ(s.variants.size(), 6u);
 }
 
 TEST(ScenarioPaper, SlotsReproduceEveryOffsetAndAreCentred) {
@@ -176,7 +176,7 @@ TEST(ScenarioPaper, Example1Variants) {
     EXPECT_EQ(e.path(), "variants");
     EXPECT_EQ(e.reason(),
               "unknown variant \"eps-40-5\"; did you mean \"eps-40-50\"? (known: eps-40-50, "
-              "time-triggered, centralized, no-control-term, slot)");
+              "time-triggered, centralized, no-control-term, slot, own-share)");
   }
   try {
     pr::scenario_variant(pr::scenario_from_json(with(example_document(1), "variants=[]")), "fast");
