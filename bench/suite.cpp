@@ -69,7 +69,8 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
   const std::vector<std::pair<const char*, json>> fields = {
       {"formation", json()},          {"agents", json()},        {"zones", json(0)},
       {"zone_placement", "on-track"}, {"reference", "straight"}, {"offsets_frame", "world"},
-      {"topology", json()},           {"seed", json(1)}};
+      {"topology", json()},           {"seed", json(1)},
+      {"scatter", json(problems::generator_defaults::kScatter)}};
   std::vector<std::vector<json>> axes;
   for (const auto& [field, fallback] : fields) {
     if (fallback.is_null() || r.has(field)) {
@@ -95,6 +96,8 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
     o.offsets_frame = expect_string(c[5], at("offsets_frame"));
     o.topology = expect_string(c[6], at("topology"));
     o.seed = expect_integer(c[7], at("seed"));
+    o.scatter = expect_finite_number(c[8], at("scatter"));
+    const bool default_scatter = o.scatter == problems::generator_defaults::kScatter;
     SuiteScenario s;
     try {
       s.document = problems::generate_scenario(o);
@@ -109,7 +112,9 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
     const std::string shape =
         std::string(turning ? "-turning" : "") + (o.offsets_frame == "path" ? "-path" : "");
     s.label = o.formation + "-" + std::to_string(o.agents) + "-" + topology_label(o.topology) +
-              "-z" + std::to_string(o.zones) + where + shape + "-s" + std::to_string(o.seed);
+              "-z" + std::to_string(o.zones) + where + shape +
+              (default_scatter ? "" : "-scatter" + std::to_string(std::lround(o.scatter))) + "-s" +
+              std::to_string(o.seed);
     s.family = o.formation + " N=" + std::to_string(o.agents) +
                " zones=" + std::to_string(o.zones) + (o.zones == 0 ? "" : " " + o.zone_placement) +
                (turning ? " turning" : "") + (o.offsets_frame == "path" ? " path" : "");
@@ -121,6 +126,7 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
                        {"zone_placement", o.zone_placement},
                        {"reference", o.reference},
                        {"offsets_frame", o.offsets_frame},
+                       {"scatter", o.scatter},
                        {"seed", o.seed}}}};
     out.push_back(std::move(s));
   }
