@@ -84,6 +84,11 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     ctx.neighbor_positions.emplace_back(s.px, s.py);
     ctx.neighbor_offsets.push_back(scenario.offset_at(me.offsets[k], ctx.t));  // p_ij^d at t
   }
+  ctx.reference = scenario.reference.position(ctx.t);
+  ctx.zones = scenario.zones;
+  ctx.predicted_cost = predicted;
+  ctx.cost_history = flight.costs[i];
+  if (!policy_.reads_horizon()) return ctx;
   // The coming horizon, for the predictive conditions: i's held plan from its measured state, the
   // neighbours' predicted tracks as i knows them, and the offsets at each node.
   const problems::Timing& timing = scenario.timing;
@@ -99,10 +104,6 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     }
     ctx.offsets_ahead.push_back(std::move(offsets));
   }
-  ctx.reference = scenario.reference.position(ctx.t);
-  ctx.zones = scenario.zones;
-  ctx.predicted_cost = predicted;
-  ctx.cost_history = flight.costs[i];
   return ctx;
 }
 

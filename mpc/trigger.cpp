@@ -121,6 +121,11 @@ TriggerDecision TriggerPolicy::decide(const TriggerContext& ctx) const {
   return d;
 }
 
+bool TriggerPolicy::reads_horizon() const {
+  return std::any_of(conditions_.begin(), conditions_.end(),
+                     [](const auto& c) { return c->reads_horizon(); });
+}
+
 std::vector<std::string> TriggerPolicy::condition_names() const {
   if (always_) return {"always"};
   std::vector<std::string> names;

@@ -30,7 +30,8 @@ struct TriggerContext {
   problems::UnicycleLimits limits;
   std::vector<Eigen::Vector2d> neighbor_positions;  ///< p^_j(t_c), j in N_i
   std::vector<Eigen::Vector2d> neighbor_offsets;    ///< p_ij^d, j in N_i
-  /// The coming horizon at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps:
+  /// The coming horizon at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps
+  /// (filled only for a policy with a condition that reads_horizon(); empty otherwise):
   int substeps = 5;
   std::vector<Eigen::Vector2d> own_track;  ///< p_i^p under the held plan, from the measured state
   std::vector<std::vector<Eigen::Vector2d>> neighbor_tracks;  ///< [j][node]: p^_j
@@ -56,6 +57,9 @@ class TriggerCondition {
   /// The thresholds it runs with, defaults filled in (e.g. {"eta": 1.0}); merged into the
   /// policy's resolved spec so that records show what ran.
   virtual nlohmann::json parameters() const { return nlohmann::json::object(); }
+  /// Whether fires() reads the context's horizon fields (own_track, neighbor_tracks,
+  /// offsets_ahead), which cost a rollout and copies per agent and instant to fill.
+  virtual bool reads_horizon() const { return false; }
 };
 
 struct TriggerDecision {
@@ -73,6 +77,8 @@ class TriggerPolicy {
 
   TriggerDecision decide(const TriggerContext& ctx) const;
   bool always() const { return always_; }
+  /// Whether any of its conditions reads the context's horizon fields.
+  bool reads_horizon() const;
   /// Condition names in order: the names decide() can report ({"always"} for that policy).
   std::vector<std::string> condition_names() const;
   /// The resolved spec, for records.

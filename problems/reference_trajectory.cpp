@@ -159,6 +159,17 @@ ReferenceTrajectory ReferenceTrajectory::arcs(const Eigen::Vector2d& start,
   return r;
 }
 
+std::vector<Waypoint>::const_iterator ReferenceTrajectory::segment_end(double t) const {
+  return std::upper_bound(waypoints_.begin() + 1, waypoints_.end() - 1, t,
+                          [](double s, const Waypoint& w) { return s < w.t; });
+}
+
+const ReferenceTrajectory::Knot& ReferenceTrajectory::knot_at(double t) const {
+  return *(std::upper_bound(knots_.begin() + 1, knots_.end(), t,
+                            [](double s, const Knot& k) { return s < k.t; }) -
+           1);
+}
+
 Eigen::Vector2d ReferenceTrajectory::position(double t) const {
   switch (kind_) {
     case Kind::kLine:
@@ -166,17 +177,14 @@ Eigen::Vector2d ReferenceTrajectory::position(double t) const {
     case Kind::kPolyline: {
       // The segment whose time span holds t; before the first waypoint the first segment and
       // after the last waypoint the last segment are extended (the formation keeps flying).
-      const auto after = std::upper_bound(waypoints_.begin() + 1, waypoints_.end() - 1, t,
-                                          [](double s, const Waypoint& w) { return s < w.t; });
+      const auto after = segment_end(t);
       const Waypoint& a = *(after - 1);
       const Waypoint& b = *after;
       return a.position + (t - a.t) / (b.t - a.t) * (b.position - a.position);
     }
     case Kind::kArcs: {
       if (t < 0.0) return knots_.front().position + velocity_ * t;  // straight before t = 0
-      const auto after = std::upper_bound(knots_.begin() + 1, knots_.end(), t,
-                                          [](double s, const Knot& k) { return s < k.t; });
-      const Knot& k = *(after - 1);
+      const Knot& k = knot_at(t);
       return k.position + arc_chord(speed_, k.heading, k.rate, t - k.t);
     }
   }
@@ -188,16 +196,13 @@ double ReferenceTrajectory::heading(double t) const {
     case Kind::kLine:
       return velocity_.isZero() ? 0.0 : std::atan2(velocity_.y(), velocity_.x());
     case Kind::kPolyline: {
-      const auto after = std::upper_bound(waypoints_.begin() + 1, waypoints_.end() - 1, t,
-                                          [](double s, const Waypoint& w) { return s < w.t; });
+      const auto after = segment_end(t);
       const Eigen::Vector2d d = after->position - (after - 1)->position;
       return d.isZero() ? 0.0 : std::atan2(d.y(), d.x());
     }
     case Kind::kArcs: {
       if (t < 0.0) return knots_.front().heading;
-      const auto after = std::upper_bound(knots_.begin() + 1, knots_.end(), t,
-                                          [](double s, const Knot& k) { return s < k.t; });
-      const Knot& k = *(after - 1);
+      const Knot& k = knot_at(t);
       return k.heading + k.rate * (t - k.t);
     }
   }

@@ -62,6 +62,12 @@ class ReferenceTrajectory {
     double rate = 0.0;  ///< turn rate until the next knot
   };
 
+  /// The polyline segment position() interpolates on at t: its end waypoint (the first and last
+  /// segments extend beyond their waypoints' times).
+  std::vector<Waypoint>::const_iterator segment_end(double t) const;
+  /// The arcs' knot whose piece holds t >= 0.
+  const Knot& knot_at(double t) const;
+
   ReferenceTrajectory(Kind kind, std::vector<Waypoint> waypoints, const Eigen::Vector2d& velocity)
       : kind_(kind), waypoints_(std::move(waypoints)), velocity_(velocity) {}
 

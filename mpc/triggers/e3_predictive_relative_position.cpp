@@ -42,6 +42,7 @@ class PredictiveRelativePositionCondition final : public TriggerCondition {
     return false;
   }
   std::string name() const override { return "E3-ahead"; }
+  bool reads_horizon() const override { return true; }
   nlohmann::json parameters() const override {
     return {{"eps_p", eps_p_}, {"lookahead_periods", periods_}};
   }

@@ -337,6 +337,11 @@ TEST(TriggerE3Ahead, ParametersAreCheckedAndWrittenOut) {
   const TriggerPolicy p = TriggerPolicy::from_json(
       event_spec({"E3-ahead", "E4"}, {{"eps_p", 30.0}, {"lookahead_periods", 2}, {"eps_o", 20}}));
   EXPECT_EQ(p.spec().at("lookahead_periods"), 2);
+  // Only a policy with it asks the loop for the horizon fields.
+  EXPECT_TRUE(p.reads_horizon());
+  EXPECT_FALSE(TriggerPolicy::from_json(event_spec({"E3", "E4"}, {{"eps_p", 30.0}, {"eps_o", 20}}))
+                   .reads_horizon());
+  EXPECT_FALSE(TriggerPolicy::from_json({{"policy", "always"}}).reads_horizon());
 }
 
 // ---------------------------------------------------------------- E5 (40)
