@@ -98,6 +98,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
   d.centroid_term = scenario.centroid_term;
+  d.zone_detour = scenario.zone_detour;
   if (d.centroid_term == CentroidTerm::kSlot) d.slot = scenario.slots[agent];
   d.previous_control = own.previous_control;
   d.reference = reference_nodes(scenario, t_c);

@@ -147,6 +147,7 @@ json to_json(const LocalFhocpData& d) {
   out["zone_margin"] = d.zone_margin;
   if (d.centroid_term != CentroidTerm::kPaper) out["centroid_term"] = to_string(d.centroid_term);
   if (d.centroid_term == CentroidTerm::kSlot) out["slot"] = vec_json(d.slot);
+  if (d.zone_detour != ZoneDetour::kNone) out["zone_detour"] = to_string(d.zone_detour);
   if (d.needs_own_track()) out["own_track"] = track_json(d.own_track);
   if (d.weights.control_rate != 0.0) {
     out["previous_control"] = {d.previous_control.a, d.previous_control.omega};
@@ -245,6 +246,16 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
     }
   }
   r.allow("centroid_term");
+  if (r.has("zone_detour")) {
+    const std::string detour = r.string("zone_detour");
+    if (detour == to_string(ZoneDetour::kLateral)) {
+      d.zone_detour = ZoneDetour::kLateral;
+    } else if (detour != to_string(ZoneDetour::kNone)) {
+      throw InputError(join_path(path, "zone_detour"),
+                       unknown_name("zone detour", detour, {"none", "lateral"}));
+    }
+  }
+  r.allow("zone_detour");
   if (d.centroid_term == CentroidTerm::kSlot) {
     d.slot = read_pair(r.value("slot"), join_path(path, "slot"));
   }

@@ -7,6 +7,7 @@
 #include "problems/plan_terms.hpp"
 #include "problems/prediction.hpp"
 #include "problems/zone_clearance.hpp"
+#include "problems/zone_detour.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -133,6 +134,22 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
     neighbor_mean_[k] = mean;
     neighbor_spread_[k] = spread;
     centroid_target_[k] = g;
+  }
+  if (data_.zone_detour == ZoneDetour::kLateral) {
+    // The neighbours' mean and the slot or own-share target go round the zones (zone_detour.hpp);
+    // the formation term becomes alpha n ||p - mean'||^2 + alpha spread. (21)'s centre target
+    // N p_O^d - sum p^_j is no place to be, so it is left as it is.
+    if (neighbors > 0) {
+      detour_targets(neighbor_mean_, data_.reference, h, data_.zones, data_.limits.omega_max);
+    }
+    if (data_.centroid_term != CentroidTerm::kPaper) {
+      detour_targets(centroid_target_, data_.reference, h, data_.zones, data_.limits.omega_max);
+    }
+  }
+  for (std::size_t k = 0; k < nodes; ++k) {
+    const Eigen::Vector2d& mean = neighbor_mean_[k];
+    const double spread = neighbor_spread_[k];
+    const Eigen::Vector2d& g = centroid_target_[k];
     double constant = data_.weights.alpha * spread;
     if (node_weight_ > 0.0 && a3 == 0.0) {
       targets_[k] = (a1 * mean + a2 * g) / node_weight_;

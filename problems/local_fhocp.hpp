@@ -53,7 +53,8 @@ struct LocalFhocpData {
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, for ZoneModel::kClearanceConstraint
   CentroidTerm centroid_term = CentroidTerm::kPaper;
-  Eigen::Vector2d slot{0.0, 0.0};  ///< s_i, this agent's slot about the centre (kSlot)
+  ZoneDetour zone_detour = ZoneDetour::kNone;  ///< targets moved round the zones (zone_detour.hpp)
+  Eigen::Vector2d slot{0.0, 0.0};              ///< s_i, this agent's slot about the centre (kSlot)
   /// [node]: p^_i, the agent's held plan predicted from its measured state (what the others
   /// assume of it); required by kOwnShare and by weights.consistency > 0, else may be empty.
   std::vector<Eigen::Vector2d> own_track;

@@ -148,6 +148,14 @@ OffsetsFrame read_offsets_frame(JsonObjectReader& top) {
   fail("offsets_frame", unknown_name("offsets frame", name, {"world", "path"}));
 }
 
+ZoneDetour read_zone_detour(JsonObjectReader& top) {
+  const std::string name = top.string_or("zone_detour", "none");
+  for (ZoneDetour d : {ZoneDetour::kNone, ZoneDetour::kLateral}) {
+    if (name == to_string(d)) return d;
+  }
+  fail("zone_detour", unknown_name("zone detour", name, {"none", "lateral"}));
+}
+
 CentroidTerm read_centroid_term(JsonObjectReader& top) {
   const std::string name = top.string_or("centroid_term", to_string(CentroidTerm::kPaper));
   for (CentroidTerm t : {CentroidTerm::kPaper, CentroidTerm::kSlot, CentroidTerm::kOwnShare}) {
@@ -491,12 +499,29 @@ std::vector<std::pair<int, int>> Scenario::edges() const {
 
 Scenario scenario_from_json(const json& document) {
   auto top = open_object(document, "",
-                         {"schema",          "name",          "description",   "agents",
-                          "desired_offsets", "reference",     "zones",         "zone_model",
-                          "zone_margin",     "centroid_term", "offsets_frame", "centralized_budget",
-                          "safety",          "weights",       "limits",        "timing",
-                          "metrics",         "solver",        "seed",          "controller",
-                          "trigger",         "variants"});
+                         {"schema",
+                          "name",
+                          "description",
+                          "agents",
+                          "desired_offsets",
+                          "reference",
+                          "zones",
+                          "zone_model",
+                          "zone_margin",
+                          "centroid_term",
+                          "offsets_frame",
+                          "zone_detour",
+                          "centralized_budget",
+                          "safety",
+                          "weights",
+                          "limits",
+                          "timing",
+                          "metrics",
+                          "solver",
+                          "seed",
+                          "controller",
+                          "trigger",
+                          "variants"});
   if (const std::string schema = top.string_or("schema", kSchema); schema != kSchema) {
     fail("schema", "\"", schema, "\" is not supported; expected \"", kSchema, "\"");
   }
@@ -512,6 +537,7 @@ Scenario scenario_from_json(const json& document) {
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
   s.centroid_term = read_centroid_term(top);
   s.offsets_frame = read_offsets_frame(top);
+  s.zone_detour = read_zone_detour(top);
   if (const std::string budget = top.string_or("centralized_budget", "scaled");
       budget == "same" || budget == "scaled") {
     s.scale_centralized_budget = budget == "scaled";
@@ -552,6 +578,10 @@ std::string to_string(CentroidTerm term) {
 }
 
 std::vector<std::string> centroid_term_names() { return {"paper", "slot", "own-share"}; }
+
+std::string to_string(ZoneDetour detour) {
+  return detour == ZoneDetour::kLateral ? "lateral" : "none";
+}
 
 std::string to_string(OffsetsFrame frame) {
   return frame == OffsetsFrame::kPath ? "path" : "world";
@@ -600,6 +630,7 @@ json to_json(const Scenario& s) {
   const FormationWeights& w = s.weights;
   out["centroid_term"] = to_string(s.centroid_term);
   out["offsets_frame"] = to_string(s.offsets_frame);
+  out["zone_detour"] = to_string(s.zone_detour);
   out["centralized_budget"] = s.scale_centralized_budget ? "scaled" : "same";
   out["weights"] = {{"alpha", w.alpha},
                     {"beta", w.beta},

@@ -80,6 +80,14 @@ std::string to_string(CentroidTerm term);
 /// The accepted names, in documentation order.
 std::vector<std::string> centroid_term_names();
 
+/// How the local FHOCP treats targets that lie inside a zone's d_safe circle (zone_detour.hpp).
+enum class ZoneDetour {
+  kNone,     ///< targets as the cost defines them (the paper)
+  kLateral,  ///< targets moved across the path out of the d_safe circles (above)
+};
+/// "none" / "lateral".
+std::string to_string(ZoneDetour detour);
+
 /// The frame the desired offsets p_ij^d (and so the slots) are given in.
 enum class OffsetsFrame {
   kWorld,  ///< fixed axes: the formation keeps its orientation when the reference turns
@@ -149,6 +157,7 @@ struct Scenario {
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
+  ZoneDetour zone_detour = ZoneDetour::kNone;
   /// The centralized baseline's solver budget: N times the spec's (its Problem 1 has N times
   /// the variables of one local problem; "centralized_budget": "scaled", the default) or the
   /// spec's as given ("same").
