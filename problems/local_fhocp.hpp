@@ -9,7 +9,8 @@
 // term in its slot or own-share form instead of (21)'s, the consistency term
 // rho * integral ||p_i - p^_i||^2 (deviation from the held plan's track p^_i), and the control
 // rate term gamma_rate * delta * sum_k ||(u_k - u_{k-1}) / u_max||^2 (u_{-1}: the control applied
-// over the last period),
+// over the last period), and the zone detour (zone_detour.hpp: the slot and the neighbours'
+// mean moved round the zones before the cost is formed),
 // subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
 // within an interval), written as c(x) <= 0. With ZoneModel::kClearanceConstraint the penalty is
 // replaced by the constraints of zone_clearance.hpp, after the 2K airspeed rows.

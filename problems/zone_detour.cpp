@@ -23,7 +23,7 @@ double detour_ramp(double height, double turn_radius) {
 
 namespace {
 
-constexpr int kPathSamples = 32;  ///< points of a moved line checked against the other zones
+constexpr int kPathSamples = 32;  ///< points of a moved lane checked against the other zones
 
 /// The push of a target at (along, across) from `zone` towards side +-1, and the length of the
 /// stretch it covers each side of the zone's centre (w + L).
@@ -36,27 +36,42 @@ Push push_towards(double across, double side, double b, double turn_radius) {
   return {height, std::sqrt(b * b - across * across), detour_ramp(height, turn_radius)};
 }
 
-/// Whether the target's line, moved towards `side` round zones[z], runs through another zone's
-/// d_safe circle (checked at kPathSamples + 1 points over the moved stretch).
+/// Whether moving the target's line towards `side` round zones[z] puts a point of its lane (the
+/// stretch |s| <= w at the full push) into another zone's d_safe circle that the line itself
+/// passes outside (checked at kPathSamples + 1 points). The ramps are not checked: where one
+/// meets another zone, that zone's own detour moves it on.
 bool side_blocked(const Eigen::Vector2d& target, const std::vector<NoFlyZone>& zones, std::size_t z,
                   const Eigen::Vector2d& direction, double turn_radius, double side) {
   const Eigen::Vector2d normal(-direction.y(), direction.x());
   const NoFlyZone& zone = zones[z];
   const double across = (target - zone.center).dot(normal);
   const Push push = push_towards(across, side, zone.d_safe, turn_radius);
-  const double reach = push.half_length + push.ramp;
   for (int k = 0; k <= kPathSamples; ++k) {
-    const double along = -reach + 2.0 * reach * k / kPathSamples;
-    const Eigen::Vector2d p =
-        zone.center + along * direction + (across + side * push.at(along)) * normal;
+    const double along = push.half_length * (2.0 * k / kPathSamples - 1.0);
+    const Eigen::Vector2d on_line = zone.center + along * direction + across * normal;
+    const Eigen::Vector2d moved = on_line + side * push.at(along) * normal;
     for (std::size_t other = 0; other < zones.size(); ++other) {
-      if (other != z && (p - zones[other].center).norm() < zones[other].d_safe) return true;
+      const NoFlyZone& o = zones[other];
+      if (other != z && (moved - o.center).norm() < o.d_safe &&
+          (on_line - o.center).norm() >= o.d_safe) {
+        return true;
+      }
     }
   }
   return false;
 }
 
 }  // namespace
+
+Eigen::Vector2d out_of_circle(const Eigen::Vector2d& target, const NoFlyZone& zone,
+                              const Eigen::Vector2d& direction) {
+  const Eigen::Vector2d r = target - zone.center;
+  const double distance = r.norm();
+  if (distance >= zone.d_safe) return target;
+  const Eigen::Vector2d outwards = distance > 0.0 ? Eigen::Vector2d(r / distance)
+                                                  : Eigen::Vector2d(-direction.y(), direction.x());
+  return zone.center + zone.d_safe * outwards;
+}
 
 Eigen::Vector2d detoured(const Eigen::Vector2d& target, const std::vector<NoFlyZone>& zones,
                          std::size_t z, const Eigen::Vector2d& direction, double turn_radius) {
@@ -90,6 +105,10 @@ void detour_targets(std::vector<Eigen::Vector2d>& targets,
     for (std::size_t z = 0; z < zones.size(); ++z) {
       targets[k] = detoured(targets[k], zones, z, direction, turn_radius);
     }
+    // A later zone's ramp can lift a target back into an earlier zone's circle (two zones
+    // diagonally across the path): put it on that circle, radially. Circles that do not overlap
+    // then leave every target outside all of them.
+    for (const NoFlyZone& zone : zones) targets[k] = out_of_circle(targets[k], zone, direction);
   }
 }
 

@@ -19,7 +19,10 @@
 // moved target is one a UAV can follow. A line that only grazes the circle is moved little and
 // briefly (h, w and L all go to zero as |a| -> b). Where the moved line on that side would run
 // through another zone's d_safe circle and the other side's would not (two zones close together
-// across the path), the target goes round the other side. Zones are taken in order.
+// across the path), the target goes round the other side. Zones are taken in order, and a
+// target that a later zone's ramp has put back inside an earlier zone's circle is then moved
+// radially onto that circle, so that with circles that do not overlap (the generator keeps them
+// 2 d_safe apart) no target is left inside any.
 #include <vector>
 
 #include <Eigen/Core>
@@ -38,6 +41,11 @@ double detour_ramp(double height, double turn_radius);
 /// direction `direction` and turn radius rho.
 Eigen::Vector2d detoured(const Eigen::Vector2d& target, const std::vector<NoFlyZone>& zones,
                          std::size_t z, const Eigen::Vector2d& direction, double turn_radius);
+
+/// The target moved radially onto the zone's d_safe circle if it lies inside (at the centre: to
+/// the path's left).
+Eigen::Vector2d out_of_circle(const Eigen::Vector2d& target, const NoFlyZone& zone,
+                              const Eigen::Vector2d& direction);
 
 /// Every node's target moved out of every zone, in place. The path's direction and speed at a
 /// node come from the reference nodes (spacing `node_step` seconds); a node where the reference

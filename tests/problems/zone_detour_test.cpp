@@ -86,8 +86,8 @@ TEST(ZoneDetour, TargetsInsideGoAcrossOnTheirOwnSideTargetsClearStay) {
 
 TEST(ZoneDetour, ATargetGoesRoundTheOtherSideWhenAnotherZoneBlocksItsOwn) {
   const double rho = 1000.0;
-  // A second zone up-left of the first: the left lane (y = 1000 m, reached on a ramp from about
-  // x = 2800 m) runs through its d_safe circle, the right one does not.
+  // A second zone up-left of the first: the left lane (y = 1000 m for 4000 <= x <= 6000 m)
+  // runs through its d_safe circle, the right one does not.
   const NoFlyZone up_left{{4000.0, 1800.0}, 800.0, 1000.0};
   EXPECT_TRUE(detoured({5000.0, 0.0}, {kZone, up_left}, 0, kEast, rho)
                   .isApprox(Eigen::Vector2d(5000.0, -1000.0)));
@@ -97,10 +97,42 @@ TEST(ZoneDetour, ATargetGoesRoundTheOtherSideWhenAnotherZoneBlocksItsOwn) {
   const NoFlyZone down_left{{4000.0, -1800.0}, 800.0, 1000.0};
   EXPECT_TRUE(detoured({5000.0, 0.0}, {kZone, up_left, down_left}, 0, kEast, rho)
                   .isApprox(Eigen::Vector2d(5000.0, 1000.0)));
+  // A zone the line crosses anyway does not block the side that moves it: two zones of a
+  // generated scenario (wedge, seed 2), a track at y = 354 m that passes below the first
+  // (across -707 m: round it on the right, down to the lane at y = 61 m) and on through the
+  // second, which its own detour then handles.
+  const NoFlyZone first{{8352.5, 1060.7}, 800.0, 1000.0}, second{{10174.1, -353.6}, 800.0, 1000.0};
+  EXPECT_NEAR(detoured({8352.5, 353.6}, {first, second}, 0, kEast, rho).y(), 60.7, 1e-6);
   // A far zone changes nothing.
   const NoFlyZone far{{5000.0, 9000.0}, 800.0, 1000.0};
   EXPECT_EQ(detoured({5000.0, 300.0}, {kZone, far}, 0, kEast, rho),
             detoured({5000.0, 300.0}, {kZone}, 0, kEast, rho));
+}
+
+TEST(ZoneDetour, NoTargetIsLeftInsideCirclesThatDoNotOverlap) {
+  // Two zones diagonally across a path along +x (a generated wedge, seed 2: their circles 221 m
+  // apart), targets on tracks every 50 m across, nodes every 15 m along: after the detour none
+  // lies inside either circle.
+  const std::vector<NoFlyZone> zones{{{8352.5, 1060.7}, 800.0, 1000.0},
+                                     {{10174.1, -353.6}, 800.0, 1000.0}};
+  ASSERT_GT((zones[0].center - zones[1].center).norm(), 2000.0);
+  for (double y = -2000.0; y <= 2500.0; y += 50.0) {
+    std::vector<Eigen::Vector2d> reference, targets;
+    for (double x = 4000.0; x <= 14000.0; x += 15.0) {
+      reference.emplace_back(x, 0.0);
+      targets.emplace_back(x, y);
+    }
+    detour_targets(targets, reference, 0.1, zones, 0.15);
+    for (const Eigen::Vector2d& g : targets) {
+      for (const NoFlyZone& z : zones) {
+        EXPECT_GE((g - z.center).norm(), z.d_safe - 1e-9) << "track y = " << y << ", x = " << g.x();
+      }
+    }
+  }
+  EXPECT_TRUE(out_of_circle({8352.5, 1060.7}, zones[0], kEast)
+                  .isApprox(Eigen::Vector2d(8352.5, 2060.7)));  // the centre: to the left
+  EXPECT_TRUE(out_of_circle({8352.5 + 300.0, 1060.7 - 400.0}, zones[0], kEast)
+                  .isApprox(Eigen::Vector2d(8352.5 + 600.0, 1060.7 - 800.0)));
 }
 
 TEST(ZoneDetour, NodesTakeThePathsDirectionAndSpeedAndAStandingPathIsLeftAlone) {
