@@ -104,6 +104,20 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     }
     ctx.offsets_ahead.push_back(std::move(offsets));
   }
+  if (!policy_.reads_centroid_horizon()) return ctx;
+  // The centre the known plans fly, summed in the order of estimated_centroid (own, then g).
+  ctx.centroid_ahead = ctx.own_track;
+  for (int g = 0; g < scenario.num_agents(); ++g) {
+    if (g == i) continue;
+    const std::vector<Eigen::Vector2d>& track = info.known(i, g).track;
+    for (std::size_t n = 0; n < ctx.centroid_ahead.size(); ++n) ctx.centroid_ahead[n] += track[n];
+  }
+  ctx.reference_ahead.resize(ctx.centroid_ahead.size());
+  for (std::size_t n = 0; n < ctx.centroid_ahead.size(); ++n) {
+    ctx.centroid_ahead[n] /= scenario.num_agents();
+    ctx.reference_ahead[n] =
+        scenario.reference.position(ctx.t + static_cast<double>(n) * timing.substep());
+  }
   return ctx;
 }
 

@@ -126,6 +126,11 @@ bool TriggerPolicy::reads_horizon() const {
                      [](const auto& c) { return c->reads_horizon(); });
 }
 
+bool TriggerPolicy::reads_centroid_horizon() const {
+  return std::any_of(conditions_.begin(), conditions_.end(),
+                     [](const auto& c) { return c->reads_centroid_horizon(); });
+}
+
 std::vector<std::string> TriggerPolicy::condition_names() const {
   if (always_) return {"always"};
   std::vector<std::string> names;
@@ -140,6 +145,18 @@ double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view
                      json(x).dump() + " is not positive; expected a threshold > 0");
   }
   return x;
+}
+
+std::int64_t read_lookahead_periods(JsonObjectReader& policy_fields) {
+  const std::int64_t periods = policy_fields.integer("lookahead_periods");
+  if (periods < 0 || periods > 10000) {
+    throw InputError(join_path(policy_fields.path(), "lookahead_periods"),
+                     std::to_string(periods) +
+                         " is out of range; expected a whole number of periods in [0, K] "
+                         "(0 is the condition at t_c alone; larger than K looks over the whole "
+                         "horizon)");
+  }
+  return periods;
 }
 
 }  // namespace etdmpc::mpc

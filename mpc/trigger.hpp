@@ -36,6 +36,10 @@ struct TriggerContext {
   std::vector<Eigen::Vector2d> own_track;  ///< p_i^p under the held plan, from the measured state
   std::vector<std::vector<Eigen::Vector2d>> neighbor_tracks;  ///< [j][node]: p^_j
   std::vector<std::vector<Eigen::Vector2d>> offsets_ahead;    ///< [j][node]: p_ij^d at the node
+  /// [node]: the centre the known plans fly, (p_i^p + sum_{g != i} p^_g) / N, and the reference
+  /// (filled only for a policy with a condition that reads_centroid_horizon(): it sums N tracks).
+  std::vector<Eigen::Vector2d> centroid_ahead;
+  std::vector<Eigen::Vector2d> reference_ahead;
   Eigen::Vector2d estimated_centroid{0.0, 0.0};  ///< (p_i + sum_{j != i} p^_j(t_c)) / N
   Eigen::Vector2d reference{0.0, 0.0};           ///< p_O^d(t_c)
   std::vector<problems::NoFlyZone> zones;
@@ -60,6 +64,8 @@ class TriggerCondition {
   /// Whether fires() reads the context's horizon fields (own_track, neighbor_tracks,
   /// offsets_ahead), which cost a rollout and copies per agent and instant to fill.
   virtual bool reads_horizon() const { return false; }
+  /// Whether fires() also reads centroid_ahead and reference_ahead (implies reads_horizon()).
+  virtual bool reads_centroid_horizon() const { return false; }
 };
 
 struct TriggerDecision {
@@ -79,6 +85,8 @@ class TriggerPolicy {
   bool always() const { return always_; }
   /// Whether any of its conditions reads the context's horizon fields.
   bool reads_horizon() const;
+  /// Whether any of its conditions reads the centre's horizon fields.
+  bool reads_centroid_horizon() const;
   /// Condition names in order: the names decide() can report ({"always"} for that policy).
   std::vector<std::string> condition_names() const;
   /// The resolved spec, for records.
@@ -102,5 +110,8 @@ std::shared_ptr<const TriggerCondition> make_trigger_condition(const std::string
 /// For factories: a required threshold that must be finite and > 0 (E3's eps_p, E4's eps_o);
 /// the InputError names the field, e.g. "trigger.eps_p: -1 is not positive ...".
 double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view key);
+/// For the predictive conditions (E3-ahead, E4-ahead): "lookahead_periods", a whole number of
+/// periods in [0, 10000] (0: the condition at t_c alone; more than K: the whole horizon).
+std::int64_t read_lookahead_periods(JsonObjectReader& policy_fields);
 
 }  // namespace etdmpc::mpc

@@ -27,6 +27,7 @@ constexpr std::array kRegistry{
     Entry{"E6", &triggers::make_e6_horizon_used},            // (41) plan used up
     Entry{"E4-age", &triggers::make_e4_age_aware_centroid},  // E4, tolerance widening with age
     Entry{"E3-ahead", &triggers::make_e3_predictive_relative_position},  // E3 over m periods
+    Entry{"E4-ahead", &triggers::make_e4_predictive_centroid},           // E4 over m periods
 };
 
 }  // namespace

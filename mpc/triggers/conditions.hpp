@@ -18,5 +18,7 @@ std::shared_ptr<const TriggerCondition> make_e6_horizon_used(JsonObjectReader& p
 std::shared_ptr<const TriggerCondition> make_e4_age_aware_centroid(JsonObjectReader& policy_fields);
 std::shared_ptr<const TriggerCondition> make_e3_predictive_relative_position(
     JsonObjectReader& policy_fields);
+std::shared_ptr<const TriggerCondition> make_e4_predictive_centroid(
+    JsonObjectReader& policy_fields);
 
 }  // namespace etdmpc::mpc::triggers

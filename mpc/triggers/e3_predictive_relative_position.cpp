@@ -57,14 +57,8 @@ class PredictiveRelativePositionCondition final : public TriggerCondition {
 std::shared_ptr<const TriggerCondition> make_e3_predictive_relative_position(
     JsonObjectReader& policy_fields) {
   const double eps_p = read_positive_threshold(policy_fields, "eps_p");
-  const std::int64_t periods = policy_fields.integer("lookahead_periods");
-  if (periods < 0 || periods > 10000) {
-    throw InputError(join_path(policy_fields.path(), "lookahead_periods"),
-                     std::to_string(periods) +
-                         " is out of range; expected a whole number of periods in [0, K] "
-                         "(0 is E3; larger than K looks over the whole horizon)");
-  }
-  return std::make_shared<PredictiveRelativePositionCondition>(eps_p, periods);
+  return std::make_shared<PredictiveRelativePositionCondition>(
+      eps_p, read_lookahead_periods(policy_fields));
 }
 
 }  // namespace etdmpc::mpc::triggers

@@ -207,6 +207,42 @@ TEST(ClosedLoop, ContextCarriesTheAgeOfTheOldestInformation) {
   }
 }
 
+TEST(ClosedLoop, PredictiveCentreWithoutLookAheadFliesAsE4) {
+  // E4-ahead reads the centre the known plans fly over the horizon; at node 0 that is E4's
+  // estimated centroid (same sum, same order), so with m = 0 the flights agree solve for solve.
+  auto overrides = kCheapSolver;
+  overrides.push_back("timing.duration_s=20");
+  overrides.push_back(R"(trigger={"policy":"event","conditions":["E4","E6"],"eps_o":20})");
+  const auto e4 = example1(overrides);
+  overrides.back() =
+      R"(trigger={"policy":"event","conditions":["E4-ahead","E6"],"eps_o":20,"lookahead_periods":0})";
+  const auto ahead = example1(overrides);
+  const ClosedLoopResult a = fly(e4, closed_loop_options(e4)).loop;
+  const ClosedLoopResult b = fly(ahead, closed_loop_options(ahead)).loop;
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  int e4_fired = 0;
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    ASSERT_EQ(a.steps[i].size(), b.steps[i].size());
+    for (std::size_t c = 0; c < a.steps[i].size(); ++c) {
+      EXPECT_EQ(a.steps[i][c].solved(), b.steps[i][c].solved()) << "agent " << i << " at " << c;
+      EXPECT_EQ(a.steps[i][c].control.a, b.steps[i][c].control.a);
+      EXPECT_EQ(a.steps[i][c].control.omega, b.steps[i][c].control.omega);
+      e4_fired += !a.steps[i][c].fired.empty() && a.steps[i][c].fired.front() == "E4";
+    }
+  }
+  EXPECT_GT(e4_fired, 0);  // the comparison is not vacuous
+  // The context's horizon: node 0 is the estimated centroid, the reference at each node's time.
+  ClosedLoop loop(ahead, closed_loop_options(ahead));
+  for (int c = 0; c < 3; ++c) loop.step();
+  const TriggerContext ctx = loop.trigger_context(1);
+  ASSERT_EQ(ctx.centroid_ahead.size(), ctx.own_track.size());
+  EXPECT_EQ(ctx.centroid_ahead[0], ctx.estimated_centroid);
+  const double h = ahead.timing.substep();
+  for (std::size_t n = 0; n < ctx.reference_ahead.size(); ++n) {
+    EXPECT_EQ(ctx.reference_ahead[n], ahead.reference.position(ctx.t + static_cast<double>(n) * h));
+  }
+}
+
 TEST(ClosedLoop, DistributedIsEventWithTheTimeTriggeredPolicy) {
   auto overrides = kCheapSolver;
   overrides.push_back("timing.duration_s=5");

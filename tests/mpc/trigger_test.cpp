@@ -344,6 +344,68 @@ TEST(TriggerE3Ahead, ParametersAreCheckedAndWrittenOut) {
   EXPECT_FALSE(TriggerPolicy::from_json({{"policy", "always"}}).reads_horizon());
 }
 
+// ---------------------------------------------------------------- E4-ahead
+
+/// Over 2 periods of 5 nodes each the predicted centre drifts off the reference by
+/// drift_per_node metres in y per node (the error at node n is n * drift_per_node).
+TriggerContext with_centre_tracks(double drift_per_node, int periods = 2) {
+  TriggerContext ctx = quiet_context();
+  ctx.substeps = 5;
+  const int nodes = periods * ctx.substeps + 1;
+  for (int n = 0; n < nodes; ++n) {
+    const Eigen::Vector2d reference(5.0 + 75.0 * n, 5.0);
+    ctx.reference_ahead.push_back(reference);
+    ctx.centroid_ahead.push_back(reference + Eigen::Vector2d(0.0, n * drift_per_node));
+  }
+  return ctx;
+}
+
+TEST(TriggerE4Ahead, FiresWhenThePredictedCentreErrorReachesEpsOWithinTheLookAhead) {
+  // 2 m per node: 20 m at node 10 (2 periods), 10 m at node 5 (1 period).
+  const TriggerContext ctx = with_centre_tracks(2.0);
+  EXPECT_TRUE(fires("E4-ahead", ctx, {{"eps_o", 20.0}, {"lookahead_periods", 2}}));
+  EXPECT_FALSE(fires("E4-ahead", with_centre_tracks(below(2.0)),
+                     {{"eps_o", 20.0}, {"lookahead_periods", 2}}));
+  EXPECT_FALSE(fires("E4-ahead", ctx, {{"eps_o", 20.0}, {"lookahead_periods", 1}}));
+  EXPECT_TRUE(fires("E4-ahead", ctx, {{"eps_o", 10.0}, {"lookahead_periods", 1}}));
+  EXPECT_FALSE(fires("E4", ctx, {{"eps_o", 10.0}}));  // at t_c the centre is on the reference
+  EXPECT_TRUE(fires("E4-ahead", ctx, {{"eps_o", 20.0}, {"lookahead_periods", 40}}));
+}
+
+TEST(TriggerE4Ahead, ZeroLookAheadIsE4) {
+  for (const double dy : {19.0, below(20.0), 20.0, 21.0}) {
+    TriggerContext ctx = with_centre_tracks(3.0);
+    ctx.centroid_ahead[0].y() += dy;
+    ctx.estimated_centroid = ctx.centroid_ahead[0];
+    ctx.reference = ctx.reference_ahead[0];
+    EXPECT_EQ(fires("E4-ahead", ctx, {{"eps_o", 20.0}, {"lookahead_periods", 0}}),
+              fires("E4", ctx, {{"eps_o", 20.0}}))
+        << dy;
+  }
+}
+
+TEST(TriggerE4Ahead, ParametersAreCheckedAndOnlyItAsksForTheCentresHorizon) {
+  EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"eps_o", 20.0}})).path(),
+            "trigger.lookahead_periods");
+  EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"lookahead_periods", 2}})).path(),
+            "trigger.eps_o");
+  EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"eps_o", 20.0}, {"lookahead_periods", 10001}}))
+                .path(),
+            "trigger.lookahead_periods");
+  const TriggerPolicy p = TriggerPolicy::from_json(
+      event_spec({"E3", "E4-ahead"}, {{"eps_p", 30.0}, {"eps_o", 20.0}, {"lookahead_periods", 3}}));
+  EXPECT_EQ(p.spec().at("lookahead_periods"), 3);
+  EXPECT_TRUE(p.reads_horizon());
+  EXPECT_TRUE(p.reads_centroid_horizon());
+  const TriggerPolicy e3_ahead = TriggerPolicy::from_json(
+      event_spec({"E3-ahead"}, {{"eps_p", 30.0}, {"lookahead_periods", 3}}));
+  EXPECT_TRUE(e3_ahead.reads_horizon());
+  EXPECT_FALSE(e3_ahead.reads_centroid_horizon());
+  // Without the centre's horizon it cannot decide, and says so rather than guess.
+  EXPECT_THROW(fires("E4-ahead", quiet_context(), {{"eps_o", 20.0}, {"lookahead_periods", 1}}),
+               std::logic_error);
+}
+
 // ---------------------------------------------------------------- E5 (40)
 
 TriggerContext with_costs(int instant, std::vector<double> history, double predicted) {
@@ -612,7 +674,7 @@ TEST(TriggerPolicySpec, RoundTrip) {
 
 TEST(TriggerRegistry, KnowsThePapersSixConditionsInOrderThenOurs) {
   EXPECT_EQ(trigger_condition_names(),
-            (Names{"E1", "E2", "E3", "E4", "E5", "E6", "E4-age", "E3-ahead"}));
+            (Names{"E1", "E2", "E3", "E4", "E5", "E6", "E4-age", "E3-ahead", "E4-ahead"}));
   const json fields = {{"eps_p", 30}, {"eps_o", 20}, {"eps_o_per_s", 1}, {"lookahead_periods", 2}};
   for (const std::string& name : trigger_condition_names()) {
     JsonObjectReader reader(fields, "trigger");
