@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -144,6 +145,26 @@ TEST_F(Suite, ResumesAndSummarisesByFamily) {
   // A third run has nothing left to do and changes nothing.
   const auto again = run_suite(spec, out, {});
   EXPECT_EQ(again.size(), lines.size());
+}
+
+TEST_F(Suite, EveryShippedSuiteSpecReads) {
+  // The specs in data/studies are what users run: each must read (every scenario generated or
+  // read and checked under every configuration and controller) and enumerate its cells.
+  const std::map<std::string, std::size_t> cells = {{"zone-detour", 576},
+                                                    {"predictive-triggers", 70}};
+  int suites = 0;
+  for (const auto& entry :
+       fs::directory_iterator(std::string(ETDMPC_SOURCE_DIR) + "/data/studies")) {
+    if (read_json_file(entry.path().string()).value("schema", "") != "etdmpc.suite/1") continue;
+    SCOPED_TRACE(entry.path().string());
+    const SuiteSpec spec = read_suite_spec(entry.path().string());
+    EXPECT_FALSE(spec.cells.empty());
+    if (const auto it = cells.find(spec.name); it != cells.end()) {
+      EXPECT_EQ(spec.cells.size(), it->second);
+    }
+    ++suites;
+  }
+  EXPECT_GE(suites, 6);
 }
 
 TEST_F(Suite, SpecErrorsNameTheField) {
