@@ -106,7 +106,7 @@ TEST(ScenarioPaper, Example1MatchesSectionIVAndTable1) {
   EXPECT_EQ(s.trigger["eps_p"], 30);
   EXPECT_EQ(s.solver["particles"], 40);
   EXPECT_EQ(s.seed, 1u);
-  EXPECT_EQ(s.variants.size(), 6u);
+  EXPECT_EQ(s.variants.size(), 7u);
 }
 
 TEST(ScenarioPaper, SlotsReproduceEveryOffsetAndAreCentred) {
@@ -169,6 +169,10 @@ TEST(ScenarioPaper, Example1Variants) {
   EXPECT_DOUBLE_EQ(plain.weights.gamma, 0);
   EXPECT_EQ(plain.controller, "event");
   EXPECT_EQ(plain.trigger["eps_o"], 20);
+  const pr::Scenario ahead = pr::scenario_variant(s, "ahead");
+  EXPECT_EQ(ahead.trigger["conditions"], json({"E3-ahead", "E4-ahead", "E6"}));
+  EXPECT_EQ(ahead.trigger["lookahead_periods"], 8);
+  EXPECT_EQ(ahead.centroid_term, pr::CentroidTerm::kPaper);
   try {
     pr::scenario_variant(s, "eps-40-5");
     FAIL() << "no error for an unknown variant";
@@ -176,7 +180,7 @@ TEST(ScenarioPaper, Example1Variants) {
     EXPECT_EQ(e.path(), "variants");
     EXPECT_EQ(e.reason(),
               "unknown variant \"eps-40-5\"; did you mean \"eps-40-50\"? (known: eps-40-50, "
-              "time-triggered, centralized, no-control-term, slot, own-share)");
+              "time-triggered, centralized, no-control-term, slot, own-share, ahead)");
   }
   try {
     pr::scenario_variant(pr::scenario_from_json(with(example_document(1), "variants=[]")), "fast");
