@@ -7,6 +7,7 @@ namespace etdmpc::problems {
 namespace {
 
 constexpr double kTieAcross = 1.0;  ///< m: |a| below this is on the path's line, passed left
+constexpr int kPathSamples = 32;    ///< points of a moved lane checked against the other zones
 
 }  // namespace
 
@@ -22,8 +23,6 @@ double detour_ramp(double height, double turn_radius) {
 }
 
 namespace {
-
-constexpr int kPathSamples = 32;  ///< points of a moved lane checked against the other zones
 
 /// The push of a target at (along, across) from `zone` towards side +-1, and the length of the
 /// stretch it covers each side of the zone's centre (w + L).
