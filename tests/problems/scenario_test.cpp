@@ -462,8 +462,10 @@ TEST(ScenarioValidation, SafetyAndCostOptionsAreReadCheckedAndWrittenOut) {
   EXPECT_EQ(defaults.centroid_term, pr::CentroidTerm::kPaper);
   EXPECT_EQ(defaults.weights.consistency, 0.0);
   EXPECT_EQ(defaults.weights.control_rate, 0.0);
+  EXPECT_EQ(defaults.zone_detour, pr::ZoneDetour::kNone);
   json d = with(base, R"(safety={"avoidance":"off","margin_m":50})");
   d = with(d, "centroid_term=own-share");
+  d = with(d, "zone_detour=lateral");
   d = with(d, "weights.consistency=2");
   d = with(d, "weights.control_rate=30");
   const pr::Scenario s = pr::scenario_from_json(d);
@@ -472,12 +474,14 @@ TEST(ScenarioValidation, SafetyAndCostOptionsAreReadCheckedAndWrittenOut) {
   EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kOwnShare);
   EXPECT_EQ(s.weights.consistency, 2.0);
   EXPECT_EQ(s.weights.control_rate, 30.0);
+  EXPECT_EQ(s.zone_detour, pr::ZoneDetour::kLateral);
   const pr::Scenario back = pr::scenario_from_json(pr::to_json(s));
   EXPECT_EQ(pr::to_json(back), pr::to_json(s));
   expect_error(with(base, R"(safety={"avoidance":"escape_turn"})"), "safety.avoidance",
                {"did you mean \"escape-turn\""});
   expect_error(with(base, R"(safety={"margin_m":-1})"), "safety.margin_m", {">= 0"});
   expect_error(with(base, "centroid_term=slots"), "centroid_term", {"did you mean \"slot\""});
+  expect_error(with(base, "zone_detour=lateal"), "zone_detour", {"did you mean \"lateral\""});
   expect_error(with(base, "weights.consistency=-1"), "weights.consistency", {">= 0"});
 }
 
