@@ -112,12 +112,8 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     const std::vector<Eigen::Vector2d>& track = info.known(i, g).track;
     for (std::size_t n = 0; n < ctx.centroid_ahead.size(); ++n) ctx.centroid_ahead[n] += track[n];
   }
-  ctx.reference_ahead.resize(ctx.centroid_ahead.size());
-  for (std::size_t n = 0; n < ctx.centroid_ahead.size(); ++n) {
-    ctx.centroid_ahead[n] /= scenario.num_agents();
-    ctx.reference_ahead[n] =
-        scenario.reference.position(ctx.t + static_cast<double>(n) * timing.substep());
-  }
+  for (Eigen::Vector2d& c : ctx.centroid_ahead) c /= scenario.num_agents();
+  ctx.reference_ahead = problems::reference_nodes(scenario, ctx.t);
   return ctx;
 }
 

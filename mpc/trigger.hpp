@@ -4,6 +4,7 @@
 // Problem 2 again. A TriggerCondition is one of E1..E6 (or a new one: one class plus one line in
 // trigger_registry.cpp). A policy is an ordered list of conditions; it reports the first that
 // fired and every one that would have.
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -113,5 +114,9 @@ double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view
 /// For the predictive conditions (E3-ahead, E4-ahead): "lookahead_periods", a whole number of
 /// periods in [0, 10000] (0: the condition at t_c alone; more than K: the whole horizon).
 std::int64_t read_lookahead_periods(JsonObjectReader& policy_fields);
+/// The last node index a look-ahead of `periods` reaches on a horizon of `nodes` nodes.
+inline std::size_t lookahead_last_node(std::int64_t periods, int substeps, std::size_t nodes) {
+  return std::min<std::size_t>(static_cast<std::size_t>(periods * substeps), nodes - 1);
+}
 
 }  // namespace etdmpc::mpc

@@ -5,7 +5,6 @@
 #include "problems/prediction.hpp"
 
 namespace etdmpc::problems {
-namespace {
 
 std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_c) {
   const Timing& timing = scenario.timing;
@@ -15,6 +14,8 @@ std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_
     reference[n] = scenario.reference.position(t_c + n * timing.substep());
   return reference;
 }
+
+namespace {
 
 // [node]: the rotation of the offsets at each node, or nothing in the world frame.
 std::vector<Eigen::Vector2d> offset_rotation_nodes(const Scenario& scenario, double t_c) {

@@ -23,6 +23,9 @@ struct AgentEstimate {
 /// Algorithm 1, line 4: at t_0 everyone's initial state and zero controls.
 std::vector<AgentEstimate> initial_estimates(const Scenario& scenario);
 
+/// p_O^d at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps.
+std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_c);
+
 /// What the optional cost terms need of the agent itself: the predicted track of the plan it
 /// holds (the own-share centroid term, the consistency term) and the control it applied over the
 /// last period (the control-rate term). What the scenario does not use may be left unset.

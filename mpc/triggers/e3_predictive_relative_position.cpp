@@ -8,7 +8,6 @@
 // are predicted to let it grow, e.g. before a turn the held plans did not see coming. m = 0 is E3.
 // Parameters "eps_p" > 0 (m, shared with E3), required, and "lookahead_periods" m, a whole
 // number in [0, K], required.
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -26,8 +25,7 @@ class PredictiveRelativePositionCondition final : public TriggerCondition {
     if (ctx.neighbor_tracks.size() != ctx.offsets_ahead.size()) {
       throw std::logic_error("E3-ahead: neighbor_tracks and offsets_ahead differ in size");
     }
-    const std::size_t last = std::min<std::size_t>(
-        static_cast<std::size_t>(periods_ * ctx.substeps), ctx.own_track.size() - 1);
+    const std::size_t last = lookahead_last_node(periods_, ctx.substeps, ctx.own_track.size());
     for (std::size_t k = 0; k < ctx.neighbor_tracks.size(); ++k) {
       const auto& track = ctx.neighbor_tracks[k];
       const auto& offsets = ctx.offsets_ahead[k];
