@@ -42,14 +42,25 @@ void assign(json& document, const std::string& target, json value, const std::st
   if (!steps) bad("malformed path; expected e.g. agents[0].state.v");
   json* node = &document;
   std::string walked;
+  bool created = false;  // node is a key just created (null until its first key makes it an object)
   for (std::size_t k = 0; k < steps->size(); ++k) {
     const JsonPathStep& step = (*steps)[k];
     const std::string where = walked.empty() ? "the document" : walked;
     if (!step.is_index) {
-      if (!node->is_object()) bad(where, " is ", describe_type(*node), ", not an object");
+      if (!node->is_object() && !created)
+        bad(where, " is ", describe_type(*node), ", not an object");
       walked = join_path(walked, step.key);
-      // Only the last key may be missing: it is created, and checked when the document is read.
-      if (k + 1 < steps->size() && !node->contains(step.key)) bad(walked, " does not exist");
+      // A missing key is created (an object when a key follows), and checked when the document
+      // is read: `network.loss=0.1` on a scenario without a network block creates it, and a
+      // misspelt block is the reader's unknown field. An index into a missing array is refused.
+      if (k + 1 < steps->size() && !node->contains(step.key)) {
+        // Below a missing key everything is new: refuse an index anywhere below it before the
+        // document is touched.
+        for (std::size_t later = k + 1; later < steps->size(); ++later) {
+          if ((*steps)[later].is_index) bad(walked, " does not exist");
+        }
+        created = true;
+      }
       node = &(*node)[step.key];
     } else {
       if (!node->is_array()) bad(where, " is ", describe_type(*node), ", not an array");

@@ -30,8 +30,10 @@ std::optional<std::vector<JsonPathStep>> parse_json_path(std::string_view path);
 
 /// Applies one "path=value" override, e.g. "weights.gamma=0", "trigger.eps_o=40",
 /// "agents[0].state.v=140". The text after the first '=' is parsed as JSON (a bare word that is
-/// not JSON is taken as a string, so that controller=distributed works). Throws InputError for a
-/// malformed override or a path through a missing container; the document is left unchanged then.
+/// not JSON is taken as a string, so that controller=distributed works). Missing objects on the
+/// path are created ("network.loss=0.1" on a document without "network"), to be checked by the
+/// document's reader. Throws InputError for a malformed override, a path through a non-object or
+/// an index into a missing array; the document is left unchanged then.
 void apply_override(nlohmann::json& document, const std::string& assignment);
 
 /// Applies a {"path": value, ...} object of overrides (e.g. a scenario variant's "set"), in key

@@ -98,8 +98,9 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     if (g == i) continue;
     const auto& s = info.known(i, g).estimate.state;
     sum += Eigen::Vector2d(s.px, s.py);
-    // What i knows of g was sent hops(i, g) periods ago, or at t_0 if nothing has arrived yet.
-    const double age = std::min(info.hops(i, g), flight.instant) * ctx.delta;
+    // What i knows of g was sent hops(i, g) periods ago on an ideal network (as long ago as it
+    // last arrived on another), or at t_0 if nothing has arrived yet.
+    const double age = info.information_age(i, g) * ctx.delta;
     ctx.oldest_information_age = std::max(ctx.oldest_information_age, age);
   }
   ctx.estimated_centroid = sum / scenario.num_agents();
@@ -152,6 +153,10 @@ AgentController::Pending AgentController::evaluate(const FlightState& flight, in
   // Algorithm 2, line 4: everyone solves at t_0; then the policy decides (always, for
   // Algorithm 1).
   p.decision = {true, "initial", {"initial"}};
+  if (flight.status[i] != AgentStatus::kFlying) {  // a failed agent no longer decides or solves
+    p.decision = {};
+    return p;
+  }
   if (c > 0) {
     if (policy_.always()) {
       p.decision = policy_.decide(TriggerContext{});  // needs no context: skip building one

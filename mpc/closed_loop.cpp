@@ -24,17 +24,26 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// The plant: exact dynamics (1) over one period under each agent's applied control, sampled at
-/// the sub-steps for zone clearance.
+/// The plant: exact dynamics (1) over one period under each agent's applied control, pushed by
+/// the wind (which moves the position only: exact over a sub-step of constant wind), sampled at
+/// the sub-steps for zone clearance. A lost agent no longer flies.
 void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRecord>& instant,
+                    const std::vector<AgentStatus>& status, WindField& wind,
                     std::vector<problems::UnicycleState<double>>& states,
                     std::vector<double>& clearance) {
   const int substeps = scenario.timing.quadrature_substeps;
   const double h = scenario.timing.substep();
   for (std::size_t i = 0; i < states.size(); ++i) {
+    if (status[i] == AgentStatus::kLost) continue;
     auto& z = states[i];
     for (int j = 0; j < substeps; ++j) {
       z = problems::propagate(z, instant[i].control, h);
+      if (wind.active()) {
+        const Eigen::Vector2d w = wind.at(static_cast<int>(i));
+        z.px += w.x() * h;
+        z.py += w.y() * h;
+        wind.advance(static_cast<int>(i));
+      }
       for (const auto& zone : scenario.zones) {
         clearance[i] = std::min(clearance[i], problems::zone_clearance({z.px, z.py}, zone));
       }
@@ -85,8 +94,16 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
     : scenario_(scenario),
       options_(std::move(options)),
       instants_(scenario_.timing.instants()),
-      flight_(scenario_) {
+      flight_(scenario_, options_.per_receiver_information, options_.seed),
+      plant_(flight_.states),
+      wind_(scenario_.wind, options_.seed, scenario_.num_agents(), scenario_.timing.substep()),
+      sending_(static_cast<std::size_t>(scenario_.num_agents()), 1) {
   if (!options_.make_solver) throw std::invalid_argument("ClosedLoop: no solver factory");
+  if (options_.controller == ControllerKind::kCentralized && !scenario_.faults.empty()) {
+    throw InputError("faults",
+                     "the centralized controller solves for every UAV at once and has no failing "
+                     "agents; use controller \"event\" or \"distributed\"");
+  }
   const auto started = Clock::now();
   const int n = scenario_.num_agents();
   switch (options_.controller) {
@@ -124,8 +141,28 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
     }
   }
   instant_.resize(static_cast<std::size_t>(n));
-  if (!done()) controller_->prepare(flight_);
+  if (!done()) {
+    begin_instant();
+    controller_->prepare(flight_);
+  }
   result_.wall_seconds += seconds_since(started);
+}
+
+void ClosedLoop::begin_instant() {
+  const double t = flight_.t();
+  const double delta = scenario_.timing.update_period;
+  for (const problems::Fault& f : scenario_.faults) {
+    // From the first update instant at or after at_s (t = c delta may round a hair below it).
+    if (t >= f.at_s - 1e-9 * delta && flight_.status[f.agent] == AgentStatus::kFlying) {
+      flight_.status[f.agent] =
+          f.kind == problems::FaultKind::kLost ? AgentStatus::kLost : AgentStatus::kSilent;
+      sending_[f.agent] = 0;
+    }
+  }
+  for (std::size_t i = 0; i < plant_.size(); ++i) {
+    flight_.states[i] = measured_state(scenario_.sensor_noise, options_.seed, static_cast<int>(i),
+                                       flight_.instant, plant_[i]);
+  }
 }
 
 ClosedLoop::~ClosedLoop() = default;
@@ -137,23 +174,45 @@ void ClosedLoop::step() {
   const double t = flight_.t();
   controller_->decide(flight_, instant_);
   for (std::size_t i = 0; i < instant_.size(); ++i) {
+    StepRecord& rec = instant_[i];
+    rec.state = plant_[i];  // the record keeps the truth; the controller saw its measurement
+    switch (flight_.status[i]) {
+      case AgentStatus::kFlying:
+        break;
+      case AgentStatus::kSilent:
+        rec.fault = "silent";
+        break;
+      case AgentStatus::kLost:
+        rec.fault = "lost";
+        rec.control = {0.0, 0.0};
+        rec.avoiding = false;
+        flight_.applied[i] = rec.control;
+        result_.steps[i].push_back(rec);
+        continue;
+    }
     const problems::UnicycleControl<double> planned =
         problems::clip(flight_.plans[i].control_at(t, delta), scenario_.limits);
     const AvoidanceDecision safe = supervise(scenario_, flight_.states[i], planned);
     if (safe.avoiding) {
       flight_.plans[i] = escape_plan(scenario_, flight_.states[i], safe.direction, t);
     }
-    instant_[i].control = safe.control;
-    instant_[i].avoiding = safe.avoiding;
-    flight_.applied[i] = instant_[i].control;
-    result_.steps[i].push_back(instant_[i]);
+    rec.control = safe.control;
+    rec.avoiding = safe.avoiding;
+    flight_.applied[i] = rec.control;
+    result_.steps[i].push_back(rec);
   }
-  flight_.information.publish(flight_.instant, flight_.states, flight_.plans);
-  fly_one_period(scenario_, instant_, flight_.states, result_.min_zone_clearance);
+  const bool centralized = options_.controller == ControllerKind::kCentralized;
+  if (!centralized) {  // the centralized controller exchanges nothing
+    flight_.information.publish(flight_.instant, flight_.states, flight_.plans, sending_);
+  }
+  fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance);
   ++flight_.instant;
-  if (!done()) controller_->prepare(flight_);
-  result_.messages =
-      options_.controller == ControllerKind::kCentralized ? 0 : flight_.information.messages();
+  if (!done()) {
+    begin_instant();
+    controller_->prepare(flight_);
+  }
+  if (!centralized) result_.network = flight_.information.counts();
+  result_.messages = result_.network.sent;
   result_.wall_seconds += seconds_since(started);
   if (options_.on_instant) options_.on_instant(flight_.instant, instants_);
 }

@@ -1,5 +1,6 @@
 #pragma once
-// The closed loop: the plant (exact dynamics (1), controls clipped to the limits) flown from
+// The closed loop: the plant (exact dynamics (1), controls clipped to the limits, plus the
+// scenario's wind if any) flown from
 // t_c = 0 in steps of delta up to the scenario's duration, under one of the controllers of
 // mpc/controller.hpp (centralized; event, Algorithm 2; distributed, Algorithm 1).
 //
@@ -20,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mpc/controller.hpp"
+#include "mpc/disturbances.hpp"
 #include "mpc/flight_state.hpp"
 #include "mpc/step_record.hpp"
 #include "mpc/thread_pool.hpp"
@@ -42,6 +44,9 @@ struct ClosedLoopOptions {
   /// Called after every local solve (distributed and event controllers), on the solving thread:
   /// must be safe to call concurrently for different agents.
   LocalSolveCallback on_local_solve;
+  /// The per-receiver information exchange even on an ideal network (information.hpp): for
+  /// checking it against the ideal exchange, which it must match bit for bit.
+  bool per_receiver_information = false;
 };
 
 /// The options a scenario asks for: its controller, trigger policy, solver (one per agent, made by
@@ -53,6 +58,7 @@ struct ClosedLoopResult {
   std::vector<std::vector<StepRecord>> steps;  ///< [agent][instant]
   std::vector<double> min_zone_clearance;      ///< per agent, over every sub-step (inf: no zone)
   std::int64_t messages = 0;
+  NetworkCounts network;  ///< what the network did (zero for the centralized controller)
   double wall_seconds = 0.0;
   nlohmann::json solver_settings;
 };
@@ -102,11 +108,16 @@ class ClosedLoop {
 
  private:
   const AgentController& agent_controller() const;
+  /// Faults that start at this instant, and every agent's measurement of its own state.
+  void begin_instant();
 
   const problems::Scenario scenario_;  ///< a copy: the loop outlives the caller's scenario
   ClosedLoopOptions options_;
   int instants_ = 0;
   FlightState flight_;
+  std::vector<problems::UnicycleState<double>> plant_;  ///< the true states at t_c
+  WindField wind_;
+  std::vector<char> sending_;  ///< [agent]: sends at this instant (not failed)
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<Controller> controller_;
   ClosedLoopResult result_;

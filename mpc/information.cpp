@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <queue>
 #include <stdexcept>
 #include <string>
@@ -36,11 +37,16 @@ std::vector<std::vector<int>> hop_counts(const problems::Scenario& scenario) {
   return hops;
 }
 
-InformationExchange::InformationExchange(const problems::Scenario& scenario)
+InformationExchange::InformationExchange(const problems::Scenario& scenario, bool per_receiver,
+                                         std::uint64_t seed)
     : delta_(scenario.timing.update_period),
       intervals_(scenario.timing.intervals()),
       substeps_(scenario.timing.quadrature_substeps),
-      zero_plan_{0.0, problems::zero_plan(scenario.timing.intervals())} {
+      zero_plan_{0.0, problems::zero_plan(scenario.timing.intervals())},
+      per_receiver_(per_receiver || !scenario.network.ideal() || !scenario.faults.empty()),
+      n_(static_cast<std::size_t>(scenario.num_agents())),
+      instants_(scenario.timing.instants()),
+      network_(scenario.network) {
   const std::int64_t agents = scenario.num_agents();
   if (agents * agents * static_cast<std::int64_t>(sizeof(int)) > kMemoryLimit) {
     throw InputError("agents", std::to_string(agents) +
@@ -51,6 +57,7 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario)
   for (const auto& agent : scenario.agents) {
     initial_states_.push_back(agent.initial_state);
     links_ += static_cast<std::int64_t>(agent.neighbors.size());
+    degree_.push_back(static_cast<int>(agent.neighbors.size()));
   }
   for (const auto& row : hops_) {
     for (int h : row) {
@@ -58,12 +65,36 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario)
       max_hops_ = std::max(max_hops_, h);
     }
   }
-  // prepare()'s storage, allocated once: an entry for each (age, agent) some agent asks for.
   const int n = static_cast<int>(hops_.size());
   const auto size_entry = [&](KnownAgent& k) {  // sized in place (no temporaries to move)
     k.estimate.controls.setZero(2 * intervals_);
     k.track.assign(static_cast<std::size_t>(intervals_ * substeps_ + 1), Eigen::Vector2d::Zero());
   };
+  if (per_receiver_) {
+    std::vector<std::vector<int>> neighbors;
+    for (const auto& agent : scenario.agents) neighbors.push_back(agent.neighbors);
+    link_model_.emplace(network_, seed, neighbors, delta_);
+    entries_.resize(n_);
+    for (std::size_t g = 0; g < n_; ++g) {  // the t_0 knowledge (Algorithm 1, line 4)
+      Entry& e = entries_[g][kInitialKnowledge];
+      e.rolled = initial_states_[g];
+      e.plan = zero_plan_;
+      size_entry(e.known);
+    }
+    origin_.assign(n_ * n_, kInitialKnowledge);
+    known_of_.assign(n_ * n_, nullptr);
+    last_sent_.assign(n_ * n_, kInitialKnowledge);
+    last_sent_plan_.assign(n_, std::numeric_limits<double>::quiet_NaN());
+    last_own_send_.assign(n_, 0);
+    return;
+  }
+  // What one message of j carries at instant c: everyone within c hops of it (bytes_).
+  known_within_.assign(n_, std::vector<std::int64_t>(static_cast<std::size_t>(max_hops_ + 1), 0));
+  for (int j = 0; j < n; ++j) {
+    for (int g = 0; g < n; ++g) ++known_within_[j][hops_[j][g]];
+    for (int h = 1; h <= max_hops_; ++h) known_within_[j][h] += known_within_[j][h - 1];
+  }
+  // prepare()'s storage, allocated once: an entry for each (age, agent) some agent asks for.
   needed_.assign(static_cast<std::size_t>(max_hops_ + 1), std::vector<char>(n, 0));
   for (int i = 0; i < n; ++i) {
     for (int g = 0; g < n; ++g) {
@@ -106,11 +137,24 @@ void InformationExchange::check_memory(const problems::Scenario& scenario) const
 
 void InformationExchange::publish(int instant,
                                   const std::vector<problems::UnicycleState<double>>& states,
-                                  const std::vector<Plan>& plans) {
+                                  const std::vector<Plan>& plans, std::span<const char> sending) {
+  if (per_receiver_) {
+    publish_per_receiver(instant, states, plans, sending);
+    return;
+  }
   if (!history_.empty() && instant != history_.back().instant + 1) {
     throw std::logic_error("InformationExchange: instants must be published in order");
   }
-  if (!history_.empty()) messages_ += links_;  // the previous instant's transmissions arrived
+  if (instant + 1 < instants_) {  // the last instant's transmission reaches nobody in time
+    messages_ += links_;
+    for (std::size_t j = 0; j < n_; ++j) {
+      // Everyone j has heard of (within `instant` hops), less the receiver (a neighbour).
+      const std::int64_t entries =
+          known_within_[j][std::min(instant, max_hops_)] - (instant >= 1 ? 1 : 0);
+      bytes_ += static_cast<std::int64_t>(degree_[j]) *
+                message_bytes(static_cast<int>(entries), intervals_);
+    }
+  }
   history_.push_back({instant, states, plans, states, instant});
   while (static_cast<int>(history_.size()) > max_hops_) history_.pop_front();
 }
@@ -123,6 +167,9 @@ const InformationExchange::Snapshot* InformationExchange::snapshot(int instant) 
 }
 
 problems::AgentEstimate InformationExchange::estimate(int i, int g, int instant) const {
+  if (per_receiver_) {
+    throw std::logic_error("InformationExchange::estimate: the ideal exchange only; use known()");
+  }
   const int age = hops_[i][g];
   const int source = instant - age;
   const double t = instant * delta_;
@@ -153,6 +200,10 @@ problems::UnicycleState<double> InformationExchange::roll_one_period(
 }
 
 void InformationExchange::prepare(int instant, ThreadPool* pool) {
+  if (per_receiver_) {
+    prepare_per_receiver(instant, pool);
+    return;
+  }
   if (instant != prepared_ + 1 ||
       (history_.empty() ? instant != 0 : history_.back().instant != instant - 1)) {
     throw std::logic_error(
@@ -169,15 +220,15 @@ void InformationExchange::prepare(int instant, ThreadPool* pool) {
   prepared_ = instant;
 }
 
+void InformationExchange::fill(KnownAgent& k, const problems::UnicycleState<double>& state,
+                               const Plan& plan, int instant) const {
+  k.estimate.state = state;
+  shift_and_hold(plan, instant * delta_, delta_, k.estimate.controls);
+  problems::node_positions(state, k.estimate.controls.data(), intervals_, delta_, substeps_,
+                           k.track.data());
+}
+
 void InformationExchange::prepare_agent(int g, int instant) {
-  const double t = instant * delta_;
-  const auto fill = [&](KnownAgent& k, const problems::UnicycleState<double>& state,
-                        const Plan& plan) {
-    k.estimate.state = state;
-    shift_and_hold(plan, t, delta_, k.estimate.controls);
-    problems::node_positions(state, k.estimate.controls.data(), intervals_, delta_, substeps_,
-                             k.track.data());
-  };
   // Roll every kept snapshot's state of g on to t_c, one period per instant, exactly as
   // estimate() rolls it from scratch.
   for (Snapshot& s : history_) {
@@ -190,13 +241,13 @@ void InformationExchange::prepare_agent(int g, int instant) {
     if (!needed_[a][g] || instant - a < 0) continue;
     const Snapshot* s = snapshot(instant - a);
     if (s == nullptr) throw std::logic_error("InformationExchange: snapshot not kept");
-    fill(by_age_[a][g], s->rolled[g], s->plans[g]);
+    fill(by_age_[a][g], s->rolled[g], s->plans[g], instant);
   }
   if (instant < max_hops_) {  // someone is still max_hops_ > instant hops away: t_0 knowledge
     for (int p = before_any_rolled_to_; p < instant; ++p) {
       before_any_rolled_[g] = roll_one_period(before_any_rolled_[g], zero_plan_, 0.0, p);
     }
-    fill(before_any_[g], before_any_rolled_[g], zero_plan_);
+    fill(before_any_[g], before_any_rolled_[g], zero_plan_, instant);
   }
 }
 
@@ -211,6 +262,195 @@ std::vector<problems::AgentEstimate> InformationExchange::estimates_for(
     }
   }
   return estimates;
+}
+
+int InformationExchange::information_age(int i, int g) const {
+  if (per_receiver_) return prepared_ - std::max(0, origin_[static_cast<std::size_t>(i) * n_ + g]);
+  return std::min(hops_[i][g], prepared_);
+}
+
+NetworkCounts InformationExchange::counts() const {
+  if (per_receiver_) return counts_;
+  return {messages_, messages_, 0, 0, bytes_};
+}
+
+int InformationExchange::new_packet() {
+  if (!free_packets_.empty()) {
+    const int p = free_packets_.back();
+    free_packets_.pop_back();
+    packets_[p].entries.clear();
+    return p;
+  }
+  packets_.emplace_back();
+  return static_cast<int>(packets_.size()) - 1;
+}
+
+void InformationExchange::publish_per_receiver(
+    int instant, const std::vector<problems::UnicycleState<double>>& states,
+    const std::vector<Plan>& plans, std::span<const char> sending) {
+  if (instant != published_ + 1) {
+    throw std::logic_error("InformationExchange: instants must be published in order");
+  }
+  published_ = instant;
+  link_model_->advance(instant);
+  for (std::size_t g = 0; g < n_; ++g) {  // everyone's own newest information: as of now
+    Entry& e = new_entry(static_cast<int>(g), instant);
+    e.rolled = states[g];
+    e.plan.start_time = plans[g].start_time;
+    e.plan.controls = plans[g].controls;  // the same size: no allocation for a recycled entry
+    e.known_at = instant;
+    e.rolled_to = instant;
+    origin_[g * n_ + g] = instant;
+  }
+  if (instant + 1 >= instants_) return;  // the last transmission reaches nobody in time
+  const bool on_change = network_.transmit == problems::Transmit::kOnChange;
+  for (std::size_t j = 0; j < n_; ++j) {
+    if (!sending.empty() && !sending[j]) continue;
+    const int p = new_packet();
+    auto& entries = packets_[p].entries;
+    // Its own plan: always, or on-change when it differs from the one last sent or the
+    // heartbeat is due. Relayed information: all it knows, or on-change what is newer than it
+    // last sent. The t_0 knowledge is no news: everyone has it.
+    const bool own = !on_change || plans[j].start_time != last_sent_plan_[j] ||
+                     instant - last_own_send_[j] >= network_.heartbeat_periods;
+    if (own) {
+      entries.emplace_back(static_cast<int>(j), instant);
+      last_sent_plan_[j] = plans[j].start_time;
+      last_own_send_[j] = instant;
+    }
+    for (std::size_t g = 0; g < n_; ++g) {
+      const int o = origin_[j * n_ + g];
+      if (g == j || o == kInitialKnowledge || (on_change && o <= last_sent_[j * n_ + g])) continue;
+      entries.emplace_back(static_cast<int>(g), o);
+      last_sent_[j * n_ + g] = o;
+    }
+    if (entries.empty()) {
+      free_packets_.push_back(p);
+      continue;
+    }
+    for (std::size_t k = 0; k < static_cast<std::size_t>(degree_[j]); ++k) {
+      const int link = link_model_->link(static_cast<int>(j), static_cast<int>(k));
+      const int receiver = link_model_->receiver(link);
+      // What the receiver would be told of itself is left out; a message with nothing else in
+      // it is not sent.
+      const auto about_receiver = std::count_if(entries.begin(), entries.end(),
+                                                [&](const auto& e) { return e.first == receiver; });
+      const int carried = static_cast<int>(entries.size() - about_receiver);
+      if (carried == 0) continue;
+      const MessageFate fate = link_model_->fate(link, instant);
+      ++counts_.sent;
+      counts_.bytes += message_bytes(carried, intervals_);
+      if (fate.lost) {
+        ++counts_.lost;
+        continue;
+      }
+      in_flight_.push_back({instant + 1 + fate.delay_periods, static_cast<int>(j), receiver, p});
+      ++packets_[p].pending;
+    }
+    if (packets_[p].pending == 0) free_packets_.push_back(p);
+  }
+}
+
+void InformationExchange::deliver(int instant) {
+  due_.clear();
+  due_index_.clear();
+  for (std::size_t m = 0; m < in_flight_.size(); ++m) {
+    const Message& msg = in_flight_[m];
+    if (msg.deliver_at != instant) continue;
+    const int known = origin_[static_cast<std::size_t>(msg.receiver) * n_ + msg.sender];
+    // Never heard of: staler than anything heard at t_0.
+    due_.push_back(
+        {msg.sender, msg.receiver, known == kInitialKnowledge ? instant + 1 : instant - known});
+    due_index_.push_back(m);
+  }
+  if (due_.empty()) return;
+  const std::vector<char> in = admitted(network_, due_);
+  for (std::size_t k = 0; k < due_.size(); ++k) {
+    const Message& msg = in_flight_[due_index_[k]];
+    Packet& packet = packets_[msg.packet];
+    if (in[k]) {
+      ++counts_.delivered;
+      const std::size_t row = static_cast<std::size_t>(msg.receiver) * n_;
+      for (const auto& [g, o] : packet.entries) {
+        if (g != msg.receiver && o > origin_[row + g]) origin_[row + g] = o;
+      }
+    } else {
+      ++counts_.dropped;
+    }
+    if (--packet.pending == 0) free_packets_.push_back(msg.packet);
+  }
+  std::erase_if(in_flight_, [&](const Message& m) { return m.deliver_at == instant; });
+}
+
+void InformationExchange::collect_garbage() {
+  for (auto& by_origin : entries_) {
+    for (auto& [origin, e] : by_origin) e.needed = e.referenced = false;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (std::size_t g = 0; g < n_; ++g) {
+      Entry& e = entries_[g].at(origin_[i * n_ + g]);
+      e.referenced = true;
+      e.needed = e.needed || i != g;
+    }
+  }
+  for (const Message& m : in_flight_) {
+    for (const auto& [g, o] : packets_[m.packet].entries) entries_[g].at(o).referenced = true;
+  }
+  // Unreferenced entries are kept for reuse (their storage is the same size for every agent).
+  for (auto& by_origin : entries_) {
+    for (auto it = by_origin.begin(); it != by_origin.end();) {
+      const auto next = std::next(it);
+      if (!it->second.referenced) spare_entries_.push_back(by_origin.extract(it));
+      it = next;
+    }
+  }
+}
+
+InformationExchange::Entry& InformationExchange::new_entry(int g, int origin) {
+  if (spare_entries_.empty()) {
+    Entry& e = entries_[g][origin];
+    e.known.estimate.controls.setZero(2 * intervals_);
+    e.known.track.assign(static_cast<std::size_t>(intervals_ * substeps_ + 1),
+                         Eigen::Vector2d::Zero());
+    return e;
+  }
+  auto node = std::move(spare_entries_.back());
+  spare_entries_.pop_back();
+  node.key() = origin;
+  return entries_[g].insert(std::move(node)).position->second;
+}
+
+void InformationExchange::prepare_per_receiver(int instant, ThreadPool* pool) {
+  if (instant != prepared_ + 1 || published_ != instant - 1) {
+    throw std::logic_error(
+        "InformationExchange: prepare instants in order, after publishing the one before");
+  }
+  deliver(instant);
+  collect_garbage();
+  // Each estimate some receiver holds, rolled on to t_c one period per instant exactly as the
+  // ideal exchange rolls its snapshots, then shifted and held.
+  const auto prepare_agent_entries = [&](int g) {
+    for (auto& [origin, e] : entries_[g]) {
+      if (!e.needed) continue;
+      for (int from = e.rolled_to; from < instant; ++from) {
+        e.rolled = roll_one_period(e.rolled, e.plan, e.known_at * delta_, from - e.known_at);
+      }
+      e.rolled_to = instant;
+      fill(e.known, e.rolled, e.plan, instant);
+    }
+  };
+  const int n = static_cast<int>(n_);
+  if (pool != nullptr) {
+    pool->for_each(n, prepare_agent_entries);
+  } else {
+    for (int g = 0; g < n; ++g) prepare_agent_entries(g);
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (std::size_t g = 0; g < n_; ++g) {
+      if (i != g) known_of_[i * n_ + g] = &entries_[g].at(origin_[i * n_ + g]).known;
+    }
+  }
+  prepared_ = instant;
 }
 
 }  // namespace etdmpc::mpc

@@ -23,6 +23,7 @@ json steps_json(const std::vector<StepRecord>& steps) {
                  {"cost", s.cost}};
     if (s.avoiding) step["avoiding"] = true;
     if (s.deferred) step["deferred"] = true;
+    if (!s.fault.empty()) step["fault"] = s.fault;
     if (s.solved()) {
       step["solver"] = {{"status", solvers::to_string(*s.solver_status)},
                         {"evaluations", s.evaluations},

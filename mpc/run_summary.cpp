@@ -47,7 +47,7 @@ std::optional<double> chattering_index(const ClosedLoopResult& run,
   int jumps = 0, pairs = 0;
   for (const auto& agent : run.steps) {
     for (std::size_t c = 1; c < agent.size(); ++c) {
-      if (!in_window(agent[c - 1].t, steady_after)) continue;
+      if (!in_window(agent[c - 1].t, steady_after) || agent[c].fault == "lost") continue;
       ++pairs;
       const double da = std::abs(agent[c].control.a - agent[c - 1].control.a);
       const double dw = std::abs(agent[c].control.omega - agent[c - 1].control.omega);
@@ -90,27 +90,84 @@ std::vector<int> int_list(const json& value, const std::string& path) {
   return out;
 }
 
+json network_json(const NetworkCounts& n) {
+  return {{"sent", n.sent},
+          {"delivered", n.delivered},
+          {"lost", n.lost},
+          {"dropped", n.dropped},
+          {"bytes", n.bytes}};
+}
+
+NetworkCounts network_from_json(const json& value, const std::string& path) {
+  JsonObjectReader r(value, path);
+  NetworkCounts n{r.integer("sent"), r.integer("delivered"), r.integer("lost"),
+                  r.integer("dropped"), r.integer("bytes")};
+  r.finish();
+  return n;
+}
+
+json faults_json(const std::vector<RunSummary::FaultEvent>& faults) {
+  json out = json::array();
+  for (const auto& f : faults) {
+    out.push_back(
+        {{"agent", f.agent}, {"kind", f.kind}, {"from_s", f.from_s}, {"happened", f.happened}});
+  }
+  return out;
+}
+
+std::vector<RunSummary::FaultEvent> faults_from_json(const json& value, const std::string& path) {
+  std::vector<RunSummary::FaultEvent> faults;
+  const json& array = expect_array(value, path);
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    JsonObjectReader r(array[k], index_path(path, k));
+    RunSummary::FaultEvent f;
+    f.agent = static_cast<int>(r.integer("agent"));
+    f.kind = r.string("kind");
+    f.from_s = r.number("from_s");
+    f.happened = r.boolean("happened");
+    r.finish();
+    faults.push_back(f);
+  }
+  return faults;
+}
+
 }  // namespace
 
 FormationErrors formation_errors(const problems::Scenario& scenario, const ClosedLoopResult& run) {
   FormationErrors f;
   const std::size_t instants = run.steps.empty() ? 0 : run.steps.front().size();
   const auto edges = scenario.edges();
+  const auto in_formation = [&](std::size_t i, std::size_t c) {
+    return run.steps[i][c].fault != "lost";
+  };
   for (std::size_t c = 0; c < instants; ++c) {
     const double t = run.steps.front()[c].t;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-    for (const auto& agent : run.steps)
-      centroid += Eigen::Vector2d(agent[c].state.px, agent[c].state.py);
-    centroid /= static_cast<double>(run.steps.size());
+    Eigen::Vector2d slot_sum = Eigen::Vector2d::Zero();
+    std::size_t flying = 0;
+    for (std::size_t i = 0; i < run.steps.size(); ++i) {
+      if (!in_formation(i, c)) continue;
+      centroid += Eigen::Vector2d(run.steps[i][c].state.px, run.steps[i][c].state.py);
+      ++flying;
+    }
+    Eigen::Vector2d target = scenario.reference.position(t);
+    if (flying < run.steps.size() && flying > 0) {  // some are lost: those left have a centre
+      for (std::size_t i = 0; i < run.steps.size(); ++i) {
+        if (in_formation(i, c)) slot_sum += scenario.slots[i];
+      }
+      target += scenario.offset_at(slot_sum / static_cast<double>(flying), t);
+    }
+    centroid /= static_cast<double>(std::max<std::size_t>(flying, 1));
     double pair = 0.0;
     for (const auto& [i, j] : edges) {
+      if (!in_formation(i, c) || !in_formation(j, c)) continue;
       const auto& zi = run.steps[i][c].state;
       const auto& zj = run.steps[j][c].state;
       const Eigen::Vector2d desired = scenario.offset_at(scenario.slots[i] - scenario.slots[j], t);
       pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
     }
     f.t.push_back(t);
-    f.centroid.push_back((centroid - scenario.reference.position(t)).norm());
+    f.centroid.push_back(flying == 0 ? 0.0 : (centroid - target).norm());
     f.pairwise.push_back(pair);
   }
   return f;
@@ -164,6 +221,21 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   }
   for (int k : solving_per_instant) ++s.instants_by_agents_solving[static_cast<std::size_t>(k)];
   s.messages = run.messages;
+  s.network = run.network;
+  const double delta = scenario.timing.update_period;
+  for (const problems::Fault& fault : scenario.faults) {
+    RunSummary::FaultEvent e{scenario.agents[fault.agent].id, problems::to_string(fault.kind)};
+    const auto& steps = run.steps[fault.agent];
+    for (const StepRecord& step : steps) {
+      if (!step.fault.empty()) {
+        e.from_s = step.t;
+        e.happened = true;
+        break;
+      }
+    }
+    if (!e.happened) e.from_s = std::ceil(fault.at_s / delta - 1e-9) * delta;
+    s.faults.push_back(e);
+  }
   s.steady_after_s = scenario.metrics.steady_after;
   const FormationErrors errors = formation_errors(scenario, run);
   s.centroid_error_m = error_summary(errors.t, errors.centroid, s.steady_after_s);
@@ -189,6 +261,8 @@ json RunSummary::to_json() const {
           {"failed_solves", failed_solves},
           {"avoidance_steps", avoidance_steps},
           {"messages", messages},
+          {"network", network_json(network)},
+          {"faults", faults_json(faults)},
           {"steady_after_s", steady_after_s},
           {"settle_time_s", optional_json(settle_time_s)},
           {"chattering_index", optional_json(chattering_index)},
@@ -223,6 +297,13 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
   s.failed_solves = r.integer("failed_solves");
   s.avoidance_steps = int_list(r.value("avoidance_steps"), join_path(path, "avoidance_steps"));
   s.messages = r.integer("messages");
+  // Records written before the network model have neither: every message delivered, no fault.
+  if (r.has("network")) {
+    s.network = network_from_json(r.value("network"), join_path(path, "network"));
+  } else {
+    s.network = {s.messages, s.messages, 0, 0, 0};
+  }
+  if (r.has("faults")) s.faults = faults_from_json(r.value("faults"), join_path(path, "faults"));
   s.steady_after_s = r.number("steady_after_s");
   s.settle_time_s = optional_number(r.value("settle_time_s"), join_path(path, "settle_time_s"));
   s.chattering_index =

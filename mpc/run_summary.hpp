@@ -21,7 +21,9 @@
 
 namespace etdmpc::mpc {
 
-/// Formation errors along the flight, from the recorded true states at each update instant.
+/// Formation errors along the flight, from the recorded true states at each update instant, over
+/// the agents still in the formation (a lost agent leaves it; the centroid's target is then the
+/// reference plus the mean slot of those left).
 struct FormationErrors {
   std::vector<double> t;         ///< instants, s
   std::vector<double> centroid;  ///< ||(1/N) sum p_i - p_O^d|| per instant, m
@@ -49,7 +51,17 @@ struct RunSummary {
   std::int64_t deferred_decisions = 0;
   std::int64_t failed_solves = 0;    ///< solves whose answer was not usable
   std::vector<int> avoidance_steps;  ///< per agent: periods flown on the escape turn
-  std::int64_t messages = 0;
+  std::int64_t messages = 0;         ///< messages sent (network.sent)
+  /// What the network did: sent, delivered, lost, dropped by the bandwidth limit, bytes.
+  NetworkCounts network;
+  /// The scheduled faults as they happened: which UAV (its id), what, and from which instant.
+  struct FaultEvent {
+    int agent = 0;  ///< the UAV's id
+    std::string kind;
+    double from_s = 0.0;  ///< the first update instant it applied at (empty: after the flight)
+    bool happened = false;
+  };
+  std::vector<FaultEvent> faults;
   double steady_after_s = 40.0;  ///< the steady window starts here (the scenario's metrics)
   /// The first instant from which both errors stay below the scenario's thresholds to the end
   /// (metrics.centroid_threshold_m, pairwise_threshold_m); empty if they never do.

@@ -14,7 +14,7 @@ namespace etdmpc::mpc {
 
 struct StepRecord {
   double t = 0.0;                             ///< t_c, s
-  problems::UnicycleState<double> state;      ///< the measured state at t_c
+  problems::UnicycleState<double> state;      ///< the true state at t_c (the plant's)
   problems::UnicycleControl<double> control;  ///< applied on [t_c, t_c + delta)
   /// The escape turn replaced the planned control (mpc/avoidance.hpp); the escape is then the
   /// plan the agent holds.
@@ -24,6 +24,9 @@ struct StepRecord {
   /// Its conditions fired but a cap on solves per instant (TriggerCap) gave the solve to others:
   /// it flew its held plan.
   bool deferred = false;
+  /// From a scheduled fault on: "silent" (flies its last plan, sends nothing) or "lost" (out of
+  /// the formation; its state stays where it was lost); "" while it takes part.
+  std::string fault;
   double cost = 0.0;  ///< the solved cost, or the held plan's predicted cost
   /// The solver's outcome when the agent solved at t_c; empty when it flew its held plan.
   std::optional<solvers::Status> solver_status;

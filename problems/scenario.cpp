@@ -517,6 +517,10 @@ Scenario scenario_from_json(const json& document) {
                           "limits",
                           "timing",
                           "metrics",
+                          "network",
+                          "wind",
+                          "sensor_noise",
+                          "faults",
                           "solver",
                           "seed",
                           "controller",
@@ -557,12 +561,26 @@ Scenario scenario_from_json(const json& document) {
   s.seed = static_cast<std::uint64_t>(seed);
   s.safety = read_safety(top.optional("safety"));
   s.metrics = read_metrics(top.optional("metrics"));
+  {
+    std::vector<std::vector<int>> neighbors;
+    for (const AgentSpec& a : s.agents) neighbors.push_back(a.neighbors);
+    s.network = read_network(top.optional("network"), s.agent_ids(), neighbors);
+  }
+  s.wind = read_wind(top.optional("wind"));
+  s.sensor_noise = read_sensor_noise(top.optional("sensor_noise"));
+  s.faults = read_faults(top.optional("faults"), s.agent_ids());
   // The controller's name is checked where controllers are made (mpc/controller.hpp).
   s.controller = top.string_or("controller", "event");
   s.trigger = read_spec(top.optional("trigger"), "trigger", {{"policy", "always"}});
   const json* variants = top.optional("variants");
   s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
   return s;
+}
+
+std::vector<int> Scenario::agent_ids() const {
+  std::vector<int> ids;
+  for (const AgentSpec& a : agents) ids.push_back(a.id);
+  return ids;
 }
 
 std::string to_string(CentroidTerm term) {
@@ -652,6 +670,17 @@ json to_json(const Scenario& s) {
   out["metrics"] = {{"steady_after_s", s.metrics.steady_after},
                     {"centroid_threshold_m", s.metrics.centroid_threshold},
                     {"pairwise_threshold_m", s.metrics.pairwise_threshold}};
+  // The imperfections are written only when asked for, so that a record of the paper's ideal
+  // world reads as it did before they existed.
+  if (const json network = to_json(s.network, s.agent_ids());
+      network != to_json(NetworkModel{}, {})) {
+    out["network"] = network;
+  }
+  if (const json wind = to_json(s.wind); wind != to_json(Wind{})) out["wind"] = wind;
+  if (const json noise = to_json(s.sensor_noise); noise != to_json(SensorNoise{})) {
+    out["sensor_noise"] = noise;
+  }
+  if (!s.faults.empty()) out["faults"] = to_json(s.faults, s.agent_ids());
   // A Scenario built in code may leave these unset: write the defaults the reader would use.
   out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;
   out["seed"] = s.seed;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "problems/imperfections.hpp"
 #include "problems/reference_trajectory.hpp"
 #include "problems/unicycle.hpp"
 
@@ -167,6 +168,11 @@ struct Scenario {
   Timing timing;
   Safety safety;
   Metrics metrics;
+  /// The world beyond the paper's model, all off by default (problems/imperfections.hpp).
+  NetworkModel network;
+  Wind wind;
+  SensorNoise sensor_noise;
+  std::vector<Fault> faults;
   nlohmann::json solver;  ///< solver spec (validated by solvers::make_solver)
   std::uint64_t seed = 1;
   std::string controller;   ///< the controller's name (validated by mpc/; default "event")
@@ -174,6 +180,8 @@ struct Scenario {
   nlohmann::json variants;  ///< named variants: [{"name", "description", "set": {...}}]
 
   int num_agents() const { return static_cast<int>(agents.size()); }
+  /// The agents' ids, in file order.
+  std::vector<int> agent_ids() const;
   /// Index of the agent with this id, or -1.
   int index_of(int id) const;
   /// Undirected edges (i, j), i < j, as indices: the set A of (16).

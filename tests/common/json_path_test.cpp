@@ -95,7 +95,7 @@ TEST(JsonPath, BadOverridesNameTheOverride) {
          "override \"agents[5].state.v=1\": index 5 is out of range; agents has 3 element(s)");
   expect("zones[0].d_safe=1", "zones[0].d_safe",
          "override \"zones[0].d_safe=1\": zones does not exist");
-  expect("foo.bar=1", "foo.bar", "override \"foo.bar=1\": foo does not exist");
+  expect("foo[0].bar=1", "foo[0].bar", "override \"foo[0].bar=1\": foo does not exist");
   expect("name.x=1", "name.x", "override \"name.x=1\": name is a string, not an object");
   expect("weights[0]=1", "weights[0]",
          "override \"weights[0]=1\": weights is an object, not an array");
@@ -140,6 +140,19 @@ TEST(JsonPath, AVeryLongPathIsRefusedNotACrash) {
     EXPECT_EQ(e.path(), "closed_loop.set");
     EXPECT_LT(std::string(e.what()).size(), 300u);
   }
+}
+
+// A block the document does not have yet (a scenario without "network") is created, objects all
+// the way down; an index below a missing key is refused with the document untouched.
+TEST(JsonPath, MissingObjectsOnThePathAreCreated) {
+  json d = document();
+  const json before = d;
+  etdmpc::apply_override(d, "network.loss=0.1");
+  etdmpc::apply_override(d, "network.burst.enter=0.05");
+  EXPECT_EQ(d["network"], json({{"loss", 0.1}, {"burst", {{"enter", 0.05}}}}));
+  json untouched = before;
+  EXPECT_THROW(etdmpc::apply_override(untouched, "faults.list[0].agent=1"), InputError);
+  EXPECT_EQ(untouched, before);
 }
 
 TEST(JsonPath, ApplyOverridesAppliesEveryEntryAndReportsAtTheSet) {

@@ -111,8 +111,9 @@ TEST(InformationExchange, CountsOneMessagePerLinkAndInstant) {
     for (auto& p : plans) p.start_time = k * 0.5;
     info.publish(k, states, plans);
   }
-  // 6 directed links; transmissions of instants 0..3 have been received by instants 1..4.
-  EXPECT_EQ(info.messages(), 6 * 4);
+  // 6 directed links, one message each at instants 0..4 (the flight's last instant, 215, would
+  // send nothing: it reaches nobody in time).
+  EXPECT_EQ(info.messages(), 6 * 5);
 }
 
 TEST(InformationExchange, EstimatesForPutsTheOwnStateInItsSlot) {
@@ -230,6 +231,185 @@ TEST(InformationExchange, PrepareRefusesInstantsOutOfOrder) {
   EXPECT_THROW(info.prepare(1), std::logic_error);  // instant 0 not published yet
   info.prepare(0);
   EXPECT_THROW(info.prepare(1), std::logic_error);  // prepared, but instant 0 not published
+}
+
+}  // namespace
+}  // namespace etdmpc::mpc
+
+namespace etdmpc::mpc {
+namespace {
+
+// Publishes instant c of a flight whose plans change now and then (and turn, so that any
+// reordering of the arithmetic would show in the last bits).
+void publish_tagged(InformationExchange& info, int c, std::vector<Plan>& plans,
+                    std::span<const char> sending = {}) {
+  std::vector<problems::UnicycleState<double>> states;
+  for (int g = 0; g < static_cast<int>(plans.size()); ++g) {
+    states.push_back(tagged_state(g, c));
+    if (c == 0 || (c + g) % 3 == 0) {
+      plans[g] = tagged_plan(g, c);
+      for (int k = 0; k < 4; ++k) plans[g].controls[2 * k + 1] = 0.01 * (g + 1) - 0.003 * k;
+    }
+  }
+  info.publish(c, states, plans, sending);
+}
+
+// The per-receiver exchange, run on an ideal network, must be the ideal exchange: the same
+// knowledge, ages, messages and bytes, bit for bit.
+TEST(InformationExchange, PerReceiverOnAnIdealNetworkIsTheIdealExchange) {
+  const problems::Scenario scenario = line_of_four();
+  InformationExchange ideal(scenario), per_receiver(scenario, true);
+  ASSERT_FALSE(ideal.per_receiver());
+  ASSERT_TRUE(per_receiver.per_receiver());
+  std::vector<Plan> plans_a(4), plans_b(4);
+  for (int c = 0; c < 9; ++c) {
+    ThreadPool pool(2);
+    ideal.prepare(c);
+    per_receiver.prepare(c, c % 2 == 0 ? &pool : nullptr);
+    for (int i = 0; i < 4; ++i) {
+      for (int g = 0; g < 4; ++g) {
+        if (g == i) continue;
+        const KnownAgent &a = ideal.known(i, g), &b = per_receiver.known(i, g);
+        EXPECT_EQ(a.estimate.state.px, b.estimate.state.px) << c << " " << i << " " << g;
+        EXPECT_EQ(a.estimate.state.theta, b.estimate.state.theta) << c << " " << i << " " << g;
+        EXPECT_EQ(a.estimate.state.v, b.estimate.state.v) << c << " " << i << " " << g;
+        EXPECT_EQ(a.estimate.controls, b.estimate.controls) << c << " " << i << " " << g;
+        EXPECT_EQ(a.track, b.track) << c << " " << i << " " << g;
+        EXPECT_EQ(ideal.information_age(i, g), per_receiver.information_age(i, g));
+      }
+    }
+    publish_tagged(ideal, c, plans_a);
+    publish_tagged(per_receiver, c, plans_b);
+  }
+  ideal.prepare(9);
+  per_receiver.prepare(9);
+  EXPECT_EQ(ideal.counts().sent, 6 * 9);  // instants 0 .. 8
+  EXPECT_EQ(per_receiver.counts().sent, ideal.counts().sent);
+  EXPECT_EQ(per_receiver.counts().delivered, ideal.counts().sent);
+  EXPECT_EQ(per_receiver.counts().bytes, ideal.counts().bytes);
+  // Bytes by hand: instant 0 carries one entry per message; instant 1 everyone within 1 hop but
+  // the receiver; from instant 3 on everyone but the receiver. Degrees 1, 2, 2, 1.
+  const std::int64_t e1 = message_bytes(1, 4);
+  const std::int64_t at0 = 6 * e1;
+  const std::int64_t at1 = (1 * 1 + 2 * 2 + 2 * 2 + 1 * 1) * e1;  // 0 knows {1}; 1 {0,2} ...
+  const std::int64_t at2 = (1 * 2 + 2 * 3 + 2 * 3 + 1 * 2) * e1;  // within 2 hops, less one
+  const std::int64_t later = 6 * 3 * e1;                          // 3 entries each
+  EXPECT_EQ(ideal.counts().bytes, at0 + at1 + at2 + 6 * later);   // instants 3 .. 8
+}
+
+problems::Scenario line_with(const problems::NetworkModel& network) {
+  problems::Scenario s = line_of_four();
+  s.network = network;
+  return s;
+}
+
+// A delay of d periods makes a neighbour's information 1 + d periods old and a relayed one
+// hops * (1 + d); what is known is that information shifted and held for its true age (19)-(20).
+TEST(InformationExchange, ADelayedNetworkKnowsOlderPlansForTheirTrueAge) {
+  problems::NetworkModel network;
+  network.delay_periods = 2;
+  InformationExchange info(line_with(network));
+  std::vector<Plan> plans(4);
+  const int c = 8;
+  std::vector<std::vector<Plan>> published;
+  for (int k = 0; k < c; ++k) {
+    info.prepare(k);
+    publish_tagged(info, k, plans);
+    published.push_back(plans);
+  }
+  info.prepare(c);
+  EXPECT_EQ(info.information_age(0, 1), 3);
+  EXPECT_EQ(info.information_age(0, 2), 6);
+  EXPECT_EQ(info.information_age(0, 3), c);  // 9 periods away: still the t_0 knowledge
+  const int source = c - 3;
+  const Plan& plan = published[source][1];
+  const KnownAgent& k = info.known(0, 1);
+  EXPECT_EQ(k.estimate.controls, shift_and_hold(plan, c * 0.5, 0.5));
+  auto z = tagged_state(1, source);
+  for (int p = 0; p < 3; ++p) {
+    z = problems::propagate(z, plan.control_at((source + p) * 0.5, 0.5), 0.5);
+  }
+  EXPECT_NEAR(k.estimate.state.px, z.px, 1e-9);
+  EXPECT_NEAR(k.estimate.state.py, z.py, 1e-9);
+  EXPECT_NEAR(k.estimate.state.theta, z.theta, 1e-12);
+}
+
+// A known loss pattern: link 1 -> 0 is out over [1.0 s, 2.5 s), instants 2, 3 and 4 at
+// delta = 0.5 s. Agent 0 then knows agent 1 as of instant 1 until the message of instant 5
+// arrives at instant 6.
+TEST(InformationExchange, AKnownOutageLeavesTheLastDeliveredPlan) {
+  problems::NetworkModel network;
+  network.outages.push_back({1, 0, 1.0, 2.5});
+  InformationExchange info(line_with(network));
+  std::vector<Plan> plans(4);
+  const std::vector<int> expected_age = {0, 1, 1, 2, 3, 4, 1, 1};
+  for (int c = 0; c < 8; ++c) {
+    info.prepare(c);
+    EXPECT_EQ(info.information_age(0, 1), expected_age[c]) << c;
+    EXPECT_EQ(info.information_age(1, 0), std::min(c, 1)) << c;  // the other way is up
+    publish_tagged(info, c, plans);
+  }
+  EXPECT_EQ(info.counts().lost, 3);
+  EXPECT_EQ(info.counts().sent, 6 * 8);
+  EXPECT_EQ(info.counts().delivered, 6 * 7 - 3);  // instant 7's are still on their way
+}
+
+// One message per receiver and instant, the stalest sender first: agent 1 hears 0 and 2 in
+// turn. Instant 1: both never heard (staleness 2), the lower index, 0, wins; instant 2: 2 is
+// never heard (3) against 0 heard from instant 0 (2); instant 3: 0 (3) against 2 (2); ...
+TEST(InformationExchange, ABandwidthLimitServesTheStalestSenderFirst) {
+  problems::NetworkModel network;
+  network.bandwidth = 1;
+  InformationExchange info(line_with(network));
+  std::vector<Plan> plans(4);
+  const std::vector<int> age_of_0 = {0, 1, 2, 1, 2, 1, 2};
+  const std::vector<int> age_of_2 = {0, 1, 1, 2, 1, 2, 1};
+  for (int c = 0; c < 7; ++c) {
+    info.prepare(c);
+    EXPECT_EQ(info.information_age(1, 0), age_of_0[c]) << c;
+    EXPECT_EQ(info.information_age(1, 2), age_of_2[c]) << c;
+    publish_tagged(info, c, plans);
+  }
+  EXPECT_GT(info.counts().dropped, 0);
+  EXPECT_EQ(info.counts().delivered + info.counts().dropped + 6, info.counts().sent);
+}
+
+// On-change transmission between two agents whose plans do not change: only the heartbeats
+// (instants 0, 3, 6 with heartbeat_periods = 3) go out; a new plan of agent 0 at instant 4 is
+// sent at once and restarts its heartbeat (4, 7).
+TEST(InformationExchange, OnChangeSendsNewPlansAndHeartbeatsOnly) {
+  problems::Scenario s = line_of_four();
+  s.agents.resize(2);
+  s.agents[1].neighbors = {0};
+  s.agents[1].offsets.resize(1);
+  s.network.transmit = problems::Transmit::kOnChange;
+  s.network.heartbeat_periods = 3;
+  InformationExchange info(s);
+  std::vector<Plan> plans = {tagged_plan(0, 0), tagged_plan(1, 0)};
+  std::vector<problems::UnicycleState<double>> states = {tagged_state(0, 0), tagged_state(1, 0)};
+  for (int c = 0; c < 8; ++c) {
+    info.prepare(c);
+    // Nothing since instant 0 at 3; the heartbeat of 3 at 4; the new plan, sent at 4, at 5.
+    if (c >= 3 && c <= 5) {
+      EXPECT_EQ(info.information_age(1, 0), c == 3 ? 3 : 1) << c;
+    }
+    if (c == 4) plans[0] = tagged_plan(0, 4);
+    info.publish(c, states, plans);
+  }
+  EXPECT_EQ(info.counts().sent, 4 + 3);  // agent 0: 0, 3, 4, 7; agent 1: 0, 3, 6
+}
+
+// A silent agent 1 cuts the line: agent 0 never hears of 1, 2 or 3 again.
+TEST(InformationExchange, ASilentAgentSendsAndRelaysNothing) {
+  InformationExchange info(line_of_four(), true);
+  std::vector<Plan> plans(4);
+  const std::vector<char> sending = {1, 0, 1, 1};
+  for (int c = 0; c < 6; ++c) {
+    info.prepare(c);
+    for (int g = 1; g < 4; ++g) EXPECT_EQ(info.information_age(0, g), c) << c << " " << g;
+    publish_tagged(info, c, plans, sending);
+  }
+  EXPECT_EQ(info.counts().sent, (1 + 2 + 1) * 6);
 }
 
 }  // namespace

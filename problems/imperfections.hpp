@@ -1,0 +1,112 @@
+#pragma once
+// The real world a scenario may ask for, all off by default: an imperfect network between the
+// agents (loss, burst loss, delay, a bandwidth limit, event-triggered transmission), wind on the
+// plant, noise on each UAV's measurement of its own state, and agents that fail during the flight.
+// These are settings only; mpc/ applies them (mpc/network.hpp, mpc/disturbances.hpp, the closed
+// loop's fault schedule). Format and meaning: docs/network.md.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace etdmpc::problems {
+
+/// Gilbert-Elliott burst loss on each directed link: a two-state Markov chain stepped once per
+/// update instant; in the good state a message is lost with NetworkModel::loss, in the bad state
+/// with `loss_bad`.
+struct BurstLoss {
+  double enter = 0.0;     ///< P(good -> bad) per instant; 0: no bursts
+  double leave = 1.0;     ///< P(bad -> good) per instant
+  double loss_bad = 1.0;  ///< loss probability in the bad state
+  bool active() const { return enter > 0.0; }
+};
+
+enum class Transmit {
+  kEveryInstant,  ///< every agent sends what it knows to every neighbour at every instant
+  /// An agent sends only when it has news: its own plan changed (a solve or an escape turn), it
+  /// holds relayed information newer than it last sent, or `heartbeat_periods` passed since it
+  /// last sent its own plan.
+  kOnChange,
+};
+enum class BandwidthScope { kReceiver, kNetwork };
+enum class BandwidthPriority {
+  kStaleness,  ///< the message whose sender the receiver knows least recently first
+  kIndex,      ///< fixed slots: the lowest sender index first (then the lowest receiver)
+};
+
+/// A scripted outage of one directed link: every message sent on it at an update instant in
+/// [start_s, end_s) is lost.
+struct LinkOutage {
+  int from = 0;  ///< sender, index into Scenario::agents
+  int to = 0;    ///< receiver, a neighbour of the sender
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+struct NetworkModel {
+  double loss = 0.0;  ///< Bernoulli loss probability per message, [0, 1]
+  std::vector<LinkOutage> outages;
+  BurstLoss burst;               ///< optional Gilbert-Elliott bursts
+  int delay_periods = 0;         ///< every message arrives this many periods late
+  int delay_jitter_periods = 0;  ///< plus a uniform random 0 .. this many more
+  int bandwidth = 0;             ///< at most this many messages delivered per instant; 0: no limit
+  BandwidthScope bandwidth_scope = BandwidthScope::kReceiver;
+  BandwidthPriority priority = BandwidthPriority::kStaleness;
+  Transmit transmit = Transmit::kEveryInstant;
+  int heartbeat_periods = 8;  ///< on-change: the longest gap between two sends of one's own plan
+
+  /// Every message arrives, on time, every instant: the paper's exchange (18)-(20).
+  bool ideal() const {
+    return loss == 0.0 && outages.empty() && !burst.active() && delay_periods == 0 &&
+           delay_jitter_periods == 0 && bandwidth == 0 && transmit == Transmit::kEveryInstant;
+  }
+};
+
+/// Wind acting on the plant only (the controllers do not model it): a constant part plus, on
+/// each UAV, an independent Ornstein-Uhlenbeck gust per axis with standard deviation gust_mps and
+/// correlation time gust_time_s, sampled at the plant's sub-steps.
+struct Wind {
+  double speed = 0.0;          ///< m/s, the constant part
+  double direction_deg = 0.0;  ///< the direction it blows towards, degrees from +x, anticlockwise
+  double gust = 0.0;           ///< m/s, standard deviation of each gust component
+  double gust_time = 2.0;      ///< s, correlation time of the gusts
+  bool active() const { return speed > 0.0 || gust > 0.0; }
+};
+
+/// Gaussian noise on each UAV's measurement of its own state at each update instant (what its
+/// controller and its messages use); the plant and the record keep the true state.
+struct SensorNoise {
+  double position = 0.0;  ///< m, standard deviation of each position component
+  double heading = 0.0;   ///< rad
+  double speed = 0.0;     ///< m/s
+  bool active() const { return position > 0.0 || heading > 0.0 || speed > 0.0; }
+};
+
+enum class FaultKind {
+  kSilent,  ///< keeps flying its last plan (shifted and held, under the escape turn), sends nothing
+  kLost,    ///< leaves the formation: no longer flies, sends or counts in the formation errors
+};
+std::string to_string(FaultKind kind);
+
+struct Fault {
+  int agent = 0;      ///< index into Scenario::agents
+  double at_s = 0.0;  ///< from the first update instant at or after this time
+  FaultKind kind = FaultKind::kSilent;
+};
+
+/// Readers: `value` may be null (absent: the default). `agent_ids` maps a UAV id as written in the
+/// file (a fault's "agent", an outage's "from" and "to") to an index; `neighbors` are the
+/// topology's N_i as indices. Throw InputError naming the field.
+NetworkModel read_network(const nlohmann::json* value, const std::vector<int>& agent_ids,
+                          const std::vector<std::vector<int>>& neighbors);
+Wind read_wind(const nlohmann::json* value);
+SensorNoise read_sensor_noise(const nlohmann::json* value);
+std::vector<Fault> read_faults(const nlohmann::json* value, const std::vector<int>& agent_ids);
+
+nlohmann::json to_json(const NetworkModel& network, const std::vector<int>& agent_ids);
+nlohmann::json to_json(const Wind& wind);
+nlohmann::json to_json(const SensorNoise& noise);
+nlohmann::json to_json(const std::vector<Fault>& faults, const std::vector<int>& agent_ids);
+
+}  // namespace etdmpc::problems

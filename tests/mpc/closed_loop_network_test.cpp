@@ -1,0 +1,215 @@
+// The closed loop in an imperfect world: the network model, wind, sensor noise and faults
+// (docs/network.md), each against a case worked by hand.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "common/input_error.hpp"
+#include "common/json_path.hpp"
+#include "common/json_reader.hpp"
+#include "mpc/closed_loop.hpp"
+#include "mpc/run_result.hpp"
+
+namespace etdmpc::mpc {
+namespace {
+
+using nlohmann::json;
+
+// Example 1 (three UAVs on a line 1 - 2 - 3) with a cheap PSO and overrides.
+problems::Scenario example1(std::vector<std::string> overrides) {
+  json document =
+      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
+  overrides.insert(overrides.begin(), R"(solver={"backend":"pso","particles":6,"iterations":3})");
+  for (const auto& o : overrides) apply_override(document, o);
+  return problems::scenario_from_json(document);
+}
+
+json without_wall_times(json record) {
+  record["summary"].erase("wall_seconds");
+  record["summary"].erase("solver_seconds");
+  for (auto& agent : record["agents"]) {
+    for (auto& step : agent["steps"]) step["solver"].erase("seconds");
+  }
+  return record;
+}
+
+// A solver that never gives a usable answer: every UAV keeps its t_0 plan, zero controls, and
+// flies straight at its initial speed, so the plant's path is known in closed form.
+class NeverSolves final : public solvers::Solver {
+ public:
+  solvers::Result solve(const solvers::Problem&, const solvers::SolveRequest&) override {
+    solvers::Result r;
+    r.status = solvers::Status::kFailed;
+    r.message = "never solves";
+    return r;
+  }
+  std::string name() const override { return "never-solves"; }
+  json settings() const override { return {{"backend", "never-solves"}}; }
+};
+
+ClosedLoopOptions straight_flight(const problems::Scenario& scenario) {
+  ClosedLoopOptions options = closed_loop_options(scenario);
+  options.make_solver = [] { return std::make_unique<NeverSolves>(); };
+  return options;
+}
+
+std::int64_t links(const problems::Scenario& s) {
+  std::int64_t n = 0;
+  for (const auto& a : s.agents) n += static_cast<std::int64_t>(a.neighbors.size());
+  return n;
+}
+
+// The per-receiver exchange on an ideal network flies the ideal exchange's record, bit for bit,
+// under the time-triggered and the event-triggered scheme, on any thread count.
+TEST(ClosedLoopNetwork, PerReceiverExchangeOnAnIdealNetworkFliesTheSameRecord) {
+  for (const std::string controller : {"distributed", "event"}) {
+    const auto scenario = example1({"timing.duration_s=20", "controller=" + controller});
+    ClosedLoopOptions options = closed_loop_options(scenario);
+    const json ideal = without_wall_times(run_record(fly(scenario, options)));
+    options.per_receiver_information = true;
+    options.threads = 2;
+    const json per_receiver = without_wall_times(run_record(fly(scenario, options)));
+    EXPECT_EQ(ideal, per_receiver) << controller;
+    EXPECT_EQ(ideal["summary"]["network"]["sent"],
+              links(scenario) * (scenario.timing.instants() - 1));
+  }
+}
+
+// With every message lost nobody learns anything: the record counts every message as lost and
+// the oldest information is the t_0 knowledge, t_c old.
+TEST(ClosedLoopNetwork, WithEveryMessageLostOnlyTheT0KnowledgeRemains) {
+  const auto scenario = example1({"timing.duration_s=10", "network.loss=1"});
+  ClosedLoop loop(scenario, closed_loop_options(scenario));
+  for (int c = 0; c < 7; ++c) loop.step();
+  EXPECT_DOUBLE_EQ(loop.trigger_context(0).oldest_information_age, loop.time());
+  loop.run();
+  const RunSummary s = finish(std::move(loop)).summary;
+  EXPECT_EQ(s.network.sent, links(scenario) * (scenario.timing.instants() - 1));
+  EXPECT_EQ(s.network.lost, s.network.sent);
+  EXPECT_EQ(s.network.delivered, 0);
+}
+
+// A UAV that goes silent at 5 s stops solving and sending from instant 10 on and flies the plan
+// it held; the others fly on; the summary says what happened and when.
+TEST(ClosedLoopNetwork, ASilentUavFliesItsLastPlanAndSendsNothing) {
+  const auto scenario = example1({"timing.duration_s=15", "controller=distributed",
+                                  R"(faults=[{"agent": 2, "at_s": 5, "kind": "silent"}])"});
+  const RunResult run = fly(scenario, closed_loop_options(scenario));
+  const int silent = scenario.index_of(2);
+  const auto& steps = run.loop.steps[silent];
+  for (std::size_t c = 0; c < steps.size(); ++c) {
+    EXPECT_EQ(steps[c].fault, c >= 10 ? "silent" : "") << c;
+    EXPECT_EQ(steps[c].solved(), c < 10) << c;
+  }
+  // It flies the plan it solved at 4.5 s, shifted and held (19): from instant 9 + K - 1 = 16
+  // on, beyond that plan's horizon, its last control held (no zones here to turn from).
+  for (std::size_t c = 16; c + 1 < steps.size(); ++c) {
+    EXPECT_EQ(steps[c].control.a, steps[c + 1].control.a) << c;
+    EXPECT_EQ(steps[c].control.omega, steps[c + 1].control.omega) << c;
+  }
+  EXPECT_NE(steps[10].control.a, steps[16].control.a);  // before that, the plan's own controls
+  for (int i = 0; i < scenario.num_agents(); ++i) {
+    if (i != silent) {
+      EXPECT_EQ(run.summary.solves[i], scenario.timing.instants()) << i;
+    }
+  }
+  ASSERT_EQ(run.summary.faults.size(), 1u);
+  EXPECT_EQ(run.summary.faults[0].agent, 2);
+  EXPECT_EQ(run.summary.faults[0].kind, "silent");
+  EXPECT_TRUE(run.summary.faults[0].happened);
+  EXPECT_DOUBLE_EQ(run.summary.faults[0].from_s, 5.0);
+  // UAV 2 (two links) sends nothing from instant 10: instants 10 .. 28 of 0 .. 28 are missing.
+  const int instants = scenario.timing.instants();
+  EXPECT_EQ(run.summary.network.sent, links(scenario) * (instants - 1) - 2 * (instants - 1 - 10));
+}
+
+// A lost UAV stops where it was lost; the formation errors are those of the others, the centre's
+// target moved to the reference plus the mean slot of those left.
+TEST(ClosedLoopNetwork, ALostUavLeavesTheFormationAndItsErrors) {
+  const auto scenario = example1({"timing.duration_s=12", "controller=distributed",
+                                  R"(faults=[{"agent": 3, "at_s": 4.2, "kind": "lost"}])"});
+  const RunResult run = fly(scenario, closed_loop_options(scenario));
+  const int lost = scenario.index_of(3);
+  const auto& steps = run.loop.steps[lost];
+  for (std::size_t c = 9; c < steps.size(); ++c) {  // 4.5 s: the first instant at or after 4.2
+    EXPECT_EQ(steps[c].fault, "lost");
+    EXPECT_EQ(steps[c].state.px, steps[9].state.px);
+    EXPECT_EQ(steps[c].control.a, 0.0);
+  }
+  EXPECT_EQ(steps[8].fault, "");
+  // The last instant's errors by hand, over UAVs 1 and 2.
+  const std::size_t c = steps.size() - 1;
+  const double t = run.loop.steps[0][c].t;
+  const int a = scenario.index_of(1), b = scenario.index_of(2);
+  const auto& za = run.loop.steps[a][c].state;
+  const auto& zb = run.loop.steps[b][c].state;
+  const Eigen::Vector2d centre = 0.5 * Eigen::Vector2d(za.px + zb.px, za.py + zb.py);
+  const Eigen::Vector2d target =
+      scenario.reference.position(t) + 0.5 * (scenario.slots[a] + scenario.slots[b]);
+  EXPECT_NEAR(run.summary.centroid_error_m.final, (centre - target).norm(), 1e-9);
+  const Eigen::Vector2d pair =
+      Eigen::Vector2d(za.px - zb.px, za.py - zb.py) - (scenario.slots[a] - scenario.slots[b]);
+  EXPECT_NEAR(run.summary.pairwise_error_m.final, pair.norm(), 1e-9);
+}
+
+TEST(ClosedLoopNetwork, TheCentralizedControllerRefusesFaults) {
+  const auto scenario =
+      example1({"controller=centralized", R"(faults=[{"agent": 3, "at_s": 4, "kind": "lost"}])"});
+  EXPECT_THROW(ClosedLoop(scenario, closed_loop_options(scenario)), InputError);
+}
+
+// Straight flight at constant speed under a constant wind of 10 m/s towards +y: the plant moves
+// by v t (cos theta, sin theta) + (0, 10 t), exactly, and the controllers never knew.
+TEST(ClosedLoopNetwork, ConstantWindDriftsThePlantByWindTimesTime) {
+  const auto scenario =
+      example1({"timing.duration_s=10", "wind.speed_mps=10", "wind.direction_deg=90"});
+  const RunResult run = fly(scenario, straight_flight(scenario));
+  for (int i = 0; i < scenario.num_agents(); ++i) {
+    const auto& z0 = scenario.agents[i].initial_state;
+    for (const StepRecord& step : run.loop.steps[i]) {
+      EXPECT_NEAR(step.state.px, z0.px + z0.v * std::cos(z0.theta) * step.t, 1e-6);
+      EXPECT_NEAR(step.state.py, z0.py + z0.v * std::sin(z0.theta) * step.t + 10.0 * step.t, 1e-6);
+    }
+  }
+}
+
+// Measurement noise reaches the controllers only: the plant (and the record) fly the exact
+// straight line, while what each UAV measured of itself scatters with the stated spread.
+TEST(ClosedLoopNetwork, SensorNoiseIsWhatTheUavsMeasureNotWhereTheyFly) {
+  const auto scenario = example1({"timing.duration_s=40", "sensor_noise.position_m=5"});
+  ClosedLoop loop(scenario, straight_flight(scenario));
+  double squares = 0.0;
+  int samples = 0;
+  while (!loop.done()) {
+    const auto measured = loop.flight().states;
+    const int c = loop.instant();
+    loop.step();
+    for (int i = 0; i < scenario.num_agents(); ++i) {
+      const auto& truth = loop.steps()[i][c].state;
+      const auto& z0 = scenario.agents[i].initial_state;
+      EXPECT_NEAR(truth.px, z0.px + z0.v * std::cos(z0.theta) * c * 0.5, 1e-6);
+      squares += std::pow(measured[i].px - truth.px, 2) + std::pow(measured[i].py - truth.py, 2);
+      samples += 2;
+    }
+  }
+  // 480 samples: the sample sd is within 20 % of 5 m (about 6 standard errors).
+  EXPECT_NEAR(std::sqrt(squares / samples), 5.0, 1.0);
+}
+
+// The same seed flies the same imperfect world, whatever the thread count.
+TEST(ClosedLoopNetwork, AnImperfectWorldReproducesFromItsSeed) {
+  const auto scenario =
+      example1({"timing.duration_s=15", "network.loss=0.2", "network.delay_jitter_periods=2",
+                "network.bandwidth=1", "wind.gust_mps=3", "sensor_noise.position_m=2"});
+  ClosedLoopOptions options = closed_loop_options(scenario);
+  const json one = without_wall_times(run_record(fly(scenario, options)));
+  options.threads = 3;
+  EXPECT_EQ(one, without_wall_times(run_record(fly(scenario, options))));
+  options.seed = 2;
+  EXPECT_NE(one, without_wall_times(run_record(fly(scenario, options))));
+  EXPECT_GT(one["summary"]["network"]["lost"].get<int>(), 0);
+  EXPECT_GT(one["summary"]["network"]["dropped"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace etdmpc::mpc
