@@ -463,6 +463,8 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
       {"inter_solve_periods", s.inter_solve_periods},
       {"deferred_decisions", s.deferred_decisions},
       {"messages", s.messages},
+      {"network", summary.at("network")},
+      {"faults", summary.at("faults")},
       {"least_zone_clearance_m", optional_json(s.least_zone_clearance())},
       {"chattering_index", optional_json(s.chattering_index)},
       {"failed_solves", s.failed_solves},

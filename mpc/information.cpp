@@ -318,7 +318,9 @@ void InformationExchange::publish_per_receiver(
       last_sent_plan_[j] = plans[j].start_time;
       last_own_send_[j] = instant;
     }
-    for (std::size_t g = 0; g < n_; ++g) {
+    // Under "with-own" relaying, news of others waits for the UAV's own next transmission.
+    const bool relay_now = own || network_.relay == problems::Relay::kImmediate;
+    for (std::size_t g = 0; g < n_ && relay_now; ++g) {
       const int o = origin_[j * n_ + g];
       if (g == j || o == kInitialKnowledge || (on_change && o <= last_sent_[j * n_ + g])) continue;
       entries.emplace_back(static_cast<int>(g), o);

@@ -72,6 +72,8 @@ Enum named(JsonObjectReader& r, std::string_view key, std::string_view what,
 
 const std::vector<std::pair<std::string, Transmit>> kTransmitNames = {
     {"every-instant", Transmit::kEveryInstant}, {"on-change", Transmit::kOnChange}};
+const std::vector<std::pair<std::string, Relay>> kRelayNames = {{"immediate", Relay::kImmediate},
+                                                                {"with-own", Relay::kWithOwn}};
 const std::vector<std::pair<std::string, BandwidthScope>> kScopeNames = {
     {"receiver", BandwidthScope::kReceiver}, {"network", BandwidthScope::kNetwork}};
 const std::vector<std::pair<std::string, BandwidthPriority>> kPriorityNames = {
@@ -133,7 +135,7 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
   auto r =
       open_object(*value, "network",
                   {"loss", "outages", "burst", "delay_periods", "delay_jitter_periods", "bandwidth",
-                   "bandwidth_scope", "priority", "transmit", "heartbeat_periods"});
+                   "bandwidth_scope", "priority", "transmit", "heartbeat_periods", "relay"});
   n.loss = probability(r, "loss", 0.0);
   if (const json* outages = r.optional("outages")) {
     n.outages = read_outages(*outages, agent_ids, neighbors);
@@ -157,6 +159,7 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
   n.priority = named(r, "priority", "bandwidth priority", kPriorityNames, n.priority);
   n.transmit = named(r, "transmit", "transmission policy", kTransmitNames, n.transmit);
   n.heartbeat_periods = periods(r, "heartbeat_periods", n.heartbeat_periods, 1);
+  n.relay = named(r, "relay", "relay policy", kRelayNames, n.relay);
   return n;
 }
 
@@ -225,7 +228,8 @@ json to_json(const NetworkModel& n, const std::vector<int>& agent_ids) {
           {"bandwidth_scope", name_of(kScopeNames, n.bandwidth_scope)},
           {"priority", name_of(kPriorityNames, n.priority)},
           {"transmit", name_of(kTransmitNames, n.transmit)},
-          {"heartbeat_periods", n.heartbeat_periods}};
+          {"heartbeat_periods", n.heartbeat_periods},
+          {"relay", name_of(kRelayNames, n.relay)}};
 }
 
 json to_json(const Wind& w) {

@@ -29,6 +29,11 @@ enum class Transmit {
   /// last sent its own plan.
   kOnChange,
 };
+/// On-change transmission: when relayed news goes out.
+enum class Relay {
+  kImmediate,  ///< at the first instant a UAV holds it (a message of its own if need be)
+  kWithOwn,    ///< only with the UAV's own next transmission (a change of its plan or a heartbeat)
+};
 enum class BandwidthScope { kReceiver, kNetwork };
 enum class BandwidthPriority {
   kStaleness,  ///< the message whose sender the receiver knows least recently first
@@ -55,6 +60,7 @@ struct NetworkModel {
   BandwidthPriority priority = BandwidthPriority::kStaleness;
   Transmit transmit = Transmit::kEveryInstant;
   int heartbeat_periods = 8;  ///< on-change: the longest gap between two sends of one's own plan
+  Relay relay = Relay::kImmediate;  ///< on-change: when relayed news is sent
 
   /// Every message arrives, on time, every instant: the paper's exchange (18)-(20).
   bool ideal() const {

@@ -106,6 +106,31 @@ assert r['schema'] == 'etdmpc.run/2' and len(r['agents']) == 3 and len(r['agents
 assert r['summary']['solves'][0] >= 1 and r['controller'] == 'event'"
 check "run leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
 
+# The imperfect world from the command line: --set creates the blocks the file does not have; a
+# bad setting is one line naming the field, exit 2, and no record.
+"$etdmpc" run "$ex1" --set network.loss=1.5 --out "$work/lossy.json" 2>"$work/err"; rc=$?
+check "bad loss exit code" test "$rc" = 2
+check "bad loss one line naming the field" test "$(wc -l < "$work/err")" = 1 -a \
+  "$(grep -c 'network.loss: 1.5 is outside \[0, 1\]' "$work/err")" = 1
+check "bad loss no file" test ! -e "$work/lossy.json"
+"$etdmpc" run "$ex1" --set 'faults=[{"agent": 7, "at_s": 5, "kind": "silent"}]' \
+  --out "$work/fault.json" 2>"$work/err"; rc=$?
+check "bad fault exit code" test "$rc" = 2
+check "bad fault names the field" grep -q 'faults\[0\].agent: 7 is not the id of any UAV' "$work/err"
+"$etdmpc" run "$ex1" --set timing.duration_s=5 --set network.loss=0.5 --set wind.speed_mps=10 \
+  --set 'faults=[{"agent": 2, "at_s": 2, "kind": "silent"}]' \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/lossy.json" > /dev/null
+rc=$?
+check "lossy run exit code" test "$rc" = 0
+check "lossy run record" py "
+import json; r = json.load(open('$work/lossy.json'))
+n = r['summary']['network']
+assert r['scenario']['network']['loss'] == 0.5 and r['scenario']['wind']['speed_mps'] == 10
+assert n['lost'] > 0 and n['delivered'] + n['lost'] == n['sent'] and n['sent'] == r['summary']['messages']
+steps = r['agents'][1]['steps']
+assert [s.get('fault', '') for s in steps] == [''] * 4 + ['silent'] * 6, steps
+assert r['summary']['faults'] == [{'agent': 2, 'kind': 'silent', 'from_s': 2.0, 'happened': True}]"
+
 # solve with the gradient backends: no higher cost than the default PSO (the issue's test).
 pso_cost=$(py "import json; print(json.load(open('$work/solve.json'))['cost'])")
 for spec in '{"backend":"nlopt","algorithm":"LD_LBFGS"}' '{"backend":"ipopt"}'; do

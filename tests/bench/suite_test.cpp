@@ -185,10 +185,10 @@ TEST_F(Suite, ResumesAndSummarisesByFamily) {
 TEST_F(Suite, EveryShippedSuiteSpecReads) {
   // The specs in data/studies are what users run: each must read (every scenario generated or
   // read and checked under every configuration and controller) and enumerate its cells.
-  const std::map<std::string, std::size_t> cells = {{"zone-detour", 576},
-                                                    {"trigger-study", 840},
-                                                    {"trigger-scale", 40},
-                                                    {"trigger-family", 1056}};
+  const std::map<std::string, std::size_t> cells = {
+      {"zone-detour", 576},     {"trigger-study", 840}, {"trigger-scale", 40},
+      {"trigger-family", 1056}, {"robustness", 1260},   {"robustness-family", 144},
+      {"communication", 450}};
   int suites = 0;
   for (const auto& entry :
        fs::directory_iterator(std::string(ETDMPC_SOURCE_DIR) + "/data/studies")) {

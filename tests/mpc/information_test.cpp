@@ -399,6 +399,39 @@ TEST(InformationExchange, OnChangeSendsNewPlansAndHeartbeatsOnly) {
   EXPECT_EQ(info.counts().sent, 4 + 3);  // agent 0: 0, 3, 4, 7; agent 1: 0, 3, 6
 }
 
+// Relayed news under on-change transmission: agent 0 changes its plan at instant 1 only; the
+// others never do (heartbeat 4: they send their own plans at 0, 4, 8; agent 0 at 0, 1, 5, 9).
+// Relayed at once, it
+// reaches agent 3 (three hops) at instant 4, 3 periods old. Relayed with the relay's own next
+// transmission, it waits at agent 1 until 4, reaches 2 at 5, waits until 8 and reaches 3 at 9:
+// 8 periods old.
+TEST(InformationExchange, OnChangeRelaysNewsAtOnceOrWithTheRelaysOwnPlan) {
+  for (const problems::Relay relay : {problems::Relay::kImmediate, problems::Relay::kWithOwn}) {
+    problems::Scenario s = line_of_four();
+    s.network.transmit = problems::Transmit::kOnChange;
+    s.network.heartbeat_periods = 4;
+    s.network.relay = relay;
+    InformationExchange info(s);
+    std::vector<Plan> plans;
+    std::vector<problems::UnicycleState<double>> states;
+    for (int g = 0; g < 4; ++g) {
+      plans.push_back(tagged_plan(g, 0));
+      states.push_back(tagged_state(g, 0));
+    }
+    const bool at_once = relay == problems::Relay::kImmediate;
+    for (int c = 0; c < 10; ++c) {
+      info.prepare(c);
+      // At once: instant 1's plan at 4; 0's heartbeat of 5 at 8. With own: nothing but the t_0
+      // knowledge until 9 (ages 4 and 8), then instant 1's plan.
+      if (c == 4) EXPECT_EQ(info.information_age(3, 0), at_once ? 3 : 4);
+      if (c == 8) EXPECT_EQ(info.information_age(3, 0), at_once ? 3 : 8);
+      if (c == 9) EXPECT_EQ(info.information_age(3, 0), at_once ? 4 : 8);
+      if (c == 1) plans[0] = tagged_plan(0, 1);
+      info.publish(c, states, plans);
+    }
+  }
+}
+
 // A silent agent 1 cuts the line: agent 0 never hears of 1, 2 or 3 again.
 TEST(InformationExchange, ASilentAgentSendsAndRelaysNothing) {
   InformationExchange info(line_of_four(), true);

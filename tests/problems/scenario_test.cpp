@@ -564,3 +564,88 @@ TEST(ScenarioZoneModel, BadModelAndNegativeMarginNameTheirField) {
 }
 
 }  // namespace
+
+// --- the imperfect world: network, wind, sensor noise, faults ----------------------------------
+
+namespace {
+
+TEST(ScenarioImperfections, AllOffByDefaultAndNotWrittenOut) {
+  const pr::Scenario s = pr::scenario_from_json(example_document(1));
+  EXPECT_TRUE(s.network.ideal());
+  EXPECT_FALSE(s.wind.active());
+  EXPECT_FALSE(s.sensor_noise.active());
+  EXPECT_TRUE(s.faults.empty());
+  const json out = pr::to_json(s);
+  for (const char* key : {"network", "wind", "sensor_noise", "faults"}) {
+    EXPECT_FALSE(out.contains(key)) << key;
+  }
+}
+
+TEST(ScenarioImperfections, EverySettingReadsBackFromItsJson) {
+  json d = example_document(1);
+  d["network"] = {{"loss", 0.1},
+                  {"outages", {{{"from", 1}, {"to", 2}, {"start_s", 10}, {"end_s", 20}}}},
+                  {"burst", {{"enter", 0.05}, {"leave", 0.5}, {"loss_bad", 0.9}}},
+                  {"delay_periods", 1},
+                  {"delay_jitter_periods", 2},
+                  {"bandwidth", 3},
+                  {"bandwidth_scope", "network"},
+                  {"priority", "index"},
+                  {"transmit", "on-change"},
+                  {"heartbeat_periods", 4},
+                  {"relay", "with-own"}};
+  d["wind"] = {{"speed_mps", 8}, {"direction_deg", 45}, {"gust_mps", 2}, {"gust_time_s", 3}};
+  d["sensor_noise"] = {{"position_m", 1.5}, {"heading_rad", 0.01}, {"speed_mps", 0.5}};
+  d["faults"] = {{{"agent", 3}, {"at_s", 50}, {"kind", "lost"}}};
+  const pr::Scenario s = pr::scenario_from_json(d);
+  EXPECT_EQ(s.network.outages.size(), 1u);
+  EXPECT_EQ(s.network.outages[0].from, s.index_of(1));
+  EXPECT_EQ(s.network.transmit, pr::Transmit::kOnChange);
+  EXPECT_EQ(s.network.bandwidth_scope, pr::BandwidthScope::kNetwork);
+  EXPECT_EQ(s.faults[0].agent, s.index_of(3));
+  EXPECT_EQ(s.faults[0].kind, pr::FaultKind::kLost);
+  const json out = pr::to_json(s);
+  for (const char* key : {"network", "wind", "sensor_noise", "faults"}) {
+    EXPECT_EQ(out[key], d[key]) << key;
+  }
+  EXPECT_EQ(pr::to_json(pr::scenario_from_json(out)), out);
+}
+
+TEST(ScenarioImperfections, BadSettingsNameTheFieldAndTheFix) {
+  const json d = example_document(1);
+  expect_error(with(d, "network.loss=1.5"), "network.loss", {"outside [0, 1]"});
+  expect_error(with(d, "network.loss=\"high\""), "network.loss", {"number"});
+  expect_error(with(d, "network.transmit=\"onchange\""), "network.transmit",
+               {"unknown transmission policy", "did you mean \"on-change\""});
+  expect_error(with(d, "network.delay_periods=-1"), "network.delay_periods", {"[0, 10000]"});
+  expect_error(with(d, "network.delay_periods=1.5"), "network.delay_periods", {"whole number"});
+  expect_error(with(d, "network.heartbeat_periods=0"), "network.heartbeat_periods", {"[1, 10000]"});
+  expect_error(with(d, "network.bandwith=2"), "network.bandwith", {"did you mean \"bandwidth\""});
+  expect_error(with(d, "network.bandwidth_scope=\"everyone\""), "network.bandwidth_scope",
+               {"receiver", "network"});
+  expect_error(with(d, "network.priority=\"age\""), "network.priority", {"staleness", "index"});
+  expect_error(with(d, "network.relay=\"later\""), "network.relay", {"immediate", "with-own"});
+  expect_error(with(d, R"(network.burst={"enter": 0.1, "leave": 0})"), "network.burst.leave",
+               {"for good"});
+  expect_error(with(d, R"(network.outages=[{"from": 1, "to": 3, "start_s": 1, "end_s": 2}])"),
+               "network.outages[0].to", {"not a neighbour"});
+  expect_error(with(d, R"(network.outages=[{"from": 1, "to": 2, "start_s": 5, "end_s": 2}])"),
+               "network.outages[0].end_s", {"not after"});
+  expect_error(with(d, "netwrok.loss=0.1"), "netwrok", {"did you mean \"network\""});
+  expect_error(with(d, "wind.speed_mps=-3"), "wind.speed_mps", {"negative"});
+  expect_error(with(d, "wind.gust_time_s=0"), "wind.gust_time_s", {"> 0"});
+  expect_error(with(d, "sensor_noise.position_m=-1"), "sensor_noise.position_m", {"negative"});
+  expect_error(with(d, R"(faults=[{"agent": 9, "at_s": 5, "kind": "silent"}])"), "faults[0].agent",
+               {"not the id of any UAV"});
+  expect_error(with(d, R"(faults=[{"agent": 1, "at_s": 5}])"), "faults[0].kind", {"missing"});
+  expect_error(with(d, R"(faults=[{"agent": 1, "at_s": 5, "kind": "dead"}])"), "faults[0].kind",
+               {"unknown fault kind", "silent", "lost"});
+  expect_error(with(d, R"(faults=[{"agent": 1, "at_s": -5, "kind": "lost"}])"), "faults[0].at_s",
+               {"negative"});
+  expect_error(with(d, R"(faults=[{"agent": 1, "at_s": 5, "kind": "lost"},
+                                  {"agent": 1, "at_s": 7, "kind": "silent"}])"),
+               "faults[1].agent", {"already has a fault"});
+  expect_error(with(d, R"(faults={"agent": 1})"), "faults", {"array"});
+}
+
+}  // namespace

@@ -278,5 +278,72 @@ check "plot_triggers table: a header and a row per point" \
 expect_bad_input "plot_triggers on a run record" "$work/bad-trig-figs" \
   "$python" "$tools/plot_triggers.py" "$work/run.json" --out "$work/bad-trig-figs"
 
+# --- plot_robustness.py on a tiny robustness study: Examples 1 and 3 (a zone), 12 s flights, 2
+# seeds; the ideal network and a loss sweep under both controllers, a delay and on-change
+# transmission under the event one: 8 rows per family.
+src_abs=$(cd "$src" && pwd)
+cat > "$work/robustness.json" <<EOF
+{"schema": "etdmpc.suite/1", "name": "mini-robustness",
+ "scenarios": [{"file": "$src_abs/data/scenarios/paper-example-1.json", "family": "Example 1"},
+               {"file": "$src_abs/data/scenarios/paper-example-3.json", "family": "Example 3"}],
+ "set": {"timing.duration_s": 12, "metrics.steady_after_s": 4,
+         "solver": {"backend": "pso", "particles": 6, "iterations": 3}},
+ "configurations": [
+   {"label": "ideal network", "controllers": ["event", "distributed"]},
+   {"label": "loss", "vary": {"network.loss": [0.1, 0.5]}, "controllers": ["event", "distributed"]},
+   {"label": "delay", "vary": {"network.delay_periods": [1]}},
+   {"label": "on-change", "set": {"network.transmit": "on-change"}, "vary": {"network.loss": [0]}}],
+ "controllers": ["event"], "seeds": 2}
+EOF
+"$etdmpc" suite "$work/robustness.json" --out "$work/robustness.jsonl" > /dev/null 2>&1
+check "robustness cells written" test "$(wc -l < "$work/robustness.jsonl")" = 32
+"$python" "$tools/plot_robustness.py" "$work/robustness.jsonl" --out "$work/rob-figs" \
+  > "$work/stdout"; rc=$?
+check "plot_robustness exit code" test "$rc" = 0
+for name in loss delay messages wind; do
+  check "plot_robustness: $name is a PNG" is_png "$work/rob-figs/robustness_$name.png"
+done
+check "plot_robustness prints the five files" test "$(wc -l < "$work/stdout")" = 5
+check "plot_robustness table: a header and 16 rows" \
+  test "$(grep -c '^| ' "$work/rob-figs/robustness_table.md")" = 17
+check "plot_robustness table: a sentence per family" \
+  test "$(grep -c '^\*\*Example [13]\*\* ' "$work/rob-figs/robustness_table.md")" = 2
+# A row's numbers are its cells': the median centroid ratio, the delivered share and kB sent.
+cat > "$work/check_robustness.py" <<'EOF'
+import json, statistics, sys
+cells = [json.loads(l) for l in open(sys.argv[1])]
+rows = {}
+for line in open(sys.argv[2]):
+    if line.startswith("| ") and not line.startswith("| family "):
+        cols = [c.strip() for c in line.strip().strip("|").split("|")]
+        rows[tuple(cols[:3])] = cols
+mine = [c["result"] for c in cells if (c["family"], c["controller"], c["configuration"])
+        == ("Example 1", "event", "loss [loss=0.5]")]
+assert len(mine) == 2, len(mine)
+row = rows[("Example 1", "event", "loss [loss=0.5]")]
+ratio = statistics.median(r["centroid_error_m"]["max_steady"] / r["thresholds_m"]["centroid"]
+                          for r in mine)
+assert row[4] == f"{ratio:.2f}", (row[4], ratio)
+share = statistics.median(r["network"]["delivered"] / r["network"]["sent"] for r in mine)
+assert row[13] == f"{share:.3f}", (row[13], share)
+assert row[14] == f"{statistics.median(r['network']['bytes'] for r in mine) / 1000:.1f}", row
+assert rows[("Example 1", "event", "ideal network")][9] == "-"  # no zones in Example 1
+assert rows[("Example 3", "event", "ideal network")][9] != "-"  # a zone in Example 3
+EOF
+check "plot_robustness rows are the cells" "$python" "$work/check_robustness.py" \
+  "$work/robustness.jsonl" "$work/rob-figs/robustness_table.md"
+expect_bad_input "plot_robustness on a run record" "$work/bad-rob-figs" \
+  "$python" "$tools/plot_robustness.py" "$work/run.json" --out "$work/bad-rob-figs"
+head -c 100 "$work/robustness.jsonl" > "$work/torn.jsonl"
+expect_bad_input "plot_robustness on a torn line" "$work/bad-rob-figs" \
+  "$python" "$tools/plot_robustness.py" "$work/torn.jsonl" --out "$work/bad-rob-figs"
+"$python" -c "
+import json; lines = [json.loads(l) for l in open('$work/robustness.jsonl')]
+del lines[3]['result']['network']
+open('$work/no-network.jsonl', 'w').write(''.join(json.dumps(l) + '\n' for l in lines))"
+expect_bad_input "plot_robustness cell without network" "$work/bad-rob-figs" \
+  "$python" "$tools/plot_robustness.py" "$work/no-network.jsonl" --out "$work/bad-rob-figs"
+check "plot_robustness names the field" grep -q ':4.result.network: missing field' "$work/bad.err"
+
 echo "$passes checks passed, $failures failed"
 test "$failures" = 0
