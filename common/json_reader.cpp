@@ -194,4 +194,12 @@ void JsonObjectReader::finish() const {
   }
 }
 
+JsonObjectReader open_object(const json& value, const std::string& path,
+                             std::initializer_list<std::string_view> fields) {
+  JsonObjectReader reader(value, path);
+  for (std::string_view f : fields) reader.allow(f);
+  reader.finish();
+  return reader;
+}
+
 }  // namespace etdmpc

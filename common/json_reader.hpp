@@ -3,6 +3,7 @@
 // and at the end the reader refuses any field it was not asked for (with the nearest known name
 // as a suggestion). All failures throw InputError naming the JSON path.
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <set>
 #include <string>
@@ -62,6 +63,12 @@ class JsonObjectReader {
   std::string path_;
   std::set<std::string, std::less<>> known_;
 };
+
+/// Opens an object whose fields are `fields` and refuses any other before anything is read, so
+/// that a misspelt field is reported with its "did you mean" rather than as the intended field
+/// being missing.
+JsonObjectReader open_object(const nlohmann::json& value, const std::string& path,
+                             std::initializer_list<std::string_view> fields);
 
 /// Checks of single values, used by readers and validators alike.
 double expect_finite_number(const nlohmann::json& value, const std::string& path);

@@ -23,14 +23,6 @@ template <typename... Args>
   throw InputError(path, out.str());
 }
 
-// Unknown fields are refused before anything is read, so a misspelling is reported as such.
-JsonObjectReader open_object(const json& value, const std::string& path,
-                             std::initializer_list<std::string_view> fields) {
-  JsonObjectReader reader(value, path);
-  for (std::string_view f : fields) reader.allow(f);
-  reader.finish();
-  return reader;
-}
 
 double probability(JsonObjectReader& r, std::string_view key, double fallback) {
   if (!r.has(key)) return fallback;

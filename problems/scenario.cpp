@@ -45,15 +45,6 @@ std::string join(const std::vector<T>& items) {
   return out;
 }
 
-// Opens an object and rejects unknown fields before anything is read, so that a misspelt field
-// is reported with its "did you mean" rather than as the intended field being missing.
-JsonObjectReader open_object(const json& value, const std::string& path,
-                             std::initializer_list<std::string_view> fields) {
-  JsonObjectReader reader(value, path);
-  for (std::string_view f : fields) reader.allow(f);
-  reader.finish();
-  return reader;
-}
 
 Eigen::Vector2d read_vector(JsonObjectReader& r, std::string_view key) {
   const std::vector<double> v = r.numbers(key, 2);

@@ -16,8 +16,8 @@ Writes, in OUT:
                        centroid and pairwise ratios, the cells that hold, the least zone
                        clearance and the cells that entered a zone, median solves, messages sent,
                        delivered share and kB sent, failed solves; above it, per family, the
-                       smallest loss at which a cell fails (groups "loss" and "loss, 1-period
-                       delay", per controller)
+                       smallest loss at which a cell fails (every group that varies the
+                       loss, per controller; a group "P, loss" starts from "P, ideal network")
   PREFIX_loss.FMT      per family (a column): worst and median error against network.loss, one
                        line per loss group x controller; the least zone clearance below
   PREFIX_delay.FMT     the same against network.delay_periods (group "delay")
@@ -45,14 +45,12 @@ FAILED = math.inf         # the ratio of a cell without a steady window
 
 # The sweeps drawn: figure name -> (groups, varied path suffix, axis label, groups whose zero
 # point is IDEAL under the same controller).
-LOSS_GROUPS = ["loss", "loss, 1-period delay", "L-BFGS, loss, 1-period delay"]
+# The loss figure draws every group that varies the loss (loss_groups), found in the input.
 SWEEPS = {
-    "loss": (LOSS_GROUPS, "loss", "message loss probability (network.loss)", {"loss"}),
+    "loss": ([], "loss", "message loss probability (network.loss)", {"loss"}),
     "delay": (["delay"], "delay_periods", "delay (periods, network.delay_periods)", {"delay"}),
     "wind": (["wind"], "speed_mps", "wind speed (m/s, wind.speed_mps)", {"wind"}),
 }
-# The groups the table's per-family sentences read.
-SENTENCE_GROUPS = ["loss", "loss, 1-period delay"]
 CONTROLLER_MARKERS = {"event": "o", "distributed": "s"}
 
 
@@ -205,17 +203,35 @@ def find_row(rows, family, controller, configuration):
     return None
 
 
-def sweep(rows, family, group, controller, suffix, zero_from_ideal):
+def zero_configuration(group, zero_groups):
+    """The configuration that is the x = 0 point of `group`: IDEAL for the plain sweeps in
+    `zero_groups`; "<prefix>, ideal network" for a group "<prefix>, loss" (a loss sweep under
+    other settings, e.g. another trigger); None otherwise."""
+    if group in zero_groups:
+        return IDEAL
+    if group.endswith(", loss"):
+        return group[: -len("loss")] + IDEAL
+    return None
+
+
+def sweep(rows, family, group, controller, suffix, zero=None):
     """[(x, row)] of one group under one controller in one family, by the value varied along
-    `suffix`; with the IDEAL configuration at x = 0 when `zero_from_ideal`."""
+    `suffix`; with configuration `zero` (if given and flown) at x = 0."""
     points = [(varied_value(r["varied"], suffix), r) for r in rows
               if (r["family"], r["group"], r["controller"]) == (family, group, controller)]
     points = [(x, r) for x, r in points if x is not None]
-    if points and zero_from_ideal and all(x != 0 for x, _ in points):
-        ideal = find_row(rows, family, controller, IDEAL)
-        if ideal is not None:
-            points.append((0.0, ideal))
+    if points and zero is not None and all(x != 0 for x, _ in points):
+        baseline = find_row(rows, family, controller, zero)
+        if baseline is not None:
+            points.append((0.0, baseline))
     return sorted(points, key=lambda p: p[0])
+
+
+def loss_groups(rows):
+    """Every group that varies the loss, in order of first appearance (e.g. "loss", "loss,
+    1-period delay", "ahead, 2/instant, loss")."""
+    return ordered(r["group"] for r in rows if varied_value(r["varied"], "loss") is not None
+                   and r["group"] != "on-change" and "on-change" not in r["group"])
 
 
 def ordered(values):
@@ -245,12 +261,13 @@ def fmt_count(value):
 def family_sentence(rows, family):
     """One sentence: per loss group and controller, the smallest loss at which a cell fails."""
     parts = []
-    for group in SENTENCE_GROUPS:
+    for group in loss_groups(rows):
         controllers = ordered(r["controller"] for r in rows
                               if (r["family"], r["group"]) == (family, group))
         verdicts = []
         for controller in controllers:
-            points = sweep(rows, family, group, controller, "loss", group == "loss")
+            points = sweep(rows, family, group, controller, "loss",
+                           zero_configuration(group, {"loss"}))
             if not points:
                 continue
             failing = [x for x, r in points if fails(r)]
@@ -308,6 +325,8 @@ def sweep_figure(plt, rows, families, name, title):
     """Per family a column: worst and median error (top) and least zone clearance (bottom)
     against the varied value of the sweep `name` (SWEEPS)."""
     groups, suffix, xlabel, zero_groups = SWEEPS[name]
+    if name == "loss":
+        groups = loss_groups(rows)
     combos = [(g, c) for g in groups
               for c in ordered(r["controller"] for r in rows if r["group"] == g)]
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -320,7 +339,7 @@ def sweep_figure(plt, rows, families, name, title):
     for j, family in enumerate(families):
         top, bottom = axes[0][j], axes[1][j]
         series = [(combo, sweep(rows, family, combo[0], combo[1], suffix,
-                                combo[0] in zero_groups)) for combo in combos]
+                                zero_configuration(combo[0], zero_groups))) for combo in combos]
         series = [(combo, points) for combo, points in series if points]
         top.set_title(family)
         if not series:

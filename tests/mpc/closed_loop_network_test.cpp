@@ -8,6 +8,7 @@
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
+#include "closed_loop_support.hpp"
 #include "mpc/run_result.hpp"
 
 namespace etdmpc::mpc {
@@ -15,41 +16,19 @@ namespace {
 
 using nlohmann::json;
 
+using test_support::without_wall_times;
+
 // Example 1 (three UAVs on a line 1 - 2 - 3) with a cheap PSO and overrides.
 problems::Scenario example1(std::vector<std::string> overrides) {
-  json document =
-      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
   overrides.insert(overrides.begin(), R"(solver={"backend":"pso","particles":6,"iterations":3})");
-  for (const auto& o : overrides) apply_override(document, o);
-  return problems::scenario_from_json(document);
+  return test_support::example1(overrides);
 }
 
-json without_wall_times(json record) {
-  record["summary"].erase("wall_seconds");
-  record["summary"].erase("solver_seconds");
-  for (auto& agent : record["agents"]) {
-    for (auto& step : agent["steps"]) step["solver"].erase("seconds");
-  }
-  return record;
-}
-
-// A solver that never gives a usable answer: every UAV keeps its t_0 plan, zero controls, and
-// flies straight at its initial speed, so the plant's path is known in closed form.
-class NeverSolves final : public solvers::Solver {
- public:
-  solvers::Result solve(const solvers::Problem&, const solvers::SolveRequest&) override {
-    solvers::Result r;
-    r.status = solvers::Status::kFailed;
-    r.message = "never solves";
-    return r;
-  }
-  std::string name() const override { return "never-solves"; }
-  json settings() const override { return {{"backend", "never-solves"}}; }
-};
-
+/// Every UAV keeps its t_0 plan (zero controls) and flies straight at its initial speed, so the
+/// plant's path is known in closed form.
 ClosedLoopOptions straight_flight(const problems::Scenario& scenario) {
   ClosedLoopOptions options = closed_loop_options(scenario);
-  options.make_solver = [] { return std::make_unique<NeverSolves>(); };
+  options.make_solver = [] { return std::make_unique<test_support::AlwaysFails>(); };
   return options;
 }
 

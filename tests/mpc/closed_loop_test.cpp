@@ -7,6 +7,7 @@
 
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
+#include "closed_loop_support.hpp"
 #include "mpc/run_result.hpp"
 #include "solvers/registry.hpp"
 
@@ -15,14 +16,9 @@ namespace {
 
 using nlohmann::json;
 
-// Example 1 with overrides (e.g. a small PSO so the test is quick; the behaviour under test does
-// not depend on the solver's quality).
-problems::Scenario example1(const std::vector<std::string>& overrides) {
-  json document =
-      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json");
-  for (const auto& o : overrides) apply_override(document, o);
-  return problems::scenario_from_json(document);
-}
+using test_support::AlwaysFails;
+using test_support::example1;
+using test_support::without_wall_times;
 
 const std::vector<std::string> kCheapSolver = {
     R"(solver={"backend":"pso","particles":6,"iterations":3})"};
@@ -82,15 +78,6 @@ TEST(ClosedLoop, ShortLoopShrinksCentroidErrorTenfold) {
   EXPECT_LT(errors.centroid.back(), errors.centroid.front() / 10) << errors.centroid.back();
 }
 
-// The record with every wall-clock time removed.
-json without_wall_times(json record) {
-  record["summary"].erase("wall_seconds");
-  record["summary"].erase("solver_seconds");
-  for (auto& agent : record["agents"]) {
-    for (auto& step : agent["steps"]) step["solver"].erase("seconds");
-  }
-  return record;
-}
 
 TEST(ClosedLoop, SameSeedSameRecordForAnyThreadCount) {
   auto overrides = kCheapSolver;
@@ -109,17 +96,6 @@ TEST(ClosedLoop, SameSeedSameRecordForAnyThreadCount) {
   EXPECT_NE(one, without_wall_times(run_record(fly(scenario, other))));
 }
 
-class AlwaysFails final : public solvers::Solver {
- public:
-  solvers::Result solve(const solvers::Problem&, const solvers::SolveRequest&) override {
-    solvers::Result r;
-    r.status = solvers::Status::kFailed;
-    r.message = "this solver always fails";
-    return r;
-  }
-  std::string name() const override { return "always-fails"; }
-  json settings() const override { return {{"backend", "always-fails"}}; }
-};
 
 TEST(ClosedLoop, FailingSolverLeavesTheLoopFlyingShiftedPlans) {
   const auto scenario = example1({"controller=distributed", "timing.duration_s=10"});
