@@ -1,5 +1,7 @@
 #include "mpc/information.hpp"
 
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
@@ -423,9 +425,11 @@ TEST(InformationExchange, OnChangeRelaysNewsAtOnceOrWithTheRelaysOwnPlan) {
       info.prepare(c);
       // At once: instant 1's plan at 4; 0's heartbeat of 5 at 8. With own: nothing but the t_0
       // knowledge until 9 (ages 4 and 8), then instant 1's plan.
-      if (c == 4) EXPECT_EQ(info.information_age(3, 0), at_once ? 3 : 4);
-      if (c == 8) EXPECT_EQ(info.information_age(3, 0), at_once ? 3 : 8);
-      if (c == 9) EXPECT_EQ(info.information_age(3, 0), at_once ? 4 : 8);
+      const std::map<int, int> expected = at_once ? std::map<int, int>{{4, 3}, {8, 3}, {9, 4}}
+                                                  : std::map<int, int>{{4, 4}, {8, 8}, {9, 8}};
+      if (const auto e = expected.find(c); e != expected.end()) {
+        EXPECT_EQ(info.information_age(3, 0), e->second) << c;
+      }
       if (c == 1) plans[0] = tagged_plan(0, 1);
       info.publish(c, states, plans);
     }
