@@ -86,6 +86,14 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
     last_sent_.assign(n_ * n_, kInitialKnowledge);
     last_sent_plan_.assign(n_, std::numeric_limits<double>::quiet_NaN());
     last_own_send_.assign(n_, 0);
+    if (network_.change_tolerance > 0.0) {
+      sent_state_ = initial_states_;
+      sent_plan_.assign(n_, zero_plan_);
+      held_scratch_.setZero(2 * intervals_);
+      sent_track_.assign(static_cast<std::size_t>(intervals_ * substeps_ + 1),
+                         Eigen::Vector2d::Zero());
+      own_track_ = sent_track_;
+    }
     return;
   }
   // What one message of j carries at instant c: everyone within c hops of it (bytes_).
@@ -311,12 +319,20 @@ void InformationExchange::publish_per_receiver(
     // Its own plan: always, or on-change when it differs from the one last sent or the
     // heartbeat is due. Relayed information: all it knows, or on-change what is newer than it
     // last sent. The t_0 knowledge is no news: everyone has it.
-    const bool own = !on_change || plans[j].start_time != last_sent_plan_[j] ||
-                     instant - last_own_send_[j] >= network_.heartbeat_periods;
+    const bool changed = plans[j].start_time != last_sent_plan_[j] &&
+                         (network_.change_tolerance == 0.0 ||
+                          departs_from_sent(static_cast<int>(j), instant, states[j], plans[j]));
+    const bool own =
+        !on_change || changed || instant - last_own_send_[j] >= network_.heartbeat_periods;
     if (own) {
       entries.emplace_back(static_cast<int>(j), instant);
       last_sent_plan_[j] = plans[j].start_time;
       last_own_send_[j] = instant;
+      if (network_.change_tolerance > 0.0) {
+        sent_state_[j] = states[j];
+        sent_plan_[j].start_time = plans[j].start_time;
+        sent_plan_[j].controls = plans[j].controls;
+      }
     }
     // Under "with-own" relaying, news of others waits for the UAV's own next transmission.
     const bool relay_now = own || network_.relay == problems::Relay::kImmediate;
@@ -351,6 +367,29 @@ void InformationExchange::publish_per_receiver(
     }
     if (packets_[p].pending == 0) free_packets_.push_back(p);
   }
+}
+
+bool InformationExchange::departs_from_sent(int j, int instant,
+                                            const problems::UnicycleState<double>& state,
+                                            const Plan& plan) {
+  // What the neighbours predict of j: its last sent state rolled forward along its last sent
+  // plan, as prepare() rolls it, then shifted and held; against what j will fly now.
+  problems::UnicycleState<double> predicted = sent_state_[j];
+  const int sent_at = last_own_send_[j];
+  for (int from = sent_at; from < instant; ++from) {
+    predicted = roll_one_period(predicted, sent_plan_[j], sent_at * delta_, from - sent_at);
+  }
+  const double t = instant * delta_;
+  shift_and_hold(sent_plan_[j], t, delta_, held_scratch_);
+  problems::node_positions(predicted, held_scratch_.data(), intervals_, delta_, substeps_,
+                           sent_track_.data());
+  shift_and_hold(plan, t, delta_, held_scratch_);
+  problems::node_positions(state, held_scratch_.data(), intervals_, delta_, substeps_,
+                           own_track_.data());
+  for (std::size_t n = 0; n < own_track_.size(); ++n) {
+    if ((own_track_[n] - sent_track_[n]).norm() > network_.change_tolerance) return true;
+  }
+  return false;
 }
 
 void InformationExchange::deliver(int instant) {

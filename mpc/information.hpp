@@ -198,6 +198,14 @@ class InformationExchange {
   std::vector<int> last_sent_;          ///< [j * n + g]: origin j last sent of g (on-change)
   std::vector<double> last_sent_plan_;  ///< [j]: start time of the own plan j last sent
   std::vector<int> last_own_send_;      ///< [j]: instant j last sent its own plan
+  /// [j]: the state and plan j last sent (for the change tolerance), and scratch tracks.
+  std::vector<problems::UnicycleState<double>> sent_state_;
+  std::vector<Plan> sent_plan_;
+  Eigen::VectorXd held_scratch_;
+  std::vector<Eigen::Vector2d> sent_track_, own_track_;
+  /// On-change with a change tolerance: whether j's plan now departs from what it last sent.
+  bool departs_from_sent(int j, int instant, const problems::UnicycleState<double>& state,
+                         const Plan& plan);
   NetworkCounts counts_;
 };
 

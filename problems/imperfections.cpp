@@ -23,7 +23,6 @@ template <typename... Args>
   throw InputError(path, out.str());
 }
 
-
 double probability(JsonObjectReader& r, std::string_view key, double fallback) {
   if (!r.has(key)) return fallback;
   const double p = r.number(key);
@@ -124,10 +123,10 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
                           const std::vector<std::vector<int>>& neighbors) {
   NetworkModel n;
   if (value == nullptr) return n;
-  auto r =
-      open_object(*value, "network",
-                  {"loss", "outages", "burst", "delay_periods", "delay_jitter_periods", "bandwidth",
-                   "bandwidth_scope", "priority", "transmit", "heartbeat_periods", "relay"});
+  auto r = open_object(*value, "network",
+                       {"loss", "outages", "burst", "delay_periods", "delay_jitter_periods",
+                        "bandwidth", "bandwidth_scope", "priority", "transmit", "heartbeat_periods",
+                        "relay", "change_tolerance_m"});
   n.loss = probability(r, "loss", 0.0);
   if (const json* outages = r.optional("outages")) {
     n.outages = read_outages(*outages, agent_ids, neighbors);
@@ -152,6 +151,7 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
   n.transmit = named(r, "transmit", "transmission policy", kTransmitNames, n.transmit);
   n.heartbeat_periods = periods(r, "heartbeat_periods", n.heartbeat_periods, 1);
   n.relay = named(r, "relay", "relay policy", kRelayNames, n.relay);
+  n.change_tolerance = non_negative(r, "change_tolerance_m", 0.0, "m");
   return n;
 }
 
@@ -221,7 +221,8 @@ json to_json(const NetworkModel& n, const std::vector<int>& agent_ids) {
           {"priority", name_of(kPriorityNames, n.priority)},
           {"transmit", name_of(kTransmitNames, n.transmit)},
           {"heartbeat_periods", n.heartbeat_periods},
-          {"relay", name_of(kRelayNames, n.relay)}};
+          {"relay", name_of(kRelayNames, n.relay)},
+          {"change_tolerance_m", n.change_tolerance}};
 }
 
 json to_json(const Wind& w) {

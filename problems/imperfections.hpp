@@ -61,6 +61,10 @@ struct NetworkModel {
   Transmit transmit = Transmit::kEveryInstant;
   int heartbeat_periods = 8;  ///< on-change: the longest gap between two sends of one's own plan
   Relay relay = Relay::kImmediate;  ///< on-change: when relayed news is sent
+  /// On-change: a new plan is news only when the track the neighbours would predict from what
+  /// was last sent departs from the track the UAV will now fly by more than this at some node of
+  /// the horizon, m; 0: any new plan is news.
+  double change_tolerance = 0.0;
 
   /// Every message arrives, on time, every instant: the paper's exchange (18)-(20).
   bool ideal() const {

@@ -188,7 +188,7 @@ TEST_F(Suite, EveryShippedSuiteSpecReads) {
   const std::map<std::string, std::size_t> cells = {
       {"zone-detour", 576},     {"trigger-study", 840}, {"trigger-scale", 40},
       {"trigger-family", 1056}, {"robustness", 1260},   {"robustness-family", 144},
-      {"communication", 450}};
+      {"communication", 510}};
   int suites = 0;
   for (const auto& entry :
        fs::directory_iterator(std::string(ETDMPC_SOURCE_DIR) + "/data/studies")) {

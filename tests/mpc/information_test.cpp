@@ -436,6 +436,41 @@ TEST(InformationExchange, OnChangeRelaysNewsAtOnceOrWithTheRelaysOwnPlan) {
   }
 }
 
+// A change tolerance: two agents flying their plans exactly (states rolled along them), the
+// horizon 2 s. Agent 0 flies a = 2 from t_0 (4 m from the zero plan by the horizon's end: sent),
+// changes to a = 2 + 1e-4 at instant 4 (2e-4 m: not news at 1 m, news at 0 m) and to a = 4 at
+// instant 6 (4 m: news). Agent 1 never changes. No heartbeat within the 10 instants.
+TEST(InformationExchange, OnChangeWithAToleranceSendsOnlyPlansThatMoveTheTrack) {
+  for (const double tolerance : {0.0, 1.0}) {
+    problems::Scenario s = line_of_four();
+    s.agents.resize(2);
+    s.agents[1].neighbors = {0};
+    s.agents[1].offsets.resize(1);
+    s.network.transmit = problems::Transmit::kOnChange;
+    s.network.heartbeat_periods = 100;
+    s.network.change_tolerance = tolerance;
+    InformationExchange info(s);
+    const auto constant = [](double a, int c) {
+      Plan p{c * 0.5, Eigen::VectorXd::Zero(8)};
+      for (int k = 0; k < 4; ++k) p.controls[2 * k] = a;
+      return p;
+    };
+    std::vector<Plan> plans = {constant(2.0, 0), constant(1.0, 0)};
+    std::vector<problems::UnicycleState<double>> states = {s.agents[0].initial_state,
+                                                           s.agents[1].initial_state};
+    for (int c = 0; c < 10; ++c) {
+      info.prepare(c);
+      if (c == 4) plans[0] = constant(2.0 + 1e-4, 4);
+      if (c == 6) plans[0] = constant(4.0, 6);
+      info.publish(c, states, plans);
+      for (int g = 0; g < 2; ++g) {  // fly the plan exactly as the exchange rolls it
+        states[g] = problems::propagate(states[g], plans[g].control_at(c * 0.5, 0.5), 0.5);
+      }
+    }
+    EXPECT_EQ(info.counts().sent, tolerance == 0.0 ? 4 : 3) << tolerance;
+  }
+}
+
 // A silent agent 1 cuts the line: agent 0 never hears of 1, 2 or 3 again.
 TEST(InformationExchange, ASilentAgentSendsAndRelaysNothing) {
   InformationExchange info(line_of_four(), true);

@@ -593,7 +593,8 @@ TEST(ScenarioImperfections, EverySettingReadsBackFromItsJson) {
                   {"priority", "index"},
                   {"transmit", "on-change"},
                   {"heartbeat_periods", 4},
-                  {"relay", "with-own"}};
+                  {"relay", "with-own"},
+                  {"change_tolerance_m", 2.5}};
   d["wind"] = {{"speed_mps", 8}, {"direction_deg", 45}, {"gust_mps", 2}, {"gust_time_s", 3}};
   d["sensor_noise"] = {{"position_m", 1.5}, {"heading_rad", 0.01}, {"speed_mps", 0.5}};
   d["faults"] = {{{"agent", 3}, {"at_s", 50}, {"kind", "lost"}}};
@@ -625,6 +626,8 @@ TEST(ScenarioImperfections, BadSettingsNameTheFieldAndTheFix) {
                {"receiver", "network"});
   expect_error(with(d, "network.priority=\"age\""), "network.priority", {"staleness", "index"});
   expect_error(with(d, "network.relay=\"later\""), "network.relay", {"immediate", "with-own"});
+  expect_error(with(d, "network.change_tolerance_m=-1"), "network.change_tolerance_m",
+               {"negative"});
   expect_error(with(d, R"(network.burst={"enter": 0.1, "leave": 0})"), "network.burst.leave",
                {"for good"});
   expect_error(with(d, R"(network.outages=[{"from": 1, "to": 3, "start_s": 1, "end_s": 2}])"),
