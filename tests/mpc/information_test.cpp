@@ -376,16 +376,22 @@ TEST(InformationExchange, ABandwidthLimitServesTheStalestSenderFirst) {
   EXPECT_EQ(info.counts().delivered + info.counts().dropped + 6, info.counts().sent);
 }
 
-// On-change transmission between two agents whose plans do not change: only the heartbeats
-// (instants 0, 3, 6 with heartbeat_periods = 3) go out; a new plan of agent 0 at instant 4 is
-// sent at once and restarts its heartbeat (4, 7).
-TEST(InformationExchange, OnChangeSendsNewPlansAndHeartbeatsOnly) {
+// The line's first two agents, 0 - 1, transmitting on change with the given heartbeat.
+problems::Scenario pair_on_change(int heartbeat_periods) {
   problems::Scenario s = line_of_four();
   s.agents.resize(2);
   s.agents[1].neighbors = {0};
   s.agents[1].offsets.resize(1);
   s.network.transmit = problems::Transmit::kOnChange;
-  s.network.heartbeat_periods = 3;
+  s.network.heartbeat_periods = heartbeat_periods;
+  return s;
+}
+
+// On-change transmission between two agents whose plans do not change: only the heartbeats
+// (instants 0, 3, 6 with heartbeat_periods = 3) go out; a new plan of agent 0 at instant 4 is
+// sent at once and restarts its heartbeat (4, 7).
+TEST(InformationExchange, OnChangeSendsNewPlansAndHeartbeatsOnly) {
+  problems::Scenario s = pair_on_change(3);
   InformationExchange info(s);
   std::vector<Plan> plans = {tagged_plan(0, 0), tagged_plan(1, 0)};
   std::vector<problems::UnicycleState<double>> states = {tagged_state(0, 0), tagged_state(1, 0)};
@@ -442,12 +448,7 @@ TEST(InformationExchange, OnChangeRelaysNewsAtOnceOrWithTheRelaysOwnPlan) {
 // instant 6 (4 m: news). Agent 1 never changes. No heartbeat within the 10 instants.
 TEST(InformationExchange, OnChangeWithAToleranceSendsOnlyPlansThatMoveTheTrack) {
   for (const double tolerance : {0.0, 1.0}) {
-    problems::Scenario s = line_of_four();
-    s.agents.resize(2);
-    s.agents[1].neighbors = {0};
-    s.agents[1].offsets.resize(1);
-    s.network.transmit = problems::Transmit::kOnChange;
-    s.network.heartbeat_periods = 100;
+    problems::Scenario s = pair_on_change(100);
     s.network.change_tolerance = tolerance;
     InformationExchange info(s);
     const auto constant = [](double a, int c) {
