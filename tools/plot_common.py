@@ -101,6 +101,22 @@ def json_lines(path):
     return out
 
 
+SUITE_CELLS_SCHEMA = "etdmpc.suite/1"
+
+
+def suite_cells(path, read_cell):
+    """[read_cell(line, where)] for each line of an `etdmpc suite` cells file; BadInput on a line
+    that is not a suite cells line, and on a file without any."""
+    cells = []
+    for where, line in json_lines(path):
+        if not isinstance(line, dict) or line.get("schema") != SUITE_CELLS_SCHEMA:
+            raise BadInput(f"{where}: not an {SUITE_CELLS_SCHEMA} cells line")
+        cells.append(read_cell(line, where))
+    if not cells:
+        raise BadInput(f"{path}: no cells (was nothing flown yet?)")
+    return cells
+
+
 def field(obj, key, where, kind=None):
     """obj[key], checked: BadInput naming `where.key` when missing or of the wrong kind.
     `kind` is a type or tuple of types (numbers: use number())."""

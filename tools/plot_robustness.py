@@ -38,7 +38,6 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_common as pc  # noqa: E402
 
-SCHEMA = "etdmpc.suite/1"
 IDEAL = "ideal network"   # the configuration that is each sweep's zero point
 HOLD_RATIO = 2.0          # a cell holds within twice both thresholds
 FAILED = math.inf         # the ratio of a cell without a steady window
@@ -57,21 +56,17 @@ CONTROLLER_MARKERS = {"event": "o", "distributed": "s"}
 # --- reading --------------------------------------------------------------------------------------
 
 def read_cells(path):
-    """The cells of `path`, checked; BadInput on anything that is not a complete suite line."""
-    cells, seen = [], set()
-    for where, line in pc.json_lines(path):
-        if not isinstance(line, dict) or line.get("schema") != SCHEMA:
-            raise pc.BadInput(f"{where}: not an {SCHEMA} cells line")
-        cell = read_cell(line, where)
+    """The cells of `path`, checked; BadInput on anything that is not a complete suite line, or
+    on a cell flown twice."""
+    cells = pc.suite_cells(path, lambda line, where: (where, read_cell(line, where)))
+    seen = set()
+    for where, cell in cells:
         key = (cell["scenario"], cell["configuration"], cell["controller"], cell["seed"])
         if key in seen:
             raise pc.BadInput(f"{where}: cell flown twice ({', '.join(map(str, key))}); "
                               "two studies in one file?")
         seen.add(key)
-        cells.append(cell)
-    if not cells:
-        raise pc.BadInput(f"{path}: no cells (was nothing flown yet?)")
-    return cells
+    return [cell for _, cell in cells]
 
 
 def read_cell(line, where):

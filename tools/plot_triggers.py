@@ -39,19 +39,11 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_common as pc  # noqa: E402
 
-SCHEMA = "etdmpc.suite/1"
 CURVES_SCHEMA = "etdmpc.trigger-curves/1"
 
 
 def read_lines(path):
-    lines = []
-    for where, line in pc.json_lines(path):
-        if not isinstance(line, dict) or line.get("schema") != SCHEMA:
-            raise pc.BadInput(f"{where}: not an {SCHEMA} cells line")
-        lines.append(read_line(line, where))
-    if not lines:
-        raise pc.BadInput(f"{path}: no cells (was nothing flown yet?)")
-    return lines
+    return pc.suite_cells(path, read_line)
 
 
 def read_line(line, where):
