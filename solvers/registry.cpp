@@ -1,7 +1,9 @@
 #include "solvers/registry.hpp"
 
-#include <functional>
+#include <algorithm>
 #include <map>
+#include <mutex>
+#include <stdexcept>
 
 #include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
@@ -15,10 +17,8 @@
 namespace etdmpc::solvers {
 namespace {
 
-using Factory = std::function<std::unique_ptr<Solver>(const nlohmann::json&, const std::string&)>;
-
-const std::map<std::string, Factory>& registry() {
-  static const std::map<std::string, Factory> factories{
+const std::map<std::string, BackendFactory>& registry() {
+  static const std::map<std::string, BackendFactory> factories{
       {"pso", &make_pso_solver},
       {"nlopt", &make_nlopt_solver},
       {"ipopt", &make_ipopt_solver},
@@ -29,11 +29,42 @@ const std::map<std::string, Factory>& registry() {
   return factories;
 }
 
+/// Backends added at run time (register_backend), behind their mutex.
+struct Added {
+  std::mutex mutex;
+  std::map<std::string, BackendFactory> factories;
+};
+Added& added() {
+  static Added a;
+  return a;
+}
+
 }  // namespace
+
+void register_backend(const std::string& name, BackendFactory factory) {
+  if (name.empty()) throw std::invalid_argument("register_backend: empty backend name");
+  if (registry().count(name) != 0) {
+    throw std::invalid_argument("register_backend: \"" + name + "\" is a built-in backend");
+  }
+  if (!factory) throw std::invalid_argument("register_backend: no factory for \"" + name + "\"");
+  Added& a = added();
+  std::lock_guard<std::mutex> lock(a.mutex);
+  a.factories[name] = std::move(factory);
+}
+
+bool unregister_backend(const std::string& name) {
+  Added& a = added();
+  std::lock_guard<std::mutex> lock(a.mutex);
+  return a.factories.erase(name) != 0;
+}
 
 std::vector<std::string> solver_names() {
   std::vector<std::string> names;
   for (const auto& [name, factory] : registry()) names.push_back(name);
+  Added& a = added();
+  std::lock_guard<std::mutex> lock(a.mutex);
+  for (const auto& [name, factory] : a.factories) names.push_back(name);
+  std::sort(names.begin(), names.end());
   return names;
 }
 
@@ -48,11 +79,17 @@ std::unique_ptr<Solver> make_solver(const nlohmann::json& spec, const std::strin
   }
   const std::string name = expect_string(*backend, join_path(path, "backend"));
   const auto& factories = registry();
-  const auto it = factories.find(name);
-  if (it == factories.end()) {
+  if (const auto it = factories.find(name); it != factories.end()) return it->second(spec, path);
+  BackendFactory factory;
+  {
+    Added& a = added();
+    std::lock_guard<std::mutex> lock(a.mutex);
+    if (const auto it = a.factories.find(name); it != a.factories.end()) factory = it->second;
+  }
+  if (!factory) {
     throw InputError(join_path(path, "backend"), unknown_name("backend", name, solver_names()));
   }
-  return it->second(spec, path);
+  return factory(spec, path);  // outside the lock: a factory may take its time (or the GIL)
 }
 
 nlohmann::json default_solver_spec() { return {{"backend", "pso"}}; }

@@ -46,6 +46,37 @@ TEST(RegistryTest, PsoSpecIsReadAndTheSolverSolves) {
   EXPECT_EQ(r.evaluations, 24);
 }
 
+TEST(RegistryTest, AnAddedBackendIsBuiltByNameUntilRemoved) {
+  std::string seen_path;
+  register_backend("mine", [&](const nlohmann::json& spec, const std::string& path) {
+    seen_path = path;
+    return make_solver(
+        {{"backend", "pso"}, {"particles", spec.value("particles", 4)}, {"iterations", 2}});
+  });
+  auto names = solver_names();
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  EXPECT_NE(std::find(names.begin(), names.end(), "mine"), names.end());
+  const auto solver = make_solver({{"backend", "mine"}, {"particles", 5}}, "spec.solver");
+  EXPECT_EQ(seen_path, "spec.solver");
+  EXPECT_EQ(solver->solve(test_problems::Sphere(), SolveRequest{}).evaluations, 10);
+
+  EXPECT_TRUE(unregister_backend("mine"));
+  EXPECT_FALSE(unregister_backend("mine"));
+  names = solver_names();
+  EXPECT_EQ(std::find(names.begin(), names.end(), "mine"), names.end());
+  EXPECT_EQ(make_solver_error({{"backend", "mine"}}).path(), "solver.backend");
+}
+
+TEST(RegistryTest, BuiltInNamesCannotBeReplaced) {
+  const auto factory = [](const nlohmann::json&, const std::string&) {
+    return make_solver({{"backend", "pso"}});
+  };
+  EXPECT_THROW(register_backend("pso", factory), std::invalid_argument);
+  EXPECT_THROW(register_backend("", factory), std::invalid_argument);
+  EXPECT_THROW(register_backend("empty", BackendFactory{}), std::invalid_argument);
+  EXPECT_EQ(make_solver({{"backend", "pso"}})->name(), "pso");
+}
+
 TEST(RegistryTest, UnknownBackendSuggestsTheNearest) {
   const InputError e = make_solver_error({{"backend", "psoo"}});
   EXPECT_EQ(e.path(), "solver.backend");
