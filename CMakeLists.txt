@@ -12,6 +12,11 @@ endif()
 option(ETDMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ETDMPC_WERROR "Treat warnings as errors (on by default when the CI environment variable is set)" "$ENV{CI}")
 option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ETDMPC_BUILD_PYTHON "Build the Python module etdmpc (on when pybind11 is found)" ON)
+
+# The libraries also go into the Python module (a shared object): compile them position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 
 # Warnings for our own targets only (never for third-party headers).
 add_library(etdmpc_warnings INTERFACE)
@@ -35,20 +40,31 @@ find_package(Threads REQUIRED)
 
 # Records name the commit they were built from.
 execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ETDMPC_GIT_COMMIT
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE ETDMPC_GIT_COMMIT
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT ETDMPC_GIT_COMMIT)
   set(ETDMPC_GIT_COMMIT "unknown")
 endif()
-configure_file(common/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/common/build_info.hpp @ONLY)
+configure_file(common/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/common/build_info.hpp @ONLY)
 
-# etdmpc_library(NAME SOURCES... DEPS...): one library target per folder, etdmpc::NAME.
+# etdmpc_library(NAME SOURCES... DEPS...): one library target per folder, etdmpc::NAME, installed
+# and exported under the same name. Inside the tree headers are included from the repository root
+# ("solvers/solver.hpp"); installed, they sit under include/etdmpc/, and both include/ and
+# include/etdmpc/ are on the path, so <etdmpc/solvers/solver.hpp> and the headers' own includes
+# resolve.
 function(etdmpc_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(etdmpc_${name} ${ARG_SOURCES})
   add_library(etdmpc::${name} ALIAS etdmpc_${name})
-  target_include_directories(etdmpc_${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-  target_link_libraries(etdmpc_${name} PUBLIC ${ARG_DEPS} PRIVATE etdmpc_warnings)
+  set_target_properties(etdmpc_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(etdmpc_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/etdmpc>)
+  target_link_libraries(etdmpc_${name} PUBLIC ${ARG_DEPS} PRIVATE $<BUILD_INTERFACE:etdmpc_warnings>)
+  install(TARGETS etdmpc_${name} EXPORT etdmpcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etdmpc/${folder}
+          FILES_MATCHING PATTERN "*.hpp")
 endfunction()
 
 add_subdirectory(common)
@@ -57,6 +73,10 @@ add_subdirectory(problems)
 add_subdirectory(mpc)
 add_subdirectory(bench)
 add_subdirectory(apps)
+if(ETDMPC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/install.cmake)
 
 if(ETDMPC_BUILD_TESTS)
   enable_testing()

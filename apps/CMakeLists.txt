@@ -1,10 +1,10 @@
 add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
             scale_command.cpp suite_command.cpp)
-target_compile_definitions(etdmpc_cli PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11
                       PRIVATE etdmpc_warnings)
+# The program and its tests find data/ and tools/ through common/resources.hpp.
 add_executable(etdmpc main.cpp)
 target_link_libraries(etdmpc PRIVATE etdmpc_cli etdmpc_warnings)
 # The binary sits at the top of the build folder: build/release/etdmpc.
-set_target_properties(etdmpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set_target_properties(etdmpc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

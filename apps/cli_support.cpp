@@ -7,6 +7,7 @@
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
+#include "common/resources.hpp"
 #include "mpc/avoidance.hpp"
 
 namespace etdmpc::apps {
@@ -18,7 +19,7 @@ nlohmann::json json_argument(const std::string& text, const std::string& option)
 
 nlohmann::json load_scenario_document(const std::string& file,
                                       const std::vector<std::string>& overrides) {
-  nlohmann::json document = read_json_file(file);
+  nlohmann::json document = read_json_file(find_input_file(file, "data/scenarios"));
   for (const std::string& assignment : overrides) apply_override(document, assignment);
   return document;
 }
@@ -108,15 +109,14 @@ std::string shell_quote(const std::string& text) {
   return out;
 }
 
-std::string tool_path(const std::string& script) {
-  return std::string(ETDMPC_SOURCE_DIR) + "/tools/" + script;
-}
+std::string tool_path(const std::string& script) { return resource_path("tools/" + script); }
 
 void check_plot_tool(const std::string& script, const std::string& python,
                      const std::string& flag) {
   if (!std::filesystem::exists(tool_path(script))) {
     throw InputError(flag, "the plotting tool " + tool_path(script) +
-                               " is missing (the source tree this program was built from)");
+                               " is missing (set ETDMPC_DATA_DIR to the folder holding "
+                               "etdmpc's data/ and tools/)");
   }
   std::string probe = shell_quote(python);
   probe += " -c 'import matplotlib, numpy' >/dev/null 2>&1";

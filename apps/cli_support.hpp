@@ -17,7 +17,8 @@ namespace etdmpc::apps {
 /// `option` (e.g. "--solver") when it does not parse.
 nlohmann::json json_argument(const std::string& text, const std::string& option);
 
-/// Reads a scenario file, applying --set overrides (in order) before validation.
+/// Reads a scenario file, applying --set overrides (in order) before validation. A bare name that
+/// is no file here ("paper-example-1") is a shipped scenario (common/resources.hpp).
 problems::Scenario load_scenario(const std::string& file,
                                  const std::vector<std::string>& overrides);
 /// The raw document with overrides applied (for commands that transform it further).
@@ -42,7 +43,7 @@ void print_json(const nlohmann::json& value);
 
 /// `text` as one word for /bin/sh, whatever it holds.
 std::string shell_quote(const std::string& text);
-/// tools/<script> in the source tree this program was built from.
+/// tools/<script> among the shipped resources (common/resources.hpp).
 std::string tool_path(const std::string& script);
 /// Before anything is computed (a missing Python or matplotlib is bad input of the command,
 /// reported like any other): throws InputError at `flag` when tools/<script> is missing, and at

@@ -12,10 +12,6 @@
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 
-#ifndef ETDMPC_SOURCE_DIR
-#error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_scale.py) must be defined by CMake"
-#endif
-
 namespace etdmpc::apps {
 namespace {
 
