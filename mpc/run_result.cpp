@@ -14,30 +14,32 @@ json state_json(const problems::UnicycleState<double>& z) { return {z.px, z.py, 
 
 json steps_json(const std::vector<StepRecord>& steps) {
   json out = json::array();
-  for (const StepRecord& s : steps) {
-    json step = {{"t", s.t},
-                 {"state", state_json(s.state)},
-                 {"control", {s.control.a, s.control.omega}},
-                 {"solved", s.solved()},
-                 {"fired", s.fired},
-                 {"cost", s.cost}};
-    if (s.avoiding) step["avoiding"] = true;
-    if (s.deferred) step["deferred"] = true;
-    if (!s.fault.empty()) step["fault"] = s.fault;
-    if (s.solved()) {
-      step["solver"] = {{"status", solvers::to_string(*s.solver_status)},
-                        {"evaluations", s.evaluations},
-                        {"seconds", s.solver_seconds}};
-      if (!s.solved_usably()) step["solver"]["message"] = s.message;
-    } else {
-      step["solver"] = {{"status", "held"}, {"evaluations", 0}, {"seconds", 0.0}};
-    }
-    out.push_back(std::move(step));
-  }
+  for (const StepRecord& s : steps) out.push_back(step_json(s));
   return out;
 }
 
 }  // namespace
+
+json step_json(const StepRecord& s) {
+  json step = {{"t", s.t},
+               {"state", state_json(s.state)},
+               {"control", {s.control.a, s.control.omega}},
+               {"solved", s.solved()},
+               {"fired", s.fired},
+               {"cost", s.cost}};
+  if (s.avoiding) step["avoiding"] = true;
+  if (s.deferred) step["deferred"] = true;
+  if (!s.fault.empty()) step["fault"] = s.fault;
+  if (s.solved()) {
+    step["solver"] = {{"status", solvers::to_string(*s.solver_status)},
+                      {"evaluations", s.evaluations},
+                      {"seconds", s.solver_seconds}};
+    if (!s.solved_usably()) step["solver"]["message"] = s.message;
+  } else {
+    step["solver"] = {{"status", "held"}, {"evaluations", 0}, {"seconds", 0.0}};
+  }
+  return step;
+}
 
 RunResult fly(const problems::Scenario& scenario, const ClosedLoopOptions& options) {
   ClosedLoop loop(scenario, options);

@@ -30,6 +30,9 @@ RunResult fly(const problems::Scenario& scenario, const ClosedLoopOptions& optio
 /// The result of a loop stepped to its end by hand (ClosedLoop::step()).
 RunResult finish(ClosedLoop&& loop);
 
+/// One agent's step at one instant, as the record's "steps" hold it.
+nlohmann::json step_json(const StepRecord& step);
+
 /// The whole record (schema kRunRecordSchema).
 nlohmann::json run_record(const RunResult& run);
 

@@ -5,7 +5,7 @@ function(etdmpc_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main etdmpc_warnings)
-  target_compile_definitions(${name} PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE ETDMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -41,7 +41,25 @@ etdmpc_test(bench_test
 
 # The program end to end (exit codes, one-line errors, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>
-                          ${CMAKE_SOURCE_DIR})
+                          ${PROJECT_SOURCE_DIR})
 # The figure scripts on a small record, sweep summary and compare result.
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
-                            ${CMAKE_SOURCE_DIR})
+                            ${PROJECT_SOURCE_DIR})
+
+# cmake --install to a temporary prefix, then a project of its own built against it, and the
+# installed program and Python package run from elsewhere.
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR}
+                              ${PROJECT_SOURCE_DIR})
+set_tests_properties(install PROPERTIES TIMEOUT 600)
+
+# The Python module, with pytest (Debian's python3-pytest), one test per file.
+if(TARGET etdmpc_python)
+  foreach(part fhocp solve closed_loop)
+    add_test(NAME python_${part}
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
+    set_tests_properties(python_${part} PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ETDMPC_BINARY=$<TARGET_FILE:etdmpc>;ETDMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      TIMEOUT 300)
+  endforeach()
+endif()
