@@ -11,14 +11,12 @@
 
 #include "apps/cli_support.hpp"
 #include "bench/reproduction.hpp"
+#include "bench/study_spec.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "common/resources.hpp"
 #include "mpc/thread_pool.hpp"
-
-#ifndef ETDMPC_SOURCE_DIR
-#error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_run.py) must be defined by CMake"
-#endif
 
 namespace etdmpc::apps {
 namespace {
@@ -27,9 +25,10 @@ namespace fs = std::filesystem;
 
 struct ReproduceOptions {
   std::string out = "results/reproduce";
-  std::string data = "data";
+  std::string data;     ///< "" for the shipped data (common/resources.hpp)
   std::string figures;  ///< "" for none
   std::string python = "/usr/bin/python3";
+  std::string seeds;  ///< "" for each scenario's own seed
   int threads = 2;
 };
 
@@ -157,9 +156,11 @@ void reproduce(const ReproduceOptions& o) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
   if (!o.figures.empty()) check_figure_tools(o);
   bench::ReproductionOptions options;
-  options.scenarios_dir = o.data + "/scenarios";
-  options.reference_file = o.data + "/reference/paper-tables.json";
+  const std::string data = o.data.empty() ? resource_path("data") : o.data;
+  options.scenarios_dir = data + "/scenarios";
+  options.reference_file = data + "/reference/paper-tables.json";
   options.out_dir = o.out;
+  if (!o.seeds.empty()) options.seeds = bench::parse_seed_list(o.seeds, "--seeds");
   options.threads = o.threads;
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const nlohmann::json reference = read_json_file(options.reference_file);
@@ -192,8 +193,12 @@ void add_reproduce_command(CLI::App& app) {
       "tables beside the paper's numbers; --figures also draws Figs. 11-24");
   cmd->add_option("--out", options.out, "Folder for the run records and summary.json")
       ->capture_default_str();
-  cmd->add_option("--data", options.data, "The data folder (scenarios/, reference/)")
-      ->capture_default_str();
+  cmd->add_option("--data", options.data,
+                  "The data folder (scenarios/, reference/); default: the shipped data, found "
+                  "beside the program wherever it is run from");
+  cmd->add_option("--seeds", options.seeds,
+                  "Fly every run once per seed, e.g. 1-10 or 1,4,9, and show each number as "
+                  "median [min-max] over them (default: each scenario's own seed)");
   cmd->add_option("--threads", options.threads, "Runs flown (and figure sets drawn) in parallel")
       ->capture_default_str();
   cmd->add_option(

@@ -16,6 +16,36 @@ double percentile(std::vector<double> values, double p) {
 
 double median(std::vector<double> values) { return percentile(std::move(values), 50.0); }
 
+Spread spread(const std::vector<double>& values) {
+  std::vector<double> finite;
+  Spread out;
+  for (double v : values) {
+    if (std::isnan(v)) {
+      ++out.missing;
+    } else {
+      finite.push_back(v);
+    }
+  }
+  out.count = static_cast<int>(finite.size());
+  if (finite.empty()) {
+    out.median = out.min = out.max = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  const auto [lo, hi] = std::minmax_element(finite.begin(), finite.end());
+  out.min = *lo;
+  out.max = *hi;
+  out.median = median(std::move(finite));
+  return out;
+}
+
+nlohmann::json Spread::to_json() const {
+  return {{"median", number_or_null(median)},
+          {"min", number_or_null(min)},
+          {"max", number_or_null(max)},
+          {"count", count},
+          {"missing", missing}};
+}
+
 double expected_running_time(const std::vector<RunEffort>& runs) {
   double effort = 0.0;
   int reached = 0;

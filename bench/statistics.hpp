@@ -16,6 +16,18 @@ double percentile(std::vector<double> values, double p);
 /// percentile(values, 50): for an even count, the lower of the two middle values.
 double median(std::vector<double> values);
 
+/// Median and range of a cell's values over seeds (NaN values, e.g. a window never reached, are
+/// left out and counted apart).
+struct Spread {
+  double median = 0.0;  ///< median() of the finite values; NaN when there are none
+  double min = 0.0;
+  double max = 0.0;
+  int count = 0;    ///< finite values
+  int missing = 0;  ///< NaN values left out
+  nlohmann::json to_json() const;
+};
+Spread spread(const std::vector<double>& values);
+
 /// One run's effort towards a target (evaluations or seconds): up to the moment it reached the
 /// target, or over the whole run when it never did.
 struct RunEffort {

@@ -1,5 +1,8 @@
 #include "bench/study_spec.hpp"
 
+#include <algorithm>
+#include <limits>
+#include <optional>
 #include <set>
 
 namespace etdmpc::bench {
@@ -25,6 +28,54 @@ std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::st
     if (s < 0) throw InputError(index_path(path, k), "expected a seed >= 0");
     if (!seen.insert(s).second) throw InputError(index_path(path, k), "repeated seed");
     seeds.push_back(static_cast<std::uint64_t>(s));
+  }
+  return seeds;
+}
+
+namespace {
+
+/// A whole number >= 0 written in full (digits only, within 64 bits), or nullopt.
+std::optional<std::uint64_t> seed_number(const std::string& text) {
+  if (text.empty() || text.size() > 20) return std::nullopt;
+  std::uint64_t value = 0;
+  for (char ch : text) {
+    if (ch < '0' || ch > '9') return std::nullopt;
+    const auto digit = static_cast<std::uint64_t>(ch - '0');
+    if (value > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) return std::nullopt;
+    value = value * 10 + digit;
+  }
+  return value;
+}
+
+}  // namespace
+
+std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::string& option) {
+  constexpr std::uint64_t kMaxSeeds = 10000;
+  const std::string expected =
+      "expected seeds such as 7, 1-10 or 1,4,9 (whole numbers >= 0, at most 10000)";
+  std::vector<std::uint64_t> seeds;
+  std::set<std::uint64_t> seen;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, comma - begin);
+    const std::size_t dash = item.find('-');
+    const auto first = seed_number(item.substr(0, dash));
+    const auto last = dash == std::string::npos ? first : seed_number(item.substr(dash + 1));
+    if (!first || !last) throw InputError(option, "\"" + item + "\": " + expected);
+    if (*last < *first) {
+      throw InputError(option, "\"" + item + "\": a range runs upwards (e.g. 1-10)");
+    }
+    if (*last - *first >= kMaxSeeds || seeds.size() + (*last - *first) >= kMaxSeeds) {
+      throw InputError(option, "more than 10000 seeds");
+    }
+    for (std::uint64_t s = *first;; ++s) {
+      if (!seen.insert(s).second)
+        throw InputError(option, "seed " + std::to_string(s) + " is repeated");
+      seeds.push_back(s);
+      if (s == *last) break;
+    }
+    begin = comma + 1;
   }
   return seeds;
 }

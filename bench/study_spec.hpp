@@ -18,6 +18,10 @@ std::string resolve_path(const std::filesystem::path& base, const std::string& p
 /// A count n (the seeds 1..n, n <= 10000) or a list of distinct seeds >= 0.
 std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::string& path);
 
+/// A seed list as a command line writes it: "7", "1-10", "1,4,9" or a mix such as "1-3,8";
+/// distinct seeds, at most 10000. Throws InputError at `option` (e.g. "--seeds").
+std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::string& option);
+
 /// Reads the optional "schema" field; throws InputError unless it is absent or `expected`.
 void check_schema(JsonObjectReader& reader, const std::string& expected);
 

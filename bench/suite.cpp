@@ -321,6 +321,13 @@ void add_to(Group& g, const json& line) {
   g.escape_turns += r.at("escape_turns").get<std::int64_t>();
 }
 
+/// [min, max] of the finite values (runs that never settled are left out), or null.
+json range_json(const std::vector<double>& values) {
+  const Spread s = spread(values);
+  if (s.count == 0) return nullptr;
+  return json::array({s.min, s.max});
+}
+
 json group_json(const Group& g) {
   return {{"runs", g.runs},
           {"settled", g.settled},
@@ -328,6 +335,9 @@ json group_json(const Group& g) {
           {"median_settle_time_s", number_or_null(median_never_last(g.settle))},
           {"median_centroid_error_m", number_or_null(median_never_last(g.centroid))},
           {"median_pairwise_error_m", number_or_null(median_never_last(g.pairwise))},
+          {"range_settle_time_s", range_json(g.settle)},
+          {"range_centroid_error_m", range_json(g.centroid)},
+          {"range_pairwise_error_m", range_json(g.pairwise)},
           {"median_solve_fraction", number_or_null(median(g.fraction))},
           {"worst_chattering_index", g.worst_chattering},
           {"chattering_runs", g.chattering},
@@ -342,6 +352,15 @@ std::string fixed(const json& x, int digits) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(digits) << x.get<double>();
   return out.str();
+}
+
+/// "12.3 [4.5-67.8]": the median and the range of the runs that have a value.
+std::string median_and_range(const json& row, const std::string& what, int digits) {
+  std::string text = fixed(row.at("median_" + what), digits);
+  const json& range = row.at("range_" + what);
+  if (range.is_array())
+    text += " [" + fixed(range[0], digits) + "-" + fixed(range[1], digits) + "]";
+  return text;
 }
 
 }  // namespace
@@ -594,9 +613,9 @@ std::string format_suite_summary(const json& summary) {
     for (const json& r : rows) {
       out << "| " << r.at("configuration").get<std::string>() << " | " << r.at("runs").get<int>()
           << " | " << fixed(r.at("settled_share").get<double>() * 100.0, 0) << " % | "
-          << fixed(r.at("median_settle_time_s"), 1) << " | "
-          << fixed(r.at("median_centroid_error_m"), 1) << " | "
-          << fixed(r.at("median_pairwise_error_m"), 1) << " | "
+          << median_and_range(r, "settle_time_s", 1) << " | "
+          << median_and_range(r, "centroid_error_m", 1) << " | "
+          << median_and_range(r, "pairwise_error_m", 1) << " | "
           << fixed(r.at("median_solve_fraction"), 2) << " | "
           << fixed(r.at("worst_chattering_index"), 3) << " | " << r.at("zone_entries").get<int>()
           << " | " << fixed(r.at("least_zone_clearance_m"), 0) << " | "
@@ -607,7 +626,8 @@ std::string format_suite_summary(const json& summary) {
   out << "Formation suite " << summary.at("name").get<std::string>()
       << ": settled = settle time <= " << summary.at("settle_by_s").get<double>()
       << " s and steady maxima within the scenario's thresholds; medians over runs (- : half or "
-         "more never settled); solve fraction: solves / (N x instants), 1 for time-triggered; "
+         "more never settled) [and the range of the runs with a value]; solve fraction: solves / "
+         "(N x instants), 1 for time-triggered; "
          "zone entries: runs with a UAV inside a zone on the plant\n\nAll scenarios:\n\n";
   table(summary.at("overall"));
   for (const json& f : summary.at("families")) {

@@ -37,6 +37,21 @@ TEST(Statistics, MedianOfAnEvenCountIsTheLowerMiddleValue) {
   EXPECT_EQ(median({kInf, kInf, 1}), kInf);
 }
 
+TEST(Statistics, SpreadIsMedianAndRangeOfTheFiniteValues) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Spread s = spread({4.0, nan, 1.0, 9.0, 2.0});
+  EXPECT_EQ(s.median, 2.0);  // lower middle of {1, 2, 4, 9}
+  EXPECT_EQ(s.min, 1.0);
+  EXPECT_EQ(s.max, 9.0);
+  EXPECT_EQ(s.count, 4);
+  EXPECT_EQ(s.missing, 1);
+  EXPECT_EQ(s.to_json()["median"], 2.0);
+  const Spread none = spread({nan});
+  EXPECT_TRUE(std::isnan(none.median));
+  EXPECT_EQ(none.count, 0);
+  EXPECT_TRUE(none.to_json()["max"].is_null());
+}
+
 TEST(Statistics, ExpectedRunningTimeDividesAllEffortByTheRunsThatReachedTheTarget) {
   // Reached after 100 and 300; one run never did and stopped after 500: (100 + 500 + 300) / 2.
   EXPECT_EQ(expected_running_time({{100, true}, {500, false}, {300, true}}), 450);

@@ -60,5 +60,22 @@ TEST(StudySpec, SeedsAreACountOrAListOfDistinctSeeds) {
   EXPECT_THROW(read_seeds(json::array(), "seeds"), InputError);
 }
 
+TEST(StudySpec, SeedListsFromTheCommandLine) {
+  using Seeds = std::vector<std::uint64_t>;
+  EXPECT_EQ(parse_seed_list("7", "--seeds"), (Seeds{7}));
+  EXPECT_EQ(parse_seed_list("1-4", "--seeds"), (Seeds{1, 2, 3, 4}));
+  EXPECT_EQ(parse_seed_list("1-3,8,0", "--seeds"), (Seeds{1, 2, 3, 8, 0}));
+  EXPECT_EQ(parse_seed_list("18446744073709551615", "--seeds"), (Seeds{18446744073709551615ULL}));
+  for (const char* bad : {"", "-1", "1-", "a", "1,,2", "3-1", "1,2,1", "1-20000",
+                          "18446744073709551616", "1.5", " 1"}) {
+    try {
+      parse_seed_list(bad, "--seeds");
+      ADD_FAILURE() << "accepted \"" << bad << "\"";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.path(), "--seeds") << bad;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace etdmpc::bench
