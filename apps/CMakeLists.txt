@@ -1,4 +1,4 @@
-add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp run_command.cpp
+add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
             scale_command.cpp suite_command.cpp)
 target_compile_definitions(etdmpc_cli PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

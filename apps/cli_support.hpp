@@ -51,6 +51,8 @@ void check_plot_tool(const std::string& script, const std::string& python, const
 
 void add_validate_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
+/// etdmpc fhocp eval and etdmpc fhocp solve: one FHOCP file on its own.
+void add_fhocp_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
 void add_compare_command(CLI::App& app);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   etdmpc::apps::add_validate_command(app);
   etdmpc::apps::add_solve_command(app);
+  etdmpc::apps::add_fhocp_command(app);
   etdmpc::apps::add_run_command(app);
   etdmpc::apps::add_reproduce_command(app);
   etdmpc::apps::add_compare_command(app);
