@@ -165,6 +165,82 @@ check "compare result" py "
 import json; r = json.load(open('$work/compare.json'))
 assert r['schema'] == 'etdmpc.compare/1' and len(r['problems']) == 6 and r['machine']['cpu']"
 
+# fhocp eval: the default point is best_known, and its cost is the file's own, bit for bit; the
+# gradient at the start agrees with central differences of the cost at x +- h e_i (several points
+# in one --x), i the variable furthest inside its bounds.
+fh1="$src/data/fhocp/paper-example-1-distributed-a1-k000.json"
+fh3="$src/data/fhocp/paper-example-3-clearance-distributed-a1-k104.json"
+"$etdmpc" fhocp eval "$fh1" > "$work/eval.json"; rc=$?
+check "fhocp eval exit code" test "$rc" = 0
+check "fhocp eval default point is best_known" py "
+import json; r = json.load(open('$work/eval.json')); f = json.load(open('$fh1'))
+assert r['point'] == 'best_known' and r['x'] == f['best_known']['x']
+assert r['cost'] == f['best_known']['cost'] == r['best_known_cost'] and r['gap'] == 0
+assert len(r['gradient']) == 16 and len(r['inequalities']['airspeed']) == 16
+assert r['inequalities']['clearance'] == [] and r['max_violation'] == 0
+t = r['cost_terms']; assert abs(sum(t.values()) - r['cost']) <= 1e-9 * r['cost']"
+fd_index=$(py "
+import json; f = json.load(open('$fh1')); x = f['start']; l = f['problem']['limits']
+room = [(l['a_max'] if i % 2 == 0 else l['omega_max']) - abs(v) for i, v in enumerate(x)]
+print(room.index(max(room)))")
+py "
+import json; f = json.load(open('$fh1')); x = f['start']; i = $fd_index
+h = 1e-5 * (f['problem']['limits']['a_max'] if i % 2 == 0 else f['problem']['limits']['omega_max'])
+json.dump({'h': h, 'points': [[v + h * (k == i) for k, v in enumerate(x)],
+                              [v - h * (k == i) for k, v in enumerate(x)]]}, open('$work/fd.json', 'w'))
+json.dump(json.load(open('$work/fd.json'))['points'], open('$work/pm.json', 'w'))"
+"$etdmpc" fhocp eval "$fh1" --x start > "$work/eval-start.json"
+"$etdmpc" fhocp eval "$fh1" --x @"$work/pm.json" > "$work/eval-pm.json"; rc=$?
+check "fhocp eval several points exit code" test "$rc" = 0
+check "fhocp eval gradient matches central differences" py "
+import json; r = json.load(open('$work/eval-start.json')); p, m = json.load(open('$work/eval-pm.json'))
+assert p['point'] == '$work/pm.json[0]' and m['point'] == '$work/pm.json[1]'
+h = json.load(open('$work/fd.json'))['h']; g = r['gradient'][$fd_index]
+fd = (p['cost'] - m['cost']) / (2 * h)
+assert abs(fd - g) <= 1e-5 * abs(g), (fd, g)"
+"$etdmpc" fhocp eval "$fh3" --x start > "$work/eval3.json"; rc=$?
+check "fhocp eval clearance file" py "
+import json; r = json.load(open('$work/eval3.json'))
+assert r['point'] == 'start' and len(r['inequalities']['clearance']) == 40"
+# Bad points: one line naming --x and what is wrong, exit 2, nothing on stdout.
+expect_bad_x() {  # expect_bad_x LABEL PATTERN X
+  "$etdmpc" fhocp eval "$fh1" --x "$3" > "$work/bad.out" 2> "$work/err"; local rc=$?
+  check "fhocp eval $1 exit code" test "$rc" = 2
+  check "fhocp eval $1 one line" test "$(wc -l < "$work/err")" = 1
+  check "fhocp eval $1 message" grep -q "$2" "$work/err"
+  check "fhocp eval $1 no output" test ! -s "$work/bad.out"
+}
+expect_bad_x "short --x" '^error: --x: expected 16 numbers .*, got 3$' '[0, 0, 0]'
+expect_bad_x "--x outside the bounds" \
+  '^error: --x\[3\]: 0.2 is outside the control bounds \[-0.15, 0.15\] of omega_1' \
+  '[0,0,0,0.2,0,0,0,0,0,0,0,0,0,0,0,0]'
+expect_bad_x "unknown --x name" '^error: --x: unknown point "best_knwon"; did you mean "best_known"' best_knwon
+
+# fhocp solve: gap = (f - f_best) / |f_best| to the file's best known cost.
+for spec in '{"backend":"nlopt","algorithm":"LD_SLSQP"}' '{"backend":"pso","particles":8,"iterations":5}'; do
+  "$etdmpc" fhocp solve "$fh1" --solver "$spec" --seed 3 > "$work/fsolve.json"; rc=$?
+  check "fhocp solve $spec exit code" test "$rc" = 0
+  check "fhocp solve $spec gap" py "
+import json; r = json.load(open('$work/fsolve.json')); f = json.load(open('$fh1'))
+b = f['best_known']['cost']
+assert r['best_known_cost'] == b and r['seed'] == 3 and r['start'] == 'warm'
+assert abs(r['gap'] - (r['cost'] - b) / abs(b)) <= 1e-12 and r['gap'] > -1e-6
+assert r['max_violation'] <= 1e-6 and len(r['x']) == 16 and r['evaluations'] > 0"
+done
+"$etdmpc" fhocp solve "$fh1" --solver '{"backend":"pso"}' --start cold 2>"$work/err"; rc=$?
+check "fhocp solve bad --start exit code" test "$rc" = 2
+check "fhocp solve bad --start names it" grep -q '^error: --start: expected warm' "$work/err"
+
+# validate reads an FHOCP file as one (not as a scenario), with the same one-line errors.
+out=$("$etdmpc" validate "$fh1" 2>&1); rc=$?
+check "validate fhocp file" test "$rc" = 0 -a \
+  "$out" = "ok: FHOCP paper-example-1-distributed-a1-k000, 16 variables, zone model paper-penalty"
+sed 's/"alpha"/"alpah"/' "$fh1" > "$work/fhocp-typo.json"
+"$etdmpc" validate "$work/fhocp-typo.json" 2>"$work/err"; rc=$?
+check "validate fhocp typo exit code" test "$rc" = 2
+check "validate fhocp typo names the field" \
+  grep -q '^error: .*fhocp-typo.json.problem.weights.alpha: missing required field$' "$work/err"
+
 # generate: a valid scenario, the same for the same seed; bad options exit 2 with no file.
 "$etdmpc" generate --agents 12 --formation grid --topology knn:3 --zones 1 --seed 4 --out "$work/g1.json" >/dev/null
 "$etdmpc" generate --agents 12 --formation grid --topology knn:3 --zones 1 --seed 4 --out "$work/g2.json" >/dev/null
