@@ -45,3 +45,7 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TA
 # The figure scripts on a small record, sweep summary and compare result.
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
                             ${CMAKE_SOURCE_DIR})
+# The standalone NumPy evaluator of FHOCP files against etdmpc fhocp eval on the whole library.
+add_test(NAME fhocp_reference
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/fhocp_reference_test.py
+                 $<TARGET_FILE:etdmpc> ${CMAKE_SOURCE_DIR})
