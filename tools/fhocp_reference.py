@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A standalone reference evaluator of local FHOCP files (schema "etdmpc.fhocp/1").
 
 Written from the formulas of docs/fhocp-format.md with plain NumPy, sharing no code with etdmpc,
