@@ -3,7 +3,7 @@
 # the field, no partial output on bad input, and the solve/run outputs.
 # Usage: cli_test.sh ETDMPC_BINARY SOURCE_DIR
 set -u
-etdmpc=$1
+etdmpc=$(realpath "$1")  # absolute: some checks run from another folder
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -242,6 +242,39 @@ check "scale leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
 check "scale bad --python exit code" test "$rc" = 2
 check "scale bad --python names the flag" grep -q '^error: --python: ' "$work/err"
 check "scale bad --python writes nothing" test ! -e "$work/scale-nofig.json" -a ! -e "$work/s.png"
+
+# The parser's own errors read like the program's: one line, the field first, a suggestion for a
+# misspelt option (among the options of the command being read) or command, exit code 2.
+one_error() {  # one_error NAME PATTERN ARGS...: exit 2, exactly one line on stderr, matching PATTERN
+  local name=$1 pattern=$2; shift 2
+  "$etdmpc" "$@" >"$work/stdout" 2>"$work/err"; local rc=$?
+  check "$name exit code" test "$rc" = 2
+  check "$name one line" test "$(wc -l < "$work/err")" = 1
+  check "$name message" grep -q -- "$pattern" "$work/err"
+  check "$name prints nothing on stdout" test ! -s "$work/stdout"
+}
+one_error "unknown option" '^error: --threds: not an option of etdmpc sweep; did you mean --threads?$' \
+  sweep "$ex1" --threds 2
+one_error "unknown option of run" '^error: --captur: not an option of etdmpc run; did you mean --capture?$' \
+  run "$ex1" --captur x
+one_error "unknown command" '^error: swep: unknown command; did you mean sweep? (commands: ' swep "$ex1"
+one_error "no command" '^error: a command is required: validate, solve, ' 
+one_error "missing positional" '^error: SCENARIO is required (see etdmpc run --help)$' run
+one_error "missing required option" '^error: --agent is required (see etdmpc solve --help)$' solve "$ex1"
+one_error "bad conversion" '^error: --threads: "abc" is not a whole number (see etdmpc run --help)$' \
+  run "$ex1" --threads abc
+one_error "missing value" '^error: --threads: expected a whole number after it (see etdmpc run --help)$' \
+  run "$ex1" --threads
+one_error "missing file" '^error: SPEC: file does not exist: /nonexistent/spec.json' \
+  compare /nonexistent/spec.json
+one_error "stray argument" '^error: extra: unexpected argument of etdmpc validate (see etdmpc validate --help)$' \
+  validate "$ex1" extra
+"$etdmpc" --help >/dev/null 2>&1; rc=$?
+check "--help exit code" test "$rc" = 0
+"$etdmpc" run --help >"$work/stdout" 2>&1; rc=$?
+check "run --help exit code" test "$rc" = 0 -a -s "$work/stdout"
+out=$("$etdmpc" --version 2>&1); rc=$?
+check "--version" test "$rc" = 0 -a -n "$out"
 
 echo "$passes passed, $failures failed"
 test "$failures" = 0
