@@ -284,7 +284,9 @@ CompareSpec read_compare_spec(const std::string& file) {
     read_closed_loop(*loop, join_path(file, "closed_loop"), base, spec);
   }
   r.finish();
-  problems::fhocp_files_in(spec.problems_dir);  // fails early when there is nothing to solve
+  // Fails early when there is nothing to solve.
+  read_spec_path(join_path(file, "problems"), spec.problems_dir,
+                 [&] { problems::fhocp_files_in(spec.problems_dir); });
   return spec;
 }
 

@@ -9,6 +9,18 @@ std::string resolve_path(const std::filesystem::path& base, const std::string& p
   return (p.is_absolute() ? p : base / p).lexically_normal().string();
 }
 
+void read_spec_path(const std::string& field, const std::string& resolved,
+                    const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    if (e.path() != resolved) throw;
+    const std::string shown = std::filesystem::absolute(resolved).lexically_normal().string();
+    throw InputError(field,
+                     shown + ": " + e.reason() + " (paths in a spec are relative to its folder)");
+  }
+}
+
 std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::string& path) {
   std::vector<std::uint64_t> seeds;
   if (value.is_number_integer()) {  // a count: seeds 1..n

@@ -3,6 +3,7 @@
 // description), paths relative to the spec's folder, seed lists.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,15 @@ namespace etdmpc::bench {
 
 /// `path` resolved against `base` (the spec file's folder) unless it is absolute.
 std::string resolve_path(const std::filesystem::path& base, const std::string& path);
+
+/// Runs `read`, which reads the file or folder at `resolved` (a path a spec's `field` gave,
+/// resolved with resolve_path). An InputError about that path itself (missing, not a folder, empty)
+/// is rethrown at `field`, naming the path as resolved, absolute, e.g.
+///   "spec.json.problems: /home/u/fhocp: not a directory (...) (paths in a spec are relative to
+///   its folder)";
+/// errors inside the file already name the resolved file and pass through.
+void read_spec_path(const std::string& field, const std::string& resolved,
+                    const std::function<void()>& read);
 
 /// A count n (the seeds 1..n, n <= 10000) or a list of distinct seeds >= 0.
 std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::string& path);

@@ -145,7 +145,9 @@ void read_file_entry(const json& value, const std::string& path, const std::file
   SuiteScenario s;
   s.family = r.string_or("family", "files");
   r.finish();
-  const problems::Scenario scenario = problems::read_scenario_file(file);
+  problems::Scenario scenario;
+  read_spec_path(join_path(path, "file"), file,
+                 [&] { scenario = problems::read_scenario_file(file); });
   const problems::Scenario flown =
       variant.empty() ? scenario : problems::scenario_variant(scenario, variant);
   s.document = problems::to_json(flown);

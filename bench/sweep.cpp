@@ -146,7 +146,8 @@ SweepSpec read_sweep_spec(const std::string& file) {
   if (const json* problems_dir = r.optional("problems")) {
     spec.problems_dir =
         resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
-    problems::fhocp_files_in(spec.problems_dir);
+    read_spec_path(join_path(file, "problems"), spec.problems_dir,
+                   [&] { problems::fhocp_files_in(spec.problems_dir); });
   }
   {
     JsonObjectReader grid(r.value("grid"), join_path(file, "grid"));
@@ -177,6 +178,8 @@ SweepSpec read_sweep_spec(const std::string& file) {
     spec.closed_loop_seeds =
         l.has("seeds") ? read_seeds(l.value("seeds"), join_path(path, "seeds")) : spec.seeds;
     l.finish();
+    read_spec_path(join_path(path, "scenario"), spec.scenario,
+                   [&] { read_json_file(spec.scenario); });
     const problems::Scenario s = closed_loop_scenario(spec);
     const double last_instant = (s.timing.instants() - 1) * s.timing.update_period;
     if (last_instant < s.metrics.steady_after - 1e-9) {

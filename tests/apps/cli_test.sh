@@ -276,5 +276,18 @@ check "run --help exit code" test "$rc" = 0 -a -s "$work/stdout"
 out=$("$etdmpc" --version 2>&1); rc=$?
 check "--version" test "$rc" = 0 -a -n "$out"
 
+# Paths in a spec are resolved against the spec's folder, and errors show them resolved.
+mkdir -p "$work/specs"
+printf '{"name":"x","problems":"../nowhere","seeds":1,"budget":{"evaluations":400},"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
+  > "$work/specs/spec.json"
+one_error "spec path resolved" \
+  "^error: $work/specs/spec.json.problems: $work/nowhere: not a directory .*(paths in a spec are relative to its folder)\$" \
+  compare "$work/specs/spec.json"
+printf '{"schema": "etdmpc.suite/1", "name": "f", "scenarios": [{"file": "missing.json"}], "controllers": ["event"]}' \
+  > "$work/specs/suite-file.json"
+one_error "suite file path resolved" \
+  "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
+  suite "$work/specs/suite-file.json"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0
