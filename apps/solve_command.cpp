@@ -24,6 +24,42 @@ nlohmann::json controls_json(const Eigen::VectorXd& x) {
   return out;
 }
 
+/// The solver's settings as shown to people: the backends' settings() use sentinels for "no
+/// limit" and "the library's own value" (budget 0, inertia_end -1, pagmo's -1, NLopt's 0), which
+/// keeps them valid solver specs; printed, those read as numbers that were chosen, so here they
+/// are words. (Records written by run keep settings() as it is.)
+nlohmann::json displayed_settings(nlohmann::json settings) {
+  const auto replace = [&](nlohmann::json& object, const char* key, auto is_sentinel,
+                           const char* word) {
+    const auto it = object.find(key);
+    if (it != object.end() && it->is_number() && is_sentinel(it->template get<double>())) {
+      *it = word;
+    }
+  };
+  const auto zero = [](double x) { return x == 0.0; };
+  const auto negative = [](double x) { return x < 0.0; };
+  if (settings.contains("budget") && settings["budget"].is_object()) {
+    replace(settings["budget"], "evaluations", zero, "unlimited");
+    replace(settings["budget"], "seconds", zero, "unlimited");
+  }
+  const std::string backend = settings.value("backend", "");
+  if (backend == "pso") replace(settings, "inertia_end", negative, "unset");
+  if (backend == "nlopt") {
+    for (const char* key : {"ftol_rel", "ftol_abs", "xtol_rel", "xtol_abs"}) {
+      replace(settings, key, zero, "off");
+    }
+    replace(settings, "initial_step", zero, "unset");
+    replace(settings, "population", zero, "unset");
+  }
+  if (backend == "pagmo") {
+    replace(settings, "generations", zero, "unset");
+    for (const char* key : {"cc", "cs", "c1", "cmu", "eta_mu", "eta_sigma", "eta_b", "sigma0"}) {
+      replace(settings, key, negative, "unset");
+    }
+  }
+  return settings;
+}
+
 void run_solve(const SolveOptions& o) {
   const problems::Scenario scenario = load_scenario(o.file, o.overrides);
   const int agent = scenario.index_of(o.agent_id);
@@ -51,7 +87,7 @@ void run_solve(const SolveOptions& o) {
   out["scenario"] = scenario.name;
   out["agent"] = o.agent_id;
   out["t"] = 0.0;
-  out["solver"] = solver->settings();
+  out["solver"] = displayed_settings(solver->settings());
   out["gradient"] = problems::LocalFhocp::kGradientMethod;
   out["zone_model"] = problems::to_string(scenario.zone_model);
   out["seed"] = seed;

@@ -289,5 +289,10 @@ one_error "suite file path resolved" \
   "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
   suite "$work/specs/suite-file.json"
 
+# solve shows what the sentinels mean rather than the sentinels.
+check "solve shows unlimited and unset" py "
+import json; r = json.load(open('$work/solve.json'))['solver']
+assert r['inertia_end'] == 'unset' and r['budget']['seconds'] == 'unlimited', r"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0
