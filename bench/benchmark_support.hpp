@@ -23,6 +23,16 @@ inline std::string source_path(const std::string& relative) {
   return std::string(ETDMPC_SOURCE_DIR) + "/" + relative;
 }
 
+/// Whether the command line sets --benchmark_min_time (look before benchmark::Initialize, which
+/// removes the flags it knows). A suite's own minimum time or iteration count is a default for
+/// when the user gives none; a MinTime() or Iterations() on a benchmark would override the flag.
+inline bool min_time_given(int argc, char** argv) {
+  for (int k = 1; k < argc; ++k) {
+    if (std::string(argv[k]).rfind("--benchmark_min_time", 0) == 0) return true;
+  }
+  return false;
+}
+
 /// One problem of the FHOCP library (data/fhocp/), read and built.
 struct LibraryProblem {
   problems::FhocpFile file;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
@@ -73,13 +74,26 @@ BENCHMARK_CAPTURE(BM_Flight, ex3_event, "paper-example-3", "")
 
 constexpr int kInstantsFlown = 4;  // 2 s of flight; the first is every agent's initial solve
 
-enum SolverCase { kPaperPso = 0, kNoSolve = 1 };
+enum class SolverCase { kPaperPso, kNoSolve };
 
-void BM_UpdateInstants(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const auto controller = static_cast<mpc::ControllerKind>(state.range(1));
-  const int threads = static_cast<int>(state.range(2));
-  const auto solver = static_cast<SolverCase>(state.range(3));
+/// One case of BM_UpdateInstants. Its words, not numbers, make the benchmark's name
+/// (BM_UpdateInstants/N:10/controller:event/threads:2/solver:paper_pso), so that the output reads
+/// on its own and --benchmark_filter can say controller:event.
+struct UpdateCase {
+  int agents;
+  mpc::ControllerKind controller;
+  int threads;
+  SolverCase solver;
+
+  std::string name() const {
+    return "BM_UpdateInstants/N:" + std::to_string(agents) +
+           "/controller:" + mpc::to_string(controller) + "/threads:" + std::to_string(threads) +
+           "/solver:" + (solver == SolverCase::kNoSolve ? "no_solve" : "paper_pso");
+  }
+};
+
+void BM_UpdateInstants(benchmark::State& state, const UpdateCase& c) {
+  const int n = c.agents;
   problems::GeneratorOptions g;
   g.agents = n;
   g.formation = "grid";
@@ -87,12 +101,12 @@ void BM_UpdateInstants(benchmark::State& state) {
   nlohmann::json document = problems::generate_scenario(g);
   document["timing"]["duration_s"] =
       kInstantsFlown * document["timing"]["update_period_s"].get<double>();
-  if (solver == kNoSolve)
+  if (c.solver == SolverCase::kNoSolve)
     document["solver"] = {{"backend", "pso"}, {"particles", 2}, {"iterations", 1}};
   const problems::Scenario s = problems::scenario_from_json(document);
   mpc::ClosedLoopOptions options = mpc::closed_loop_options(s);
-  options.controller = controller;
-  options.threads = threads;
+  options.controller = c.controller;
+  options.threads = c.threads;
   mpc::RunSummary summary;
   for (auto _ : state) {
     summary = mpc::fly(s, options).summary;
@@ -110,34 +124,40 @@ void BM_UpdateInstants(benchmark::State& state) {
       hops = std::max(hops, *std::max_element(row.begin(), row.end()));
     return static_cast<double>(hops);
   }();
-  state.SetLabel(mpc::to_string(controller) + (solver == kNoSolve ? " no_solve" : " paper_pso") +
-                 " threads=" + std::to_string(threads));
 }
 
-void update_instant_cases(benchmark::internal::Benchmark* b) {
-  const int distributed = static_cast<int>(mpc::ControllerKind::kDistributed);
-  const int event = static_cast<int>(mpc::ControllerKind::kEvent);
-  const int centralized = static_cast<int>(mpc::ControllerKind::kCentralized);
-  for (int solver : {kPaperPso, kNoSolve}) {
+std::vector<UpdateCase> update_instant_cases() {
+  using mpc::ControllerKind;
+  std::vector<UpdateCase> cases;
+  for (SolverCase solver : {SolverCase::kPaperPso, SolverCase::kNoSolve}) {
     for (int n : {3, 10, 30, 100, 300, 1000}) {
       for (int threads : {1, 2}) {
-        b->Args({n, distributed, threads, solver});
-        b->Args({n, event, threads, solver});
+        cases.push_back({n, ControllerKind::kDistributed, threads, solver});
+        cases.push_back({n, ControllerKind::kEvent, threads, solver});
       }
       // Problem 1 has 2 K N variables: PSO 40 x 100 on 160 of them (N = 10) is still seconds.
-      if (n <= 10) b->Args({n, centralized, 1, solver});
+      if (n <= 10) cases.push_back({n, ControllerKind::kCentralized, 1, solver});
     }
   }
+  return cases;
 }
-
-BENCHMARK(BM_UpdateInstants)
-    ->ArgNames({"N", "controller", "threads", "solver"})
-    ->Apply(update_instant_cases)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace etdmpc::bench
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  using namespace etdmpc::bench;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  static const std::vector<UpdateCase> cases = update_instant_cases();
+  for (const UpdateCase& c : cases) {
+    benchmark::RegisterBenchmark(c.name().c_str(),
+                                 [&c](benchmark::State& s) { BM_UpdateInstants(s, c); })
+        ->Iterations(1)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -153,6 +153,7 @@ void BM_SolveToQuality(benchmark::State& state, const Backend& backend, const Li
 
 int main(int argc, char** argv) {
   using namespace etdmpc::bench;
+  const bool min_time = min_time_given(argc, argv);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   static const std::vector<Backend> backends = study_backends();
@@ -161,12 +162,13 @@ int main(int argc, char** argv) {
     for (const Backend& backend : backends) {
       const std::string name = std::string("BM_Solve/") + c.label + "/" + name_part(backend.label);
       // Solves take from a few ms (PSO) to about 1 s (Ipopt at its 4000-evaluation budget):
-      // a short minimum time keeps the whole run near a minute and still repeats fast solves.
-      benchmark::RegisterBenchmark(
+      // a short minimum time keeps the whole run near a minute and still repeats fast solves,
+      // unless --benchmark_min_time says otherwise.
+      auto* b = benchmark::RegisterBenchmark(
           name.c_str(),
-          [&backend, &problem](benchmark::State& s) { BM_Solve(s, backend, problem); })
-          ->MinTime(0.2)
-          ->Unit(benchmark::kMillisecond);
+          [&backend, &problem](benchmark::State& s) { BM_Solve(s, backend, problem); });
+      b->Unit(benchmark::kMillisecond);
+      if (!min_time) b->MinTime(0.2);
     }
   }
   static const std::vector<Backend> racers = quality_backends();
@@ -174,12 +176,13 @@ int main(int argc, char** argv) {
     const LibraryProblem& problem = library_problem(c.file);
     for (const Backend& backend : racers) {
       const std::string name = std::string("BM_SolveToQuality/") + c.label + "/" + backend.label;
-      benchmark::RegisterBenchmark(
+      // One iteration (ten seeds, each up to 40000 evaluations) by default; with
+      // --benchmark_min_time, as many as that takes (the counters are those of the last).
+      auto* b = benchmark::RegisterBenchmark(
           name.c_str(),
-          [&backend, &problem](benchmark::State& s) { BM_SolveToQuality(s, backend, problem); })
-          ->Iterations(1)
-          ->UseRealTime()
-          ->Unit(benchmark::kMillisecond);
+          [&backend, &problem](benchmark::State& s) { BM_SolveToQuality(s, backend, problem); });
+      b->UseRealTime()->Unit(benchmark::kMillisecond);
+      if (!min_time) b->Iterations(1);
     }
   }
   benchmark::RunSpecifiedBenchmarks();
