@@ -7,6 +7,7 @@
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
+#include "common/number_text.hpp"
 #include "mpc/avoidance.hpp"
 
 namespace etdmpc::apps {
@@ -43,11 +44,11 @@ void print_error(const char* what, const mpc::ErrorSummary& e, double steady_aft
                  std::ostream& out) {
   out << "  " << what << " error: ";
   if (e.max_steady) {
-    out << "max after " << steady_after << " s " << *e.max_steady << " m";
+    out << "max after " << number_text(steady_after) << " s " << number_text(*e.max_steady) << " m";
   } else {
-    out << "no steady window (the flight ends before " << steady_after << " s)";
+    out << "no steady window (the flight ends before " << number_text(steady_after) << " s)";
   }
-  out << ", final " << e.final << " m\n";
+  out << ", final " << number_text(e.final) << " m\n";
 }
 
 }  // namespace
@@ -69,7 +70,8 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
     out << " (" << names << ")";
   }
   out << ", solver " << run.loop.solver_settings.value("backend", "?") << ", seed " << run.seed
-      << "; " << run.scenario.timing.duration << " s flown in " << s.wall_seconds << " s\n";
+      << "; " << number_text(run.scenario.timing.duration) << " s flown in "
+      << number_text(s.wall_seconds) << " s\n";
   out << "  solves per UAV:";
   for (std::size_t i = 0; i < s.solves.size(); ++i) {
     out << "  " << run.scenario.agents[i].id << ": " << s.solves[i];
@@ -81,10 +83,10 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
     nlohmann::json clearance = nlohmann::json::array();
     for (const auto& c : s.min_zone_clearance_m)
       clearance.push_back(c ? nlohmann::json(*c) : nullptr);
-    out << "  least zone clearance per UAV (m): " << clearance.dump() << '\n';
+    out << "  least zone clearance per UAV (m): " << json_text(clearance) << '\n';
   }
-  out << "  solver time " << s.solver_seconds << " s, " << s.evaluations << " evaluations, "
-      << s.messages << " messages\n";
+  out << "  solver time " << number_text(s.solver_seconds) << " s, " << s.evaluations
+      << " evaluations, " << s.messages << " messages\n";
 }
 
 void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {

@@ -11,6 +11,7 @@
 #include "bench/scale.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
+#include "common/number_text.hpp"
 
 #ifndef ETDMPC_SOURCE_DIR
 #error "ETDMPC_SOURCE_DIR (the source tree, for tools/plot_scale.py) must be defined by CMake"
@@ -73,7 +74,7 @@ void scale(const ScaleCommandOptions& o) {
   std::cout << bench::format_scale_table(result) << "\nresult: " << out << '\n';
   if (!o.records.empty()) std::cout << "records: " << o.records << "/\n";
   std::cerr << "etdmpc scale: " << result.at("rows").size() << " run(s) in "
-            << result.at("wall_seconds").get<double>() << " s\n";
+            << number_text(result.at("wall_seconds").get<double>()) << " s\n";
   if (o.figure.empty()) return;
   draw_figure(o, out);
   std::cout << "figure: " << o.figure << '\n';

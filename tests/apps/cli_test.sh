@@ -289,6 +289,15 @@ one_error "suite file path resolved" \
   "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
   suite "$work/specs/suite-file.json"
 
+# Terminal numbers: six significant digits at most, never a 17-digit rendering.
+"$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set timing.duration_s=2 \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/ex3.json" > "$work/stdout"
+check "run summary numbers" py "
+import re; t = open('$work/stdout').read()
+assert 'least zone clearance per UAV (m): [' in t, t
+long = [m for m in re.findall(r'\d+\.\d+', t) if len(m.replace('.', '').lstrip('0')) > 6]
+assert not long, long"
+
 # solve shows what the sentinels mean rather than the sentinels.
 check "solve shows unlimited and unset" py "
 import json; r = json.load(open('$work/solve.json'))['solver']
