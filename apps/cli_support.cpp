@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "bench/cell_store.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
@@ -93,6 +94,40 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
   command.add_option("--set", overrides, "Override a scenario field: path=value (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+void warn_no_effect(const std::string& option, const std::string& why) {
+  std::cerr << "warning: " << option << " has no effect " << why << '\n';
+}
+
+std::string short_hash(const nlohmann::json& value) {
+  return bench::spec_digest(value).substr(0, 8);
+}
+
+std::string json_difference(const std::string& what, const nlohmann::json& a,
+                            const nlohmann::json& b) {
+  if (a == b) return "";
+  const nlohmann::json patch = nlohmann::json::diff(a, b);
+  const std::string where = patch.empty() ? std::string() : patch.front().value("path", "");
+  return what + " differs" + (where.empty() ? std::string() : " at " + where);
+}
+
+void check_overwrite(const std::string& path, const std::string& flag, bool force,
+                     const SameRunCheck& same_run) {
+  std::error_code error;
+  if (force || !std::filesystem::exists(path, error)) return;
+  if (std::filesystem::is_directory(path, error)) {
+    throw InputError(flag, path + " is a folder; expected a file name");
+  }
+  std::string difference;
+  try {
+    difference = same_run(read_json_file(path));
+  } catch (const std::exception&) {  // not JSON, or not laid out like this command's output
+    difference = "it is not an output of this command";
+  }
+  if (difference.empty()) return;
+  throw InputError(flag, path + " holds the output of another run (" + difference +
+                             "); give another --out, or --force to replace it");
 }
 
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << '\n'; }

@@ -1,6 +1,7 @@
 #pragma once
 // What every subcommand of `etdmpc` shares: reading JSON arguments, loading a scenario with
 // overrides, printing. Subcommands are registered by one function each (add_*_command).
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -32,6 +33,27 @@ problems::Scenario scenario_from_document(const nlohmann::json& document, const 
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file);
 /// A few lines about a run's summary, for the terminal.
 void print_run_summary(const mpc::RunResult& run, std::ostream& out);
+
+/// Prints "warning: <option> has no effect <why>" on stderr (one line) and carries on: an option
+/// was given whose value cannot change what this invocation does, e.g.
+/// warn_no_effect("--capture-every", "without --capture").
+void warn_no_effect(const std::string& option, const std::string& why);
+
+/// 8 hex digits of a stable hash (FNV-1a, bench::spec_digest) of `value`'s canonical JSON: default
+/// output names carry it so that runs that differ in their arguments do not share a file.
+std::string short_hash(const nlohmann::json& value);
+
+/// What a command compares before replacing an output file: "" when `existing` (the file's JSON)
+/// is the output of the same run, otherwise what differs, e.g. "its scenario differs at
+/// /timing/duration_s".
+using SameRunCheck = std::function<std::string(const nlohmann::json& existing)>;
+/// Refuses (InputError at `flag`) to replace `path` when it holds the output of another run (or
+/// something that is not such an output at all), unless `force`; a missing file is fine.
+void check_overwrite(const std::string& path, const std::string& flag, bool force,
+                     const SameRunCheck& same_run);
+/// "" when a and b are equal, otherwise "<what> differs at <first JSON pointer that differs>".
+std::string json_difference(const std::string& what, const nlohmann::json& a,
+                            const nlohmann::json& b);
 
 /// The repeatable --set path=value option (one assignment per flag, so it never swallows the
 /// positional file name).

@@ -27,6 +27,7 @@ struct GenerateArguments {
   std::string spacing;
   std::string scatter;
   std::string out;
+  bool force = false;
 };
 
 template <typename T>
@@ -41,7 +42,7 @@ T parse_number(const std::string& text, const std::string& flag, const char* exp
   return value;
 }
 
-void generate(const GenerateArguments& a) {
+void generate(const GenerateArguments& a, const CLI::App& command) {
   problems::GeneratorOptions o;
   o.agents = parse_number<int>(a.agents, "--agents", "a whole number >= 2");
   o.formation = a.formation;
@@ -53,6 +54,9 @@ void generate(const GenerateArguments& a) {
   o.seed = parse_number<std::int64_t>(a.seed, "--seed", "a whole number >= 0");
   if (!a.spacing.empty()) o.spacing = parse_number<double>(a.spacing, "--spacing", "a number (m)");
   if (!a.scatter.empty()) o.scatter = parse_number<double>(a.scatter, "--scatter", "a number (m)");
+  if (command.count("--zone-placement") > 0 && o.zones == 0) {
+    warn_no_effect("--zone-placement", "without zones (--zones 0)");
+  }
   const nlohmann::json document = problems::generate_scenario(o);
   // Read it back, controller, trigger and solver included, before anything is written: a
   // generated file that `etdmpc run` would refuse is a bug here, not bad input (exit code 1).
@@ -67,6 +71,12 @@ void generate(const GenerateArguments& a) {
   // each other's files.
   const std::string out =
       a.out.empty() ? "results/" + document.at("name").get<std::string>() + ".json" : a.out;
+  // The name does not hold every option (the seed, the spacing, ...): another scenario in its
+  // place is refused rather than replaced. The generator is deterministic, so the same options
+  // give the same file and rewriting it is harmless.
+  check_overwrite(out, "--out", a.force, [&](const nlohmann::json& existing) {
+    return json_difference("its scenario", existing, document);
+  });
   write_file_atomically(out, document.dump(1) + "\n");
   std::cout << out << '\n';
 }
@@ -110,8 +120,10 @@ void add_generate_command(CLI::App& app) {
       "Initial positions: slot + uniform noise within +-scatter m per axis (default 300)");
   cmd->add_option("--out", arguments.out,
                   "Scenario file (default results/<scenario name>.json, e.g. "
-                  "results/generated-wedge-10-knn3.json)");
-  cmd->callback([] { generate(arguments); });
+                  "results/generated-wedge-10-knn3.json); another scenario there is refused "
+                  "unless --force");
+  cmd->add_flag("--force", arguments.force, "Replace --out even when it holds another scenario");
+  cmd->callback([cmd] { generate(arguments, *cmd); });
 }
 
 }  // namespace etdmpc::apps

@@ -1,6 +1,7 @@
 // etdmpc reproduce: flies every variant of the paper's Tables 3-5 and prints them beside the
 // paper's numbers; with --figures DIR it also draws the paper's Figs. 11-24 from the records
 // (tools/plot_run.py, Python 3 + matplotlib).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,6 +32,7 @@ struct ReproduceOptions {
   std::string figures;  ///< "" for none
   std::string python = "/usr/bin/python3";
   int threads = 2;
+  bool force = false;
 };
 
 /// Which runs the paper's figures show (Section IV). The default variant of each example is the
@@ -153,8 +155,42 @@ void draw_figures(const ReproduceOptions& o, std::vector<PlotJob>& jobs) {
   fs::remove_all(temporary);
 }
 
-void reproduce(const ReproduceOptions& o) {
+/// Refuses, unless --force, to write into a folder that holds run records of another
+/// reproduction (other scenario files, from another --data or since changed): the folder's
+/// records would no longer all describe the tables of its summary.
+void check_records_folder(const ReproduceOptions& o, const nlohmann::json& reference,
+                          const std::string& scenarios_dir) {
+  std::error_code error;
+  if (o.force || !fs::is_directory(o.out, error)) return;
+  std::vector<nlohmann::json> flown;
+  for (const auto& table : reference.at("tables")) {
+    const problems::Scenario scenario =
+        problems::read_scenario_file(scenarios_dir + "/" + table.at("scenario").get<std::string>());
+    for (const auto& column : table.at("columns")) {
+      const std::string variant = column.at("variant");
+      flown.push_back(problems::to_json(
+          variant.empty() ? scenario : problems::scenario_variant(scenario, variant)));
+    }
+  }
+  for (const auto& entry : fs::directory_iterator(o.out)) {
+    if (entry.path().extension() != ".json" || entry.path().filename() == "summary.json") continue;
+    check_overwrite(entry.path().string(), "--out", false, [&](const nlohmann::json& existing) {
+      if (existing.value("schema", "").rfind("etdmpc.run/", 0) != 0) {
+        return std::string("not a run record");
+      }
+      const bool ours =
+          std::find(flown.begin(), flown.end(), existing.at("scenario")) != flown.end();
+      return ours ? std::string()
+                  : "its scenario is none of those of Tables 3-5 in " + o.data + "/";
+    });
+  }
+}
+
+void reproduce(const ReproduceOptions& o, const CLI::App& command) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  if (command.count("--python") > 0 && o.figures.empty()) {
+    warn_no_effect("--python", "without --figures");
+  }
   if (!o.figures.empty()) check_figure_tools(o);
   bench::ReproductionOptions options;
   options.scenarios_dir = o.data + "/scenarios";
@@ -163,6 +199,7 @@ void reproduce(const ReproduceOptions& o) {
   options.threads = o.threads;
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   const nlohmann::json reference = read_json_file(options.reference_file);
+  check_records_folder(o, reference, options.scenarios_dir);
   std::cerr << "etdmpc reproduce: flying the runs of Tables 3-5 (" << o.threads
             << " at a time); records go to " << o.out << "/\n";
   const auto runs = bench::reproduce_paper(options, reference);
@@ -190,8 +227,12 @@ void add_reproduce_command(CLI::App& app) {
       "reproduce",
       "Fly every variant of the paper's Tables 3-5 (plus baselines) and print the "
       "tables beside the paper's numbers; --figures also draws Figs. 11-24");
-  cmd->add_option("--out", options.out, "Folder for the run records and summary.json")
+  cmd->add_option("--out", options.out,
+                  "Folder for the run records and summary.json (a folder holding records of "
+                  "other scenarios is refused unless --force)")
       ->capture_default_str();
+  cmd->add_flag("--force", options.force,
+                "Write into --out even when it holds records of other scenarios");
   cmd->add_option("--data", options.data, "The data folder (scenarios/, reference/)")
       ->capture_default_str();
   cmd->add_option("--threads", options.threads, "Runs flown (and figure sets drawn) in parallel")
@@ -207,7 +248,7 @@ void add_reproduce_command(CLI::App& app) {
       "as figN_exampleK-variants_KIND.png");
   cmd->add_option("--python", options.python, "Python 3 interpreter for --figures")
       ->capture_default_str();
-  cmd->callback([] { reproduce(options); });
+  cmd->callback([cmd] { reproduce(options, *cmd); });
 }
 
 }  // namespace etdmpc::apps

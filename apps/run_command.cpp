@@ -28,9 +28,21 @@ struct RunOptions {
   std::string out;
   std::string capture;
   int capture_every = 1;
+  bool force = false;
 };
 
-void run(const RunOptions& o) {
+/// What the arguments change beyond the scenario file and its variant, for the default record
+/// name: null when nothing is overridden (the name is then the plain one).
+nlohmann::json argument_identity(const RunOptions& o) {
+  nlohmann::json id = nlohmann::json::object();
+  if (!o.overrides.empty()) id["set"] = o.overrides;
+  if (!o.trigger.empty()) id["trigger"] = json_argument(o.trigger, "--trigger");
+  if (!o.solver.empty()) id["solver"] = json_argument(o.solver, "--solver");
+  if (o.seed >= 0) id["seed"] = o.seed;
+  return id.empty() ? nlohmann::json() : id;
+}
+
+void run(const RunOptions& o, const CLI::App& command) {
   nlohmann::json document = load_scenario_document(o.file, {});
   if (!o.variant.empty()) {
     try {
@@ -51,6 +63,35 @@ void run(const RunOptions& o) {
   const problems::Scenario scenario = scenario_from_document(document, o.file);
   mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
   warn_about_unsafe_zones(scenario, o.file);
+  const std::string controller = mpc::to_string(options.controller);
+  if (command.count("--trigger") > 0 && options.controller != mpc::ControllerKind::kEvent) {
+    warn_no_effect("--trigger", "with the " + controller +
+                                    " controller (only the event controller has a trigger)");
+  }
+  if (command.count("--threads") > 0 && o.threads > 1 &&
+      options.controller == mpc::ControllerKind::kCentralized) {
+    warn_no_effect("--threads",
+                   "with the centralized controller (it solves one problem per instant)");
+  }
+  if (command.count("--capture-every") > 0 && o.capture.empty()) {
+    warn_no_effect("--capture-every", "without --capture");
+  }
+  // The default name tells runs apart: the variant is in the scenario's name and the controller
+  // is named; anything else overridden adds a hash of the arguments, so that a run with other
+  // settings never lands on (or is refused by) another's record.
+  std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
+  std::replace(stem.begin(), stem.end(), '/', '-');
+  const nlohmann::json identity = argument_identity(o);
+  const std::string out = o.out.empty()
+                              ? "results/" + stem + "-" + controller +
+                                    (identity.is_null() ? "" : "-" + short_hash(identity)) + ".json"
+                              : o.out;
+  const nlohmann::json flown = problems::to_json(scenario);
+  check_overwrite(out, "--out", o.force, [&](const nlohmann::json& existing) {
+    if (existing.value("schema", "").rfind("etdmpc.run/", 0) != 0)
+      return std::string("not a run record");
+    return json_difference("its scenario", existing.at("scenario"), flown);
+  });
   options.threads = o.threads;
   if (isatty(STDERR_FILENO)) {
     options.on_instant = [](int done, int total) {
@@ -71,11 +112,6 @@ void run(const RunOptions& o) {
   }
   const mpc::RunResult result = mpc::fly(scenario, options);
   const nlohmann::json record = mpc::run_record(result);
-  std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
-  std::replace(stem.begin(), stem.end(), '/', '-');
-  const std::string out =
-      o.out.empty() ? "results/" + stem + "-" + mpc::to_string(options.controller) + ".json"
-                    : o.out;
   write_file_atomically(out, record.dump(1) + "\n");
   print_run_summary(result, std::cout);
   std::cout << "record: " << out << '\n';
@@ -105,13 +141,16 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--threads", options.threads,
                   "Agents solved in parallel per instant (default 1)");
   cmd->add_option("--out", options.out,
-                  "Record file (default results/<scenario>[-<variant>]-<controller>.json)");
+                  "Record file (default results/<scenario>[-<variant>]-<controller>[-<hash>].json, "
+                  "the hash of --set, --trigger, --solver and --seed when any is given); a file "
+                  "holding another run's record is refused unless --force");
+  cmd->add_flag("--force", options.force, "Replace --out even when it holds another run's record");
   cmd->add_option("--capture", options.capture,
                   "Save the local FHOCPs the loop solves into this folder (etdmpc.fhocp/1 JSON, "
                   "see docs/fhocp-format.md)");
   cmd->add_option("--capture-every", options.capture_every,
                   "With --capture: only the solves of every k-th instant (default 1: all)");
-  cmd->callback([] { run(options); });
+  cmd->callback([cmd] { run(options, *cmd); });
 }
 
 }  // namespace etdmpc::apps

@@ -1,6 +1,7 @@
 // etdmpc scale SPEC: the scaling study (bench/scale.hpp): generated formations of growing N flown
 // by each controller; a table on stdout, JSON (etdmpc.scale-result/1), optionally a figure
 // (tools/plot_scale.py, Python 3 + matplotlib).
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -30,6 +31,7 @@ struct ScaleCommandOptions {
   std::string records;
   std::string figure;
   std::string python = "/usr/bin/python3";
+  bool force = false;
 };
 
 std::string plot_script() { return tool_path("plot_scale.py"); }
@@ -53,13 +55,45 @@ void draw_figure(const ScaleCommandOptions& o, const std::string& result_file) {
   }
 }
 
-void scale(const ScaleCommandOptions& o) {
+void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   if (o.threads < 0) throw InputError("--threads", "expected a whole number >= 1");
   if (o.max_agents < 0) throw InputError("--max-agents", "expected a whole number >= 2");
+  if (command.count("--python") > 0 && o.figure.empty()) {
+    warn_no_effect("--python", "without --figure");
+  }
   if (!o.figure.empty()) check_figure_tools(o);
   const bench::ScaleSpec spec = bench::read_scale_spec(o.spec);
-  const std::string out = o.out.empty() ? "results/scale-" + spec.name + ".json" : o.out;
-  if (fs::is_directory(out)) throw InputError("--out", out + " is a folder; expected a file name");
+  if (o.max_agents >= spec.agents.back()) {
+    warn_no_effect("--max-agents", "(every N of " + o.spec + " is at most " +
+                                       std::to_string(spec.agents.back()) + ")");
+  }
+  const bool all_centralized =
+      std::all_of(spec.controllers.begin(), spec.controllers.end(),
+                  [](const auto& c) { return c.controller == mpc::ControllerKind::kCentralized; });
+  if (o.threads > 1 && all_centralized) {
+    warn_no_effect("--threads",
+                   "(every controller of " + o.spec + " is centralized: one problem per instant)");
+  }
+  // --threads and --max-agents change the result (timings, skipped rows), so the default name
+  // carries a hash of them when they are given.
+  nlohmann::json identity = nlohmann::json::object();
+  if (o.threads > 0) identity["threads"] = o.threads;
+  if (o.max_agents > 0) identity["max_agents"] = o.max_agents;
+  const std::string out = o.out.empty()
+                              ? "results/scale-" + spec.name +
+                                    (identity.empty() ? "" : "-" + short_hash(identity)) + ".json"
+                              : o.out;
+  check_overwrite(out, "--out", o.force, [&](const nlohmann::json& existing) {
+    if (existing.value("schema", "").rfind("etdmpc.scale-result/", 0) != 0) {
+      return std::string("not a scale result");
+    }
+    const nlohmann::json theirs = {{"spec", existing.at("spec")},
+                                   {"max_agents", existing.at("max_agents")}};
+    const nlohmann::json ours = {
+        {"spec", spec.canonical},
+        {"max_agents", o.max_agents > 0 ? nlohmann::json(o.max_agents) : nlohmann::json()}};
+    return json_difference("its spec", theirs, ours);
+  });
   bench::ScaleOptions options;
   options.threads = o.threads;
   options.max_agents = o.max_agents;
@@ -108,7 +142,10 @@ void add_scale_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", options.out,
-                  "Result file, etdmpc.scale-result/1 (default results/scale-<name>.json)");
+                  "Result file, etdmpc.scale-result/2 (default results/scale-<name>[-<hash>].json, "
+                  "the hash of --threads and --max-agents when given); another study's result is "
+                  "refused unless --force");
+  cmd->add_flag("--force", options.force, "Replace --out even when it holds another result");
   cmd->add_option("--threads", options.threads,
                   "Agents solved in parallel within an instant (default: the spec's \"threads\")");
   cmd->add_option("--max-agents", options.max_agents,
@@ -122,7 +159,7 @@ void add_scale_command(CLI::App& app) {
                   "and instant, solves per agent and steady formation errors, against N");
   cmd->add_option("--python", options.python, "Python 3 interpreter for --figure")
       ->capture_default_str();
-  cmd->callback([] { scale(options); });
+  cmd->callback([cmd] { scale(options, *cmd); });
 }
 
 }  // namespace etdmpc::apps

@@ -276,6 +276,63 @@ check "run --help exit code" test "$rc" = 0 -a -s "$work/stdout"
 out=$("$etdmpc" --version 2>&1); rc=$?
 check "--version" test "$rc" = 0 -a -n "$out"
 
+# Options that cannot change anything: one warning line each, and the command carries on.
+fast=(--set timing.duration_s=1 --solver '{"backend":"pso","particles":8,"iterations":5}')
+"$etdmpc" run "$ex1" "${fast[@]}" --capture-every 5 --out "$work/w1.json" >/dev/null 2>"$work/err"; rc=$?
+check "--capture-every alone runs" test "$rc" = 0 -a -e "$work/w1.json"
+check "--capture-every alone warns" \
+  grep -qx 'warning: --capture-every has no effect without --capture' "$work/err"
+"$etdmpc" run "$ex1" "${fast[@]}" --controller centralized --threads 2 \
+  --trigger '{"policy":"event","conditions":["E3"],"eps_p":30}' --out "$work/w2.json" \
+  >/dev/null 2>"$work/err"; rc=$?
+check "--trigger with centralized runs" test "$rc" = 0 -a -e "$work/w2.json"
+check "--trigger with centralized warns" grep -qx \
+  'warning: --trigger has no effect with the centralized controller (only the event controller has a trigger)' \
+  "$work/err"
+check "--threads with centralized warns" \
+  grep -q '^warning: --threads has no effect with the centralized controller' "$work/err"
+"$etdmpc" generate --agents 3 --formation line --topology line --zone-placement beside \
+  --out "$work/g0.json" >/dev/null 2>"$work/err"; rc=$?
+check "--zone-placement without zones warns" test "$rc" = 0 -a \
+  "$(cat "$work/err")" = 'warning: --zone-placement has no effect without zones (--zones 0)'
+"$etdmpc" scale "$work/scale-bad.json" --python /usr/bin/python3 >/dev/null 2>"$work/err"
+check "--python without --figure warns" grep -qx 'warning: --python has no effect without --figure' \
+  "$work/err"
+"$etdmpc" reproduce --python /usr/bin/python3 --data /nonexistent >/dev/null 2>"$work/err"
+check "reproduce --python without --figures warns" \
+  grep -qx 'warning: --python has no effect without --figures' "$work/err"
+
+# Default names: the plain name when nothing is overridden, a hash of the arguments otherwise (the
+# same arguments, the same name); a record of another run is never replaced without --force.
+(
+  cd "$work" || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" > "$work/stdout" 2>/dev/null || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" --seed 3 > "$work/stdout3" 2>/dev/null || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" > "$work/stdout-again" 2>"$work/err-again" || exit 1
+)
+check "default names ran" test $? = 0
+first=$(sed -n 's/^record: //p' "$work/stdout")
+third=$(sed -n 's/^record: //p' "$work/stdout3")
+check "default name has a hash" grep -qE '^results/paper-example-1-event-[0-9a-f]{8}\.json$' <<<"$first"
+check "another seed, another name" test -n "$third" -a "$first" != "$third" -a -e "$work/$third"
+check "the same run, the same name" test "$(sed -n 's/^record: //p' "$work/stdout-again")" = "$first"
+cp "$work/$first" "$work/keep.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --seed 3 --out "$work/$first" >/dev/null 2>"$work/err"; rc=$?
+check "another run's record refused" test "$rc" = 2
+check "another run's record refused says why" grep -qx \
+  "error: --out: $work/$first holds the output of another run (its scenario differs at /seed); give another --out, or --force to replace it" \
+  "$work/err"
+check "another run's record kept" cmp -s "$work/$first" "$work/keep.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --seed 3 --out "$work/$first" --force >/dev/null 2>&1; rc=$?
+check "--force replaces it" test "$rc" = 0 -a "$(cmp -s "$work/$first" "$work/keep.json"; echo $?)" = 1
+printf 'not a record\n' > "$work/notes.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --out "$work/notes.json" >/dev/null 2>"$work/err"; rc=$?
+check "a file that is no record is refused" test "$rc" = 2 -a "$(cat "$work/notes.json")" = 'not a record'
+"$etdmpc" generate --agents 3 --formation line --topology line --seed 2 --out "$work/g0.json" \
+  >/dev/null 2>"$work/err"; rc=$?
+check "generate refuses another scenario" test "$rc" = 2
+check "generate refusal names --out" grep -q '^error: --out: .*g0.json holds the output of another run' "$work/err"
+
 # Paths in a spec are resolved against the spec's folder, and errors show them resolved.
 mkdir -p "$work/specs"
 printf '{"name":"x","problems":"../nowhere","seeds":1,"budget":{"evaluations":400},"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
