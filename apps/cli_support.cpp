@@ -1,5 +1,6 @@
 #include "apps/cli_support.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -98,6 +99,33 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
 
 void warn_no_effect(const std::string& option, const std::string& why) {
   std::cerr << "warning: " << option << " has no effect " << why << '\n';
+}
+
+void ProgressLine::update(const std::string& text) {
+  if (!terminal_) {
+    std::cerr << text << '\n';
+    return;
+  }
+  width_ = std::max(width_, text.size());
+  std::cerr << '\r' << text << std::string(width_ - text.size(), ' ') << std::flush;
+  open_ = true;
+}
+
+void ProgressLine::end() {
+  if (!open_) return;
+  std::cerr << '\n' << std::flush;
+  open_ = false;
+}
+
+void print_resume_notice(int done, int todo, int total, const std::string& file, int threads,
+                         bool threads_given) {
+  if (done > 0) {
+    std::cerr << "resuming: " << done << " of " << total << " cells already in " << file << '\n';
+  }
+  if (threads_given && threads > 1 && todo <= 1) {
+    warn_no_effect("--threads",
+                   "(" + std::string(todo == 0 ? "no cell" : "one cell") + " left to do)");
+  }
 }
 
 std::string short_hash(const nlohmann::json& value) {

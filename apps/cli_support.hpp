@@ -39,6 +39,31 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out);
 /// warn_no_effect("--capture-every", "without --capture").
 void warn_no_effect(const std::string& option, const std::string& why);
 
+/// A progress line on stderr. On a terminal it is redrawn in place ('\r') and ended with a
+/// newline before anything else is printed (end(), or when it goes out of scope, e.g. on an
+/// error); elsewhere each update is a line of its own.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool terminal) : terminal_(terminal) {}
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  ~ProgressLine() { end(); }
+  bool terminal() const { return terminal_; }
+  void update(const std::string& text);
+  void end();
+
+ private:
+  bool terminal_;
+  bool open_ = false;
+  std::size_t width_ = 0;  ///< of the longest text drawn, to blank what a shorter one leaves
+};
+
+/// Prints "resuming: <done> of <total> cells already in <file>" on stderr when done > 0, and a
+/// no-effect warning for --threads when at most one cell is left to do (`threads_given`: the
+/// flag was on the command line).
+void print_resume_notice(int done, int todo, int total, const std::string& file, int threads,
+                         bool threads_given);
+
 /// 8 hex digits of a stable hash (FNV-1a, bench::spec_digest) of `value`'s canonical JSON: default
 /// output names carry it so that runs that differ in their arguments do not share a file.
 std::string short_hash(const nlohmann::json& value);

@@ -2,7 +2,6 @@
 // each configuration and controller; resumable JSON Lines, shardable.
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <iostream>
 
 #include <unistd.h>
@@ -30,7 +29,7 @@ std::string summary_path(const std::string& jsonl) {
   return (has ? jsonl.substr(0, jsonl.size() - suffix.size()) : jsonl) + ".summary.json";
 }
 
-void suite(const SuiteCommandOptions& o) {
+void suite(const SuiteCommandOptions& o, const CLI::App& command) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   const bench::SuiteSpec spec = bench::read_suite_spec(o.spec);
@@ -45,16 +44,17 @@ void suite(const SuiteCommandOptions& o) {
                           ".jsonl"
                     : o.out;
   const auto start = std::chrono::steady_clock::now();
-  const bool terminal = isatty(STDERR_FILENO);
+  ProgressLine line(isatty(STDERR_FILENO));
   options.progress = [&](int done, int total) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (terminal) {
-      std::fprintf(stderr, "\r  cells %d/%d, %.0f s", done, total, elapsed);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done == total || done % std::max(1, total / 20) == 0) {
-      std::fprintf(stderr, "  cells %d/%d, %.0f s\n", done, total, elapsed);  // every 5 %
+    if (line.terminal() || done == total || done % std::max(1, total / 20) == 0) {  // every 5 %
+      line.update("  cells " + std::to_string(done) + "/" + std::to_string(total) + ", " +
+                  std::to_string(static_cast<long>(elapsed + 0.5)) + " s");
     }
+  };
+  options.starting = [&](int done, int todo, int total) {
+    print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   std::size_t flights = 0;  // configuration x controller pairs (a configuration may name its own)
   for (const auto& c : spec.configurations) flights += bench::controllers_of(spec, c).size();
@@ -63,6 +63,7 @@ void suite(const SuiteCommandOptions& o) {
             << " seeds = " << spec.cells.size() << " cells (shard " << o.shard << "); appending to "
             << out << '\n';
   const auto lines = bench::run_suite(spec, out, options);
+  line.end();
   if (options.shard.count > 1) {
     std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out << '\n';
     return;
@@ -95,7 +96,7 @@ void add_suite_command(CLI::App& app) {
   cmd->add_option("--threads", options.threads, "Cells flown at once (default 1)");
   cmd->add_option("--stop-after", options.stop_after,
                   "Stop after this many cells (0: all); rerun to continue");
-  cmd->callback([] { suite(options); });
+  cmd->callback([cmd] { suite(options, *cmd); });
 }
 
 }  // namespace etdmpc::apps

@@ -43,7 +43,7 @@ std::string duration_text(double seconds) {
   return text;
 }
 
-void sweep(const SweepCommandOptions& o) {
+void sweep(const SweepCommandOptions& o, const CLI::App& command) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   if (o.progress_every < 1) throw InputError("--progress-every", "expected a whole number >= 1");
@@ -59,25 +59,29 @@ void sweep(const SweepCommandOptions& o) {
                           ".jsonl"
                     : o.out;
   const bool terminal = isatty(STDERR_FILENO);
+  if (command.count("--progress-every") > 0 && terminal) {
+    warn_no_effect("--progress-every", "when stderr is a terminal (the progress line is redrawn)");
+  }
   const auto start = std::chrono::steady_clock::now();
   int measured = 0;
+  ProgressLine line(terminal);
   options.progress = [&](int done, int total, double work_fraction) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++measured;
     const double remaining = work_fraction > 0 ? elapsed * (1.0 / work_fraction - 1.0) : 0.0;
-    if (terminal) {
-      std::fprintf(stderr, "\r  cells %d/%d, elapsed %s, remaining ~%s   ", done, total,
-                   duration_text(elapsed).c_str(), duration_text(remaining).c_str());
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (measured % o.progress_every == 0 || done == total) {
-      std::fprintf(stderr, "  cells %d/%d, elapsed %s, remaining ~%s\n", done, total,
-                   duration_text(elapsed).c_str(), duration_text(remaining).c_str());
+    if (terminal || measured % o.progress_every == 0 || done == total) {
+      line.update("  cells " + std::to_string(done) + "/" + std::to_string(total) + ", elapsed " +
+                  duration_text(elapsed) + ", remaining ~" + duration_text(remaining));
     }
+  };
+  options.starting = [&](int done, int todo, int total) {
+    print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   std::cerr << "etdmpc sweep " << spec.name << ": " << spec.cells.size() << " cells (shard "
             << o.shard << "), " << spec.seeds.size() << " seeds; appending to " << out << '\n';
   const auto lines = bench::run_sweep(spec, out, options);
+  line.end();
   const nlohmann::json summary = bench::sweep_summary(spec, lines);
   if (options.shard.count > 1) {
     std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out
@@ -126,7 +130,7 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--progress-every", sweep_options.progress_every,
                   "When stderr is not a terminal, print progress every N cells")
       ->capture_default_str();
-  cmd->callback([] { sweep(sweep_options); });
+  cmd->callback([cmd] { sweep(sweep_options, *cmd); });
 
   static MergeCommandOptions merge_options;
   auto* merge_cmd = app.add_subcommand(

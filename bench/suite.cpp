@@ -516,6 +516,7 @@ std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
   if (options.stop_after > 0 && static_cast<int>(todo.size()) > options.stop_after) {
     todo.resize(static_cast<std::size_t>(options.stop_after));
   }
+  if (options.starting) options.starting(finished, static_cast<int>(todo.size()), in_shard);
   measure_cells(
       store, todo, options.threads,
       [&](int cell) {

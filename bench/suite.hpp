@@ -79,6 +79,9 @@ struct SuiteOptions {
   int threads = 1;     ///< cells flown at once
   int stop_after = 0;  ///< > 0: stop after this many cells
   std::function<void(int done, int total)> progress;
+  /// Called once before the first cell is flown, with (cells of this shard already in the file,
+  /// cells this run will fly, cells of this shard): the command's resume notice.
+  std::function<void(int done, int todo, int total)> starting;
 };
 
 /// Flies the shard's unfinished cells, appending to `path`; returns every line of `path`.

@@ -270,6 +270,7 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
   if (options.stop_after > 0 && static_cast<int>(todo.size()) > options.stop_after) {
     todo.resize(static_cast<std::size_t>(options.stop_after));
   }
+  if (options.starting) options.starting(skipped, static_cast<int>(todo.size()), in_shard);
   double work_total = 0.0, work_done = 0.0;
   for (const PsoCell* c : todo) work_total += static_cast<double>(c->evaluations_per_solve());
   std::vector<int> cells;

@@ -75,6 +75,9 @@ struct SweepOptions {
   /// solve (M * NIT), which is what a cell's time is proportional to, so the estimate of the time
   /// remaining does not assume that the large cells at the end cost what the small ones did.
   std::function<void(int, int, double)> progress;
+  /// Called once before the first cell is measured, with (cells of this shard already in the
+  /// file, cells this run will measure, cells of this shard): the command's resume notice.
+  std::function<void(int done, int todo, int total)> starting;
 };
 
 /// The cells already in `path` (an existing JSONL file of the same spec): their lines. A torn

@@ -346,6 +346,23 @@ one_error "suite file path resolved" \
   "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
   suite "$work/specs/suite-file.json"
 
+# A resumed study says how much it found done; a terminal's progress line is ended before the
+# summary.
+"$etdmpc" suite "$work/suite.json" --out "$work/suite.jsonl" --threads 2 > /dev/null 2>"$work/err"; rc=$?
+check "suite resumed exit code" test "$rc" = 0
+check "suite resume notice" grep -qx "resuming: 4 of 4 cells already in $work/suite.jsonl" "$work/err"
+check "suite --threads with nothing left warns" \
+  grep -qx 'warning: --threads has no effect (no cell left to do)' "$work/err"
+sed 's/"mini"/"mini2"/' "$work/suite.json" > "$work/suite2.json"
+script -qec "'$etdmpc' suite '$work/suite2.json' --out '$work/suite2.jsonl' --stop-after 1" \
+  /dev/null > "$work/tty.out"
+check "progress line ended before the table" \
+  py "
+t = open('$work/tty.out', newline='').read()
+line = t[t.rindex('cells 1/4'):]
+assert line.split('\n', 1)[0].rstrip('\r ').endswith(' s'), repr(line[:80])
+assert '\n| ' in line, repr(line[:200])"
+
 # Terminal numbers: six significant digits at most, never a 17-digit rendering.
 "$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set timing.duration_s=2 \
   --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/ex3.json" > "$work/stdout"
