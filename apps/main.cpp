@@ -33,10 +33,12 @@ std::string command_words(const CLI::App* command) {
   return words;
 }
 
-/// Every spelling of every option of `command` ("--threads", "-h", ...), for suggestions.
+/// Every spelling of every option of `command` ("--threads", "-o", ...), for suggestions; not
+/// --help, which is no one's misspelling of a setting.
 std::vector<std::string> option_names(const CLI::App* command) {
   std::vector<std::string> names;
   for (const CLI::Option* option : command->get_options()) {
+    if (option == command->get_help_ptr() || option == command->get_help_all_ptr()) continue;
     for (const std::string& l : option->get_lnames()) names.push_back("--" + l);
     for (const std::string& s : option->get_snames()) names.push_back("-" + s);
   }
@@ -108,7 +110,11 @@ int report_parse_error(const CLI::App& app, const CLI::ParseError& e) {
   } else if (command == &app && dynamic_cast<const CLI::RequiredError*>(&e) != nullptr) {
     message = "a command is required: " + etdmpc::name_list(subcommand_names(app)) + help;
   } else if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
-    const std::string word = first_unexpected(command->remaining());
+    // The words left over sit with the command that could not place them (the program itself
+    // for an unknown option written before the command's name).
+    const std::vector<std::string> left =
+        command->remaining().empty() ? app.remaining(true) : command->remaining();
+    const std::string word = first_unexpected(left);
     if (!word.empty() && word.front() == '-') {
       const std::string hint = suggestion(word, option_names(command));
       message = word + ": not an option of " + words + (hint.empty() ? help : hint);

@@ -257,6 +257,8 @@ one_error "unknown option" '^error: --threds: not an option of etdmpc sweep; did
   sweep "$ex1" --threds 2
 one_error "unknown option of run" '^error: --captur: not an option of etdmpc run; did you mean --capture?$' \
   run "$ex1" --captur x
+one_error "unknown option before the command" \
+  '^error: --threds: not an option of etdmpc validate (see etdmpc validate --help)$' --threds validate "$ex1"
 one_error "unknown command" '^error: swep: unknown command; did you mean sweep? (commands: ' swep "$ex1"
 one_error "no command" '^error: a command is required: validate, solve, ' 
 one_error "missing positional" '^error: SCENARIO is required (see etdmpc run --help)$' run
