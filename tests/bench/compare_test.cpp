@@ -141,9 +141,18 @@ TEST_F(CompareStudy, BadSpecsNameTheField) {
     EXPECT_EQ(e.reason(),
               "unknown backend label \"slsq\"; did you mean \"slsqp\"? (known: pso, slsqp)");
   }
+  // A path the spec gives: the error sits at the spec's field and names the path resolved
+  // against the spec's folder.
   spec = small_spec();
   spec["problems"] = "missing-folder";
-  EXPECT_EQ(error_path(spec), (dir_ / "missing-folder").string());
+  try {
+    read_compare_spec(write_spec(spec));
+    ADD_FAILURE() << "a missing problems folder was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), (dir_ / "spec.json").string() + ".problems");
+    EXPECT_EQ(e.reason().rfind((dir_ / "missing-folder").string() + ": not a directory", 0), 0u)
+        << e.reason();
+  }
   spec = small_spec();
   spec["targets"] = {1e-2, -1};
   EXPECT_EQ(error_path(spec), (dir_ / "spec.json").string() + ".targets[1]");
