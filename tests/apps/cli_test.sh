@@ -335,6 +335,20 @@ check "a file that is no record is refused" test "$rc" = 2 -a "$(cat "$work/note
 check "generate refuses another scenario" test "$rc" = 2
 check "generate refusal names --out" grep -q '^error: --out: .*g0.json holds the output of another run' "$work/err"
 
+mkdir -p "$work/repro"
+cp "$work/keep.json" "$work/repro/table3-old.json"
+"$etdmpc" reproduce --data "$src/data" --out "$work/repro" >/dev/null 2>"$work/err"; rc=$?
+check "reproduce refuses a folder of other runs" test "$rc" = 2 -a ! -e "$work/repro/summary.json"
+check "reproduce refusal names the record" \
+  grep -q "^error: --out: $work/repro/table3-old.json holds the output of another run (its scenario is none of those of Tables 3-5" \
+  "$work/err"
+sed 's/"evaluations":400/"evaluations":800/' "$work/spec.json" > "$work/spec-800.json"
+cp "$work/compare.json" "$work/compare-keep.json"
+"$etdmpc" compare "$work/spec-800.json" --out "$work/compare.json" >/dev/null 2>"$work/err"; rc=$?
+check "compare refuses another comparison's result" test "$rc" = 2
+check "compare refusal says what differs" grep -q '(its spec differs at /budget/evaluations)' "$work/err"
+check "compare result kept" cmp -s "$work/compare.json" "$work/compare-keep.json"
+
 # Paths in a spec are resolved against the spec's folder, and errors show them resolved.
 mkdir -p "$work/specs"
 printf '{"name":"x","problems":"../nowhere","seeds":1,"budget":{"evaluations":400},"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
