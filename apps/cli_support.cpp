@@ -1,12 +1,15 @@
 #include "apps/cli_support.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
+#include "bench/cell_store.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
+#include "common/number_text.hpp"
 #include "common/resources.hpp"
 #include "mpc/avoidance.hpp"
 
@@ -44,11 +47,11 @@ void print_error(const char* what, const mpc::ErrorSummary& e, double steady_aft
                  std::ostream& out) {
   out << "  " << what << " error: ";
   if (e.max_steady) {
-    out << "max after " << steady_after << " s " << *e.max_steady << " m";
+    out << "max after " << number_text(steady_after) << " s " << number_text(*e.max_steady) << " m";
   } else {
-    out << "no steady window (the flight ends before " << steady_after << " s)";
+    out << "no steady window (the flight ends before " << number_text(steady_after) << " s)";
   }
-  out << ", final " << e.final << " m\n";
+  out << ", final " << number_text(e.final) << " m\n";
 }
 
 }  // namespace
@@ -70,7 +73,8 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
     out << " (" << names << ")";
   }
   out << ", solver " << run.loop.solver_settings.value("backend", "?") << ", seed " << run.seed
-      << "; " << run.scenario.timing.duration << " s flown in " << s.wall_seconds << " s\n";
+      << "; " << number_text(run.scenario.timing.duration) << " s flown in "
+      << number_text(s.wall_seconds) << " s\n";
   out << "  solves per UAV:";
   for (std::size_t i = 0; i < s.solves.size(); ++i) {
     out << "  " << run.scenario.agents[i].id << ": " << s.solves[i];
@@ -82,16 +86,77 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
     nlohmann::json clearance = nlohmann::json::array();
     for (const auto& c : s.min_zone_clearance_m)
       clearance.push_back(c ? nlohmann::json(*c) : nullptr);
-    out << "  least zone clearance per UAV (m): " << clearance.dump() << '\n';
+    out << "  least zone clearance per UAV (m): " << json_text(clearance) << '\n';
   }
-  out << "  solver time " << s.solver_seconds << " s, " << s.evaluations << " evaluations, "
-      << s.messages << " messages\n";
+  out << "  solver time " << number_text(s.solver_seconds) << " s, " << s.evaluations
+      << " evaluations, " << s.messages << " messages\n";
 }
 
 void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
   command.add_option("--set", overrides, "Override a scenario field: path=value (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+void warn_no_effect(const std::string& option, const std::string& why) {
+  std::cerr << "warning: " << option << " has no effect " << why << '\n';
+}
+
+void ProgressLine::update(const std::string& text) {
+  if (!terminal_) {
+    std::cerr << text << '\n';
+    return;
+  }
+  width_ = std::max(width_, text.size());
+  std::cerr << '\r' << text << std::string(width_ - text.size(), ' ') << std::flush;
+  open_ = true;
+}
+
+void ProgressLine::end() {
+  if (!open_) return;
+  std::cerr << '\n' << std::flush;
+  open_ = false;
+}
+
+void print_resume_notice(int done, int todo, int total, const std::string& file, int threads,
+                         bool threads_given) {
+  if (done > 0) {
+    std::cerr << "resuming: " << done << " of " << total << " cells already in " << file << '\n';
+  }
+  if (threads_given && threads > 1 && todo <= 1) {
+    warn_no_effect("--threads",
+                   "(" + std::string(todo == 0 ? "no cell" : "one cell") + " left to do)");
+  }
+}
+
+std::string short_hash(const nlohmann::json& value) {
+  return bench::spec_digest(value).substr(0, 8);
+}
+
+std::string json_difference(const std::string& what, const nlohmann::json& a,
+                            const nlohmann::json& b) {
+  if (a == b) return "";
+  const nlohmann::json patch = nlohmann::json::diff(a, b);
+  const std::string where = patch.empty() ? std::string() : patch.front().value("path", "");
+  return what + " differs" + (where.empty() ? std::string() : " at " + where);
+}
+
+void check_overwrite(const std::string& path, const std::string& flag, bool force,
+                     const SameRunCheck& same_run) {
+  std::error_code error;
+  if (force || !std::filesystem::exists(path, error)) return;
+  if (std::filesystem::is_directory(path, error)) {
+    throw InputError(flag, path + " is a folder; expected a file name");
+  }
+  std::string difference;
+  try {
+    difference = same_run(read_json_file(path));
+  } catch (const std::exception&) {  // not JSON, or not laid out like this command's output
+    difference = "it is not an output of this command";
+  }
+  if (difference.empty()) return;
+  throw InputError(flag, path + " holds the output of another run (" + difference +
+                             "); give another --out, or --force to replace it");
 }
 
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << '\n'; }

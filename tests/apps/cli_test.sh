@@ -3,7 +3,7 @@
 # the field, no partial output on bad input, and the solve/run outputs.
 # Usage: cli_test.sh ETDMPC_BINARY SOURCE_DIR
 set -u
-etdmpc=$1
+etdmpc=$(realpath "$1")  # absolute: some checks run from another folder
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -318,6 +318,156 @@ check "scale leaves no temporary files" test "$(ls "$work" | grep -c tmp)" = 0
 check "scale bad --python exit code" test "$rc" = 2
 check "scale bad --python names the flag" grep -q '^error: --python: ' "$work/err"
 check "scale bad --python writes nothing" test ! -e "$work/scale-nofig.json" -a ! -e "$work/s.png"
+
+# The parser's own errors read like the program's: one line, the field first, a suggestion for a
+# misspelt option (among the options of the command being read) or command, exit code 2.
+one_error() {  # one_error NAME PATTERN ARGS...: exit 2, exactly one line on stderr, matching PATTERN
+  local name=$1 pattern=$2; shift 2
+  "$etdmpc" "$@" >"$work/stdout" 2>"$work/err"; local rc=$?
+  check "$name exit code" test "$rc" = 2
+  check "$name one line" test "$(wc -l < "$work/err")" = 1
+  check "$name message" grep -q -- "$pattern" "$work/err"
+  check "$name prints nothing on stdout" test ! -s "$work/stdout"
+}
+one_error "unknown option" '^error: --threds: not an option of etdmpc sweep; did you mean --threads?$' \
+  sweep "$ex1" --threds 2
+one_error "unknown option of run" '^error: --captur: not an option of etdmpc run; did you mean --capture?$' \
+  run "$ex1" --captur x
+one_error "unknown option before the command" \
+  '^error: --threds: not an option of etdmpc validate (see etdmpc validate --help)$' --threds validate "$ex1"
+one_error "unknown command" '^error: swep: unknown command; did you mean sweep? (commands: ' swep "$ex1"
+one_error "no command" '^error: a command is required: validate, solve, ' 
+one_error "missing positional" '^error: SCENARIO is required (see etdmpc run --help)$' run
+one_error "missing required option" '^error: --agent is required (see etdmpc solve --help)$' solve "$ex1"
+one_error "bad conversion" '^error: --threads: "abc" is not a whole number (see etdmpc run --help)$' \
+  run "$ex1" --threads abc
+one_error "missing value" '^error: --threads: expected a whole number after it (see etdmpc run --help)$' \
+  run "$ex1" --threads
+one_error "missing file" '^error: SPEC: file does not exist: /nonexistent/spec.json' \
+  compare /nonexistent/spec.json
+one_error "stray argument" '^error: extra: unexpected argument of etdmpc validate (see etdmpc validate --help)$' \
+  validate "$ex1" extra
+"$etdmpc" --help >/dev/null 2>&1; rc=$?
+check "--help exit code" test "$rc" = 0
+"$etdmpc" run --help >"$work/stdout" 2>&1; rc=$?
+check "run --help exit code" test "$rc" = 0 -a -s "$work/stdout"
+out=$("$etdmpc" --version 2>&1); rc=$?
+check "--version" test "$rc" = 0 -a -n "$out"
+
+# Options that cannot change anything: one warning line each, and the command carries on.
+fast=(--set timing.duration_s=1 --solver '{"backend":"pso","particles":8,"iterations":5}')
+"$etdmpc" run "$ex1" "${fast[@]}" --capture-every 5 --out "$work/w1.json" >/dev/null 2>"$work/err"; rc=$?
+check "--capture-every alone runs" test "$rc" = 0 -a -e "$work/w1.json"
+check "--capture-every alone warns" \
+  grep -qx 'warning: --capture-every has no effect without --capture' "$work/err"
+"$etdmpc" run "$ex1" "${fast[@]}" --controller centralized --threads 2 \
+  --trigger '{"policy":"event","conditions":["E3"],"eps_p":30}' --out "$work/w2.json" \
+  >/dev/null 2>"$work/err"; rc=$?
+check "--trigger with centralized runs" test "$rc" = 0 -a -e "$work/w2.json"
+check "--trigger with centralized warns" grep -qx \
+  'warning: --trigger has no effect with the centralized controller (only the event controller has a trigger)' \
+  "$work/err"
+check "--threads with centralized warns" \
+  grep -q '^warning: --threads has no effect with the centralized controller' "$work/err"
+"$etdmpc" generate --agents 3 --formation line --topology line --zone-placement beside \
+  --out "$work/g0.json" >/dev/null 2>"$work/err"; rc=$?
+check "--zone-placement without zones warns" test "$rc" = 0 -a \
+  "$(cat "$work/err")" = 'warning: --zone-placement has no effect without zones (--zones 0)'
+"$etdmpc" scale "$work/scale-bad.json" --python /usr/bin/python3 >/dev/null 2>"$work/err"
+check "--python without --figure warns" grep -qx 'warning: --python has no effect without --figure' \
+  "$work/err"
+"$etdmpc" reproduce --python /usr/bin/python3 --data /nonexistent >/dev/null 2>"$work/err"
+check "reproduce --python without --figures warns" \
+  grep -qx 'warning: --python has no effect without --figures' "$work/err"
+
+# Default names: the plain name when nothing is overridden, a hash of the arguments otherwise (the
+# same arguments, the same name); a record of another run is never replaced without --force.
+(
+  cd "$work" || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" > "$work/stdout" 2>/dev/null || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" --seed 3 > "$work/stdout3" 2>/dev/null || exit 1
+  "$etdmpc" run "$ex1" "${fast[@]}" > "$work/stdout-again" 2>"$work/err-again" || exit 1
+)
+check "default names ran" test $? = 0
+first=$(sed -n 's/^record: //p' "$work/stdout")
+third=$(sed -n 's/^record: //p' "$work/stdout3")
+check "default name has a hash" grep -qE '^results/paper-example-1-event-[0-9a-f]{8}\.json$' <<<"$first"
+check "another seed, another name" test -n "$third" -a "$first" != "$third" -a -e "$work/$third"
+check "the same run, the same name" test "$(sed -n 's/^record: //p' "$work/stdout-again")" = "$first"
+cp "$work/$first" "$work/keep.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --seed 3 --out "$work/$first" >/dev/null 2>"$work/err"; rc=$?
+check "another run's record refused" test "$rc" = 2
+check "another run's record refused says why" grep -qx \
+  "error: --out: $work/$first holds the output of another run (its scenario differs at /seed); give another --out, or --force to replace it" \
+  "$work/err"
+check "another run's record kept" cmp -s "$work/$first" "$work/keep.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --seed 3 --out "$work/$first" --force >/dev/null 2>&1; rc=$?
+check "--force replaces it" test "$rc" = 0 -a "$(cmp -s "$work/$first" "$work/keep.json"; echo $?)" = 1
+printf 'not a record\n' > "$work/notes.json"
+"$etdmpc" run "$ex1" "${fast[@]}" --out "$work/notes.json" >/dev/null 2>"$work/err"; rc=$?
+check "a file that is no record is refused" test "$rc" = 2 -a "$(cat "$work/notes.json")" = 'not a record'
+"$etdmpc" generate --agents 3 --formation line --topology line --seed 2 --out "$work/g0.json" \
+  >/dev/null 2>"$work/err"; rc=$?
+check "generate refuses another scenario" test "$rc" = 2
+check "generate refusal names --out" grep -q '^error: --out: .*g0.json holds the output of another run' "$work/err"
+
+mkdir -p "$work/repro"
+cp "$work/keep.json" "$work/repro/table3-old.json"
+"$etdmpc" reproduce --data "$src/data" --out "$work/repro" >/dev/null 2>"$work/err"; rc=$?
+check "reproduce refuses a folder of other runs" test "$rc" = 2 -a ! -e "$work/repro/summary.json"
+check "reproduce refusal names the record" \
+  grep -q "^error: --out: $work/repro/table3-old.json holds the output of another run (its scenario is none of those of Tables 3-5" \
+  "$work/err"
+sed 's/"evaluations":400/"evaluations":800/' "$work/spec.json" > "$work/spec-800.json"
+cp "$work/compare.json" "$work/compare-keep.json"
+"$etdmpc" compare "$work/spec-800.json" --out "$work/compare.json" >/dev/null 2>"$work/err"; rc=$?
+check "compare refuses another comparison's result" test "$rc" = 2
+check "compare refusal says what differs" grep -q '(its spec differs at /budget/evaluations)' "$work/err"
+check "compare result kept" cmp -s "$work/compare.json" "$work/compare-keep.json"
+
+# Paths in a spec are resolved against the spec's folder, and errors show them resolved.
+mkdir -p "$work/specs"
+printf '{"name":"x","problems":"../nowhere","seeds":1,"budget":{"evaluations":400},"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
+  > "$work/specs/spec.json"
+one_error "spec path resolved" \
+  "^error: $work/specs/spec.json.problems: $work/nowhere: not a directory .*(paths in a spec are relative to its folder)\$" \
+  compare "$work/specs/spec.json"
+printf '{"schema": "etdmpc.suite/1", "name": "f", "scenarios": [{"file": "missing.json"}], "controllers": ["event"]}' \
+  > "$work/specs/suite-file.json"
+one_error "suite file path resolved" \
+  "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
+  suite "$work/specs/suite-file.json"
+
+# A resumed study says how much it found done; a terminal's progress line is ended before the
+# summary.
+"$etdmpc" suite "$work/suite.json" --out "$work/suite.jsonl" --threads 2 > /dev/null 2>"$work/err"; rc=$?
+check "suite resumed exit code" test "$rc" = 0
+check "suite resume notice" grep -qx "resuming: 4 of 4 cells already in $work/suite.jsonl" "$work/err"
+check "suite --threads with nothing left warns" \
+  grep -qx 'warning: --threads has no effect (no cell left to do)' "$work/err"
+sed 's/"mini"/"mini2"/' "$work/suite.json" > "$work/suite2.json"
+script -qec "'$etdmpc' suite '$work/suite2.json' --out '$work/suite2.jsonl' --stop-after 1" \
+  /dev/null > "$work/tty.out"
+check "progress line ended before the table" \
+  py "
+t = open('$work/tty.out', newline='').read()
+line = t[t.rindex('cells 1/4'):]
+assert line.split('\n', 1)[0].rstrip('\r ').endswith(' s'), repr(line[:80])
+assert '\n| ' in line, repr(line[:200])"
+
+# Terminal numbers: six significant digits at most, never a 17-digit rendering.
+"$etdmpc" run "$src/data/scenarios/paper-example-3.json" --set timing.duration_s=2 \
+  --solver '{"backend":"pso","particles":8,"iterations":5}' --out "$work/ex3.json" > "$work/stdout"
+check "run summary numbers" py "
+import re; t = open('$work/stdout').read()
+assert 'least zone clearance per UAV (m): [' in t, t
+long = [m for m in re.findall(r'\d+\.\d+', t) if len(m.replace('.', '').lstrip('0')) > 6]
+assert not long, long"
+
+# solve shows what the sentinels mean rather than the sentinels.
+check "solve shows unlimited and unset" py "
+import json; r = json.load(open('$work/solve.json'))['solver']
+assert r['inertia_end'] == 'unset' and r['budget']['seconds'] == 'unlimited', r"
 
 echo "$passes passed, $failures failed"
 test "$failures" = 0
