@@ -26,6 +26,16 @@ double expected_running_time(const std::vector<RunEffort>& runs) {
   return reached > 0 ? effort / reached : std::numeric_limits<double>::quiet_NaN();
 }
 
+double shifted_geometric_mean(const std::vector<double>& values, double shift) {
+  if (values.empty() || !(shift > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (double v : values) {
+    if (!std::isfinite(v) || v < 0.0) return std::numeric_limits<double>::quiet_NaN();
+    sum += std::log(v + shift);
+  }
+  return std::exp(sum / static_cast<double>(values.size())) - shift;
+}
+
 nlohmann::json number_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }

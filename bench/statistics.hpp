@@ -27,6 +27,12 @@ struct RunEffort {
 /// the target or stopped) divided by the number of runs that reached it; NaN when none did.
 double expected_running_time(const std::vector<RunEffort>& runs);
 
+/// The shifted geometric mean exp(mean(log(v_i + shift))) - shift of non-negative values (the
+/// qpbenchmark and Mittelmann convention for runtimes, there with shift 10 s): neither a few
+/// huge values (as the arithmetic mean) nor values near 0 (as the geometric mean) dominate it.
+/// NaN when there are no values, a value is negative or not finite, or shift <= 0.
+double shifted_geometric_mean(const std::vector<double>& values, double shift);
+
 /// x, or null when it is not finite (JSON has no inf or NaN: an unreached gap is null).
 nlohmann::json number_or_null(double x);
 

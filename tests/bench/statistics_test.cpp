@@ -49,6 +49,22 @@ TEST(Statistics, ExpectedRunningTimeDividesAllEffortByTheRunsThatReachedTheTarge
   EXPECT_TRUE(std::isnan(expected_running_time({})));
 }
 
+TEST(Statistics, ShiftedGeometricMeanByHand) {
+  // Shift 10: (0 + 10)(10 + 10)(30 + 10) = 8000, cube root 20, minus the shift: 10 (the
+  // arithmetic mean is 13.3, the plain geometric mean 0 because of the 0).
+  EXPECT_NEAR(shifted_geometric_mean({0, 10, 30}, 10), 10.0, 1e-12);
+  // Shift 1: sqrt((0 + 1)(3 + 1)) - 1 = 1.
+  EXPECT_NEAR(shifted_geometric_mean({3, 0}, 1), 1.0, 1e-12);
+  // Equal values: the value itself, whatever the shift.
+  EXPECT_NEAR(shifted_geometric_mean({0.25, 0.25, 0.25}, 10), 0.25, 1e-12);
+  // Times far below the shift: close to the arithmetic mean (here 0.002 s vs 0.00200 s).
+  EXPECT_NEAR(shifted_geometric_mean({0.001, 0.003}, 10), 0.002, 1e-6);
+  EXPECT_TRUE(std::isnan(shifted_geometric_mean({}, 10)));
+  EXPECT_TRUE(std::isnan(shifted_geometric_mean({1, -1}, 10)));
+  EXPECT_TRUE(std::isnan(shifted_geometric_mean({1, kInf}, 10)));
+  EXPECT_TRUE(std::isnan(shifted_geometric_mean({1}, 0)));
+}
+
 TEST(Statistics, NumberOrNullKeepsFiniteNumbers) {
   EXPECT_EQ(number_or_null(1.5), nlohmann::json(1.5));
   EXPECT_EQ(number_or_null(0.0), nlohmann::json(0.0));
