@@ -1,6 +1,6 @@
 add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
-            scale_command.cpp suite_command.cpp)
+            scale_command.cpp suite_command.cpp export_command.cpp)
 target_compile_definitions(etdmpc_cli PRIVATE ETDMPC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11
                       PRIVATE etdmpc_warnings)

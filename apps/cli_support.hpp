@@ -61,5 +61,7 @@ void add_generate_command(CLI::App& app);
 void add_scale_command(CLI::App& app);
 /// etdmpc suite: the formation suite (bench/suite.hpp).
 void add_suite_command(CLI::App& app);
+/// etdmpc export: a result file as one flat CSV table (bench/csv_export.hpp).
+void add_export_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

@@ -1,6 +1,9 @@
 // etdmpc compare SPEC: solver backends on the FHOCP library and in closed loop (bench/compare.hpp).
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+
+#include <sys/wait.h>
 
 #include "apps/cli_support.hpp"
 #include "bench/compare.hpp"
@@ -16,16 +19,46 @@ struct CompareCommandOptions {
   int threads = 1;
   bool no_closed_loop = false;
   bool update_best_known = false;
+  std::string figures;
+  std::string python = "/usr/bin/python3";
 };
+
+/// Beside the result: <out without .json>-ioh/ (IOHprofiler folders) and <...>-ioh.csv.
+std::string ioh_stem(const std::string& out) {
+  std::filesystem::path p(out);
+  if (p.extension() == ".json") p.replace_extension();
+  return p.string() + "-ioh";
+}
+
+/// tools/<script> RESULT --out DIR; stderr passes through so its errors reach the user.
+void draw(const CompareCommandOptions& o, const std::string& script, const std::string& result) {
+  const std::string command = shell_quote(o.python) + " " + shell_quote(tool_path(script)) + " " +
+                              shell_quote(result) + " --out " + shell_quote(o.figures) +
+                              " >/dev/null";
+  const int status = std::system(command.c_str());
+  if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("--figures: " + tool_path(script) + " failed for " + result +
+                             " (the result itself is written)");
+  }
+}
 
 void compare(const CompareCommandOptions& o) {
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  if (!o.figures.empty()) {
+    if (std::filesystem::exists(o.figures) && !std::filesystem::is_directory(o.figures)) {
+      throw InputError("--figures", o.figures + " exists and is not a folder");
+    }
+    check_plot_tool("plot_compare.py", o.python, "--figures");
+    check_plot_tool("plot_profiles.py", o.python, "--figures");
+  }
   const bench::CompareSpec spec = bench::read_compare_spec(o.spec);
   const std::string out = o.out.empty() ? "results/compare-" + spec.name + ".json" : o.out;
   bench::CompareOptions options;
   options.threads = o.threads;
   options.closed_loop = !o.no_closed_loop;
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  std::vector<bench::IohAlgorithm> ioh;
+  options.ioh = &ioh;
   std::cerr << "etdmpc compare " << spec.name << ": " << spec.backends.size() << " backends on "
             << spec.problems_dir << " x " << spec.seeds.size() << " seeds"
             << (options.closed_loop ? ", then " + std::to_string(spec.closed_loop_runs.size()) +
@@ -34,12 +67,21 @@ void compare(const CompareCommandOptions& o) {
             << '\n';
   const nlohmann::json result = bench::run_compare(spec, options);
   write_file_atomically(out, result.dump(1) + "\n");
+  const std::string ioh_dir = ioh_stem(out);
+  bench::write_ioh_folder(ioh, ioh_dir, "etdmpc-fhocp");
+  write_file_atomically(ioh_dir + ".csv", bench::ioh_long_csv(ioh));
   std::cout << bench::format_compare_tables(result);
   if (o.update_best_known) {
     std::cout << "updated the best known point of " << bench::update_best_known(result)
               << " library file(s)\n";
   }
-  std::cout << "\nresult: " << out << '\n';
+  std::cout << "\nresult: " << out << "\nIOHprofiler data: " << ioh_dir << "/ and " << ioh_dir
+            << ".csv\n";
+  if (!o.figures.empty()) {
+    draw(o, "plot_compare.py", out);
+    draw(o, "plot_profiles.py", out);
+    std::cout << "figures: " << o.figures << "/\n";
+  }
 }
 
 }  // namespace
@@ -60,6 +102,12 @@ void add_compare_command(CLI::App& app) {
   cmd->add_flag("--no-closed-loop", options.no_closed_loop, "Skip the closed-loop part");
   cmd->add_flag("--update-best-known", options.update_best_known,
                 "Write points that beat the library's best known cost back into its files");
+  cmd->add_option("--figures", options.figures,
+                  "Also draw the runtime-to-target ECDFs (tools/plot_compare.py) and the "
+                  "performance and data profiles (tools/plot_profiles.py) into this folder "
+                  "(Python 3 with matplotlib, checked before solving)");
+  cmd->add_option("--python", options.python, "Python 3 interpreter for --figures")
+      ->capture_default_str();
   cmd->callback([] { compare(options); });
 }
 

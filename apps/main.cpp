@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   etdmpc::apps::add_generate_command(app);
   etdmpc::apps::add_scale_command(app);
   etdmpc::apps::add_suite_command(app);
+  etdmpc::apps::add_export_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,7 @@
 etdmpc_library(studies
   SOURCES reproduction.cpp compare.cpp sweep.cpp suite.cpp sweep_summary.cpp cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
+          ioh_export.cpp csv_export.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 
 # Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write

@@ -9,7 +9,10 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <utility>
+
+#include <glob.h>
 
 #include "bench/machine_info.hpp"
 #include "bench/statistics.hpp"
@@ -108,7 +111,27 @@ struct RunOutcome {
   double seconds = 0.0;
   std::vector<solvers::TracePoint> trace;
   Eigen::VectorXd x;
+  /// What the backend's own status claims: "success" (converged, target_reached), "failure"
+  /// (infeasible, failed) or "budget" (it stopped at a budget: no claim either way).
+  std::string claim;
+  /// The returned point checked whatever the status says (for the claims table): its cost and
+  /// whether it is feasible; +inf / false without a point of the right size.
+  double returned_cost = kInf;
+  bool returned_feasible = false;
 };
+
+std::string claim_of(solvers::Status status) {
+  switch (status) {
+    case solvers::Status::kConverged:
+    case solvers::Status::kTargetReached:
+      return "success";
+    case solvers::Status::kInfeasible:
+    case solvers::Status::kFailed:
+      return "failure";
+    default:
+      return "budget";
+  }
+}
 
 double relative_gap(double cost, double reference) {
   return (cost - reference) / std::max(std::abs(reference), 1e-300);
@@ -122,6 +145,18 @@ std::pair<std::int64_t, double> time_to_target(const RunOutcome& run, double ref
     if (relative_gap(point.cost, reference) <= target) return {point.evaluations, point.seconds};
   }
   return {-1, kNaN};
+}
+
+/// Evaluations until the trace first passed Moré and Wild's convergence test
+/// f <= f_ref + tau (f(x0) - f_ref), or -1 when it never did (or f(x0) is unknown).
+std::int64_t evaluations_to_convergence(const RunOutcome& run, double reference, double start_cost,
+                                        double tau) {
+  if (!std::isfinite(start_cost)) return -1;
+  const double level = reference + tau * (start_cost - reference);
+  for (const auto& point : run.trace) {
+    if (point.cost <= level) return point.evaluations;
+  }
+  return -1;
 }
 
 /// Per target, COCO's expected running time over a set of runs, in evaluations and in seconds
@@ -151,7 +186,7 @@ json runtime_to_target(const std::vector<const RunOutcome*>& runs,
 /// Every run of one backend on one problem: its outcome and when it reached each target (null:
 /// never), for ECDFs of runtime to target.
 json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint64_t>& seeds,
-               double reference, const std::vector<double>& targets) {
+               double reference, double start_cost, const std::vector<double>& targets) {
   json out = json::array();
   for (std::size_t s = 0; s < runs.size(); ++s) {
     const RunOutcome& o = runs[s];
@@ -160,6 +195,11 @@ json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint6
       const auto [e, t] = time_to_target(o, reference, target);
       reached.push_back(e >= 0 ? json{{"evaluations", e}, {"seconds", t}} : json(nullptr));
     }
+    json converged = json::array();
+    for (double tau : kDataProfileTolerances) {
+      const std::int64_t e = evaluations_to_convergence(o, reference, start_cost, tau);
+      converged.push_back(e >= 0 ? json(e) : json(nullptr));
+    }
     out.push_back({{"seed", seeds[s]},
                    {"status", o.status},
                    {"cost", number_or_null(o.cost)},
@@ -167,7 +207,12 @@ json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint6
                    {"violation", o.violation},
                    {"evaluations", o.evaluations},
                    {"seconds", o.seconds},
-                   {"to_target", reached}});
+                   {"to_target", reached},
+                   {"to_convergence", converged},
+                   {"claim", o.claim},
+                   {"returned_gap", o.returned_feasible
+                                        ? number_or_null(relative_gap(o.returned_cost, reference))
+                                        : json(nullptr)}});
   }
   return out;
 }
@@ -184,6 +229,11 @@ RunOutcome solve_once(solvers::Solver& solver, const problems::LocalFhocp& probl
   out.evaluations = result.evaluations;
   out.seconds = result.seconds;
   out.trace = std::move(result.trace);
+  out.claim = claim_of(result.status);
+  if (result.x.size() == problem.dimension() && result.x.allFinite()) {
+    out.returned_cost = problem.cost(result.x);
+    out.returned_feasible = problem.max_violation(result.x) <= solvers::kFeasibilityTolerance;
+  }
   if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {
     out.violation = problem.max_violation(result.x);
     out.feasible = out.violation <= solvers::kFeasibilityTolerance;
@@ -238,7 +288,73 @@ json closed_loop_part(const CompareSpec& spec, const CompareOptions& options) {
   return rows;
 }
 
+bool has_wildcard(const std::string& text) {
+  return text.find_first_of("*?[") != std::string::npos;
+}
+
+/// The files one entry of "problems" names: a folder's .json files, a file, or a glob pattern's
+/// regular .json files.
+std::vector<std::string> problem_entry_files(const std::string& entry, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!has_wildcard(entry)) {
+    if (fs::is_directory(entry, error)) {
+      try {
+        return problems::fhocp_files_in(entry);
+      } catch (const InputError&) {
+        throw InputError(path, "the folder " + entry + " holds no .json files");
+      }
+    }
+    if (!fs::is_regular_file(entry, error)) {
+      throw InputError(path, entry + ": no such file or folder (expected an FHOCP .json file, a "
+                                     "folder of them or a glob pattern)");
+    }
+    return {entry};
+  }
+  glob_t matches{};
+  const int rc = ::glob(entry.c_str(), 0, nullptr, &matches);
+  std::vector<std::string> files;
+  if (rc == 0) {
+    for (std::size_t k = 0; k < matches.gl_pathc; ++k) {
+      const std::string name = matches.gl_pathv[k];
+      if (fs::is_regular_file(name, error) && fs::path(name).extension() == ".json") {
+        files.push_back(name);
+      }
+    }
+  }
+  ::globfree(&matches);
+  if (files.empty()) {
+    throw InputError(path, "the pattern " + entry +
+                               " matches no .json file (patterns are resolved against the spec's "
+                               "folder; check the folder and the name)");
+  }
+  return files;
+}
+
 }  // namespace
+
+std::vector<std::string> resolve_problem_files(const json& value, const std::string& path,
+                                               const std::filesystem::path& base) {
+  std::vector<std::string> files;
+  if (value.is_string()) {
+    files = problem_entry_files(resolve_path(base, value.get<std::string>()), path);
+  } else if (value.is_array()) {
+    if (value.empty()) {
+      throw InputError(path, "expected at least one file, folder or glob pattern");
+    }
+    for (std::size_t k = 0; k < value.size(); ++k) {
+      const std::string p = index_path(path, k);
+      const auto more = problem_entry_files(resolve_path(base, expect_string(value[k], p)), p);
+      files.insert(files.end(), more.begin(), more.end());
+    }
+  } else {
+    throw InputError(path, "expected a folder, or a list of FHOCP files, folders and glob "
+                           "patterns (e.g. [\"../fhocp/paper-example-1-*.json\"])");
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  return files;
+}
 
 CompareSpec read_compare_spec(const std::string& file) {
   const json document = read_json_file(file);
@@ -248,7 +364,12 @@ CompareSpec read_compare_spec(const std::string& file) {
   const StudyHeader header = read_study_header(r, kSchema);
   spec.name = header.name;
   spec.description = header.description;
-  spec.problems_dir = resolve_path(base, r.string("problems"));
+  {
+    const json& problems = r.value("problems");
+    spec.problem_files = resolve_problem_files(problems, join_path(file, "problems"), base);
+    spec.problems_dir =
+        problems.is_string() ? resolve_path(base, problems.get<std::string>()) : problems.dump();
+  }
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   spec.budget = solvers::read_budget(r);
   if (spec.budget.max_evaluations == 0 && spec.budget.max_seconds == 0.0) {
@@ -284,17 +405,20 @@ CompareSpec read_compare_spec(const std::string& file) {
     read_closed_loop(*loop, join_path(file, "closed_loop"), base, spec);
   }
   r.finish();
-  problems::fhocp_files_in(spec.problems_dir);  // fails early when there is nothing to solve
   return spec;
 }
 
 json run_compare(const CompareSpec& spec, const CompareOptions& options) {
   std::vector<ProblemEntry> entries;
-  for (const std::string& name : problems::fhocp_files_in(spec.problems_dir)) {
+  for (const std::string& name : spec.problem_files) {
     ProblemEntry e{name, problems::read_fhocp_file(name), nullptr};
     e.problem = std::make_unique<problems::LocalFhocp>(e.file.data);
     entries.push_back(std::move(e));
   }
+  // Function ids (IOHprofiler data, profiles) follow this order: by name, then file.
+  std::stable_sort(entries.begin(), entries.end(), [](const ProblemEntry& a, const ProblemEntry& b) {
+    return std::tie(a.file.name, a.path) < std::tie(b.file.name, b.path);
+  });
   const std::size_t n_problems = entries.size(), n_seeds = spec.seeds.size();
 
   // outcomes[b][p][s]
@@ -345,6 +469,88 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     }
   }
 
+  // f(x0) for Moré and Wild's convergence test: the warm start's cost, or without a common start
+  // the worst first feasible cost any run recorded (NaN when no run recorded one).
+  std::vector<double> start_cost(n_problems, kNaN);
+  for (std::size_t p = 0; p < n_problems; ++p) {
+    if (spec.warm_start) {
+      start_cost[p] = entries[p].problem->cost(entries[p].file.start);
+      continue;
+    }
+    for (const auto& per_backend : outcomes) {
+      for (const RunOutcome& o : per_backend[p]) {
+        if (!o.trace.empty() && !(o.trace.front().cost <= start_cost[p])) {
+          start_cost[p] = o.trace.front().cost;
+        }
+      }
+    }
+  }
+
+  // The time limit and evaluation budget charged to a run that misses a timing tier: the budget's,
+  // else the longest run of the study.
+  double time_limit = spec.budget.max_seconds;
+  double evaluation_limit = static_cast<double>(spec.budget.max_evaluations);
+  const bool time_limit_from_budget = time_limit > 0.0;
+  const bool evaluation_limit_from_budget = evaluation_limit > 0.0;
+  for (const auto& per_backend : outcomes) {
+    for (const auto& per_problem : per_backend) {
+      for (const RunOutcome& o : per_problem) {
+        if (!time_limit_from_budget) time_limit = std::max(time_limit, o.seconds);
+        if (!evaluation_limit_from_budget) {
+          evaluation_limit = std::max(evaluation_limit, static_cast<double>(o.evaluations));
+        }
+      }
+    }
+  }
+  // sgm[b][tier] = {seconds, evaluations, solved}
+  struct TierMeans {
+    double seconds = kNaN, evaluations = kNaN;
+    int solved = 0;
+  };
+  std::vector<std::vector<TierMeans>> sgm(spec.backends.size(),
+                                          std::vector<TierMeans>(kTimingTiers.size()));
+  for (std::size_t b = 0; b < spec.backends.size(); ++b) {
+    for (std::size_t t = 0; t < kTimingTiers.size(); ++t) {
+      std::vector<double> seconds, evaluations;
+      for (std::size_t p = 0; p < n_problems; ++p) {
+        for (const RunOutcome& o : outcomes[b][p]) {
+          const bool solved = o.feasible && relative_gap(o.cost, reference[p]) <= kTimingTiers[t];
+          sgm[b][t].solved += solved;
+          seconds.push_back(solved ? o.seconds : time_limit);
+          evaluations.push_back(solved ? static_cast<double>(o.evaluations) : evaluation_limit);
+        }
+      }
+      sgm[b][t].seconds = shifted_geometric_mean(seconds, kShiftSeconds);
+      sgm[b][t].evaluations = shifted_geometric_mean(evaluations, kShiftEvaluations);
+    }
+  }
+  const auto relative_to_best = [&](std::size_t b, std::size_t t, double TierMeans::*field) {
+    double best = kInf;
+    for (const auto& per_backend : sgm) best = std::min(best, per_backend[t].*field);
+    return best > 0.0 ? number_or_null(sgm[b][t].*field / best) : json(nullptr);
+  };
+
+  if (options.ioh != nullptr) {
+    options.ioh->clear();
+    for (std::size_t b = 0; b < spec.backends.size(); ++b) {
+      IohAlgorithm algorithm{spec.backends[b].label, {}};
+      for (std::size_t p = 0; p < n_problems; ++p) {
+        IohFunction function{static_cast<int>(p + 1), entries[p].file.name,
+                             entries[p].problem->dimension(), {}};
+        for (std::size_t s = 0; s < n_seeds; ++s) {
+          const RunOutcome& o = outcomes[b][p][s];
+          IohRun run{spec.seeds[s], o.evaluations, {}};
+          for (const auto& point : o.trace) {
+            run.best_so_far.emplace_back(point.evaluations, relative_gap(point.cost, reference[p]));
+          }
+          function.runs.push_back(std::move(run));
+        }
+        algorithm.functions.push_back(std::move(function));
+      }
+      options.ioh->push_back(std::move(algorithm));
+    }
+  }
+
   json backends = json::array();
   for (std::size_t b = 0; b < spec.backends.size(); ++b) {
     json per_problem = json::array();
@@ -388,7 +594,8 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p95", percentile(seconds, 95)},
            {"seconds_p99", percentile(seconds, 99)},
            {"runtime_to_target", runtime_to_target(runs, refs, spec.targets)},
-           {"runs", runs_json(outcomes[b][p], spec.seeds, reference[p], spec.targets)},
+           {"runs", runs_json(outcomes[b][p], spec.seeds, reference[p], start_cost[p],
+                              spec.targets)},
            {"statuses", [&] {
               json s = json::object();
               for (const RunOutcome& o : outcomes[b][p]) s[o.status] = s.value(o.status, 0) + 1;
@@ -396,6 +603,29 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
             }()}});
     }
     const double runs = static_cast<double>(n_problems * n_seeds);
+    json timing = json::array();
+    for (std::size_t t = 0; t < kTimingTiers.size(); ++t) {
+      timing.push_back({{"tier", kTimingTiers[t]},
+                        {"solved", sgm[b][t].solved},
+                        {"runs", n_problems * n_seeds},
+                        {"seconds", number_or_null(sgm[b][t].seconds)},
+                        {"seconds_relative", relative_to_best(b, t, &TierMeans::seconds)},
+                        {"evaluations", number_or_null(sgm[b][t].evaluations)},
+                        {"evaluations_relative", relative_to_best(b, t, &TierMeans::evaluations)}});
+    }
+    // How often the backend's own status tells the truth, checked on the point it returned.
+    json claims = {{"success", {{"runs", 0}, {"succeeded", 0}}},
+                   {"budget", {{"runs", 0}, {"succeeded", 0}}},
+                   {"failure", {{"runs", 0}, {"succeeded", 0}}}};
+    for (std::size_t p = 0; p < n_problems; ++p) {
+      for (const RunOutcome& o : outcomes[b][p]) {
+        json& c = claims[o.claim];
+        c["runs"] = c["runs"].get<int>() + 1;
+        const bool succeeded =
+            o.returned_feasible && relative_gap(o.returned_cost, reference[p]) <= spec.success_gap;
+        c["succeeded"] = c["succeeded"].get<int>() + (succeeded ? 1 : 0);
+      }
+    }
     backends.push_back(
         {{"label", spec.backends[b].label},
          {"solver", settings[b]},
@@ -408,13 +638,19 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p50", percentile(all_seconds, 50)},
            {"seconds_p95", percentile(all_seconds, 95)},
            {"seconds_p99", percentile(all_seconds, 99)},
-           {"runtime_to_target", runtime_to_target(all_runs, all_references, spec.targets)}}},
+           {"runtime_to_target", runtime_to_target(all_runs, all_references, spec.targets)},
+           {"shifted_geometric_mean", timing},
+           {"claims", claims}}},
          {"problems", per_problem}});
   }
 
   json problems_json = json::array();
   for (std::size_t p = 0; p < n_problems; ++p) {
     problems_json.push_back({{"name", entries[p].file.name},
+                             {"function_id", p + 1},
+                             {"file", entries[p].path},
+                             {"dimension", entries[p].problem->dimension()},
+                             {"start_cost", number_or_null(start_cost[p])},
                              {"library_best_known", entries[p].file.best_known.cost},
                              {"found_by", entries[p].file.best_known.found_by},
                              {"reference_cost", reference[p]}});
@@ -429,6 +665,15 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
               {"success_gap", spec.success_gap},
               {"start", spec.warm_start ? "warm" : "none"},
               {"problems", problems_json},
+              {"timing",
+               {{"tiers", kTimingTiers},
+                {"shift_seconds", kShiftSeconds},
+                {"shift_evaluations", kShiftEvaluations},
+                {"time_limit_seconds", time_limit},
+                {"time_limit_from", time_limit_from_budget ? "budget" : "longest run"},
+                {"evaluation_limit", evaluation_limit},
+                {"evaluation_limit_from", evaluation_limit_from_budget ? "budget" : "longest run"}}},
+              {"data_profile_tolerances", kDataProfileTolerances},
               {"backends", backends},
               {"improved_best_known", improved}};
   out["closed_loop"] = options.closed_loop ? closed_loop_part(spec, options) : json::array();
@@ -500,6 +745,71 @@ std::string format_compare_tables(const json& result) {
         << fixed(1e3 * s.at("seconds_p95").get<double>(), 2) << " / "
         << fixed(1e3 * s.at("seconds_p99").get<double>(), 2) << " | " << sci(s.at("max_violation"))
         << " |\n";
+  }
+  if (result.contains("timing")) {
+    const json& timing = result.at("timing");
+    const json& tiers = timing.at("tiers");
+    out << "\nShifted geometric means per gap tier (qpbenchmark: sgm = exp(mean(log(t + sh))) - sh; "
+           "solve time in s with sh = "
+        << timing.at("shift_seconds").get<double>() << ", a run missing the tier charged "
+        << timing.at("time_limit_seconds").get<double>() << " s ("
+        << timing.at("time_limit_from").get<std::string>() << "); evaluations with sh = "
+        << timing.at("shift_evaluations").get<double>() << ", charged "
+        << timing.at("evaluation_limit").get<double>() << "); in brackets relative to the best "
+        << "backend (1.00 = best):\n\n| backend | solved";
+    for (const auto& t : tiers) out << " " << t.get<double>();
+    out << " |";
+    for (const auto& t : tiers) out << " time s " << t.get<double>() << " |";
+    for (const auto& t : tiers) out << " evaluations " << t.get<double>() << " |";
+    out << "\n|---|---|";
+    for (std::size_t k = 0; k < 2 * tiers.size(); ++k) out << "---|";
+    out << "\n";
+    const auto with_ratio = [&](const json& value, const json& ratio, bool seconds) {
+      if (value.is_null()) return std::string("-");
+      std::ostringstream cell;
+      if (seconds) {
+        cell << std::setprecision(3) << value.get<double>();
+      } else {
+        cell << std::fixed << std::setprecision(0) << value.get<double>();
+      }
+      cell << " (" << (ratio.is_null() ? std::string("-") : fixed(ratio.get<double>(), 2)) << ")";
+      return cell.str();
+    };
+    for (const json& b : result.at("backends")) {
+      const json& means = b.at("summary").at("shifted_geometric_mean");
+      out << "| " << b.at("label").get<std::string>() << " |";
+      for (const json& m : means) {
+        out << " " << m.at("solved").get<int>() << "/" << m.at("runs").get<int>();
+      }
+      out << " |";
+      for (const json& m : means) {
+        out << " " << with_ratio(m.at("seconds"), m.at("seconds_relative"), true) << " |";
+      }
+      for (const json& m : means) {
+        out << " " << with_ratio(m.at("evaluations"), m.at("evaluations_relative"), false)
+            << " |";
+      }
+      out << "\n";
+    }
+    out << "\nClaimed and checked (the backend's status against the point it returned: success = "
+           "feasible and gap <= "
+        << result.at("success_gap").get<double>()
+        << "; claims success: converged or target_reached; claims failure: infeasible or "
+           "failed; budget end: max_iterations, max_evaluations, max_time):\n\n"
+        << "| backend | claims success | of which hold | claims failure | of which succeed | "
+           "budget end | of which succeed |\n|---|---|---|---|---|---|---|\n";
+    const auto share = [&](const json& c) {
+      const int runs = c.at("runs").get<int>(), ok = c.at("succeeded").get<int>();
+      if (runs == 0) return std::string("-");
+      return std::to_string(ok) + " (" + fixed(100.0 * ok / runs, 0) + " %)";
+    };
+    for (const json& b : result.at("backends")) {
+      const json& c = b.at("summary").at("claims");
+      out << "| " << b.at("label").get<std::string>() << " | "
+          << c.at("success").at("runs").get<int>() << " | " << share(c.at("success")) << " | "
+          << c.at("failure").at("runs").get<int>() << " | " << share(c.at("failure")) << " | "
+          << c.at("budget").at("runs").get<int>() << " | " << share(c.at("budget")) << " |\n";
+    }
   }
   if (!result.at("improved_best_known").empty()) {
     out << "\n"

@@ -11,12 +11,14 @@
 //   of the solve time.
 // The closed-loop part flies each listed run with each backend: solves, formation errors after
 // 40 s, solver seconds, failed solves.
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "bench/ioh_export.hpp"
 #include "solvers/solver.hpp"
 
 namespace etdmpc::bench {
@@ -35,7 +37,11 @@ struct ClosedLoopRunSpec {
 struct CompareSpec {
   std::string name;
   std::string description;
-  std::string problems_dir;  ///< resolved against the spec's folder
+  /// What "problems" names, for messages: the folder, or the list of files, folders and glob
+  /// patterns as written.
+  std::string problems_dir;
+  /// The FHOCP files it resolves to (against the spec's folder), sorted, each once.
+  std::vector<std::string> problem_files;
   std::vector<std::uint64_t> seeds;
   solvers::Budget budget;  ///< given to every backend
   nlohmann::json budget_json;
@@ -47,6 +53,24 @@ struct CompareSpec {
   std::vector<std::string> closed_loop_backends;  ///< labels (default: every backend)
 };
 
+/// The qpbenchmark-style timing: per gap tier, the shifted geometric mean of every run's solve
+/// time (shift 10 s, as qpbenchmark) and evaluations (shift 10), a run that misses the tier being
+/// charged the time limit (the budget's seconds, else the longest solve of the study) or the
+/// evaluation budget.
+inline const std::vector<double> kTimingTiers{1e-3, 1e-6, 1e-9};
+inline constexpr double kShiftSeconds = 10.0;
+inline constexpr double kShiftEvaluations = 10.0;
+/// Moré and Wild's convergence tolerances τ for data profiles: a run has converged once its best
+/// cost f satisfies f <= f_ref + τ (f(x0) - f_ref).
+inline const std::vector<double> kDataProfileTolerances{1e-1, 1e-3, 1e-5, 1e-7};
+
+/// Resolves the spec's "problems": a folder (its .json files), or a list whose entries are files,
+/// folders or glob patterns (*, ?, [...]), each relative to `base`. Sorted, each file once.
+/// Throws InputError at `path` (or `path`[k]) naming the resolved folder or pattern when it
+/// yields no file.
+std::vector<std::string> resolve_problem_files(const nlohmann::json& value, const std::string& path,
+                                               const std::filesystem::path& base);
+
 /// Reads and checks a spec (every solver spec is built once to validate it). Relative paths are
 /// resolved against the spec file's folder. Throws InputError naming the field.
 CompareSpec read_compare_spec(const std::string& file);
@@ -55,6 +79,9 @@ struct CompareOptions {
   int threads = 1;  ///< agents per instant in the closed-loop part (timings: keep 1)
   bool closed_loop = true;
   std::function<void(const std::string&)> progress;
+  /// When set, receives every run's best-so-far trace as IOHprofiler data (bench/ioh_export.hpp):
+  /// one algorithm per backend, functions by the result's "function_id".
+  std::vector<IohAlgorithm>* ioh = nullptr;
 };
 
 /// Runs the study; the JSON result (schema "etdmpc.compare/1").

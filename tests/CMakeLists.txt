@@ -37,6 +37,7 @@ etdmpc_test(mpc_test
 etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp
+          bench/ioh_export_test.cpp bench/csv_export_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
@@ -45,3 +46,10 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TA
 # The figure scripts on a small record, sweep summary and compare result.
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
                             ${CMAKE_SOURCE_DIR})
+# The profile arithmetic of tools/plot_profiles.py on hand-worked examples (no matplotlib needed).
+add_test(NAME profiles_arithmetic COMMAND /usr/bin/python3
+                                          ${CMAKE_CURRENT_SOURCE_DIR}/tools/profiles_test.py
+                                          ${CMAKE_SOURCE_DIR})
+# etdmpc export and compare's IOHprofiler data and problem patterns, end to end.
+add_test(NAME formats COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/formats_test.sh
+                              $<TARGET_FILE:etdmpc> ${CMAKE_SOURCE_DIR})

@@ -1,0 +1,112 @@
+// The flat CSV export: RFC 4180 quoting, the flattening rules, and each kind of file (a run
+// record, a cells file, a comparison) on small hand-made documents.
+#include "bench/csv_export.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "common/input_error.hpp"
+
+namespace etdmpc::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+TEST(CsvExport, FieldsAreQuotedAsRfc4180Says) {
+  EXPECT_EQ(csv_field("plain"), "plain");
+  EXPECT_EQ(csv_field(""), "");
+  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
+  EXPECT_EQ(csv_field(" padded"), "\" padded\"");
+}
+
+TEST(CsvExport, FlatteningAndTheHeaderUnion) {
+  CsvRow a, b;
+  flatten_json(json::parse(R"({"t": 0.5, "state": [1, 2], "solver": {"status": "converged"},
+                              "fired": ["E1", "E4"], "cost": null, "solved": true})"),
+               "", a);
+  flatten_json(json::parse(R"({"t": 1, "extra": "x,y"})"), "", b);
+  // Keys of an object come in the JSON library's (alphabetical) order.
+  EXPECT_EQ(csv_text({a, b}),
+            "cost,fired,solved,solver.status,state.0,state.1,t,extra\r\n"
+            ",\"[\"\"E1\"\",\"\"E4\"\"]\",true,converged,1,2,0.5,\r\n"
+            ",,,,,,1,\"x,y\"\r\n");
+}
+
+class CsvFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-csv-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string file = (dir_ / name).string();
+    std::ofstream(file) << text;
+    return file;
+  }
+  fs::path dir_;
+};
+
+TEST_F(CsvFiles, RunRecordGivesOneRowPerInstantAndAgent) {
+  const json record = {
+      {"schema", "etdmpc.run/2"},
+      {"agents",
+       {{{"id", 1},
+         {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", false}}}}},
+        {{"id", 2},
+         {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", true}}}}}}}};
+  const CsvExport e = export_csv(write("run.json", record.dump()));
+  EXPECT_EQ(e.kind, "run");
+  EXPECT_EQ(csv_text(e.rows),
+            "step,agent,solved,t\r\n0,1,true,0.0\r\n0,2,true,0.0\r\n1,1,false,0.5\r\n"
+            "1,2,true,0.5\r\n");
+}
+
+TEST_F(CsvFiles, CellsFileGivesOneRowPerCellInCellOrder) {
+  const std::string line1 =
+      R"({"schema":"etdmpc.sweep/1","spec":{"digest":"d1","name":"s"},"cell":1,"settings":{"particles":20}})";
+  const std::string line0 =
+      R"({"schema":"etdmpc.sweep/1","spec":{"digest":"d1","name":"s"},"cell":0,"settings":{"particles":10}})";
+  const CsvExport e = export_csv(write("cells.jsonl", line1 + "\n" + line0 + "\n"));
+  EXPECT_EQ(e.kind, "cells etdmpc.sweep/1");
+  EXPECT_EQ(csv_text(e.rows),
+            "cell,schema,settings.particles,spec.digest,spec.name\r\n"
+            "0,etdmpc.sweep/1,10,d1,s\r\n1,etdmpc.sweep/1,20,d1,s\r\n");
+}
+
+TEST_F(CsvFiles, CompareGivesOneRowPerRun) {
+  const json result = json::parse(R"({"schema": "etdmpc.compare/1", "targets": [0.01],
+    "data_profile_tolerances": [0.1],
+    "problems": [{"name": "p", "function_id": 1}],
+    "backends": [{"label": "pso, fast", "problems": [{"problem": "p", "reference_cost": 2.5,
+      "runs": [{"seed": 1, "gap": 0.0, "to_target": [{"evaluations": 40, "seconds": 0.5}],
+                "to_convergence": [12]},
+               {"seed": 2, "gap": null, "to_target": [null], "to_convergence": [null]}]}]}]})");
+  const CsvExport e = export_csv(write("cmp.json", result.dump()));
+  EXPECT_EQ(e.kind, "compare");
+  EXPECT_EQ(csv_text(e.rows),
+            "backend,problem,function_id,reference_cost,gap,seed,evaluations_to_0.01,"
+            "seconds_to_0.01,evaluations_to_tau_0.1\r\n"
+            "\"pso, fast\",p,1,2.5,0.0,1,40,0.5,12\r\n"
+            "\"pso, fast\",p,1,2.5,,2,,,\r\n");
+}
+
+TEST_F(CsvFiles, OtherSchemasAreRefusedNamingTheField) {
+  const std::string file = write("scale.json", R"({"schema": "etdmpc.scale-result/1"})");
+  try {
+    export_csv(file);
+    ADD_FAILURE() << "an etdmpc.scale-result/1 file was exported";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), file + ".schema");
+  }
+}
+
+}  // namespace
+}  // namespace etdmpc::bench
