@@ -306,8 +306,9 @@ std::vector<std::string> problem_entry_files(const std::string& entry, const std
       }
     }
     if (!fs::is_regular_file(entry, error)) {
-      throw InputError(path, entry + ": no such file or folder (expected an FHOCP .json file, a "
-                                     "folder of them or a glob pattern)");
+      throw InputError(path, entry +
+                                 ": no such file or folder (expected an FHOCP .json file, a "
+                                 "folder of them or a glob pattern)");
     }
     return {entry};
   }
@@ -348,8 +349,9 @@ std::vector<std::string> resolve_problem_files(const json& value, const std::str
       files.insert(files.end(), more.begin(), more.end());
     }
   } else {
-    throw InputError(path, "expected a folder, or a list of FHOCP files, folders and glob "
-                           "patterns (e.g. [\"../fhocp/paper-example-1-*.json\"])");
+    throw InputError(path,
+                     "expected a folder, or a list of FHOCP files, folders and glob "
+                     "patterns (e.g. [\"../fhocp/paper-example-1-*.json\"])");
   }
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
@@ -416,9 +418,10 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     entries.push_back(std::move(e));
   }
   // Function ids (IOHprofiler data, profiles) follow this order: by name, then file.
-  std::stable_sort(entries.begin(), entries.end(), [](const ProblemEntry& a, const ProblemEntry& b) {
-    return std::tie(a.file.name, a.path) < std::tie(b.file.name, b.path);
-  });
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const ProblemEntry& a, const ProblemEntry& b) {
+                     return std::tie(a.file.name, a.path) < std::tie(b.file.name, b.path);
+                   });
   const std::size_t n_problems = entries.size(), n_seeds = spec.seeds.size();
 
   // outcomes[b][p][s]
@@ -535,8 +538,8 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     for (std::size_t b = 0; b < spec.backends.size(); ++b) {
       IohAlgorithm algorithm{spec.backends[b].label, {}};
       for (std::size_t p = 0; p < n_problems; ++p) {
-        IohFunction function{static_cast<int>(p + 1), entries[p].file.name,
-                             entries[p].problem->dimension(), {}};
+        IohFunction function{
+            static_cast<int>(p + 1), entries[p].file.name, entries[p].problem->dimension(), {}};
         for (std::size_t s = 0; s < n_seeds; ++s) {
           const RunOutcome& o = outcomes[b][p][s];
           IohRun run{spec.seeds[s], o.evaluations, {}};
@@ -594,8 +597,8 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p95", percentile(seconds, 95)},
            {"seconds_p99", percentile(seconds, 99)},
            {"runtime_to_target", runtime_to_target(runs, refs, spec.targets)},
-           {"runs", runs_json(outcomes[b][p], spec.seeds, reference[p], start_cost[p],
-                              spec.targets)},
+           {"runs",
+            runs_json(outcomes[b][p], spec.seeds, reference[p], start_cost[p], spec.targets)},
            {"statuses", [&] {
               json s = json::object();
               for (const RunOutcome& o : outcomes[b][p]) s[o.status] = s.value(o.status, 0) + 1;
@@ -655,27 +658,28 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
                              {"found_by", entries[p].file.best_known.found_by},
                              {"reference_cost", reference[p]}});
   }
-  json out = {{"schema", kSchema},
-              {"name", spec.name},
-              {"description", spec.description},
-              {"machine", machine_info()},
-              {"budget", spec.budget_json},
-              {"seeds", spec.seeds},
-              {"targets", spec.targets},
-              {"success_gap", spec.success_gap},
-              {"start", spec.warm_start ? "warm" : "none"},
-              {"problems", problems_json},
-              {"timing",
-               {{"tiers", kTimingTiers},
-                {"shift_seconds", kShiftSeconds},
-                {"shift_evaluations", kShiftEvaluations},
-                {"time_limit_seconds", time_limit},
-                {"time_limit_from", time_limit_from_budget ? "budget" : "longest run"},
-                {"evaluation_limit", evaluation_limit},
-                {"evaluation_limit_from", evaluation_limit_from_budget ? "budget" : "longest run"}}},
-              {"data_profile_tolerances", kDataProfileTolerances},
-              {"backends", backends},
-              {"improved_best_known", improved}};
+  json out = {
+      {"schema", kSchema},
+      {"name", spec.name},
+      {"description", spec.description},
+      {"machine", machine_info()},
+      {"budget", spec.budget_json},
+      {"seeds", spec.seeds},
+      {"targets", spec.targets},
+      {"success_gap", spec.success_gap},
+      {"start", spec.warm_start ? "warm" : "none"},
+      {"problems", problems_json},
+      {"timing",
+       {{"tiers", kTimingTiers},
+        {"shift_seconds", kShiftSeconds},
+        {"shift_evaluations", kShiftEvaluations},
+        {"time_limit_seconds", time_limit},
+        {"time_limit_from", time_limit_from_budget ? "budget" : "longest run"},
+        {"evaluation_limit", evaluation_limit},
+        {"evaluation_limit_from", evaluation_limit_from_budget ? "budget" : "longest run"}}},
+      {"data_profile_tolerances", kDataProfileTolerances},
+      {"backends", backends},
+      {"improved_best_known", improved}};
   out["closed_loop"] = options.closed_loop ? closed_loop_part(spec, options) : json::array();
   return out;
 }
@@ -749,13 +753,15 @@ std::string format_compare_tables(const json& result) {
   if (result.contains("timing")) {
     const json& timing = result.at("timing");
     const json& tiers = timing.at("tiers");
-    out << "\nShifted geometric means per gap tier (qpbenchmark: sgm = exp(mean(log(t + sh))) - sh; "
+    out << "\nShifted geometric means per gap tier (qpbenchmark: sgm = exp(mean(log(t + sh))) - "
+           "sh; "
            "solve time in s with sh = "
         << timing.at("shift_seconds").get<double>() << ", a run missing the tier charged "
         << timing.at("time_limit_seconds").get<double>() << " s ("
-        << timing.at("time_limit_from").get<std::string>() << "); evaluations with sh = "
-        << timing.at("shift_evaluations").get<double>() << ", charged "
-        << timing.at("evaluation_limit").get<double>() << "); in brackets relative to the best "
+        << timing.at("time_limit_from").get<std::string>()
+        << "); evaluations with sh = " << timing.at("shift_evaluations").get<double>()
+        << ", charged " << timing.at("evaluation_limit").get<double>()
+        << "); in brackets relative to the best "
         << "backend (1.00 = best):\n\n| backend | solved";
     for (const auto& t : tiers) out << " " << t.get<double>();
     out << " |";
@@ -786,8 +792,7 @@ std::string format_compare_tables(const json& result) {
         out << " " << with_ratio(m.at("seconds"), m.at("seconds_relative"), true) << " |";
       }
       for (const json& m : means) {
-        out << " " << with_ratio(m.at("evaluations"), m.at("evaluations_relative"), false)
-            << " |";
+        out << " " << with_ratio(m.at("evaluations"), m.at("evaluations_relative"), false) << " |";
       }
       out << "\n";
     }

@@ -131,7 +131,8 @@ std::vector<std::string> write_ioh_folder(const std::vector<IohAlgorithm>& algor
   std::set<std::string> used;
   for (const IohAlgorithm& a : algorithms) {
     std::string folder = ioh_file_name(a.label);
-    for (int k = 2; !used.insert(folder).second; ++k) folder = ioh_file_name(a.label) + "-" + std::to_string(k);
+    for (int k = 2; !used.insert(folder).second; ++k)
+      folder = ioh_file_name(a.label) + "-" + std::to_string(k);
     folders.push_back(folder);
     for (const IohFunction& f : a.functions) {
       write_plain(staging / folder / ("IOHprofiler_" + function_stem(f) + ".info"),

@@ -107,7 +107,8 @@ TEST_F(CompareStudy, UpdateBestKnownWritesTheImprovedPointAndItsExactCost) {
   f.best_known.x = f.start;
   f.best_known.cost = problems::LocalFhocp(f.data).cost(f.start) + 1e9;  // a wrong, high claim
   std::ofstream(file) << problems::to_json(f).dump();
-  const json result = run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}, nullptr});
+  const json result =
+      run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}, nullptr});
   ASSERT_FALSE(result.at("improved_best_known").empty());
   EXPECT_GE(update_best_known(result), 1);
   const problems::FhocpFile updated = problems::read_fhocp_file(file);

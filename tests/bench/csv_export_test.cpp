@@ -58,10 +58,8 @@ TEST_F(CsvFiles, RunRecordGivesOneRowPerInstantAndAgent) {
   const json record = {
       {"schema", "etdmpc.run/2"},
       {"agents",
-       {{{"id", 1},
-         {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", false}}}}},
-        {{"id", 2},
-         {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", true}}}}}}}};
+       {{{"id", 1}, {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", false}}}}},
+        {{"id", 2}, {"steps", {{{"t", 0.0}, {"solved", true}}, {{"t", 0.5}, {"solved", true}}}}}}}};
   const CsvExport e = export_csv(write("run.json", record.dump()));
   EXPECT_EQ(e.kind, "run");
   EXPECT_EQ(csv_text(e.rows),

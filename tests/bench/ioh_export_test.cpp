@@ -42,8 +42,8 @@ TEST(IohExport, DatFileHasOneBlockPerRunEndingAtTheLastEvaluation) {
                 "1 +5.0000000000e-01 +5.0000000000e-01\n"
                 "40 +1.2500000000e-01 +1.2500000000e-01\n"
                 "400 +1.2500000000e-01 +1.2500000000e-01\n" +  // the run's end, no improvement
-                header + "400 +2.5000000000e-01 +2.5000000000e-01\n" + header +
-                "120 Inf Inf\n");
+                header +
+                "400 +2.5000000000e-01 +2.5000000000e-01\n" + header + "120 Inf Inf\n");
 }
 
 TEST(IohExport, LongCsvHasOneRowPerDatLine) {
@@ -51,8 +51,9 @@ TEST(IohExport, LongCsvHasOneRowPerDatLine) {
   std::istringstream in(csv);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, "evaluation,best_so_far,function_id,function_name,algorithm_id,dimension,run_id,"
-                  "seed\r");
+  EXPECT_EQ(line,
+            "evaluation,best_so_far,function_id,function_name,algorithm_id,dimension,run_id,"
+            "seed\r");
   std::getline(in, line);
   EXPECT_EQ(line, "1,+5.0000000000e-01,2,ex1_a1,pso 40x100 (paper's),16,1,1\r");
   int rows = 1;
