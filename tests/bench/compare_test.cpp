@@ -3,8 +3,10 @@
 // written back only on request).
 #include "bench/compare.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -98,6 +100,101 @@ TEST_F(CompareStudy, ResultHasEveryMeasureAndHonestGaps) {
   const std::string table = format_compare_tables(result);
   EXPECT_NE(table.find("| pso |"), std::string::npos);
   EXPECT_NE(table.find("| slsqp |"), std::string::npos);
+}
+
+TEST_F(CompareStudy, TimingTiersAndClaimsFollowTheRuns) {
+  const json result =
+      run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}, nullptr});
+  const json& timing = result.at("timing");
+  EXPECT_EQ(timing.at("tiers"), json({1e-3, 1e-6, 1e-9}));
+  EXPECT_EQ(timing.at("evaluation_limit"), 400.0);  // the budget
+  EXPECT_EQ(timing.at("time_limit_from"), "longest run");
+  const double limit = timing.at("time_limit_seconds").get<double>();
+  for (const json& b : result.at("backends")) {
+    const json& means = b.at("summary").at("shifted_geometric_mean");
+    ASSERT_EQ(means.size(), 3u);
+    std::map<std::string, std::pair<int, int>> claims;  // claim -> runs, succeeded
+    for (std::size_t t = 0; t < 3; ++t) {
+      const double tier = timing.at("tiers")[t].get<double>();
+      double log_seconds = 0.0, log_evaluations = 0.0;
+      int solved = 0, runs = 0;
+      for (const json& p : b.at("problems")) {
+        for (const json& run : p.at("runs")) {
+          EXPECT_LE(run.at("seconds").get<double>(), limit);
+          const bool ok = !run.at("gap").is_null() && run.at("gap").get<double>() <= tier;
+          solved += ok;
+          ++runs;
+          log_seconds += std::log((ok ? run.at("seconds").get<double>() : limit) + 10.0);
+          log_evaluations += std::log((ok ? run.at("evaluations").get<double>() : 400.0) + 10.0);
+          if (t == 0) {
+            const std::string status = run.at("status");
+            const std::string expected = status == "converged" || status == "target_reached"
+                                             ? "success"
+                                         : status == "infeasible" || status == "failed" ? "failure"
+                                                                                        : "budget";
+            EXPECT_EQ(run.at("claim"), expected);
+            auto& c = claims[expected];
+            ++c.first;
+            c.second +=
+                !run.at("returned_gap").is_null() &&
+                run.at("returned_gap").get<double>() <= result.at("success_gap").get<double>();
+          }
+        }
+      }
+      EXPECT_EQ(means[t].at("solved"), solved);
+      EXPECT_EQ(means[t].at("runs"), runs);
+      EXPECT_NEAR(means[t].at("seconds").get<double>(), std::exp(log_seconds / runs) - 10.0, 1e-12);
+      EXPECT_NEAR(means[t].at("evaluations").get<double>(), std::exp(log_evaluations / runs) - 10.0,
+                  1e-9);
+    }
+    for (const std::string claim : {"success", "budget", "failure"}) {
+      const json& c = b.at("summary").at("claims").at(claim);
+      EXPECT_EQ(c.at("runs").get<int>(), claims[claim].first) << claim;
+      EXPECT_EQ(c.at("succeeded").get<int>(), claims[claim].second) << claim;
+    }
+  }
+  // The best backend of a tier is 1 relative to itself.
+  for (std::size_t t = 0; t < 3; ++t) {
+    double best = 1e300;
+    for (const json& b : result.at("backends")) {
+      best = std::min(
+          best,
+          b.at("summary").at("shifted_geometric_mean")[t].at("evaluations_relative").get<double>());
+    }
+    EXPECT_DOUBLE_EQ(best, 1.0);
+  }
+}
+
+TEST_F(CompareStudy, ProblemsMayBeFilesFoldersAndGlobPatterns) {
+  const std::string spec_file = (dir_ / "spec.json").string();
+  const auto files = [&](const json& problems) {
+    json spec = small_spec();
+    spec["problems"] = problems;
+    return read_compare_spec(write_spec(spec)).problem_files;
+  };
+  const auto all = problems::fhocp_files_in((dir_ / "fhocp").string());
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(files(json::array({"fhocp/paper-example-1-*.json"})), std::vector<std::string>{all[0]});
+  // A folder, a pattern and a file naming the same problems: each once, sorted.
+  EXPECT_EQ(files(json::array({"fhocp/*.json", "fhocp", all[1]})), all);
+  EXPECT_EQ(files(json::array({fs::path(all[1]).lexically_relative(dir_).string()})),
+            std::vector<std::string>{all[1]});
+  json spec = small_spec();
+  spec["problems"] = json::array({"fhocp", "fhocp/nothing-*.json"});
+  try {
+    read_compare_spec(write_spec(spec));
+    ADD_FAILURE() << "a pattern that matches nothing was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), spec_file + ".problems[1]");
+    EXPECT_NE(e.reason().find((dir_ / "fhocp/nothing-*.json").string()), std::string::npos)
+        << e.reason();
+  }
+  spec["problems"] = json::array({"fhocp/missing.json"});
+  EXPECT_EQ(error_path(spec), spec_file + ".problems[0]");
+  spec["problems"] = json::array();
+  EXPECT_EQ(error_path(spec), spec_file + ".problems");
+  spec["problems"] = 5;
+  EXPECT_EQ(error_path(spec), spec_file + ".problems");
 }
 
 TEST_F(CompareStudy, UpdateBestKnownWritesTheImprovedPointAndItsExactCost) {
