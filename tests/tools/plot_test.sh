@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end checks of the figure tools (tools/plot_run.py, plot_sweep.py, plot_compare.py) on
+# End-to-end checks of the figure tools (tools/plot_run.py, plot_sweep.py, plot_compare.py,
+# plot_profiles.py) on
 # real inputs made here: a short closed-loop record, a small compare result, and a fabricated
 # sweep summary. Each expected figure must exist, be non-empty and be a PNG; the errors plot_run.py
 # draws must equal the record's own summary (mpc/run_summary.cpp); bad input must give one line
@@ -167,6 +168,13 @@ expect_pngs "plot_compare" "$work/stdout" "$work/cmp-figs" mini_ecdf_evaluations
   mini_ecdf_seconds.png
 expect_bad_input "plot_compare on a sweep summary" "$work/bad-figs" \
   "$python" "$tools/plot_compare.py" "$work/sweep.summary.json" --out "$work/bad-figs"
+# plot_profiles.py on the same result: performance and data profiles.
+"$python" "$tools/plot_profiles.py" "$work/cmp.json" --out "$work/prof-figs" > "$work/stdout"; rc=$?
+check "plot_profiles exit code" test "$rc" = 0
+expect_pngs "plot_profiles" "$work/stdout" "$work/prof-figs" mini_performance_profiles.png \
+  mini_data_profiles.png mini_data_profiles_gap.png
+expect_bad_input "plot_profiles on a sweep summary" "$work/bad-figs" \
+  "$python" "$tools/plot_profiles.py" "$work/sweep.summary.json" --out "$work/bad-figs"
 
 # --- etdmpc reproduce --figures: a missing interpreter is refused before anything is flown --------
 expect_bad_input "reproduce --figures without python" "$work/repro" \
