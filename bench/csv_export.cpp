@@ -42,8 +42,12 @@ std::vector<CsvRow> run_record_rows(const json& record, const std::string& file)
     for (const json& agent : agents) {
       const json& steps = agent.at("steps");
       if (k >= steps.size()) continue;
-      CsvRow row{{"step", std::to_string(k)}, {"agent", scalar_text(agent.at("id"))}};
-      flatten_json(steps[k], "", row);
+      CsvRow row{{"step", std::to_string(k)},
+                 {"agent", scalar_text(agent.at("id"))},
+                 {"t", scalar_text(steps[k].value("t", json()))}};
+      for (const auto& [key, value] : steps[k].items()) {
+        if (key != "t") flatten_json(value, key, row);
+      }
       rows.push_back(std::move(row));
     }
   }
@@ -68,23 +72,26 @@ std::vector<CsvRow> compare_rows(const json& result) {
         CsvRow row{{"backend", b.at("label").get<std::string>()},
                    {"problem", name},
                    {"function_id", function_ids[name]},
+                   {"seed", scalar_text(run.value("seed", json()))},
+                   {"status", scalar_text(run.value("status", json()))},
+                   {"claim", scalar_text(run.value("claim", json()))},
                    {"reference_cost", scalar_text(p.at("reference_cost"))}};
         for (const auto& [key, value] : run.items()) {
-          if (key == "to_target") {
-            for (std::size_t k = 0; k < targets.size() && k < value.size(); ++k) {
-              const json& hit = value[k];
-              row.emplace_back("evaluations_to_" + targets[k],
-                               hit.is_null() ? "" : scalar_text(hit.at("evaluations")));
-              row.emplace_back("seconds_to_" + targets[k],
-                               hit.is_null() ? "" : scalar_text(hit.at("seconds")));
-            }
-          } else if (key == "to_convergence") {
-            for (std::size_t k = 0; k < tolerances.size() && k < value.size(); ++k) {
-              row.emplace_back("evaluations_to_tau_" + tolerances[k], scalar_text(value[k]));
-            }
-          } else {
+          if (key != "seed" && key != "status" && key != "claim" && key != "to_target" &&
+              key != "to_convergence") {
             flatten_json(value, key, row);
           }
+        }
+        const json hits = run.value("to_target", json::array());
+        for (std::size_t k = 0; k < targets.size() && k < hits.size(); ++k) {
+          row.emplace_back("evaluations_to_" + targets[k],
+                           hits[k].is_null() ? "" : scalar_text(hits[k].at("evaluations")));
+          row.emplace_back("seconds_to_" + targets[k],
+                           hits[k].is_null() ? "" : scalar_text(hits[k].at("seconds")));
+        }
+        const json converged = run.value("to_convergence", json::array());
+        for (std::size_t k = 0; k < tolerances.size() && k < converged.size(); ++k) {
+          row.emplace_back("evaluations_to_tau_" + tolerances[k], scalar_text(converged[k]));
         }
         rows.push_back(std::move(row));
       }

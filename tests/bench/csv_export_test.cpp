@@ -63,8 +63,8 @@ TEST_F(CsvFiles, RunRecordGivesOneRowPerInstantAndAgent) {
   const CsvExport e = export_csv(write("run.json", record.dump()));
   EXPECT_EQ(e.kind, "run");
   EXPECT_EQ(csv_text(e.rows),
-            "step,agent,solved,t\r\n0,1,true,0.0\r\n0,2,true,0.0\r\n1,1,false,0.5\r\n"
-            "1,2,true,0.5\r\n");
+            "step,agent,t,solved\r\n0,1,0.0,true\r\n0,2,0.0,true\r\n1,1,0.5,false\r\n"
+            "1,2,0.5,true\r\n");
 }
 
 TEST_F(CsvFiles, CellsFileGivesOneRowPerCellInCellOrder) {
@@ -84,16 +84,16 @@ TEST_F(CsvFiles, CompareGivesOneRowPerRun) {
     "data_profile_tolerances": [0.1],
     "problems": [{"name": "p", "function_id": 1}],
     "backends": [{"label": "pso, fast", "problems": [{"problem": "p", "reference_cost": 2.5,
-      "runs": [{"seed": 1, "gap": 0.0, "to_target": [{"evaluations": 40, "seconds": 0.5}],
+      "runs": [{"seed": 1, "status": "max_iterations", "claim": "budget", "gap": 0.0, "to_target": [{"evaluations": 40, "seconds": 0.5}],
                 "to_convergence": [12]},
-               {"seed": 2, "gap": null, "to_target": [null], "to_convergence": [null]}]}]}]})");
+               {"seed": 2, "status": "failed", "claim": "failure", "gap": null, "to_target": [null], "to_convergence": [null]}]}]}]})");
   const CsvExport e = export_csv(write("cmp.json", result.dump()));
   EXPECT_EQ(e.kind, "compare");
   EXPECT_EQ(csv_text(e.rows),
-            "backend,problem,function_id,reference_cost,gap,seed,evaluations_to_0.01,"
+            "backend,problem,function_id,seed,status,claim,reference_cost,gap,evaluations_to_0.01,"
             "seconds_to_0.01,evaluations_to_tau_0.1\r\n"
-            "\"pso, fast\",p,1,2.5,0.0,1,40,0.5,12\r\n"
-            "\"pso, fast\",p,1,2.5,,2,,,\r\n");
+            "\"pso, fast\",p,1,1,max_iterations,budget,2.5,0.0,40,0.5,12\r\n"
+            "\"pso, fast\",p,1,2,failed,failure,2.5,,,,\r\n");
 }
 
 TEST_F(CsvFiles, OtherSchemasAreRefusedNamingTheField) {
