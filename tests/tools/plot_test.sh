@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the figure tools (tools/plot_run.py, plot_sweep.py, plot_compare.py,
-# plot_profiles.py) on
-# real inputs made here: a short closed-loop record, a small compare result, and a fabricated
-# sweep summary. Each expected figure must exist, be non-empty and be a PNG; the errors plot_run.py
+# plot_profiles.py) on real inputs made here: a short closed-loop record, a small compare result,
+# and a fabricated sweep summary. Each expected figure must exist, be non-empty and be a PNG; the errors plot_run.py
 # draws must equal the record's own summary (mpc/run_summary.cpp); bad input must give one line
 # and exit code 2 and write nothing.
 # Usage: plot_test.sh ETDMPC_BINARY SOURCE_DIR
