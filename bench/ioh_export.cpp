@@ -36,13 +36,32 @@ std::vector<std::pair<std::int64_t, double>> run_lines(const IohRun& run) {
   return lines;
 }
 
+// Built by appending: GCC 12 at -O3 warns (-Wrestrict, a false positive) on "literal" + a
+// temporary std::string.
 std::string function_stem(const IohFunction& f) {
-  return "f" + std::to_string(f.id) + "_" + ioh_file_name(f.name);
+  std::string stem = "f";
+  stem += std::to_string(f.id);
+  stem += '_';
+  stem += ioh_file_name(f.name);
+  return stem;
 }
 
 std::string dat_path(const IohFunction& f) {
-  return "data_" + function_stem(f) + "/IOHprofiler_f" + std::to_string(f.id) + "_DIM" +
-         std::to_string(f.dimension) + ".dat";
+  std::string path = "data_";
+  path += function_stem(f);
+  path += "/IOHprofiler_f";
+  path += std::to_string(f.id);
+  path += "_DIM";
+  path += std::to_string(f.dimension);
+  path += ".dat";
+  return path;
+}
+
+std::string info_name(const IohFunction& f) {
+  std::string name = "IOHprofiler_";
+  name += function_stem(f);
+  name += ".info";
+  return name;
 }
 
 /// Single quotes delimit the .info values: any in the text become double quotes.
@@ -58,7 +77,11 @@ void write_plain(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
   out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  if (!out) {
+    std::string message = "cannot write ";
+    message += path.string();
+    throw std::runtime_error(message);
+  }
 }
 
 }  // namespace
@@ -124,19 +147,22 @@ std::string ioh_long_csv(const std::vector<IohAlgorithm>& algorithms) {
 std::vector<std::string> write_ioh_folder(const std::vector<IohAlgorithm>& algorithms,
                                           const std::string& dir, const std::string& suite) {
   const fs::path target(dir);
-  const std::string tag = ".tmp-" + std::to_string(::getpid());
+  std::string tag = ".tmp-";
+  tag += std::to_string(::getpid());
   const fs::path staging = target.string() + tag, old = target.string() + ".old" + tag;
   fs::remove_all(staging);
   std::vector<std::string> folders;
   std::set<std::string> used;
   for (const IohAlgorithm& a : algorithms) {
     std::string folder = ioh_file_name(a.label);
-    for (int k = 2; !used.insert(folder).second; ++k)
-      folder = ioh_file_name(a.label) + "-" + std::to_string(k);
+    for (int k = 2; !used.insert(folder).second; ++k) {
+      folder = ioh_file_name(a.label);
+      folder += '-';
+      folder += std::to_string(k);
+    }
     folders.push_back(folder);
     for (const IohFunction& f : a.functions) {
-      write_plain(staging / folder / ("IOHprofiler_" + function_stem(f) + ".info"),
-                  ioh_info_text(a, f, suite));
+      write_plain(staging / folder / info_name(f), ioh_info_text(a, f, suite));
       write_plain(staging / folder / dat_path(f), ioh_dat_text(f));
     }
   }
