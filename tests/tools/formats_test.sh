@@ -107,6 +107,13 @@ check "the error names the field and the resolved pattern" \
   grep -q "bad.json.problems\[1\]: the pattern $work/study/lib/nothing-\*.json matches no" \
   "$work/bad.err"
 
+# --- compare --figures with a missing interpreter: refused before anything is solved -------------
+expect_bad_input "compare --figures without python" "$work/nopy.json" \
+  "$etdmpc" compare "$work/study/spec.json" --no-closed-loop --out "$work/nopy.json" \
+  --figures "$work/nopy-figs" --python "$work/no-python"
+check "compare --figures names --python" grep -q '^error: --python: ' "$work/bad.err"
+check "compare --figures without python writes no IOH data" test ! -e "$work/nopy-ioh"
+
 # --- export: the comparison ----------------------------------------------------------------------
 "$etdmpc" export "$work/cmp.json" --csv "$work/cmp.csv" > /dev/null; rc=$?
 check "export compare exit code" test "$rc" = 0
