@@ -8,7 +8,11 @@
 //   and seconds spent by all runs until they reached it or stopped, divided by the number that
 //   reached it;
 //   success rate (final gap <= success_gap and feasible), constraint violation, and p50/p95/p99
-//   of the solve time.
+//   of the solve time;
+//   qpbenchmark's shifted geometric means of solve time and evaluations per gap tier;
+//   how often the backend's own status (converged, infeasible, ...) is right about the point;
+//   per run, the evaluations to Moré and Wild's convergence test (for data profiles).
+// Problems are ordered by name and numbered from 1 (the IOHprofiler function ids).
 // The closed-loop part flies each listed run with each backend: solves, formation errors after
 // 40 s, solver seconds, failed solves.
 #include <filesystem>
