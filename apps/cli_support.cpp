@@ -159,6 +159,17 @@ void check_overwrite(const std::string& path, const std::string& flag, bool forc
                              "); give another --out, or --force to replace it");
 }
 
+CLI::Validator study_spec_file() {
+  return CLI::Validator(
+      [](std::string& file) {
+        file = find_input_file(file, "data/studies");
+        std::error_code error;
+        if (std::filesystem::is_regular_file(file, error)) return std::string();
+        return "file does not exist: " + file;
+      },
+      "FILE");
+}
+
 void print_json(const nlohmann::json& value) { std::cout << value.dump(2) << '\n'; }
 
 std::string shell_quote(const std::string& text) {

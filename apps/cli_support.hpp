@@ -85,6 +85,11 @@ std::string json_difference(const std::string& what, const nlohmann::json& a,
 /// positional file name).
 void add_set_option(CLI::App& command, std::vector<std::string>& overrides);
 
+/// For a positional study spec: the file as given when it exists, else the shipped spec of that
+/// bare name (e.g. "backends" for data/studies/backends.json, common/resources.hpp); refuses a
+/// name that is neither, as CLI::ExistingFile does.
+CLI::Validator study_spec_file();
+
 /// Prints JSON to stdout, indented.
 void print_json(const nlohmann::json& value);
 
@@ -111,5 +116,7 @@ void add_generate_command(CLI::App& app);
 void add_scale_command(CLI::App& app);
 /// etdmpc suite: the formation suite (bench/suite.hpp).
 void add_suite_command(CLI::App& app);
+/// etdmpc export: a result file as one flat CSV table (bench/csv_export.hpp).
+void add_export_command(CLI::App& app);
 
 }  // namespace etdmpc::apps

@@ -136,7 +136,7 @@ void add_scale_command(CLI::App& app) {
   cmd->add_option("SPEC", options.spec,
                   "Study spec (etdmpc.scale/1), e.g. data/studies/scaling.json")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(study_spec_file());
   cmd->add_option("--out", options.out,
                   "Result file, etdmpc.scale-result/2 (default results/scale-<name>[-<hash>].json, "
                   "the hash of --threads and --max-agents when given); another study's result is "

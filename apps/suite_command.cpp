@@ -87,7 +87,7 @@ void add_suite_command(CLI::App& app) {
       "(docs/suite-format.md)");
   cmd->add_option("SPEC", options.spec, "Suite spec, e.g. data/studies/formations.json")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(study_spec_file());
   cmd->add_option("--out", options.out,
                   "Cells file, appended to and resumed (default results/suite-<name>[-shard<i>]"
                   ".jsonl; the summary goes beside it as .summary.json)");

@@ -116,7 +116,7 @@ void add_sweep_commands(CLI::App& app) {
       "library and in closed loop; resumable JSON Lines, shardable");
   cmd->add_option("SPEC", sweep_options.spec, "Study spec, e.g. data/studies/pso-compromise.json")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(study_spec_file());
   cmd->add_option("--out", sweep_options.out,
                   "Cells file, appended to and resumed (default results/sweep-<name>[-shard<i>]"
                   ".jsonl; the summary goes beside it as .summary.json)");
