@@ -297,18 +297,21 @@ bool has_wildcard(const std::string& text) {
 std::vector<std::string> problem_entry_files(const std::string& entry, const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code error;
+  // Errors show the entry resolved, as the program looked for it.
+  const std::string shown = fs::absolute(entry, error).lexically_normal().string();
   if (!has_wildcard(entry)) {
     if (fs::is_directory(entry, error)) {
       try {
         return problems::fhocp_files_in(entry);
       } catch (const InputError&) {
-        throw InputError(path, "the folder " + entry + " holds no .json files");
+        throw InputError(path, "the folder " + shown + " holds no .json files");
       }
     }
     if (!fs::is_regular_file(entry, error)) {
-      throw InputError(path, entry +
+      throw InputError(path, shown +
                                  ": no such file or folder (expected an FHOCP .json file, a "
-                                 "folder of them or a glob pattern)");
+                                 "folder of them or a glob pattern; paths in a spec are "
+                                 "relative to its folder)");
     }
     return {entry};
   }
@@ -325,7 +328,7 @@ std::vector<std::string> problem_entry_files(const std::string& entry, const std
   }
   ::globfree(&matches);
   if (files.empty()) {
-    throw InputError(path, "the pattern " + entry +
+    throw InputError(path, "the pattern " + shown +
                                " matches no .json file (patterns are resolved against the spec's "
                                "folder; check the folder and the name)");
   }

@@ -430,7 +430,7 @@ mkdir -p "$work/specs"
 printf '{"name":"x","problems":"../nowhere","seeds":1,"budget":{"evaluations":400},"backends":[{"label":"p","solver":{"backend":"pso"}}]}' \
   > "$work/specs/spec.json"
 one_error "spec path resolved" \
-  "^error: $work/specs/spec.json.problems: $work/nowhere: not a directory .*(paths in a spec are relative to its folder)\$" \
+  "^error: $work/specs/spec.json.problems: $work/nowhere: no such file or folder .*paths in a spec are relative to its folder)\$" \
   compare "$work/specs/spec.json"
 printf '{"schema": "etdmpc.suite/1", "name": "f", "scenarios": [{"file": "missing.json"}], "controllers": ["event"]}' \
   > "$work/specs/suite-file.json"
@@ -468,6 +468,19 @@ assert not long, long"
 check "solve shows unlimited and unset" py "
 import json; r = json.load(open('$work/solve.json'))['solver']
 assert r['inertia_end'] == 'unset' and r['budget']['seconds'] == 'unlimited', r"
+
+# Shipped files by bare name, from a folder that is no checkout; seed lists.
+mkdir -p "$work/elsewhere"
+out=$(cd "$work/elsewhere" && "$etdmpc" validate paper-example-3 2>&1); rc=$?
+check "a shipped scenario by bare name" test "$rc" = 0 -a "$out" = ok
+one_error "an unknown bare name" '^error: no-such-scenario: cannot open file' validate no-such-scenario
+one_error "an unknown study spec" '^error: SPEC: file does not exist: no-such-spec' compare no-such-spec
+(cd "$work/elsewhere" && "$etdmpc" compare backends --help >/dev/null 2>&1)
+check "a shipped study spec by bare name" test "$?" = 0
+one_error "seeds run upwards" '^error: --seeds: "3-1": a range runs upwards' reproduce --seeds 3-1 --out "$work/rp"
+one_error "seeds are numbers" '^error: --seeds: "x": expected seeds such as 7, 1-10 or 1,4,9' \
+  reproduce --seeds 1,x --out "$work/rp"
+check "a refused seed list flies nothing" test ! -e "$work/rp"
 
 echo "$passes passed, $failures failed"
 test "$failures" = 0
