@@ -2,13 +2,17 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 
 #include <unistd.h>
 
 #include "apps/cli_support.hpp"
+#include "bench/statistics.hpp"
+#include "bench/study_spec.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
+#include "common/number_text.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/fhocp_capture.hpp"
 #include "mpc/run_result.hpp"
@@ -29,6 +33,7 @@ struct RunOptions {
   std::string capture;
   int capture_every = 1;
   bool force = false;
+  std::string seeds;  ///< --seeds: "" for one flight
 };
 
 /// What the arguments change beyond the scenario file and its variant, for the default record
@@ -42,7 +47,8 @@ nlohmann::json argument_identity(const RunOptions& o) {
   return id.empty() ? nlohmann::json() : id;
 }
 
-void run(const RunOptions& o, const CLI::App& command) {
+/// The scenario as the arguments make it; `seed` (>= 0) replaces the scenario's.
+problems::Scenario scenario_from_arguments(const RunOptions& o, std::int64_t seed) {
   nlohmann::json document = load_scenario_document(o.file, {});
   if (!o.variant.empty()) {
     try {
@@ -57,10 +63,80 @@ void run(const RunOptions& o, const CLI::App& command) {
   if (!o.controller.empty()) document["controller"] = o.controller;
   if (!o.trigger.empty()) document["trigger"] = json_argument(o.trigger, "--trigger");
   if (!o.solver.empty()) document["solver"] = json_argument(o.solver, "--solver");
+  if (seed >= 0) document["seed"] = seed;
+  return scenario_from_document(document, o.file);
+}
+
+/// One flight to fly: its scenario and where its record goes.
+struct Flight {
+  problems::Scenario scenario;
+  std::string out;
+};
+
+/// Refuses (unless --force) an output that holds another run's record, before anything flies.
+void check_record_file(const Flight& f, bool force) {
+  const nlohmann::json flown = problems::to_json(f.scenario);
+  check_overwrite(f.out, "--out", force, [&](const nlohmann::json& existing) {
+    if (existing.value("schema", "").rfind("etdmpc.run/", 0) != 0)
+      return std::string("not a run record");
+    return json_difference("its scenario", existing.at("scenario"), flown);
+  });
+}
+
+/// "12.3", or "-" for a steady window the flight never reached.
+std::string steady_text(const mpc::ErrorSummary& e) {
+  return e.max_steady ? number_text(*e.max_steady) : "-";
+}
+
+/// Median and range over the seeds' flights, one line per measure.
+void print_spread(const std::vector<mpc::RunSummary>& runs, std::ostream& out) {
+  const auto line = [&](const char* what, const auto& of) {
+    std::vector<double> values;
+    for (const auto& s : runs) values.push_back(of(s));
+    const bench::Spread sp = bench::spread(values);
+    out << "  " << what << ": ";
+    if (sp.count == 0) {
+      out << "-\n";
+      return;
+    }
+    out << number_text(sp.median) << " [" << number_text(sp.min) << "-" << number_text(sp.max)
+        << "]";
+    if (sp.missing > 0) out << " (" << sp.missing << " of " << values.size() << " -)";
+    out << '\n';
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out << "over " << runs.size() << " seeds, median [min-max]:\n";
+  line("solves (all UAVs)", [](const mpc::RunSummary& s) {
+    double total = 0.0;
+    for (int n : s.solves) total += n;
+    return total;
+  });
+  line("centroid error after the steady start (m)", [&](const mpc::RunSummary& s) {
+    return s.centroid_error_m.max_steady ? *s.centroid_error_m.max_steady : nan;
+  });
+  line("pairwise error after the steady start (m)", [&](const mpc::RunSummary& s) {
+    return s.pairwise_error_m.max_steady ? *s.pairwise_error_m.max_steady : nan;
+  });
+  line("least zone clearance (m)", [&](const mpc::RunSummary& s) {
+    const auto least = s.least_zone_clearance();
+    return least ? *least : nan;
+  });
+  line("failed solves",
+       [](const mpc::RunSummary& s) { return static_cast<double>(s.failed_solves); });
+}
+
+void run(const RunOptions& o, const CLI::App& command) {
   if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
-  if (o.seed >= 0) document["seed"] = o.seed;
   if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
-  const problems::Scenario scenario = scenario_from_document(document, o.file);
+  std::vector<std::uint64_t> seeds;
+  if (!o.seeds.empty()) {
+    if (o.seed >= 0) throw InputError("--seeds", "give --seed or --seeds, not both");
+    if (!o.capture.empty()) {
+      throw InputError("--seeds", "--capture saves one flight's problems; capture one seed");
+    }
+    seeds = bench::parse_seed_list(o.seeds, "--seeds");
+  }
+  const problems::Scenario scenario = scenario_from_arguments(o, o.seed);
   mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
   warn_about_unsafe_zones(scenario, o.file);
   const std::string controller = mpc::to_string(options.controller);
@@ -78,7 +154,8 @@ void run(const RunOptions& o, const CLI::App& command) {
   }
   // The default name tells runs apart: the variant is in the scenario's name and the controller
   // is named; anything else overridden adds a hash of the arguments, so that a run with other
-  // settings never lands on (or is refused by) another's record.
+  // settings never lands on (or is refused by) another's record. Over --seeds, each record
+  // ends in -s<seed> (an --out name too).
   std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
   std::replace(stem.begin(), stem.end(), '/', '-');
   const nlohmann::json identity = argument_identity(o);
@@ -86,12 +163,19 @@ void run(const RunOptions& o, const CLI::App& command) {
                               ? "results/" + stem + "-" + controller +
                                     (identity.is_null() ? "" : "-" + short_hash(identity)) + ".json"
                               : o.out;
-  const nlohmann::json flown = problems::to_json(scenario);
-  check_overwrite(out, "--out", o.force, [&](const nlohmann::json& existing) {
-    if (existing.value("schema", "").rfind("etdmpc.run/", 0) != 0)
-      return std::string("not a run record");
-    return json_difference("its scenario", existing.at("scenario"), flown);
-  });
+  std::vector<Flight> flights;
+  if (seeds.empty()) {
+    flights.push_back({scenario, out});
+  } else {
+    const std::string base = out.size() > 5 && out.substr(out.size() - 5) == ".json"
+                                 ? out.substr(0, out.size() - 5)
+                                 : out;
+    for (std::uint64_t seed : seeds) {
+      flights.push_back({scenario_from_arguments(o, static_cast<std::int64_t>(seed)),
+                         base + "-s" + std::to_string(seed) + ".json"});
+    }
+  }
+  for (const Flight& f : flights) check_record_file(f, o.force);
   options.threads = o.threads;
   if (isatty(STDERR_FILENO)) {
     options.on_instant = [](int done, int total) {
@@ -110,11 +194,29 @@ void run(const RunOptions& o, const CLI::App& command) {
         mpc::capture_callback(scenario, options.controller, options.make_solver()->settings(),
                               scenario.seed, o.capture, o.capture_every);
   }
-  const mpc::RunResult result = mpc::fly(scenario, options);
-  const nlohmann::json record = mpc::run_record(result);
-  write_file_atomically(out, record.dump(1) + "\n");
-  print_run_summary(result, std::cout);
-  std::cout << "record: " << out << '\n';
+  std::vector<mpc::RunSummary> summaries;
+  for (const Flight& f : flights) {
+    mpc::ClosedLoopOptions flight_options = mpc::closed_loop_options(f.scenario);
+    flight_options.threads = options.threads;
+    flight_options.on_instant = options.on_instant;
+    flight_options.on_local_solve = options.on_local_solve;
+    const mpc::RunResult result = mpc::fly(f.scenario, flight_options);
+    write_file_atomically(f.out, mpc::run_record(result).dump(1) + "\n");
+    if (seeds.empty()) {
+      print_run_summary(result, std::cout);
+      std::cout << "record: " << f.out << '\n';
+    } else {
+      const mpc::RunSummary& s = result.summary;
+      int total = 0;
+      for (int n : s.solves) total += n;
+      std::cout << "seed " << f.scenario.seed << ": " << total << " solves, centroid "
+                << steady_text(s.centroid_error_m) << " m, pairwise "
+                << steady_text(s.pairwise_error_m) << " m after " << number_text(s.steady_after_s)
+                << " s; record " << f.out << '\n';
+    }
+    summaries.push_back(result.summary);
+  }
+  if (!seeds.empty()) print_spread(summaries, std::cout);
 }
 
 }  // namespace
@@ -137,6 +239,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--solver", options.solver,
                   "Solver spec, JSON or @file (default: the scenario's)");
   cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
+  cmd->add_option("--seeds", options.seeds,
+                  "Fly once per seed, e.g. 1-10 or 1,4,9: one record per seed (ending in "
+                  "-s<seed>), then the median and range of the solves and errors");
   add_set_option(*cmd, options.overrides);
   cmd->add_option("--threads", options.threads,
                   "Agents solved in parallel per instant (default 1)");

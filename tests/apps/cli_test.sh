@@ -481,6 +481,16 @@ one_error "seeds run upwards" '^error: --seeds: "3-1": a range runs upwards' rep
 one_error "seeds are numbers" '^error: --seeds: "x": expected seeds such as 7, 1-10 or 1,4,9' \
   reproduce --seeds 1,x --out "$work/rp"
 check "a refused seed list flies nothing" test ! -e "$work/rp"
+"$etdmpc" run "$ex1" --set timing.duration_s=2 --set metrics.steady_after_s=1 \
+  --solver '{"backend":"pso","particles":4,"iterations":2}' --seeds 3,5 --out "$work/seeds.json" \
+  >"$work/stdout" 2>"$work/err"
+check "run --seeds writes one record per seed" test -s "$work/seeds-s3.json" -a -s "$work/seeds-s5.json"
+check "run --seeds records their seeds" py "
+import json
+for s in (3, 5): assert json.load(open('$work/seeds-s%d.json' % s))['scenario']['seed'] == s"
+check "run --seeds prints the spread" grep -q '^over 2 seeds, median \[min-max\]:' "$work/stdout"
+one_error "run --seed with --seeds" '^error: --seeds: give --seed or --seeds, not both' \
+  run "$ex1" --seeds 1-2 --seed 4 --out "$work/never.json"
 
 echo "$passes passed, $failures failed"
 test "$failures" = 0
