@@ -48,6 +48,13 @@ if(NOT ETDMPC_GIT_COMMIT)
 endif()
 configure_file(common/build_info.hpp.in ${PROJECT_BINARY_DIR}/generated/common/build_info.hpp @ONLY)
 
+# <etdmpc/solvers/problem.hpp> from a project that adds this one with add_subdirectory, as from
+# an installed tree: include/etdmpc/<folder> in the build folder links to each source folder.
+foreach(folder common solvers problems mpc bench)
+  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/etdmpc)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${PROJECT_BINARY_DIR}/include/etdmpc/${folder} SYMBOLIC)
+endforeach()
+
 # etdmpc_library(NAME SOURCES... DEPS...): one library target per folder, etdmpc::NAME, installed
 # and exported under the same name. Inside the tree headers are included from the repository root
 # ("solvers/solver.hpp"); installed, they sit under include/etdmpc/, and both include/ and
@@ -60,6 +67,7 @@ function(etdmpc_library name)
   set_target_properties(etdmpc_${name} PROPERTIES EXPORT_NAME ${name})
   target_include_directories(etdmpc_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/etdmpc>)
   target_link_libraries(etdmpc_${name} PUBLIC ${ARG_DEPS} PRIVATE $<BUILD_INTERFACE:etdmpc_warnings>)
   install(TARGETS etdmpc_${name} EXPORT etdmpcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

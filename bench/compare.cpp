@@ -362,8 +362,12 @@ std::vector<std::string> resolve_problem_files(const json& value, const std::str
 }
 
 CompareSpec read_compare_spec(const std::string& file) {
-  const json document = read_json_file(file);
-  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+  return compare_spec_from_json(read_json_file(file), file,
+                                std::filesystem::path(file).parent_path());
+}
+
+CompareSpec compare_spec_from_json(const json& document, const std::string& file,
+                                   const std::filesystem::path& base) {
   JsonObjectReader r(document, file);
   CompareSpec spec;
   const StudyHeader header = read_study_header(r, kSchema);

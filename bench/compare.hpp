@@ -78,6 +78,10 @@ std::vector<std::string> resolve_problem_files(const nlohmann::json& value, cons
 /// Reads and checks a spec (every solver spec is built once to validate it). Relative paths are
 /// resolved against the spec file's folder. Throws InputError naming the field.
 CompareSpec read_compare_spec(const std::string& file);
+/// The same from a document already read: `source` names it in errors, relative paths resolve
+/// against `base` (the Python module passes a dict and the working folder).
+CompareSpec compare_spec_from_json(const nlohmann::json& document, const std::string& source,
+                                   const std::filesystem::path& base);
 
 struct CompareOptions {
   int threads = 1;  ///< agents per instant in the closed-loop part (timings: keep 1)

@@ -1,4 +1,5 @@
 // etdmpc.solve, etdmpc.register_solver, etdmpc.solver_names, etdmpc.compare.
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -95,8 +96,13 @@ raise etdmpc.BudgetSpent: let it propagate), x0 the start, options the spec's ot
 
   m.def(
       "compare",
-      [](const std::string& spec_file, bool closed_loop, int threads, bool progress) {
-        const bench::CompareSpec spec = bench::read_compare_spec(spec_file);
+      [](const py::object& spec_argument, bool closed_loop, int threads, bool progress) {
+        // A file name, or the spec itself as a dict (paths in it relative to the working folder).
+        const bench::CompareSpec spec =
+            py::isinstance<py::str>(spec_argument)
+                ? bench::read_compare_spec(spec_argument.cast<std::string>())
+                : bench::compare_spec_from_json(from_python(spec_argument, "spec"), "spec",
+                                                std::filesystem::current_path());
         bench::CompareOptions options;
         options.threads = threads;
         options.closed_loop = closed_loop;
@@ -115,8 +121,8 @@ raise etdmpc.BudgetSpent: let it propagate), x0 the start, options the spec's ot
       },
       py::arg("spec"), py::arg("closed_loop") = false, py::arg("threads") = 1,
       py::arg("progress") = true, R"doc(
-Runs `etdmpc compare` on a study spec file (docs/compare-format.md) and returns its result as a
-dict; backends registered from Python may be named in the spec. compare_tables(result) formats
+Runs `etdmpc compare` on a study spec (a file name, or the spec as a dict whose paths are relative
+to the working folder; docs/compare-format.md) and returns its result as a dict; backends registered from Python may be named in the spec. compare_tables(result) formats
 it as the command prints it.)doc");
   m.def(
       "compare_tables",

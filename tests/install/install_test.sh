@@ -31,6 +31,17 @@ cmake --build "$work/consumer" >"$work/build.log" 2>&1 || { cat "$work/build.log
 grep -q '^pso: ' "$work/rosenbrock.txt" || fail "no PSO line"
 grep -q '^nlopt: ' "$work/rosenbrock.txt" || fail "no NLopt line"
 
+# The same source inside another project (add_subdirectory): it configures, and the consumer's
+# source compiles against the in-tree targets (compiled only: linking would build everything).
+cmake -S "$source/tests/install/subproject" -B "$work/subproject" "${generator[@]}" \
+      -DETDMPC_SOURCE="$source" -DCMAKE_BUILD_TYPE=Release >"$work/sub.log" 2>&1 \
+  || { cat "$work/sub.log"; fail "add_subdirectory does not configure"; }
+if [ ${#generator[@]} -gt 0 ]; then
+  object=$(cd "$work/subproject" && ninja -t targets all | grep -o '^[^:]*rosenbrock\.cpp\.o')
+  (cd "$work/subproject" && ninja "$object") \
+    >"$work/sub-build.log" 2>&1 || { cat "$work/sub-build.log"; fail "add_subdirectory: the consumer does not compile"; }
+fi
+
 # The installed program, from a folder that is no checkout.
 mkdir -p "$work/elsewhere"
 cd "$work/elsewhere"

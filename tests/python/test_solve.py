@@ -142,6 +142,13 @@ def test_scipy_ranks_beside_the_suites_backends_in_compare(tmp_path):
     }
     (tmp_path / "spec.json").write_text(json.dumps(spec))
     result = etdmpc.compare(str(tmp_path / "spec.json"), progress=False)
+    # The same spec as a dict, its paths relative to the working folder.
+    spec["problems"] = str(problems)
+    spec["backends"] = spec["backends"][1:2]
+    from_dict = etdmpc.compare(spec, progress=False)
+    assert [b["label"] for b in from_dict["backends"]] == ["nlopt-lbfgs"]
+    assert from_dict["backends"][0]["summary"]["success_rate"] == \
+        result["backends"][1]["summary"]["success_rate"]
     table = etdmpc.compare_tables(result)
     print(table)
     for label in ("pso", "nlopt-lbfgs", "ipopt", "scipy-slsqp"):
