@@ -47,6 +47,16 @@ class BadInput(Exception):
     """An input problem, reported as one line and exit code 2."""
 
 
+def add_figure_arguments(parser, prefix_default):
+    """--out DIR, --prefix NAME and --format, as every figure tool takes them."""
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="folder for the figures (created if missing)")
+    parser.add_argument("--prefix", metavar="NAME",
+                        help=f"file-name prefix (default: {prefix_default})")
+    parser.add_argument("--format", default="png", choices=["png", "pdf", "svg"],
+                        help="image format (default png)")
+
+
 def fail(message):
     """Print one line to stderr and exit with code 2."""
     text = " ".join(str(message).split())  # one line, whatever the message held

@@ -227,12 +227,7 @@ def main():
     parser = pc.ArgumentParser(__doc__)
     parser.add_argument("compare", metavar="COMPARE.json",
                         help="etdmpc.compare/1 result (etdmpc compare SPEC --out FILE)")
-    parser.add_argument("--out", required=True, metavar="DIR",
-                        help="folder for the figures (created if missing)")
-    parser.add_argument("--prefix", metavar="NAME",
-                        help="file-name prefix (default: the comparison's name)")
-    parser.add_argument("--format", default="png", choices=["png", "pdf", "svg"],
-                        help="image format (default png)")
+    pc.add_figure_arguments(parser, "the comparison's name")
     args = parser.parse_args()
 
     data = read_compare(args.compare)

@@ -5,14 +5,7 @@
 set -u
 etdmpc=$(realpath "$1")  # absolute: some checks run from another folder
 src=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/../test_support.sh"
 py() { /usr/bin/python3 -c "$@"; }
 ex1="$src/data/scenarios/paper-example-1.json"
 

@@ -9,14 +9,7 @@ set -u
 etdmpc=$1
 src=$2
 python=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/../test_support.sh"
 expect_bad_input() {  # expect_bad_input LABEL OUT COMMAND...: exit 2, one "error:" line, no OUT
   local label=$1 out=$2; shift 2
   "$@" > "$work/bad.out" 2> "$work/bad.err"; local rc=$?

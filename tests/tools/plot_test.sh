@@ -10,14 +10,7 @@ etdmpc=$1
 src=$2
 python=/usr/bin/python3
 tools="$src/tools"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/../test_support.sh"
 is_png() {  # non-empty and starts with the PNG signature 89 50 4E 47 0D 0A 1A 0A
   test -s "$1" && test "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
 }
