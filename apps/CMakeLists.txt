@@ -1,4 +1,4 @@
-add_library(etdmpc_cli STATIC cli_support.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
+add_library(etdmpc_cli STATIC cli_support.cpp parse_error.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
             scale_command.cpp suite_command.cpp export_command.cpp)
 target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11

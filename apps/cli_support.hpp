@@ -102,6 +102,11 @@ std::string tool_path(const std::string& script);
 /// "--python" when `python` cannot import matplotlib and numpy.
 void check_plot_tool(const std::string& script, const std::string& python, const std::string& flag);
 
+/// CLI11's own parse errors (unknown option or command, missing or unconvertible value, a failed
+/// check) as one line "error: <field>: <what and fix>" on stderr, with "did you mean" for a
+/// misspelt option or command. Returns the exit code, 2.
+int report_parse_error(const CLI::App& app, const CLI::ParseError& e);
+
 void add_validate_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
 /// etdmpc fhocp eval and etdmpc fhocp solve: one FHOCP file on its own.
