@@ -5,6 +5,7 @@
 #include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "common/resources.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/fhocp_point.hpp"
 #include "solvers/random.hpp"
@@ -53,7 +54,7 @@ std::vector<problems::NamedPoint> points_argument(const std::string& text,
 }
 
 void run_eval(const EvalOptions& o) {
-  const problems::FhocpFile file = problems::read_fhocp_file(o.file);
+  const problems::FhocpFile file = problems::read_fhocp_file(find_input_file(o.file, "data/fhocp"));
   const problems::LocalFhocp problem(file.data);
   bool list = false;
   const std::vector<problems::NamedPoint> points = points_argument(o.x, file, problem, list);
@@ -75,7 +76,7 @@ std::uint64_t solve_seed(std::int64_t option, const problems::FhocpFile& file) {
 }
 
 void run_fhocp_solve(const FhocpSolveOptions& o) {
-  const problems::FhocpFile file = problems::read_fhocp_file(o.file);
+  const problems::FhocpFile file = problems::read_fhocp_file(find_input_file(o.file, "data/fhocp"));
   if (o.start != "warm" && o.start != "none") {
     throw InputError("--start",
                      "expected warm (the file's start, the loop's shifted plan) or "
@@ -145,7 +146,8 @@ void add_fhocp_command(CLI::App& app) {
       "exact gradient, the constraint values c(x) <= 0 (airspeed rows (26), clearance rows), "
       "max_violation and the gap to best_known. Several points (--x as an array of arrays) give "
       "an array of records");
-  e->add_option("FILE", eval.file, "FHOCP JSON file")->required();
+  e->add_option("FILE", eval.file, "FHOCP JSON file (a bare name is a library file of data/fhocp/)")
+      ->required();
   e->add_option("--x", eval.x,
                 "The point: start, recorded, best_known (default), a JSON array of 2K numbers "
                 "[a_0, omega_0, a_1, ...] inside the control bounds, a JSON array of such arrays, "
@@ -157,7 +159,9 @@ void add_fhocp_command(CLI::App& app) {
       "solve",
       "Solve the problem once and print status, cost, evaluations, seconds, gap = (f - "
       "f_best)/|f_best| to the file's best_known cost, max_violation and x as JSON");
-  s->add_option("FILE", solve.file, "FHOCP JSON file")->required();
+  s->add_option("FILE", solve.file,
+                "FHOCP JSON file (a bare name is a library file of data/fhocp/)")
+      ->required();
   s->add_option("--solver", solve.solver,
                 "Solver spec, JSON or @file (default: the loop's, the file's origin.solver), e.g. "
                 "'{\"backend\":\"nlopt\",\"algorithm\":\"LD_SLSQP\"}'");

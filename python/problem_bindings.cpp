@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "common/resources.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/local_fhocp.hpp"
 #include "python/bindings.hpp"
@@ -172,12 +173,15 @@ data/fhocp/ (see data_path('data/fhocp')). The decision vector is the K controls
           "load",
           [](const std::string& path) {
             FhocpHandle h;
-            auto file = std::make_shared<problems::FhocpFile>(problems::read_fhocp_file(path));
+            auto file = std::make_shared<problems::FhocpFile>(
+                problems::read_fhocp_file(find_input_file(path, "data/fhocp")));
             h.problem = std::make_shared<problems::LocalFhocp>(file->data);
             h.file = std::move(file);
             return h;
           },
-          py::arg("path"), "Reads and checks a file; ValueError names the bad field")
+          py::arg("path"),
+          "Reads and checks a file (a bare name is a library file of data/fhocp/); ValueError "
+          "names the bad field")
       .def_property_readonly("file_name", [](const FhocpHandle& h) { return h.file->name; })
       .def_property_readonly("origin",
                              [](const FhocpHandle& h) { return to_python(h.file->origin); })

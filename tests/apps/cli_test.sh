@@ -466,6 +466,10 @@ assert r['inertia_end'] == 'unset' and r['budget']['seconds'] == 'unlimited', r"
 mkdir -p "$work/elsewhere"
 out=$(cd "$work/elsewhere" && "$etdmpc" validate paper-example-3 2>&1); rc=$?
 check "a shipped scenario by bare name" test "$rc" = 0 -a "$out" = ok
+out=$(cd "$work/elsewhere" && "$etdmpc" fhocp eval paper-example-1-distributed-a1-k160 2>&1); rc=$?
+check "a library FHOCP by bare name" test "$rc" = 0
+check "a library FHOCP by bare name is that file" py "
+import json; assert json.loads('''$out''')['cost'] == json.load(open('$src/data/fhocp/paper-example-1-distributed-a1-k160.json'))['best_known']['cost']"
 one_error "an unknown bare name" '^error: no-such-scenario: cannot open file' validate no-such-scenario
 one_error "an unknown study spec" '^error: SPEC: file does not exist: no-such-spec' compare no-such-spec
 (cd "$work/elsewhere" && "$etdmpc" compare backends --help >/dev/null 2>&1)

@@ -1,10 +1,12 @@
 # etdmpc.Fhocp: the library files from Python, checked against the files' own numbers and against
 # NumPy finite differences.
+import os
+
 import numpy as np
 import pytest
 
 import etdmpc
-from conftest import LIBRARY
+from conftest import LIBRARY, SOURCE_DIR
 
 
 def test_every_library_file_evaluates_to_its_recorded_costs(library):
@@ -76,6 +78,14 @@ def test_constraint_jacobian_matches_finite_differences(library):
             e[k] = 1e-6
             column = (p.constraints(x + e) - p.constraints(x - e)) / 2e-6
             assert np.allclose(j[:, k], column, rtol=1e-4, atol=1e-6), (p.file_name, k)
+
+
+def test_a_bare_name_is_a_library_file():
+    name = "paper-example-1-distributed-a1-k160"
+    p = etdmpc.Fhocp.load(name)
+    full = etdmpc.Fhocp.load(os.path.join(SOURCE_DIR, "data", "fhocp", name + ".json"))
+    assert p.file_name == full.file_name == name
+    assert p.best_known["cost"] == full.best_known["cost"]
 
 
 def test_bad_points_and_files_raise_value_errors(tmp_path):
