@@ -3,6 +3,12 @@
 # loop, from Python. Built into <build>/python/etdmpc/; use it with
 #   PYTHONPATH=build/release/python /usr/bin/python3 -c "import etdmpc"
 # `cmake --install` puts the package under <prefix>/lib/python3/dist-packages/etdmpc/.
+# Debian's interpreter: the one python3-pybind11 and python3-numpy are installed for (a pyenv or
+# virtualenv python3 earlier on PATH has neither). -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYTHON_EXECUTABLE ${Python3_EXECUTABLE})  # pybind11's own lookup agrees
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 if(Python3_FOUND)
   find_package(pybind11 2.6 CONFIG)
