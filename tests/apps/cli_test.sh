@@ -411,6 +411,13 @@ check "reproduce refuses a folder of other runs" test "$rc" = 2 -a ! -e "$work/r
 check "reproduce refusal names the record" \
   grep -q "^error: --out: $work/repro/table3-old.json holds the output of another run (its scenario is none of those of Tables 3-5" \
   "$work/err"
+# From a folder that is no checkout and without --data, reproduce reads the shipped tables and
+# scenarios (the refusal comes after reading them, before flying).
+mkdir -p "$work/elsewhere"
+(cd "$work/elsewhere" && "$etdmpc" reproduce --out "$work/repro" >/dev/null 2>"$work/err"); rc=$?
+check "reproduce from elsewhere finds the shipped data" test "$rc" = 2
+check "reproduce from elsewhere names the shipped scenarios" \
+  grep -q "none of those of Tables 3-5 in .*data/scenarios/" "$work/err"
 sed 's/"evaluations":400/"evaluations":800/' "$work/spec.json" > "$work/spec-800.json"
 cp "$work/compare.json" "$work/compare-keep.json"
 "$etdmpc" compare "$work/spec-800.json" --out "$work/compare.json" >/dev/null 2>"$work/err"; rc=$?
