@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "bench/cell_store.hpp"
+#include "bench/study_spec.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
@@ -96,6 +97,19 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides) {
   command.add_option("--set", overrides, "Override a scenario field: path=value (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+void add_seed_option(CLI::App& command, std::int64_t& seed, const std::string& help) {
+  command.add_option_function<std::string>(
+      "--seed", [&seed](const std::string& text) { seed = bench::parse_seed(text, "--seed"); },
+      help);
+}
+
+void check_threads(int threads) {
+  if (threads < 1 || threads > kMaxThreads) {
+    throw InputError("--threads", "expected a whole number in 1.." + std::to_string(kMaxThreads) +
+                                      ", got " + std::to_string(threads));
+  }
 }
 
 void warn_no_effect(const std::string& option, const std::string& why) {

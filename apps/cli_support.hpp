@@ -81,6 +81,16 @@ void check_overwrite(const std::string& path, const std::string& flag, bool forc
 std::string json_difference(const std::string& what, const nlohmann::json& a,
                             const nlohmann::json& b);
 
+/// --seed N into `seed` (left as it is when the flag is absent), read strictly by
+/// bench::parse_seed: "-1", "", "1.5" or a number past 2^63 - 1 is an error, never another seed.
+void add_seed_option(CLI::App& command, std::int64_t& seed, const std::string& help);
+
+/// The most threads any command starts (more is refused: threads cannot be created in such
+/// numbers, and no machine this runs on has that many cores).
+inline constexpr int kMaxThreads = 1024;
+/// Throws InputError at "--threads" unless 1 <= threads <= kMaxThreads.
+void check_threads(int threads);
+
 /// The repeatable --set path=value option (one assignment per flag, so it never swallows the
 /// positional file name).
 void add_set_option(CLI::App& command, std::vector<std::string>& overrides);

@@ -44,7 +44,7 @@ void draw(const CompareCommandOptions& o, const std::string& script, const std::
 }
 
 void compare(const CompareCommandOptions& o, const CLI::App& command) {
-  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  check_threads(o.threads);
   if (!o.figures.empty()) {
     if (std::filesystem::exists(o.figures) && !std::filesystem::is_directory(o.figures)) {
       throw InputError("--figures", o.figures + " exists and is not a folder");

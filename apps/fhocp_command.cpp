@@ -69,7 +69,6 @@ void run_eval(const EvalOptions& o) {
 
 /// The seed this solve is keyed by: --seed, else the seed of the flight the file came from.
 std::uint64_t solve_seed(std::int64_t option, const problems::FhocpFile& file) {
-  if (option < -1) throw InputError("--seed", "expected a non-negative integer");
   if (option >= 0) return static_cast<std::uint64_t>(option);
   const auto seed = file.origin.find("seed");
   return seed != file.origin.end() && seed->is_number_unsigned() ? seed->get<std::uint64_t>() : 0;
@@ -165,8 +164,8 @@ void add_fhocp_command(CLI::App& app) {
   s->add_option("--solver", solve.solver,
                 "Solver spec, JSON or @file (default: the loop's, the file's origin.solver), e.g. "
                 "'{\"backend\":\"nlopt\",\"algorithm\":\"LD_SLSQP\"}'");
-  s->add_option("--seed", solve.seed,
-                "Seed of the solve's random stream (default: the file's origin.seed)");
+  add_seed_option(*s, solve.seed,
+                  "Seed of the solve's random stream, 0..2^63-1 (default: the file's origin.seed)");
   s->add_option("--start", solve.start,
                 "warm: start from the file's start (the loop's shifted plan, default); none: the "
                 "backend's own start");

@@ -189,7 +189,7 @@ void check_records_folder(const ReproduceOptions& o, const nlohmann::json& refer
 }
 
 void reproduce(const ReproduceOptions& o, const CLI::App& command) {
-  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  check_threads(o.threads);
   if (command.count("--python") > 0 && o.figures.empty()) {
     warn_no_effect("--python", "without --figures");
   }

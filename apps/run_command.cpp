@@ -126,8 +126,7 @@ void print_spread(const std::vector<mpc::RunSummary>& runs, std::ostream& out) {
 }
 
 void run(const RunOptions& o, const CLI::App& command) {
-  if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
-  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  check_threads(o.threads);
   std::vector<std::uint64_t> seeds;
   if (!o.seeds.empty()) {
     if (o.seed >= 0) throw InputError("--seeds", "give --seed or --seeds, not both");
@@ -238,7 +237,7 @@ void add_run_command(CLI::App& app) {
       "'{\"policy\":\"event\",\"conditions\":[\"E3\",\"E4\",\"E6\"],\"eps_p\":30,\"eps_o\":20}'");
   cmd->add_option("--solver", options.solver,
                   "Solver spec, JSON or @file (default: the scenario's)");
-  cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
+  add_seed_option(*cmd, options.seed, "Seed, 0..2^63-1 (default: the scenario's)");
   cmd->add_option("--seeds", options.seeds,
                   "Fly once per seed, e.g. 1-10 or 1,4,9: one record per seed (ending in "
                   "-s<seed>), then the median and range of the solves and errors");

@@ -52,7 +52,7 @@ void draw_figure(const ScaleCommandOptions& o, const std::string& result_file) {
 }
 
 void scale(const ScaleCommandOptions& o, const CLI::App& command) {
-  if (o.threads < 0) throw InputError("--threads", "expected a whole number >= 1");
+  if (o.threads != 0) check_threads(o.threads);  // 0: the default
   if (o.max_agents < 0) throw InputError("--max-agents", "expected a whole number >= 2");
   if (command.count("--python") > 0 && o.figure.empty()) {
     warn_no_effect("--python", "without --figure");

@@ -72,7 +72,6 @@ void run_solve(const SolveOptions& o) {
   const nlohmann::json spec =
       o.solver.empty() ? scenario.solver : json_argument(o.solver, "--solver");
   auto solver = solvers::make_solver(spec, o.solver.empty() ? o.file + ": solver" : "--solver");
-  if (o.seed < -1) throw InputError("--seed", "expected a non-negative integer");
   const std::uint64_t seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : scenario.seed;
 
   const problems::LocalFhocp problem(
@@ -121,7 +120,7 @@ void add_solve_command(CLI::App& app) {
   cmd->add_option("--solver", options.solver,
                   "Solver spec, JSON or @file (default: the scenario's), e.g. "
                   "'{\"backend\":\"pso\",\"particles\":40,\"iterations\":100}'");
-  cmd->add_option("--seed", options.seed, "Seed (default: the scenario's)");
+  add_seed_option(*cmd, options.seed, "Seed, 0..2^63-1 (default: the scenario's)");
   add_set_option(*cmd, options.overrides);
   cmd->callback([] { run_solve(options); });
 }

@@ -30,7 +30,7 @@ std::string summary_path(const std::string& jsonl) {
 }
 
 void suite(const SuiteCommandOptions& o, const CLI::App& command) {
-  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  check_threads(o.threads);
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   const bench::SuiteSpec spec = bench::read_suite_spec(o.spec);
   bench::SuiteOptions options;

@@ -44,7 +44,7 @@ std::string duration_text(double seconds) {
 }
 
 void sweep(const SweepCommandOptions& o, const CLI::App& command) {
-  if (o.threads < 1) throw InputError("--threads", "expected a whole number >= 1");
+  check_threads(o.threads);
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   if (o.progress_every < 1) throw InputError("--progress-every", "expected a whole number >= 1");
   const bench::SweepSpec spec = bench::read_sweep_spec(o.spec);

@@ -46,25 +46,35 @@ std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::st
 
 namespace {
 
-/// A whole number >= 0 written in full (digits only, within 64 bits), or nullopt.
+/// A whole number in 0 .. 2^63 - 1 written in full (digits only), or nullopt.
 std::optional<std::uint64_t> seed_number(const std::string& text) {
-  if (text.empty() || text.size() > 20) return std::nullopt;
+  constexpr auto kMax = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+  if (text.empty() || text.size() > 19) return std::nullopt;
   std::uint64_t value = 0;
   for (char ch : text) {
     if (ch < '0' || ch > '9') return std::nullopt;
-    const auto digit = static_cast<std::uint64_t>(ch - '0');
-    if (value > (std::numeric_limits<std::uint64_t>::max() - digit) / 10) return std::nullopt;
-    value = value * 10 + digit;
+    value = value * 10 + static_cast<std::uint64_t>(ch - '0');  // 19 digits fit in 64 bits
   }
+  if (value > kMax) return std::nullopt;
   return value;
 }
 
 }  // namespace
 
+std::int64_t parse_seed(const std::string& text, const std::string& option) {
+  const auto seed = seed_number(text);
+  if (!seed) {
+    throw InputError(option,
+                     "\"" + text + "\": expected a seed, a whole number in 0..9223372036854775807");
+  }
+  return static_cast<std::int64_t>(*seed);
+}
+
 std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::string& option) {
   constexpr std::uint64_t kMaxSeeds = 10000;
   const std::string expected =
-      "expected seeds such as 7, 1-10 or 1,4,9 (whole numbers >= 0, at most 10000)";
+      "expected seeds such as 7, 1-10 or 1,4,9 (whole numbers in 0..9223372036854775807, at "
+      "most 10000)";
   std::vector<std::uint64_t> seeds;
   std::set<std::uint64_t> seen;
   std::size_t begin = 0;

@@ -28,8 +28,14 @@ void read_spec_path(const std::string& field, const std::string& resolved,
 /// A count n (the seeds 1..n, n <= 10000) or a list of distinct seeds >= 0.
 std::vector<std::uint64_t> read_seeds(const nlohmann::json& value, const std::string& path);
 
+/// One seed as a command line writes it: digits only, 0 .. 2^63 - 1 (what a scenario's "seed"
+/// holds). Throws InputError at `option` for anything else ("-1", "", "1.5", 2^64): nothing is
+/// silently changed.
+std::int64_t parse_seed(const std::string& text, const std::string& option);
+
 /// A seed list as a command line writes it: "7", "1-10", "1,4,9" or a mix such as "1-3,8";
-/// distinct seeds, at most 10000. Throws InputError at `option` (e.g. "--seeds").
+/// distinct seeds, each as parse_seed takes it, at most 10000. Throws InputError at `option`
+/// (e.g. "--seeds").
 std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::string& option);
 
 /// Reads the optional "schema" field; throws InputError unless it is absent or `expected`.

@@ -3,15 +3,62 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 namespace etdmpc {
 
 using nlohmann::json;
 
+namespace {
+
+/// Deeper nesting than this is refused while parsing, before any copy of the document: copying
+/// (and comparing) a JSON value recurses, so a 10^5-deep one would overflow the stack. Every
+/// document this program reads nests fewer than 20 levels.
+constexpr int kMaxJsonDepth = 200;
+
+/// Thrown from the parser's callback; caught below and reported as an InputError.
+struct RefusedJson {
+  std::string reason;
+};
+
+}  // namespace
+
 json parse_json_text(const std::string& text, const std::string& source) {
+  // The keys of every object being read, to refuse a key given twice (JSON leaves it open; most
+  // readers keep the last one silently, which hides a typo'd edit of the first).
+  std::vector<std::set<std::string>> keys;
+  const json::parser_callback_t check = [&keys](int depth, json::parse_event_t event,
+                                                json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxJsonDepth) {
+          throw RefusedJson{"nested deeper than " + std::to_string(kMaxJsonDepth) +
+                            " levels; no input of this program needs that"};
+        }
+        if (event == json::parse_event_t::object_start) keys.emplace_back();
+        break;
+      case json::parse_event_t::key: {
+        const std::string& key = parsed.get_ref<const std::string&>();
+        if (!keys.back().insert(key).second) {
+          throw RefusedJson{"the key \"" + key + "\" appears twice in one object; give it once"};
+        }
+        break;
+      }
+      case json::parse_event_t::object_end:
+        keys.pop_back();
+        break;
+      default:
+        break;
+    }
+    return true;
+  };
   try {
-    return json::parse(text);
+    return json::parse(text, check);
+  } catch (const RefusedJson& e) {
+    throw InputError(source, e.reason);
   } catch (const json::parse_error& e) {
     // nlohmann's message is multi-part; keep the byte position and the reason on one line.
     std::string what = e.what();

@@ -496,5 +496,22 @@ check "run --seeds prints the spread" grep -q '^over 2 seeds, median \[min-max\]
 one_error "run --seed with --seeds" '^error: --seeds: give --seed or --seeds, not both' \
   run "$ex1" --seeds 1-2 --seed 4 --out "$work/never.json"
 
+# Seeds are read strictly; threads within reason; duplicate keys and deep nesting refused.
+for bad in -1 "" 1.5 18446744073709551616 9223372036854775808; do
+  one_error "--seed '$bad'" "^error: --seed: \"$bad\": expected a seed, a whole number in 0..9223372036854775807\$" \
+    run "$ex1" --seed "$bad" --out "$work/never.json"
+done
+check "a refused seed writes nothing" test ! -e "$work/never.json"
+one_error "threads within reason" '^error: --threads: expected a whole number in 1..1024, got 100000$' \
+  suite "$work/suite.json" --threads 100000 --out "$work/never.jsonl"
+py "
+s = open('$ex1').read().replace('\"duration_s\":', '\"duration_s\": -5, \"duration_s\":', 1)
+open('$work/dup.json', 'w').write(s)"
+one_error "a key given twice" '^error: .*dup.json: the key "duration_s" appears twice in one object; give it once$' \
+  validate "$work/dup.json"
+py "print('{\"policy\":' + '[' * 100000 + ']' * 100000 + '}')" > "$work/deep.json"
+one_error "deep nesting" '^error: .*deep.json: nested deeper than 200 levels' \
+  run "$ex1" --trigger @"$work/deep.json" --out "$work/never.json"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0

@@ -60,14 +60,30 @@ TEST(StudySpec, SeedsAreACountOrAListOfDistinctSeeds) {
   EXPECT_THROW(read_seeds(json::array(), "seeds"), InputError);
 }
 
+TEST(StudySpec, ASeedIsAWholeNumberInTheScenariosRange) {
+  EXPECT_EQ(parse_seed("0", "--seed"), 0);
+  EXPECT_EQ(parse_seed("42", "--seed"), 42);
+  EXPECT_EQ(parse_seed("9223372036854775807", "--seed"), 9223372036854775807LL);
+  for (const char* bad : {"", "-1", "+1", "1e3", "1.0", " 7", "7 ", "0x10", "9223372036854775808",
+                          "18446744073709551616", "99999999999999999999"}) {
+    try {
+      parse_seed(bad, "--seed");
+      ADD_FAILURE() << "accepted \"" << bad << "\"";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.path(), "--seed") << bad;
+      EXPECT_NE(e.reason().find("expected a seed"), std::string::npos) << e.reason();
+    }
+  }
+}
+
 TEST(StudySpec, SeedListsFromTheCommandLine) {
   using Seeds = std::vector<std::uint64_t>;
   EXPECT_EQ(parse_seed_list("7", "--seeds"), (Seeds{7}));
   EXPECT_EQ(parse_seed_list("1-4", "--seeds"), (Seeds{1, 2, 3, 4}));
   EXPECT_EQ(parse_seed_list("1-3,8,0", "--seeds"), (Seeds{1, 2, 3, 8, 0}));
-  EXPECT_EQ(parse_seed_list("18446744073709551615", "--seeds"), (Seeds{18446744073709551615ULL}));
+  EXPECT_EQ(parse_seed_list("9223372036854775807", "--seeds"), (Seeds{9223372036854775807ULL}));
   for (const char* bad : {"", "-1", "1-", "a", "1,,2", "3-1", "1,2,1", "1-20000",
-                          "18446744073709551616", "1.5", " 1"}) {
+                          "9223372036854775808", "18446744073709551616", "1.5", " 1"}) {
     try {
       parse_seed_list(bad, "--seeds");
       ADD_FAILURE() << "accepted \"" << bad << "\"";

@@ -11,6 +11,7 @@ namespace {
 
 using etdmpc::InputError;
 using etdmpc::JsonObjectReader;
+using etdmpc::parse_json_text;
 using nlohmann::json;
 
 // Runs `f`, which must throw InputError, and returns it.
@@ -23,6 +24,36 @@ InputError error_of(F f) {
   }
   ADD_FAILURE() << "no InputError";
   return InputError("", "");
+}
+
+TEST(JsonReader, AKeyGivenTwiceIsRefusedNotSilentlyReplaced) {
+  try {
+    parse_json_text(R"({"timing": {"duration_s": -5, "duration_s": 7}})", "s.json");
+    ADD_FAILURE() << "a duplicate key was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "s.json");
+    EXPECT_EQ(e.reason(), "the key \"duration_s\" appears twice in one object; give it once");
+  }
+  // The same key in different objects is fine.
+  EXPECT_EQ(parse_json_text(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 3}, {"x": 4}]})", "s")
+                .at("c")[1]
+                .at("x"),
+            4);
+}
+
+TEST(JsonReader, DeepNestingIsRefusedWhileParsing) {
+  // 10^5 levels: copying such a value would overflow the stack; the parser stops at the limit.
+  const std::string deep =
+      "{\"policy\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  try {
+    parse_json_text(deep, "t.json");
+    ADD_FAILURE() << "a 10^5-deep document was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "t.json");
+    EXPECT_NE(e.reason().find("nested deeper than 200 levels"), std::string::npos) << e.reason();
+  }
+  const std::string fine = std::string(150, '[') + std::string(150, ']');
+  EXPECT_TRUE(parse_json_text(fine, "ok.json").is_array());
 }
 
 TEST(JsonReader, FinishSuggestsTheNearestKnownField) {
