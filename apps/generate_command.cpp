@@ -5,6 +5,7 @@
 #include <string>
 
 #include "apps/cli_support.hpp"
+#include "bench/study_spec.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "mpc/closed_loop.hpp"
@@ -51,7 +52,7 @@ void generate(const GenerateArguments& a, const CLI::App& command) {
   o.zone_placement = a.zone_placement;
   o.reference = a.reference;
   o.offsets_frame = a.offsets_frame;
-  o.seed = parse_number<std::int64_t>(a.seed, "--seed", "a whole number >= 0");
+  o.seed = bench::parse_seed(a.seed, "--seed");
   if (!a.spacing.empty()) o.spacing = parse_number<double>(a.spacing, "--spacing", "a number (m)");
   if (!a.scatter.empty()) o.scatter = parse_number<double>(a.scatter, "--scatter", "a number (m)");
   if (command.count("--zone-placement") > 0 && o.zones == 0) {

@@ -502,6 +502,8 @@ for bad in -1 "" 1.5 18446744073709551616 9223372036854775808; do
     run "$ex1" --seed "$bad" --out "$work/never.json"
 done
 check "a refused seed writes nothing" test ! -e "$work/never.json"
+one_error "generate --seed strict" '^error: --seed: "-1": expected a seed' \
+  generate --agents 3 --formation line --topology line --seed -1 --out "$work/never.json"
 one_error "threads within reason" '^error: --threads: expected a whole number in 1..1024, got 100000$' \
   suite "$work/suite.json" --threads 100000 --out "$work/never.jsonl"
 py "
