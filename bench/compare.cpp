@@ -22,6 +22,7 @@
 #include "common/json_reader.hpp"
 #include "mpc/run_result.hpp"
 #include "problems/fhocp_file.hpp"
+#include "problems/fhocp_point.hpp"
 #include "solvers/random.hpp"
 #include "solvers/registry.hpp"
 #include "solvers/solver_spec.hpp"
@@ -134,7 +135,7 @@ std::string claim_of(solvers::Status status) {
 }
 
 double relative_gap(double cost, double reference) {
-  return (cost - reference) / std::max(std::abs(reference), 1e-300);
+  return problems::gap_to_best_known(cost, reference);
 }
 
 /// Evaluations and seconds until the trace first came within `target` of the reference, or

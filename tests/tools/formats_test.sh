@@ -10,14 +10,6 @@ etdmpc=$1
 src=$2
 python=/usr/bin/python3
 source "$(dirname "$0")/../test_support.sh"
-expect_bad_input() {  # expect_bad_input LABEL OUT COMMAND...: exit 2, one "error:" line, no OUT
-  local label=$1 out=$2; shift 2
-  "$@" > "$work/bad.out" 2> "$work/bad.err"; local rc=$?
-  check "$label: exit code 2 (got $rc)" test "$rc" = 2
-  check "$label: one line" test "$(wc -l < "$work/bad.err")" = 1
-  check "$label: says error" grep -q '^error: ' "$work/bad.err"
-  check "$label: writes nothing" test ! -e "$out"
-}
 py() { "$python" -c "$1"; }
 
 # --- compare with glob patterns: 2 backends, 3 problems (two patterns, one overlapping), 2 seeds

@@ -25,16 +25,6 @@ expect_pngs() {
   done
   check "$label: prints the files it wrote" test "$(cat "$listing")"$'\n' = "$expected"
 }
-# expect_bad_input LABEL OUT_DIR COMMAND...: exit code 2, one "error:" line, and no OUT_DIR.
-expect_bad_input() {
-  local label=$1 out=$2; shift 2
-  "$@" > "$work/bad.out" 2> "$work/bad.err"; local rc=$?
-  check "$label: exit code 2 (got $rc)" test "$rc" = 2
-  check "$label: one line" test "$(wc -l < "$work/bad.err")" = 1
-  check "$label: says error" grep -q '^error: ' "$work/bad.err"
-  check "$label: writes nothing" test ! -e "$out"
-}
-
 if ! "$python" -c 'import matplotlib, numpy' 2>/dev/null; then
   echo "$python has no matplotlib/numpy: cannot test the figure tools"; exit 1
 fi
