@@ -65,6 +65,48 @@ bool is_cell_line(const json& line, const std::string& schema) {
 
 std::string digest_of(const json& line) { return line.at("spec").at("digest").get<std::string>(); }
 
+bool has_type(const json& value, const std::string& type) {
+  if (type == "number") return value.is_number();
+  if (type == "integer") return value.is_number_integer();
+  if (type == "string") return value.is_string();
+  if (type == "boolean") return value.is_boolean();
+  if (type == "object") return value.is_object();
+  if (type == "array") return value.is_array();
+  return type == "any";
+}
+
+void check_shape_at(const json& value, const json& shape, const std::string& path,
+                    const std::string& where) {
+  const auto refuse = [&](const std::string& expected) {
+    throw InputError(where, "field " + path + ": expected " + expected + ", got " +
+                                (value.is_null() ? std::string("null") : value.type_name()) +
+                                "; this line was not written by this version of etdmpc, or was "
+                                "edited: remove it and rerun to measure that cell again");
+  };
+  if (shape.is_string()) {
+    std::string type = shape.get<std::string>();
+    const bool nullable = !type.empty() && type.back() == '?';
+    if (nullable) type.pop_back();
+    if ((nullable && value.is_null()) || has_type(value, type)) return;
+    refuse((type == "integer" ? "an " : "a ") + type + (nullable ? " or null" : ""));
+  }
+  const bool nullable = shape.contains("?") && shape.at("?") == true;
+  if (nullable && value.is_null()) return;
+  if (!value.is_object()) refuse(nullable ? "an object or null" : "an object");
+  for (const auto& [key, field] : shape.items()) {
+    if (key == "?") continue;
+    const std::string inner = path + "." + key;
+    const auto it = value.find(key);
+    if (it == value.end()) {
+      throw InputError(where, "field " + inner +
+                                  " is missing; this line was not written by this "
+                                  "version of etdmpc, or was edited: remove it "
+                                  "and rerun to measure that cell again");
+    }
+    check_shape_at(*it, field, inner, where);
+  }
+}
+
 /// The line of a cells file at `where` (file:line), checked to be a cell line of `schema`.
 json parse_cell_line(const std::string& text, const std::string& where, const std::string& schema) {
   json line = json::parse(text, nullptr, false);
@@ -95,8 +137,27 @@ std::string spec_digest(const json& canonical) { return fnv1a(canonical.dump());
 
 int cell_index(const json& line) { return line.at("cell").get<int>(); }
 
-CellStore::CellStore(std::string path, std::string schema, std::string digest)
-    : path_(std::move(path)), schema_(std::move(schema)), digest_(std::move(digest)) {}
+void check_line_shape(const json& line, const json& shape, const std::string& where) {
+  if (shape.is_null()) return;
+  for (const auto& [key, field] : shape.items()) {
+    const auto it = line.find(key);
+    if (it == line.end()) {
+      throw InputError(where, "field " + key +
+                                  " is missing; this line was not written by this "
+                                  "version of etdmpc, or was edited: remove it and "
+                                  "rerun to measure that cell again");
+    }
+    check_shape_at(*it, field, key, where);
+  }
+}
+
+CellStore::CellStore(std::string path, std::string schema, std::string digest, int cell_count,
+                     json shape)
+    : path_(std::move(path)),
+      schema_(std::move(schema)),
+      digest_(std::move(digest)),
+      cell_count_(cell_count),
+      shape_(std::move(shape)) {}
 
 std::vector<json> CellStore::read(bool repair) const {
   std::vector<json> lines;
@@ -111,9 +172,15 @@ std::vector<json> CellStore::read(bool repair) const {
                                   ", this spec " + digest_ +
                                   "); use another --out or the original spec");
     }
+    if (cell_index(line) >= cell_count_) {
+      throw InputError(where, "cell " + std::to_string(cell_index(line)) +
+                                  " is not a cell of this study (it has " +
+                                  std::to_string(cell_count_) + ")");
+    }
     if (!seen.insert(cell_index(line)).second) {
       throw InputError(where, "cell " + std::to_string(cell_index(line)) + " appears twice");
     }
+    check_line_shape(line, shape_, where);
     lines.push_back(std::move(line));
   }
   // Only once every complete line has passed: a refused file is left as it is.
@@ -208,8 +275,8 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<json> merge_cell_files(const std::vector<std::string>& files,
-                                   const std::string& schema) {
+std::vector<json> merge_cell_files(const std::vector<std::string>& files, const std::string& schema,
+                                   const json& shape) {
   std::vector<json> merged;
   std::map<int, std::string> origin;  // cell -> file:line
   std::string digest, first_file;
@@ -233,11 +300,19 @@ std::vector<json> merge_cell_files(const std::vector<std::string>& files,
                                     " (digest " + digest + "); shards of one study only");
       }
       const int cell = cell_index(line);
+      if (const auto cells = line.at("spec").find("cells"); cells != line.at("spec").end()) {
+        if (!cells->is_number_integer() || cell >= cells->get<std::int64_t>()) {
+          throw InputError(where, "cell " + std::to_string(cell) +
+                                      " is not a cell of its study (spec.cells = " + cells->dump() +
+                                      ")");
+        }
+      }
       if (const auto it = origin.find(cell); it != origin.end()) {
         throw InputError(where, "cell " + std::to_string(cell) + " is also in " + it->second +
                                     "; shards must not overlap");
       }
       origin[cell] = where;
+      check_line_shape(line, shape, where);
       merged.push_back(std::move(line));
     }
   }

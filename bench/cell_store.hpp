@@ -30,17 +30,29 @@ std::string spec_digest(const nlohmann::json& canonical);
 /// The "cell" index of a line.
 int cell_index(const nlohmann::json& line);
 
+/// Throws InputError at `where` unless `line` has the fields of `shape`, each of its type. A
+/// shape is a JSON object whose values are type names ("number", "integer", "string",
+/// "boolean", "object", "array", "any"; a trailing "?" also allows null) or nested shapes (an
+/// object; with "?": true it may be null). Fields a shape does not name are not checked. A study
+/// passes the shape of the fields its summary reads, so a line that parses but was edited (or
+/// written by another version) is refused with its file and line, never read half-way.
+void check_line_shape(const nlohmann::json& line, const nlohmann::json& shape,
+                      const std::string& where);
+
 class CellStore {
  public:
-  /// The store in `path` for lines of `schema` written for the spec with `digest`.
-  CellStore(std::string path, std::string schema, std::string digest);
+  /// The store in `path` for lines of `schema` written for the spec with `digest`, whose cells
+  /// are 0 .. cell_count - 1, each line with the fields of `shape` (check_line_shape; null: no
+  /// fields checked beyond schema, digest and cell).
+  CellStore(std::string path, std::string schema, std::string digest, int cell_count,
+            nlohmann::json shape = nullptr);
 
   const std::string& path() const { return path_; }
 
   /// The lines of the cells already in the file, in file order (none when there is no file).
   /// A torn last line is left out and, when `repair` is set, cut off the file. Throws InputError
-  /// naming file:line for a line that is not JSON, not of this schema or from another spec, and
-  /// for a cell that appears twice.
+  /// naming file:line for a line that is not JSON, not of this schema, from another spec, of
+  /// another shape or of a cell outside 0 .. cell_count - 1, and for a cell that appears twice.
   std::vector<nlohmann::json> read(bool repair) const;
 
   /// Appends one line (which must carry the store's schema, digest and a cell index) and fsyncs.
@@ -52,6 +64,8 @@ class CellStore {
   std::string path_;
   std::string schema_;
   std::string digest_;
+  int cell_count_;
+  nlohmann::json shape_;
 };
 
 /// Measures the cells `todo` (indices into the study's cells) on `threads` threads, each finished
@@ -72,9 +86,11 @@ struct Shard {
 Shard parse_shard(const std::string& text);
 
 /// Joins the files of a study's shards: their lines sorted by cell. Every line must be of
-/// `schema` and carry the same digest, no cell may appear twice, and no file may end in a torn
+/// `schema` and `shape` and carry the same digest, no cell may appear twice or lie outside the
+/// study (its spec block's "cells", where the lines carry one), and no file may end in a torn
 /// line (its shard is unfinished). Throws InputError naming the file (and line) otherwise.
 std::vector<nlohmann::json> merge_cell_files(const std::vector<std::string>& files,
-                                             const std::string& schema);
+                                             const std::string& schema,
+                                             const nlohmann::json& shape = nullptr);
 
 }  // namespace etdmpc::bench

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -106,7 +107,9 @@ std::vector<CsvRow> cell_rows(const std::string& file, const json& first) {
     throw InputError(file + ":1", "expected a cells line with \"schema\" and \"spec\".\"digest\"");
   }
   std::vector<json> lines =
-      CellStore(file, schema, first.at("spec").at("digest").get<std::string>()).read(false);
+      CellStore(file, schema, first.at("spec").at("digest").get<std::string>(),
+                std::numeric_limits<int>::max())  // the export flattens any fields it finds
+          .read(false);
   std::sort(lines.begin(), lines.end(),
             [](const json& a, const json& b) { return cell_index(a) < cell_index(b); });
   std::vector<CsvRow> rows;

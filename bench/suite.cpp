@@ -515,9 +515,30 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
   return line;
 }
 
+/// The fields of a line that suite_summary reads (measure_suite_cell writes them).
+const json& suite_line_shape() {
+  static const json shape = {{"family", "string"},
+                             {"configuration", "string"},
+                             {"controller", "string"},
+                             {"settle_by_s", "number"},
+                             {"chattering_limit", "number"},
+                             {"result",
+                              {{"settle_time_s", "number?"},
+                               {"centroid_error_m", {{"max_steady", "number?"}}},
+                               {"pairwise_error_m", {{"max_steady", "number?"}}},
+                               {"thresholds_m", {{"centroid", "number"}, {"pairwise", "number"}}},
+                               {"solve_fraction", "number"},
+                               {"chattering_index", "number?"},
+                               {"least_zone_clearance_m", "number?"},
+                               {"failed_solves", "integer"},
+                               {"escape_turns", "integer"}}}};
+  return shape;
+}
+
 std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
                             const SuiteOptions& options) {
-  const CellStore store(path, kLineSchema, spec.digest);
+  const CellStore store(path, kLineSchema, spec.digest, static_cast<int>(spec.cells.size()),
+                        suite_line_shape());
   std::vector<json> lines = store.read(true);
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));

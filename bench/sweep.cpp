@@ -242,17 +242,46 @@ json measure_cell(const SweepSpec& spec, const PsoCell& cell) {
   return line;
 }
 
+/// The fields of a line that the summary reads (measure_cell writes them).
+const json& sweep_line_shape() {
+  static const json shape = {
+      {"spec",
+       {{"cells", "integer"},
+        {"gap_tolerance", "number"},
+        {"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}}},
+      {"settings",
+       {{"particles", "integer"},
+        {"iterations", "integer"},
+        {"inertia", "number"},
+        {"cognitive", "number"},
+        {"social", "number"}}},
+      {"evaluations_per_solve", "integer"},
+      {"library", {{"?", true}, {"median_gap", "number?"}, {"median_seconds", "number"}}},
+      {"closed_loop",
+       {{"?", true},
+        {"median_solves", "number"},
+        {"median_centroid_error_m", "number"},
+        {"median_pairwise_error_m", "number"},
+        {"median_solver_seconds", "number"}}}};
+  return shape;
+}
+
+CellStore sweep_store(const std::string& path, const SweepSpec& spec) {
+  return CellStore(path, kSweepSchema, spec.digest, static_cast<int>(spec.cells.size()),
+                   sweep_line_shape());
+}
+
 std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& spec, bool repair) {
-  return CellStore(path, kSweepSchema, spec.digest).read(repair);
+  return sweep_store(path, spec).read(repair);
 }
 
 std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
-  return merge_cell_files(files, kSweepSchema);
+  return merge_cell_files(files, kSweepSchema, sweep_line_shape());
 }
 
 std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
                             const SweepOptions& options) {
-  const CellStore store(path, kSweepSchema, spec.digest);
+  const CellStore store = sweep_store(path, spec);
   std::vector<json> lines = store.read(true);  // a torn last line is cut off before appending
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));

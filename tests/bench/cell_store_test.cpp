@@ -58,7 +58,7 @@ class CellStoreTest : public ::testing::Test {
 };
 
 TEST_F(CellStoreTest, AppendWritesOneCompleteLinePerCellAndReadGivesThemBack) {
-  const CellStore store(file("sub/cells.jsonl"), kSchema, "d1");
+  const CellStore store(file("sub/cells.jsonl"), kSchema, "d1", 100);
   EXPECT_TRUE(store.read(false).empty());  // no file yet: nothing finished
   store.append(line(2));
   store.append(line(0));
@@ -76,7 +76,7 @@ TEST_F(CellStoreTest, ATornLastLineIsLeftOutAndCutOffOnlyWhenRepairing) {
   const std::string complete = line(0).dump() + "\n" + line(1).dump() + "\n";
   const std::string fragment = R"({"schema":"etdmpc.test-cells/1","ce)";  // killed mid-write
   write(path, complete + fragment);
-  const CellStore store(path, kSchema, "d1");
+  const CellStore store(path, kSchema, "d1", 100);
   EXPECT_EQ(store.read(false).size(), 2u);
   EXPECT_EQ(contents(path), complete + fragment);  // untouched
   EXPECT_EQ(store.read(true).size(), 2u);
@@ -89,7 +89,7 @@ TEST_F(CellStoreTest, RefusesLinesOfAnotherSpecOrSchemaAndNamesTheLine) {
   const std::string path = file("cells.jsonl");
   auto refusal = [&](const std::string& text) {
     write(path, text);
-    const InputError e = error_of([&] { CellStore(path, kSchema, "d1").read(true); });
+    const InputError e = error_of([&] { CellStore(path, kSchema, "d1", 100).read(true); });
     EXPECT_EQ(contents(path), text) << "a refused file was changed";
     return e;
   };
@@ -119,12 +119,13 @@ TEST_F(CellStoreTest, RefusesLinesOfAnotherSpecOrSchemaAndNamesTheLine) {
         << bad.dump();
   }
   fs::create_directories(dir_ / "folder.jsonl");
-  EXPECT_EQ(error_of([&] { CellStore(file("folder.jsonl"), kSchema, "d1").read(false); }).reason(),
-            "is a folder; expected a cells file (.jsonl)");
+  EXPECT_EQ(
+      error_of([&] { CellStore(file("folder.jsonl"), kSchema, "d1", 100).read(false); }).reason(),
+      "is a folder; expected a cells file (.jsonl)");
 }
 
 TEST_F(CellStoreTest, AppendRefusesALineTheStoreCouldNotReadBack) {
-  const CellStore store(file("cells.jsonl"), kSchema, "d1");
+  const CellStore store(file("cells.jsonl"), kSchema, "d1", 100);
   EXPECT_THROW(store.append(line(0, "d2")), std::logic_error);
   EXPECT_THROW(store.append(line(0, "d1", "etdmpc.other/1")), std::logic_error);
   EXPECT_THROW(store.append({{"schema", kSchema}, {"spec", {{"digest", "d1"}}}}), std::logic_error);
@@ -186,6 +187,57 @@ TEST_F(CellStoreTest, MergeJoinsShardsSortedByCellAndRefusesMismatches) {
 
   e = error_of([&] { merge_cell_files({file("a.jsonl")}, "etdmpc.other/1"); });
   EXPECT_EQ(e.reason(), "not an etdmpc.other/1 cell line");
+}
+
+TEST_F(CellStoreTest, RefusesACellOutsideTheStudyAndALineOfAnotherShape) {
+  const std::string path = file("cells.jsonl");
+  write(path, line(0).dump() + "\n" + line(3).dump() + "\n");
+  InputError e = error_of([&] { CellStore(path, kSchema, "d1", 3).read(false); });
+  EXPECT_EQ(e.path(), path + ":2");
+  EXPECT_EQ(e.reason(), "cell 3 is not a cell of this study (it has 3)");
+  EXPECT_EQ(CellStore(path, kSchema, "d1", 4).read(false).size(), 2u);
+
+  // The shape: "value" an integer, "part" an object or null holding a number or null "x".
+  const json shape = {{"value", "integer"}, {"part", {{"?", true}, {"x", "number?"}}}};
+  json good = line(1);
+  good["part"] = {{"x", nullptr}};
+  json null_part = line(2);
+  null_part["part"] = nullptr;
+  write(path, good.dump() + "\n" + null_part.dump() + "\n");
+  EXPECT_EQ(CellStore(path, kSchema, "d1", 3, shape).read(false).size(), 2u);
+  json bad = good;
+  bad["part"]["x"] = "7";
+  bad["cell"] = 2;
+  write(path, good.dump() + "\n" + bad.dump() + "\n");
+  e = error_of([&] { CellStore(path, kSchema, "d1", 3, shape).read(false); });
+  EXPECT_EQ(e.path(), path + ":2");
+  EXPECT_EQ(e.reason().substr(0, 48), "field part.x: expected a number or null, got str");
+  bad = good;
+  bad.erase("value");
+  write(path, bad.dump() + "\n");
+  e = error_of([&] { CellStore(path, kSchema, "d1", 3, shape).read(false); });
+  EXPECT_EQ(e.reason().substr(0, 24), "field value is missing; ");
+  bad = good;
+  bad["value"] = 1.5;
+  write(path, bad.dump() + "\n");
+  e = error_of([&] { CellStore(path, kSchema, "d1", 3, shape).read(false); });
+  EXPECT_EQ(e.reason().substr(0, 44), "field value: expected an integer, got number");
+}
+
+TEST_F(CellStoreTest, MergeRefusesACellPastItsSpecsCellCountAndAnotherShape) {
+  json inside = line(1);
+  inside["spec"]["cells"] = 2;
+  json past = line(2);
+  past["spec"]["cells"] = 2;
+  write(file("a.jsonl"), inside.dump() + "\n" + past.dump() + "\n");
+  InputError e = error_of([&] { merge_cell_files({file("a.jsonl")}, kSchema); });
+  EXPECT_EQ(e.path(), file("a.jsonl") + ":2");
+  EXPECT_EQ(e.reason(), "cell 2 is not a cell of its study (spec.cells = 2)");
+  write(file("b.jsonl"), inside.dump() + "\n");
+  EXPECT_EQ(merge_cell_files({file("b.jsonl")}, kSchema).size(), 1u);
+  e = error_of([&] { merge_cell_files({file("b.jsonl")}, kSchema, {{"missing", "number"}}); });
+  EXPECT_EQ(e.path(), file("b.jsonl") + ":1");
+  EXPECT_EQ(e.reason().substr(0, 25), "field missing is missing;");
 }
 
 }  // namespace
