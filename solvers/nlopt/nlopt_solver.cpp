@@ -492,13 +492,22 @@ Plan plan_for(const NloptSettings& s, const Problem& p) {
   return plan;
 }
 
-void set_tolerances(nlopt_opt opt, const NloptSettings& s) {
+void set_tolerances(nlopt_opt opt, const NloptSettings& s, const Problem& p) {
   check(nlopt_set_ftol_rel(opt, s.ftol_rel), opt, "set_ftol_rel");
   check(nlopt_set_ftol_abs(opt, s.ftol_abs), opt, "set_ftol_abs");
   check(nlopt_set_xtol_rel(opt, s.xtol_rel), opt, "set_xtol_rel");
   check(nlopt_set_xtol_abs1(opt, s.xtol_abs), opt, "set_xtol_abs");
   if (s.initial_step > 0.0) {
-    check(nlopt_set_initial_step1(opt, s.initial_step), opt, "set_initial_step");
+    // At most each variable's bound range: a longer first step leaves the box at once, and
+    // steps near the largest double made COBYLA and NEWUOA loop forever inside NLopt, where no
+    // evaluation (and so no budget check) ever comes.
+    std::vector<double> steps(static_cast<std::size_t>(p.dimension()));
+    for (Eigen::Index i = 0; i < p.dimension(); ++i) {
+      const double range = p.upper()[i] - p.lower()[i];
+      steps[static_cast<std::size_t>(i)] =
+          std::min(s.initial_step, range > 0.0 ? range : std::min(s.initial_step, 1.0));
+    }
+    check(nlopt_set_initial_step(opt, steps.data()), opt, "set_initial_step");
   }
   if (s.population > 0) {
     check(nlopt_set_population(opt, static_cast<unsigned>(s.population)), opt, "set_population");
@@ -516,7 +525,7 @@ OptHandle configured(nlopt_algorithm algorithm, const NloptSettings& s, const Pr
   const auto n = static_cast<unsigned>(p.dimension());
   OptHandle opt = create(algorithm, n);
   set_bounds(opt.get(), p);
-  set_tolerances(opt.get(), s);
+  set_tolerances(opt.get(), s, p);
   if (takes_subsidiary(algorithm)) {
     OptHandle local = configured(*find_algorithm(s.local_algorithm), s, p);
     check(nlopt_set_local_optimizer(opt.get(), local.get()), opt.get(), "set_local_optimizer");

@@ -7,7 +7,8 @@
 //    "local_algorithm": "LD_LBFGS",  // subsidiary optimiser of AUGLAG*, *MLSL* (an LN_/LD_ one)
 //    "constraint_handling": "auto",  // "auto" | "native" | "auglag" (see below)
 //    "ftol_rel": 1e-12, "ftol_abs": 0, "xtol_rel": 1e-10, "xtol_abs": 0,  // >= 0; 0 = off
-//    "initial_step": 0,              // >= 0; 0 = NLopt's own (derivative-free algorithms)
+//    "initial_step": 0,              // >= 0; 0 = NLopt's own (derivative-free algorithms);
+//                                    // per variable at most its bound range
 //    "population": 0,                // >= 0; 0 = NLopt's own (ISRES, CRS2, MLSL, ESCH)
 //    "feasibility_tolerance": 1e-6,  // > 0 (see below)
 //    "budget": {"evaluations": 4000, "seconds": 0, "target": none, "iterations": 0}}

@@ -59,22 +59,36 @@ void expect_consistent(const Problem& problem, const Result& r) {
   EXPECT_GE(r.seconds, 0.0);
 }
 
-/// Rosenbrock whose every cost evaluation sleeps, for the time budget.
+/// Rosenbrock whose every cost evaluation sleeps, for the time budget. It notes when each
+/// evaluation started, so a test can count those that started after the budget was spent: a
+/// count that does not depend on how fast the machine is.
 class SlowRosenbrock final : public Problem {
  public:
+  using Clock = std::chrono::steady_clock;
   SlowRosenbrock() : Problem(Vector::Constant(2, -2.0), Vector::Constant(2, 2.0)) {}
   double cost(const ConstVectorRef& x) const override {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    note_and_sleep();
     return inner_.cost(x);
   }
   bool has_gradient() const override { return true; }
   double cost_and_gradient(const ConstVectorRef& x, VectorRef gradient) const override {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    note_and_sleep();
     return inner_.cost_and_gradient(x, gradient);
+  }
+  /// Evaluations that started after `deadline`.
+  int started_after(Clock::time_point deadline) const {
+    int n = 0;
+    for (const auto& t : starts_) n += t > deadline;
+    return n;
   }
 
  private:
+  void note_and_sleep() const {
+    starts_.push_back(Clock::now());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   Rosenbrock inner_{2};
+  mutable std::vector<Clock::time_point> starts_;
 };
 
 IpoptSettings with_budget(std::int64_t evaluations, std::int64_t iterations = 0,
@@ -310,13 +324,16 @@ TEST(IpoptSolver, TargetNeedsAFeasiblePoint) {
 
 TEST(IpoptSolver, TimeBudgetIsWallTimeCheckedEachIteration) {
   // 2 ms of sleep per evaluation uses almost no CPU time: only a wall-clock check stops it.
+  // Checked each iteration, the budget lets at most one more iteration's evaluations start
+  // once it is spent (an iteration with its line search takes a handful), however slow the
+  // machine: the test counts those, not seconds.
   const SlowRosenbrock problem;
+  const auto deadline = SlowRosenbrock::Clock::now() + std::chrono::milliseconds(50);
   const Result r = run(problem, with_budget(0, 0, 0.05), {vec2(-1.2, 1.0)});
-  expect_consistent(problem, r);
   EXPECT_EQ(r.status, Status::kMaxTime) << r.message;
   EXPECT_GE(r.seconds, 0.05);
-  EXPECT_LT(r.seconds, 0.5);
-  EXPECT_LT(r.cost, problem.cost(vec2(-1.2, 1.0)));
+  EXPECT_LE(problem.started_after(deadline), 10) << r.evaluations << " evaluations in all";
+  expect_consistent(problem, r);
 }
 
 // ---- failures

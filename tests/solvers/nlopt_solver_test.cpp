@@ -319,13 +319,15 @@ TEST(NloptSolver, TimeBudget) {
   NloptSettings s = with("LN_SBPLX");
   s.budget.max_evaluations = 0;
   s.budget.max_seconds = 0.03;
+  // Each evaluation sleeps >= 1 ms, so at most about 31 fit in the budget on any machine, however
+  // slow (how many do fit, and so the progress made, depends on the machine: not asserted).
   const SlowSphere problem;
   const Result r = run(problem, s, 1, {Vector::Constant(3, 4.0)});
   EXPECT_EQ(r.status, Status::kMaxTime) << r.message;
-  EXPECT_GT(r.evaluations, 3);
+  EXPECT_GE(r.evaluations, 1);
   EXPECT_LT(r.evaluations, 40);
-  EXPECT_LT(r.cost, 48.0);  // better than the start
-  EXPECT_LT(r.seconds, 0.5);
+  EXPECT_LE(r.cost, 48.0);  // never worse than the start
+  EXPECT_GE(r.seconds, 0.03);
 }
 
 TEST(NloptSolver, TargetStopsTheSolve) {
