@@ -6,6 +6,7 @@
 #include "apps/cli_support.hpp"
 #include "common/build_info.hpp"
 #include "common/input_error.hpp"
+#include "common/printable.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -38,10 +39,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return etdmpc::apps::report_parse_error(app, e);
   } catch (const etdmpc::InputError& e) {
-    std::cerr << "error: " << e.what() << '\n';
+    std::cerr << "error: " << etdmpc::printable(e.what()) << '\n';
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
+    std::cerr << "error: " << etdmpc::printable(e.what()) << '\n';
     return 1;
   }
   return 0;

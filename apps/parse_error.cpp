@@ -6,6 +6,7 @@
 
 #include "apps/cli_support.hpp"
 #include "common/did_you_mean.hpp"
+#include "common/printable.hpp"
 
 namespace etdmpc::apps {
 
@@ -140,7 +141,7 @@ int report_parse_error(const CLI::App& app, const CLI::ParseError& e) {
   } else {
     message = one_line(e.what()) + help;
   }
-  std::cerr << "error: " << message << '\n';
+  std::cerr << "error: " << printable(message) << '\n';
   return 2;
 }
 

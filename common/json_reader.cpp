@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -78,10 +79,15 @@ json parse_json_text(const std::string& text, const std::string& source) {
 }
 
 json read_json_file(const std::string& file_name) {
+  std::error_code error;  // (a pipe or /dev/stdin is fine: `--trigger @<(...)`)
+  if (std::filesystem::is_directory(file_name, error)) {
+    throw InputError(file_name, "is a folder; expected a JSON file");
+  }
   std::ifstream in(file_name, std::ios::binary);
   if (!in) throw InputError(file_name, "cannot open file; check the path");
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw InputError(file_name, "cannot read the file; check its permissions");
   return parse_json_text(text.str(), file_name);
 }
 
