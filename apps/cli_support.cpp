@@ -7,10 +7,12 @@
 
 #include "bench/cell_store.hpp"
 #include "bench/study_spec.hpp"
+#include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "common/number_text.hpp"
+#include "common/printable.hpp"
 #include "common/resources.hpp"
 #include "mpc/avoidance.hpp"
 
@@ -57,10 +59,20 @@ void print_error(const char* what, const mpc::ErrorSummary& e, double steady_aft
 
 }  // namespace
 
+mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario,
+                                              const std::string& file) {
+  try {
+    return mpc::closed_loop_options(scenario);
+  } catch (const InputError& e) {
+    throw InputError(file + ": " + e.path(), e.reason());
+  }
+}
+
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file) {
   if (!scenario.safety.warn_unsafe_zones) return;
   for (const mpc::UnsafeZoneSetting& u : mpc::unsafe_zone_settings(scenario)) {
-    std::cerr << "warning: " << file << ": zones[" << u.zone << "].d_safe: " << u.reason << '\n';
+    std::cerr << "warning: " << printable(file) << ": zones[" << u.zone << "].d_safe: " << u.reason
+              << '\n';
   }
 }
 
@@ -157,11 +169,9 @@ std::string json_difference(const std::string& what, const nlohmann::json& a,
 
 void check_overwrite(const std::string& path, const std::string& flag, bool force,
                      const SameRunCheck& same_run) {
+  check_output_file(path, flag);  // a folder, a device or an unwritable place: before any work
   std::error_code error;
   if (force || !std::filesystem::exists(path, error)) return;
-  if (std::filesystem::is_directory(path, error)) {
-    throw InputError(flag, path + " is a folder; expected a file name");
-  }
   std::string difference;
   try {
     difference = same_run(read_json_file(path));

@@ -28,6 +28,11 @@ nlohmann::json load_scenario_document(const std::string& file,
 
 /// Reads a scenario from a document, prefixing error paths with the file name.
 problems::Scenario scenario_from_document(const nlohmann::json& document, const std::string& file);
+/// mpc::closed_loop_options(scenario) (the checks a flight makes before it starts, its size
+/// among them), its errors prefixed with the file name as the reader's are: `validate` and
+/// `run` refuse a scenario in the same words.
+mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario,
+                                              const std::string& file);
 /// Prints "warning: <file>: zones[k].d_safe: ..." to stderr for every zone setting the FHOCP
 /// alone cannot make safe (mpc::unsafe_zone_settings), when the scenario asked to be warned
 /// (safety.unsafe_zones = "warn"; otherwise closed_loop_options refuses them).

@@ -46,9 +46,7 @@ void draw(const CompareCommandOptions& o, const std::string& script, const std::
 void compare(const CompareCommandOptions& o, const CLI::App& command) {
   check_threads(o.threads);
   if (!o.figures.empty()) {
-    if (std::filesystem::exists(o.figures) && !std::filesystem::is_directory(o.figures)) {
-      throw InputError("--figures", o.figures + " exists and is not a folder");
-    }
+    check_output_folder(o.figures, "--figures");
     check_plot_tool("plot_compare.py", o.python, "--figures");
     check_plot_tool("plot_profiles.py", o.python, "--figures");
   }
@@ -75,6 +73,8 @@ void compare(const CompareCommandOptions& o, const CLI::App& command) {
     for (const auto& [key, value] : ours.items()) theirs[key] = existing.at(key);
     return json_difference("its spec", theirs, ours);
   });
+  check_output_folder(ioh_stem(out), "--out");
+  check_output_file(ioh_stem(out) + ".csv", "--out");
   bench::CompareOptions options;
   options.threads = o.threads;
   options.closed_loop = !o.no_closed_loop;

@@ -17,9 +17,7 @@ struct ExportCommandOptions {
 };
 
 void export_file(const ExportCommandOptions& o) {
-  if (std::filesystem::is_directory(o.csv)) {
-    throw InputError("--csv", o.csv + " is a folder; expected a file name, e.g. out.csv");
-  }
+  check_output_file(o.csv, "--csv");
   const bench::CsvExport table = bench::export_csv(o.file);
   write_file_atomically(o.csv, bench::csv_text(table.rows));
   std::cout << o.csv << ": " << table.rows.size() << " row(s) from " << table.kind << " " << o.file

@@ -9,6 +9,7 @@
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 #include "mpc/closed_loop.hpp"
+#include "mpc/flight_size.hpp"
 #include "problems/scenario_generator.hpp"
 
 namespace etdmpc::apps {
@@ -63,8 +64,15 @@ void generate(const GenerateArguments& a, const CLI::App& command) {
   // generated file that `etdmpc run` would refuse is a bug here, not bad input (exit code 1).
   try {
     const problems::Scenario scenario = problems::scenario_from_json(document);
+    try {
+      mpc::check_flight_size(scenario);  // too many UAVs on too long a chain: the options' doing
+    } catch (const InputError& e) {
+      throw InputError("--agents", "the generated " + document.at("name").get<std::string>() +
+                                       " cannot be flown: " + e.reason());
+    }
     mpc::closed_loop_options(scenario);
   } catch (const InputError& e) {
+    if (e.path() == "--agents") throw;
     throw std::logic_error(std::string("generated scenario does not validate (a bug): ") +
                            e.what());
   }

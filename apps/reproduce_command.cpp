@@ -65,9 +65,7 @@ std::string plot_script() { return tool_path("plot_run.py"); }
 
 /// Before anything is flown: can we draw at all?
 void check_figure_tools(const ReproduceOptions& o) {
-  if (fs::exists(o.figures) && !fs::is_directory(o.figures)) {
-    throw InputError("--figures", o.figures + " exists and is not a folder");
-  }
+  check_output_folder(o.figures, "--figures");
   check_plot_tool("plot_run.py", o.python, "--figures");
 }
 
@@ -194,6 +192,8 @@ void reproduce(const ReproduceOptions& o, const CLI::App& command) {
     warn_no_effect("--python", "without --figures");
   }
   if (!o.figures.empty()) check_figure_tools(o);
+  check_output_folder(o.out, "--out");
+  check_output_file(o.out + "/summary.json", "--out");
   bench::ReproductionOptions options;
   const std::string data = o.data.empty() ? resource_path("data") : o.data;
   options.scenarios_dir = data + "/scenarios";

@@ -136,7 +136,7 @@ void run(const RunOptions& o, const CLI::App& command) {
     seeds = bench::parse_seed_list(o.seeds, "--seeds");
   }
   const problems::Scenario scenario = scenario_from_arguments(o, o.seed);
-  mpc::ClosedLoopOptions options = mpc::closed_loop_options(scenario);
+  mpc::ClosedLoopOptions options = closed_loop_options_of(scenario, o.file);
   warn_about_unsafe_zones(scenario, o.file);
   const std::string controller = mpc::to_string(options.controller);
   if (command.count("--trigger") > 0 && options.controller != mpc::ControllerKind::kEvent) {
@@ -184,6 +184,7 @@ void run(const RunOptions& o, const CLI::App& command) {
   }
   if (o.capture_every < 1) throw InputError("--capture-every", "expected a whole number >= 1");
   if (!o.capture.empty()) {
+    check_output_folder(o.capture, "--capture");
     if (options.controller == mpc::ControllerKind::kCentralized) {
       throw InputError("--capture",
                        "captures local FHOCPs (Problem 2); the centralized "
@@ -195,12 +196,15 @@ void run(const RunOptions& o, const CLI::App& command) {
   }
   std::vector<mpc::RunSummary> summaries;
   for (const Flight& f : flights) {
-    mpc::ClosedLoopOptions flight_options = mpc::closed_loop_options(f.scenario);
+    mpc::ClosedLoopOptions flight_options = closed_loop_options_of(f.scenario, o.file);
     flight_options.threads = options.threads;
     flight_options.on_instant = options.on_instant;
     flight_options.on_local_solve = options.on_local_solve;
     const mpc::RunResult result = mpc::fly(f.scenario, flight_options);
     write_file_atomically(f.out, mpc::run_record(result).dump(1) + "\n");
+    for (const std::string& warning : result.summary.warnings()) {
+      std::cerr << "warning: " << f.out << ": " << warning << '\n';
+    }
     if (seeds.empty()) {
       print_run_summary(result, std::cout);
       std::cout << "record: " << f.out << '\n';

@@ -94,6 +94,7 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   options.threads = o.threads;
   options.max_agents = o.max_agents;
   options.records = o.records;
+  if (!o.records.empty()) check_output_folder(o.records, "--records");
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   std::cerr << "etdmpc scale " << spec.name << ": N in " << nlohmann::json(spec.agents).dump()
             << ", " << spec.controllers.size() << " controller(s), "

@@ -43,6 +43,8 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
                                                    : std::string()) +
                           ".jsonl"
                     : o.out;
+  check_output_file(out, "--out");
+  if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
   const auto start = std::chrono::steady_clock::now();
   ProgressLine line(isatty(STDERR_FILENO));
   options.progress = [&](int done, int total) {

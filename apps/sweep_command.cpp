@@ -58,6 +58,8 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
                                                    : std::string()) +
                           ".jsonl"
                     : o.out;
+  check_output_file(out, "--out");
+  if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
   const bool terminal = isatty(STDERR_FILENO);
   if (command.count("--progress-every") > 0 && terminal) {
     warn_no_effect("--progress-every", "when stderr is a terminal (the progress line is redrawn)");
@@ -95,15 +97,18 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
 }
 
 void merge(const MergeCommandOptions& o) {
+  const std::string summary_file = summary_path(o.out);
+  check_output_file(o.out, "--out");
+  check_output_file(summary_file, "--out");
   const auto lines = bench::merge_sweep_files(o.files);
   std::string text;
   for (const auto& line : lines) text += line.dump() + "\n";
+  // Everything is worked out before the first file is written: a failure leaves neither.
   const nlohmann::json summary = bench::sweep_summary_from_lines(lines);
+  const std::string table = bench::format_sweep_summary(summary);
   write_file_atomically(o.out, text);
-  const std::string summary_file = summary_path(o.out);
   write_file_atomically(summary_file, summary.dump(1) + "\n");
-  std::cout << bench::format_sweep_summary(summary) << "\ncells: " << o.out
-            << "\nsummary: " << summary_file << '\n';
+  std::cout << table << "\ncells: " << o.out << "\nsummary: " << summary_file << '\n';
 }
 
 }  // namespace

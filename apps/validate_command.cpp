@@ -44,10 +44,10 @@ void add_validate_command(CLI::App& app) {
     }
     const problems::Scenario scenario = scenario_from_document(document, file);
     // The controller, trigger and solver must build too, for the scenario and every variant.
+    closed_loop_options_of(scenario, file);
+    warn_about_unsafe_zones(scenario, file);
     std::string where;
     try {
-      mpc::closed_loop_options(scenario);
-      warn_about_unsafe_zones(scenario, file);
       for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
         where = "variants[" + std::to_string(k) + "] (" +
                 scenario.variants[k]["name"].get<std::string>() + "): ";

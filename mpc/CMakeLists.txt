@@ -6,6 +6,6 @@ etdmpc_library(mpc
           triggers/e3_predictive_relative_position.cpp triggers/e4_predictive_centroid.cpp
           triggers/dynamic_threshold.cpp triggers/e3_dynamic_relative_position.cpp
           triggers/e4_dynamic_centroid.cpp triggers/self_triggered.cpp
-          solve_cap.cpp step_record.cpp flight_state.cpp controller.cpp agent_controller.cpp
+          solve_cap.cpp step_record.cpp flight_size.cpp flight_state.cpp controller.cpp agent_controller.cpp
           centralized_controller.cpp avoidance.cpp closed_loop.cpp run_summary.cpp run_result.cpp fhocp_capture.cpp
   DEPS etdmpc::problems etdmpc::solvers etdmpc::common Threads::Threads)

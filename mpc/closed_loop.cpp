@@ -12,6 +12,7 @@
 #include "mpc/agent_controller.hpp"
 #include "mpc/avoidance.hpp"
 #include "mpc/centralized_controller.hpp"
+#include "mpc/flight_size.hpp"
 #include "problems/no_fly_zone.hpp"
 #include "solvers/registry.hpp"
 
@@ -54,6 +55,7 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
 }  // namespace
 
 ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
+  check_flight_size(scenario);  // what the flight would allocate, before any of it is
   // With the escape turn on, every UAV must start where it can escape (avoidance.hpp): from
   // there on the loop keeps it so; from anywhere else no control can.
   if (scenario.safety.escape_turn) {

@@ -8,13 +8,11 @@
 #include <string>
 
 #include "common/input_error.hpp"
+#include "mpc/flight_size.hpp"
 #include "problems/local_fhocp.hpp"
 #include "problems/prediction.hpp"
 
 namespace etdmpc::mpc {
-namespace {
-constexpr std::int64_t kMemoryLimit = std::int64_t{8} << 30;  ///< bytes; see check_memory
-}  // namespace
 
 std::vector<std::vector<int>> hop_counts(const problems::Scenario& scenario) {
   const int n = scenario.num_agents();
@@ -47,12 +45,10 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
       n_(static_cast<std::size_t>(scenario.num_agents())),
       instants_(scenario.timing.instants()),
       network_(scenario.network) {
-  const std::int64_t agents = scenario.num_agents();
-  if (agents * agents * static_cast<std::int64_t>(sizeof(int)) > kMemoryLimit) {
-    throw InputError("agents", std::to_string(agents) +
-                                   " UAVs: the hop counts of every pair alone need more than the "
-                                   "8 GiB this program allows itself; use fewer UAVs");
-  }
+  // A long chain (a 10000-UAV ring has diameter 5000) would need tens of GB of relayed estimates
+  // and snapshots: say so up front rather than fail with bad_alloc hours into a flight. The same
+  // estimate refuses the scenario in `validate` (closed_loop_options).
+  check_flight_size(scenario);
   hops_ = hop_counts(scenario);
   for (const auto& agent : scenario.agents) {
     initial_states_.push_back(agent.initial_state);
@@ -109,7 +105,6 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
       if (g != i) needed_[hops_[i][g]][g] = 1;
     }
   }
-  check_memory(scenario);
   by_age_.resize(static_cast<std::size_t>(max_hops_ + 1));
   for (int a = 1; a <= max_hops_; ++a) {
     by_age_[a].resize(static_cast<std::size_t>(n));
@@ -120,27 +115,6 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
   before_any_.resize(static_cast<std::size_t>(n));
   for (auto& k : before_any_) size_entry(k);
   before_any_rolled_ = initial_states_;
-}
-
-void InformationExchange::check_memory(const problems::Scenario& scenario) const {
-  // A long chain (a 10000-UAV ring has diameter 5000) would need tens of GB of relayed estimates
-  // and snapshots: say so up front rather than fail with bad_alloc hours into a flight.
-  std::int64_t entries = 0;
-  for (const auto& row : needed_) {
-    for (char needed : row) entries += needed;
-  }
-  const auto doubles = static_cast<std::int64_t>(2 * intervals_ + 2 * (intervals_ * substeps_ + 1));
-  const std::int64_t n = scenario.num_agents();
-  const std::int64_t bytes =
-      entries * (doubles * 8 + 96) + max_hops_ * n * (2 * intervals_ * 8 + 112);
-  if (bytes > kMemoryLimit) {
-    throw InputError(
-        "agents", "this topology's diameter is " + std::to_string(max_hops_) + " hops for " +
-                      std::to_string(n) + " UAVs: relaying information over it (20) needs about " +
-                      std::to_string(bytes >> 30) +
-                      " GiB (over the 8 GiB this program allows itself); use a topology with a "
-                      "smaller diameter, e.g. knn:4 on a grid formation");
-  }
 }
 
 void InformationExchange::publish(int instant,

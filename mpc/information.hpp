@@ -119,8 +119,6 @@ class InformationExchange {
   problems::UnicycleState<double> roll_one_period(const problems::UnicycleState<double>& state,
                                                   const Plan& plan, double known_at,
                                                   int period) const;
-  /// Throws InputError when the relayed estimates would not fit in memory.
-  void check_memory(const problems::Scenario& scenario) const;
   /// prepare()'s work for agent g: roll its entries forward, then its estimates and tracks.
   void prepare_agent(int g, int instant);
 

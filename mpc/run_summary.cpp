@@ -250,6 +250,17 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   return s;
 }
 
+std::vector<std::string> RunSummary::warnings() const {
+  std::vector<std::string> out;
+  if (const std::int64_t total = total_solves(); total > 0 && 2 * failed_solves > total) {
+    out.push_back(std::to_string(failed_solves) + " of " + std::to_string(total) +
+                  " solves failed (no usable answer): the UAVs flew held plans, so this flight "
+                  "does not show the controller at work; check the scenario's numbers (a cost "
+                  "that overflows to inf or NaN fails every solve) and the solver's setup");
+  }
+  return out;
+}
+
 json RunSummary::to_json() const {
   json clearance = json::array();
   for (const auto& c : min_zone_clearance_m) clearance.push_back(optional_json(c));
@@ -271,7 +282,8 @@ json RunSummary::to_json() const {
           {"min_zone_clearance_m", clearance},
           {"solver_seconds", solver_seconds},
           {"evaluations", evaluations},
-          {"wall_seconds", wall_seconds}};
+          {"wall_seconds", wall_seconds},
+          {"warnings", warnings()}};
 }
 
 RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
@@ -322,6 +334,7 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
   s.solver_seconds = r.number("solver_seconds");
   s.evaluations = r.integer("evaluations");
   s.wall_seconds = r.number("wall_seconds");
+  r.allow("warnings");  // derived from the fields above (warnings())
   r.finish();
   return s;
 }

@@ -79,6 +79,10 @@ struct RunSummary {
   double wall_seconds = 0.0;
 
   std::int64_t total_solves() const;
+  /// What a reader of the record must know before trusting it, one sentence each: today, that
+  /// most solves failed (failed_solves > half of all solves: the flight shows the held plans and
+  /// fallbacks, not the controller). Written into the record as "warnings" and printed by `run`.
+  std::vector<std::string> warnings() const;
   /// The least clearance over every agent; empty without zones.
   std::optional<double> least_zone_clearance() const;
 

@@ -318,10 +318,19 @@ std::vector<std::string> fhocp_files_in(const std::string& directory) {
     throw InputError(directory, "not a directory (expected a folder of FHOCP .json files)");
   }
   std::vector<std::string> files;
-  for (const auto& entry : fs::directory_iterator(directory)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".json") {
-      files.push_back(entry.path().string());
+  fs::directory_iterator it(directory, error);
+  for (; !error && it != fs::directory_iterator(); it.increment(error)) {
+    if (it->path().extension() != ".json") continue;
+    // A link that loops or dangles is named, not thrown as a filesystem_error.
+    const bool regular = it->is_regular_file(error);
+    if (error) {
+      throw InputError(it->path().string(),
+                       "cannot be read (" + error.message() + "); remove it or fix the link");
     }
+    if (regular) files.push_back(it->path().string());
+  }
+  if (error) {
+    throw InputError(directory, "cannot list the folder (" + error.message() + ")");
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw InputError(directory, "holds no .json files");

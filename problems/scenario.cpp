@@ -7,6 +7,7 @@
 #include <optional>
 #include <queue>
 #include <sstream>
+#include <unordered_map>
 
 #include "common/did_you_mean.hpp"
 #include "common/input_error.hpp"
@@ -44,7 +45,6 @@ std::string join(const std::vector<T>& items) {
   for (const T& item : items) out += cat(out.empty() ? "" : ", ", item);
   return out;
 }
-
 
 Eigen::Vector2d read_vector(JsonObjectReader& r, std::string_view key) {
   const std::vector<double> v = r.numbers(key, 2);
@@ -88,6 +88,23 @@ Timing read_timing(const json& value) {
     fail("timing.quadrature_substeps", substeps, " is outside [1, 10000] (sub-steps per delta)");
   }
   t.quadrature_substeps = static_cast<int>(substeps);
+  // Counts the program works in (ints, and arrays of them): bounded here, in doubles, before
+  // anything is sized by them. Memory is bounded by the flight as a whole (mpc/flight_size.hpp).
+  if (k > kMaxIntervals) {
+    fail("timing.prediction_horizon_s", t.prediction_horizon, " s is more than K = ", kMaxIntervals,
+         " periods of timing.update_period_s = ", t.update_period,
+         " s; expected K <= ", kMaxIntervals);
+  }
+  if (k * static_cast<double>(substeps) > kMaxNodes) {
+    fail("timing.quadrature_substeps", substeps, " sub-steps on each of K = ", k, " periods make ",
+         k * static_cast<double>(substeps), " quadrature nodes per prediction; expected at most ",
+         kMaxNodes);
+  }
+  if (std::ceil((t.duration - 1e-9) / t.update_period) > kMaxInstants) {
+    fail("timing.duration_s", t.duration, " s is more than ", kMaxInstants,
+         " periods of timing.update_period_s = ", t.update_period, " s; expected at most ",
+         kMaxInstants, " update instants");
+  }
   return t;
 }
 
@@ -176,8 +193,13 @@ FormationWeights read_weights(const json& value, bool has_zones) {
   return w;
 }
 
+// Agent id -> index into Scenario::agents, built while reading the agents: references to agents
+// (neighbours, offsets) are resolved through it in constant time, so reading a scenario stays
+// near-linear in its size (Scenario::index_of is a linear search).
+using IdIndex = std::unordered_map<std::int64_t, int>;
+
 // Reads ids and states; the neighbour lists come back as ids, resolved by resolve_neighbors.
-std::vector<std::vector<std::int64_t>> read_agents(const json& value, Scenario& s) {
+std::vector<std::vector<std::int64_t>> read_agents(const json& value, Scenario& s, IdIndex& ids) {
   const json& array = expect_array(value, "agents");
   if (array.empty()) throw InputError("agents", "empty; expected at least one agent");
   std::vector<std::vector<std::int64_t>> neighbor_ids;
@@ -188,8 +210,9 @@ std::vector<std::vector<std::int64_t>> read_agents(const json& value, Scenario& 
     if (id < 1 || id > std::numeric_limits<int>::max()) {
       fail(path + ".id", id, " is not a valid id; expected a positive integer");
     }
-    if (const int other = s.index_of(static_cast<int>(id)); other >= 0) {
-      fail(path + ".id", "id ", id, " is already used by agents[", other, "]; ids must be unique");
+    if (const auto [it, fresh] = ids.try_emplace(id, static_cast<int>(k)); !fresh) {
+      fail(path + ".id", "id ", id, " is already used by agents[", it->second,
+           "]; ids must be unique");
     }
     auto state = open_object(r.value("state"), path + ".state", {"px", "py", "theta", "v"});
     AgentSpec a;
@@ -211,27 +234,26 @@ std::vector<std::vector<std::int64_t>> read_agents(const json& value, Scenario& 
 }
 
 // The index of a referenced agent id, or an error naming the reference.
-int resolve_id(const Scenario& s, std::int64_t id, const std::string& path) {
-  const int index =
-      id < 1 || id > std::numeric_limits<int>::max() ? -1 : s.index_of(static_cast<int>(id));
-  if (index >= 0) return index;
+int resolve_id(const Scenario& s, const IdIndex& index, std::int64_t id, const std::string& path) {
+  if (const auto it = index.find(id); it != index.end()) return it->second;
   std::vector<int> ids;
   for (const AgentSpec& a : s.agents) ids.push_back(a.id);
   fail(path, "agent ", id, " is not defined; known ids: ", join(ids));
 }
 
 // Resolves N_i from ids to indices: each a known agent other than i, listed once.
-void resolve_neighbors(Scenario& s, const std::vector<std::vector<std::int64_t>>& neighbor_ids) {
+void resolve_neighbors(Scenario& s, const IdIndex& ids,
+                       const std::vector<std::vector<std::int64_t>>& neighbor_ids) {
+  std::vector<std::size_t> listed_by(s.agents.size(), s.agents.size());  // last lister of b
   for (std::size_t a = 0; a < s.agents.size(); ++a) {
     const std::string path = index_path("agents", a) + ".neighbors";
     std::vector<int>& neighbors = s.agents[a].neighbors;
     for (std::size_t n = 0; n < neighbor_ids[a].size(); ++n) {
       const std::string entry = index_path(path, n);
-      const int b = resolve_id(s, neighbor_ids[a][n], entry);
+      const int b = resolve_id(s, ids, neighbor_ids[a][n], entry);
       if (b == static_cast<int>(a)) fail(entry, "agent ", s.agents[a].id, " lists itself");
-      if (std::find(neighbors.begin(), neighbors.end(), b) != neighbors.end()) {
-        fail(entry, "agent ", s.agents[b].id, " is listed twice");
-      }
+      if (listed_by[b] == a) fail(entry, "agent ", s.agents[b].id, " is listed twice");
+      listed_by[b] = a;
       neighbors.push_back(b);
     }
   }
@@ -240,10 +262,15 @@ void resolve_neighbors(Scenario& s, const std::vector<std::vector<std::int64_t>>
 // The information exchange (18)-(20) needs an undirected graph, and relaying estimates of
 // non-neighbours needs it connected.
 void check_topology(const Scenario& s) {
+  std::vector<std::vector<int>> sorted;  // binary search keeps this O(E log degree)
+  sorted.reserve(s.agents.size());
+  for (const AgentSpec& agent : s.agents) {
+    sorted.push_back(agent.neighbors);
+    std::sort(sorted.back().begin(), sorted.back().end());
+  }
   for (std::size_t a = 0; a < s.agents.size(); ++a) {
     for (int b : s.agents[a].neighbors) {
-      const std::vector<int>& back = s.agents[b].neighbors;
-      if (std::find(back.begin(), back.end(), static_cast<int>(a)) != back.end()) continue;
+      if (std::binary_search(sorted[b].begin(), sorted[b].end(), static_cast<int>(a))) continue;
       const int i = s.agents[a].id, j = s.agents[b].id;
       fail(index_path("agents", a) + ".neighbors", "agent ", i, " lists ", j,
            " as a neighbour but agent ", j, " does not list ", i,
@@ -283,15 +310,16 @@ std::string offset_name(const Scenario& s, int i, int j) {
   return cat("p_", a, a < 10 && b < 10 ? "" : ",", b);
 }
 
-std::vector<OffsetEntry> read_offset_entries(const json& value, const Scenario& s) {
+std::vector<OffsetEntry> read_offset_entries(const json& value, const Scenario& s,
+                                             const IdIndex& ids) {
   const json& array = expect_array(value, "desired_offsets");
   std::vector<OffsetEntry> entries;
   std::map<std::pair<int, int>, std::size_t> by_pair;  // -> index into entries
   for (std::size_t k = 0; k < array.size(); ++k) {
     const std::string path = index_path("desired_offsets", k);
     auto r = open_object(array[k], path, {"i", "j", "p_ij"});
-    const int i = resolve_id(s, r.integer("i"), path + ".i");
-    const int j = resolve_id(s, r.integer("j"), path + ".j");
+    const int i = resolve_id(s, ids, r.integer("i"), path + ".i");
+    const int j = resolve_id(s, ids, r.integer("j"), path + ".j");
     if (i == j) fail(path + ".j", "equals i; an offset relates two different agents");
     const Eigen::Vector2d p = read_vector(r, "p_ij");
     OffsetEntry e{std::min(i, j), std::max(i, j), i < j ? p : Eigen::Vector2d(-p), k, i > j};
@@ -358,8 +386,8 @@ std::vector<Eigen::Vector2d> solve_slots(const Scenario& s,
   return slots;
 }
 
-void read_offsets(const json& value, Scenario& s) {
-  const std::vector<OffsetEntry> entries = read_offset_entries(value, s);
+void read_offsets(const json& value, Scenario& s, const IdIndex& ids) {
+  const std::vector<OffsetEntry> entries = read_offset_entries(value, s, ids);
   // Looked up by (i, j), i < j: linear search would make reading O(edges^2), which a generated
   // 1000-UAV complete topology (half a million edges) cannot afford.
   std::map<std::pair<int, int>, const OffsetEntry*> by_pair;
@@ -543,9 +571,11 @@ Scenario scenario_from_json(const json& document) {
   s.weights = read_weights(top.value("weights"),
                            !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
   s.reference = reference_from_json(top.value("reference"), "reference");
-  resolve_neighbors(s, read_agents(top.value("agents"), s));
+  IdIndex ids;
+  const auto neighbor_ids = read_agents(top.value("agents"), s, ids);
+  resolve_neighbors(s, ids, neighbor_ids);
   check_topology(s);
-  read_offsets(top.value("desired_offsets"), s);
+  read_offsets(top.value("desired_offsets"), s, ids);
   s.solver = read_spec(top.optional("solver"), "solver", {{"backend", "pso"}}, "backend");
   const std::int64_t seed = top.integer_or("seed", 1);
   if (seed < 0) fail("seed", seed, " is negative; expected an integer >= 0");

@@ -104,6 +104,12 @@ inline Eigen::Vector2d rotated(const Eigen::Vector2d& rotation, const Eigen::Vec
   return {rotation.x() * v.x() - rotation.y() * v.y(), rotation.y() * v.x() + rotation.x() * v.y()};
 }
 
+/// The largest counts a scenario's timing may imply (read_timing refuses more): K intervals of a
+/// plan, quadrature nodes of one prediction, and update instants of a flight.
+inline constexpr int kMaxIntervals = 10000;
+inline constexpr int kMaxNodes = 1000000;
+inline constexpr int kMaxInstants = 10000000;
+
 struct Timing {
   double prediction_horizon = 4.0;  ///< Tp, s
   double update_period = 0.5;       ///< delta, s (controls are piecewise constant on it)

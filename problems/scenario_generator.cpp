@@ -80,17 +80,19 @@ void check_options(const GeneratorOptions& o) {
     throw InputError("--offsets-frame",
                      unknown_name("offsets frame", o.offsets_frame, {"world", "path"}));
   }
-  if (o.zones < 0) throw InputError("--zones", "expected a whole number >= 0");
+  if (o.zones < 0 || o.zones > d::kMaxZones) {
+    throw InputError("--zones", cat("expected a whole number in [0, ", d::kMaxZones, "]"));
+  }
   if (o.zone_placement != "on-track" && o.zone_placement != "beside") {
     throw InputError("--zone-placement",
                      unknown_name("zone placement", o.zone_placement, {"on-track", "beside"}));
   }
   if (o.seed < 0) throw InputError("--seed", "expected a whole number >= 0");
-  if (!std::isfinite(o.spacing) || o.spacing <= 0.0) {
-    throw InputError("--spacing", "expected a finite distance > 0 (m)");
+  if (!std::isfinite(o.spacing) || o.spacing <= 0.0 || o.spacing > d::kMaxDistance) {
+    throw InputError("--spacing", cat("expected a distance in (0, ", d::kMaxDistance, "] m"));
   }
-  if (!std::isfinite(o.scatter) || o.scatter < 0.0) {
-    throw InputError("--scatter", "expected a finite distance >= 0 (m)");
+  if (!std::isfinite(o.scatter) || o.scatter < 0.0 || o.scatter > d::kMaxDistance) {
+    throw InputError("--scatter", cat("expected a distance in [0, ", d::kMaxDistance, "] m"));
   }
 }
 
@@ -392,15 +394,16 @@ std::string description(const GeneratorOptions& o, const Topology& t, std::size_
   } else {
     text += "No zones. ";
   }
-  text += cat("As Example 1: Tp = ", d::kPredictionHorizonS, " s, delta = ", d::kUpdatePeriodS,
-              " s, ", d::kDurationS, " s, ", d::kQuadratureSubsteps,
-              " sub-steps; alpha = ", d::kAlpha, ", beta = ", d::kBeta, ", gamma = ", d::kGamma,
-              "; a_max = ", d::kAMax, ", omega_max = ", d::kOmegaMax, ", v in [", d::kVMin, ", ",
-              d::kVMax, "]; PSO ", d::kParticles, " x ", d::kIterations,
-              ". Ours, chosen by the formation suite: centroid term \"", d::kCentroidTerm,
-              "\" and the event trigger ", o.offsets_frame == "path" ? "E3-ahead (K periods)" : "E3",
-              ", E4, E6 with eps_p = ", d::kEpsP,
-              " m, eps_o = ", d::kEpsO, " m (Example 1: \"paper\", 30 and 20 m).");
+  text +=
+      cat("As Example 1: Tp = ", d::kPredictionHorizonS, " s, delta = ", d::kUpdatePeriodS, " s, ",
+          d::kDurationS, " s, ", d::kQuadratureSubsteps, " sub-steps; alpha = ", d::kAlpha,
+          ", beta = ", d::kBeta, ", gamma = ", d::kGamma, "; a_max = ", d::kAMax,
+          ", omega_max = ", d::kOmegaMax, ", v in [", d::kVMin, ", ", d::kVMax, "]; PSO ",
+          d::kParticles, " x ", d::kIterations,
+          ". Ours, chosen by the formation suite: centroid term \"", d::kCentroidTerm,
+          "\" and the event trigger ", o.offsets_frame == "path" ? "E3-ahead (K periods)" : "E3",
+          ", E4, E6 with eps_p = ", d::kEpsP, " m, eps_o = ", d::kEpsO,
+          " m (Example 1: \"paper\", 30 and 20 m).");
   return text;
 }
 

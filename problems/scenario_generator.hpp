@@ -111,8 +111,13 @@ inline constexpr const char* kCentroidTerm = "slot";  ///< Example 1: "paper"
 // Example 1: the reference's speed along +x (its start is ours: the origin).
 inline constexpr double kReferenceSpeed = 150.0;  ///< m/s
 // Ours.
-inline constexpr double kSpacing = 1000.0;        ///< m, the paper's offset components
-inline constexpr double kScatter = 300.0;         ///< m, half-width of the position noise
+inline constexpr double kSpacing = 1000.0;  ///< m, the paper's offset components
+inline constexpr double kScatter = 300.0;   ///< m, half-width of the position noise
+/// The largest --spacing and --scatter (m): 1000 km keeps every coordinate, offset and squared
+/// distance of a 10000-UAV formation far from overflow, and is beyond any formation flight.
+inline constexpr double kMaxDistance = 1e6;
+/// The most zones (--zones): each is placed and checked against the others and the tracks.
+inline constexpr int kMaxZones = 1000;
 inline constexpr double kHeadingSpread = 0.3;     ///< rad, half-width of the heading noise
 inline constexpr double kAirspeedLow = 120.0;     ///< m/s
 inline constexpr double kAirspeedHigh = 180.0;    ///< m/s

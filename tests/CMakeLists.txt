@@ -11,6 +11,7 @@ endfunction()
 
 etdmpc_test(common_test
   SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp common/json_path_test.cpp
+          common/printable_test.cpp common/atomic_file_test.cpp
   LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
@@ -32,7 +33,7 @@ etdmpc_test(mpc_test
           mpc/trigger_memory_test.cpp mpc/solve_cap_test.cpp mpc/network_test.cpp
           mpc/disturbances_test.cpp mpc/closed_loop_network_test.cpp
           mpc/closed_loop_test.cpp mpc/run_summary_test.cpp mpc/avoidance_test.cpp
-          mpc/fhocp_capture_test.cpp
+          mpc/fhocp_capture_test.cpp mpc/flight_size_test.cpp
   LIBS etdmpc::mpc)
 etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp

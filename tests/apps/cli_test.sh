@@ -515,5 +515,82 @@ py "print('{\"policy\":' + '[' * 100000 + ']' * 100000 + '}')" > "$work/deep.jso
 one_error "deep nesting" '^error: .*deep.json: nested deeper than 200 levels' \
   run "$ex1" --trigger @"$work/deep.json" --out "$work/never.json"
 
+# Sizes a scenario implies are checked by validate exactly as by run, before anything is sized.
+for set in timing.duration_s=1e308 timing.update_period_s=1e-9 timing.prediction_horizon_s=5e8; do
+  one_error "validate --set $set" '^error: .*paper-example-1.json: timing\.' validate "$ex1" --set "$set"
+  one_error "run --set $set" '^error: .*paper-example-1.json: timing\.' \
+    run "$ex1" --set "$set" --out "$work/never.json"
+done
+one_error "generate refuses a 5000-UAV ring" '^error: --agents: the generated generated-ring-5000-ring cannot be flown: this topology.s diameter is 2500 hops' \
+  generate --agents 5000 --formation ring --topology ring --out "$work/never.json"
+one_error "validate refuses a flight too big for memory" '^error: .*paper-example-1.json: timing.duration_s: 8000000 instants x 3 UAVs: the run record needs about' \
+  validate "$ex1" --set timing.duration_s=4e6
+validate_message=$(cat "$work/err")
+one_error "run refuses it alike" '^error: .*paper-example-1.json: timing.duration_s: 8000000 instants' \
+  run "$ex1" --set timing.duration_s=4e6 --out "$work/never.json"
+check "validate and run refuse it in the same words" test "$validate_message" = "$(cat "$work/err")"
+# Generator extremes are refused by name.
+one_error "generate --spacing 1e308" '^error: --spacing: expected a distance in (0, 1000000\] m$' \
+  generate --agents 3 --formation line --topology line --spacing 1e308 --out "$work/never.json"
+one_error "generate --scatter 1e308" '^error: --scatter: expected a distance in \[0, 1000000\] m$' \
+  generate --agents 3 --formation line --topology line --scatter 1e308 --out "$work/never.json"
+one_error "generate --zones 1e9" '^error: --zones: expected a whole number in \[0, 1000\]$' \
+  generate --agents 3 --formation line --topology line --zones 1000000000 --out "$work/never.json"
+# An initial step past every bound used to hang COBYLA inside NLopt; now the solve ends in budget.
+timeout 60 "$etdmpc" fhocp solve paper-example-3-event-a1-k105 --solver \
+  '{"backend":"nlopt","algorithm":"LN_COBYLA","initial_step":1e308,"budget":{"seconds":1}}' \
+  >"$work/cobyla.json" 2>"$work/err"
+check "COBYLA with initial_step 1e308 returns (exit $?)" test -s "$work/cobyla.json"
+# Output locations are checked before the work, not after it.
+echo x > "$work/a-file"
+one_error "reproduce --out a file" '^error: --out: .*a-file is a file; expected a folder$' \
+  reproduce --out "$work/a-file"
+one_error "run --out under a file" '^error: --out: .*a-file is a file, so .* cannot be a folder' \
+  run "$ex1" --out "$work/a-file/x.json"
+one_error "export --csv a device" '^error: --csv: /dev/null is not a regular file' \
+  export "$work/seeds-s3.json" --csv /dev/null
+one_error "a folder as a scenario" '^error: .*: is a folder; expected a JSON file$' validate "$work"
+# Control characters from input are spelt out, never sent to the terminal.
+one_error "control characters escaped" '^error: .*bad\\x1b\[31mname\\n.json: cannot open file' \
+  validate "$work/bad"$'\033[31mname\n.json'
+# Cells files: only cells of the study, only lines of the shape this version writes; merge
+# writes nothing when it fails.
+py "
+import json
+spec = {'name': 't', 'digest': '0123456789abcdef', 'cells': 2, 'gap_tolerance': 1e-4,
+        'thresholds': {'centroid_m': 30, 'pairwise_m': 30}}
+def line(cell, **change):
+    l = {'schema': 'etdmpc.sweep/1', 'spec': spec, 'cell': cell,
+         'settings': {'backend': 'pso', 'particles': 10, 'iterations': 10, 'inertia': 0.7,
+                      'cognitive': 1.5, 'social': 1.5},
+         'evaluations_per_solve': 100, 'library': {'median_gap': 1e-3, 'median_seconds': 0.1},
+         'closed_loop': None, 'wall_seconds': 1.0}
+    l.update(change)
+    return json.dumps(l) + '\\n'
+open('$work/shard0.jsonl', 'w').write(line(0))
+open('$work/shard1.jsonl', 'w').write(line(1))
+open('$work/past.jsonl', 'w').write(line(99))
+open('$work/shape.jsonl', 'w').write(line(1, library={'median_seconds': 'fast'}))
+open('$work/nocell.jsonl', 'w').write(json.dumps({'schema': 'etdmpc.sweep/1', 'spec': spec}) + '\\n')"
+"$etdmpc" merge "$work/shard0.jsonl" "$work/shard1.jsonl" --out "$work/merged.jsonl" >/dev/null 2>&1
+check "merge joins good shards" test -s "$work/merged.jsonl" -a -s "$work/merged.summary.json"
+one_error "merge refuses a cell past the study" '^error: .*past.jsonl:1: cell 99 is not a cell of its study (spec.cells = 2)$' \
+  merge "$work/shard0.jsonl" "$work/past.jsonl" --out "$work/never.jsonl"
+one_error "merge refuses a line of another shape" '^error: .*shape.jsonl:1: field library.median_gap is missing' \
+  merge "$work/shard0.jsonl" "$work/shape.jsonl" --out "$work/never.jsonl"
+one_error "merge refuses a line without a cell" '^error: .*nocell.jsonl:1: not an etdmpc.sweep/1 cell line$' \
+  merge "$work/nocell.jsonl" --out "$work/never.jsonl"
+one_error "merge refuses a folder as a shard" '^error: .*: is a folder; expected a cells file' \
+  merge "$work" --out "$work/never.jsonl"
+check "a failed merge writes neither file" test ! -e "$work/never.jsonl" -a ! -e "$work/never.summary.json"
+# A flight whose solves mostly fail says so, on stderr and in its record.
+"$etdmpc" run "$ex1" --set weights.alpha=1e305 --set timing.duration_s=2 --out "$work/failing.json" \
+  >/dev/null 2>"$work/err"
+check "mostly failed solves: a warning" grep -q '^warning: .*failing.json: [0-9]* of [0-9]* solves failed' "$work/err"
+check "mostly failed solves: in the record" py "
+import json
+w = json.load(open('$work/failing.json'))['summary']['warnings']
+assert len(w) == 1 and 'solves failed' in w[0], w"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0
