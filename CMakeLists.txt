@@ -13,6 +13,11 @@ option(ETDMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ETDMPC_WERROR "Treat warnings as errors (on by default when the CI environment variable is set)" "$ENV{CI}")
 option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ETDMPC_BUILD_PYTHON "Build the Python module etdmpc (on when pybind11 is found)" ON)
+option(ETDMPC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; instruments every library)" OFF)
+if(ETDMPC_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "ETDMPC_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                      "configure with -DCMAKE_CXX_COMPILER=clang++-14, or use the preset: cmake --preset fuzz")
+endif()
 
 # The libraries also go into the Python module (a shared object): compile them position-independent.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
@@ -24,7 +29,11 @@ target_compile_options(etdmpc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 if(ETDMPC_WERROR)
   target_compile_options(etdmpc_warnings INTERFACE -Werror)
 endif()
-if(ETDMPC_SANITIZE)
+if(ETDMPC_BUILD_FUZZERS)
+  # Coverage instrumentation for libFuzzer in every library; fuzz/ links the fuzzer's main.
+  target_compile_options(etdmpc_warnings INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+if(ETDMPC_SANITIZE OR ETDMPC_BUILD_FUZZERS)
   target_compile_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined)
   # Under ASan Eigen stops trusting malloc's alignment and frees through its own aligned
@@ -86,6 +95,10 @@ if(ETDMPC_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 include(cmake/install.cmake)
+
+if(ETDMPC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(ETDMPC_BUILD_TESTS)
   enable_testing()
