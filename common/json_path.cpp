@@ -113,9 +113,16 @@ void apply_override(json& document, const std::string& assignment) {
     fail(assignment, "override \"", assignment, "\" has no '='; expected path=value, e.g. a.b=1");
   }
   const std::string target = assignment.substr(0, equals), text = assignment.substr(equals + 1);
-  // A value that is not JSON is taken as a string, so that controller=distributed works.
-  json value = json::parse(text, nullptr, false);
-  if (value.is_discarded()) value = text;
+  // A value that is not JSON is taken as a string, so that controller=distributed works. JSON
+  // that parse_json_text refuses (nested too deep, a key given twice) is refused: a 10^5-deep
+  // value would overflow the stack when the document is copied.
+  json value;
+  try {
+    value = parse_json_text(text, target);
+  } catch (const InputError& e) {
+    if (json::accept(text)) fail(target, "override \"", shortened(assignment), "\": ", e.reason());
+    value = text;
+  }
   assign(document, target, std::move(value), target, assignment);
 }
 

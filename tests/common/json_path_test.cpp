@@ -142,6 +142,25 @@ TEST(JsonPath, AVeryLongPathIsRefusedNotACrash) {
   }
 }
 
+TEST(JsonPath, ADeeplyNestedValueIsRefusedNotACrash) {
+  // trigger=[[[...]]] 100 000 levels deep (found by fuzz/scenario_fuzzer.cpp): copying the
+  // document overflowed the stack. The value is refused as a file would be, and so is a key given
+  // twice; a bare word is still a string.
+  const json base = document();
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const InputError e = override_error(base, "trigger=" + deep);
+  EXPECT_EQ(e.path(), "trigger");
+  EXPECT_NE(e.reason().find("nested deeper than 200 levels"), std::string::npos) << e.reason();
+  EXPECT_LT(std::string(e.what()).size(), 300u);
+  EXPECT_NE(override_error(base, R"(trigger={"policy":"event","policy":"always"})")
+                .reason()
+                .find("appears twice"),
+            std::string::npos);
+  json d = base;
+  etdmpc::apply_override(d, "name=[unclosed");
+  EXPECT_EQ(d["name"], "[unclosed");
+}
+
 // A block the document does not have yet (a scenario without "network") is created, objects all
 // the way down; an index below a missing key is refused with the document untouched.
 TEST(JsonPath, MissingObjectsOnThePathAreCreated) {
