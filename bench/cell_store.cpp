@@ -54,7 +54,8 @@ JsonLines read_lines(const std::string& path) {
 }
 
 bool is_cell_line(const json& line, const std::string& schema) {
-  if (!line.is_object() || line.value("schema", "") != schema) return false;
+  // A json fallback: a "schema" that is not a string makes no cell line, not a type_error.
+  if (!line.is_object() || line.value("schema", json()) != schema) return false;
   const auto spec = line.find("spec");
   const auto cell = line.find("cell");
   return spec != line.end() && spec->is_object() && spec->contains("digest") &&
