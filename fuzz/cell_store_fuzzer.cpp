@@ -54,7 +54,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "InputError: %s\n", e.what());
   }
   try {
-    bench::merge_cell_files({scratch.string()}, kSchema);
+    // Written out again as `etdmpc merge` does (apps/sweep_command.cpp): dump() recurses.
+    std::string text;
+    for (const auto& line : bench::merge_cell_files({scratch.string()}, kSchema)) {
+      text += line.dump() + "\n";
+    }
   } catch (const InputError& e) {
     if (std::getenv("ETDMPC_FUZZ_VERBOSE") != nullptr)
       std::fprintf(stderr, "InputError: %s\n", e.what());
