@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "common/input_error.hpp"
+#include "common/json_reader.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -68,10 +69,12 @@ std::string digest_of(const json& line) { return line.at("spec").at("digest").ge
 
 /// The line of a cells file at `where` (file:line), checked to be a cell line of `schema`.
 json parse_cell_line(const std::string& text, const std::string& where, const std::string& schema) {
-  json line = json::parse(text, nullptr, false);
-  if (line.is_discarded()) {
+  if (!json::accept(text)) {
     throw InputError(where, "not a JSON line; is this an " + schema + " cells file?");
   }
+  // Read as every JSON input is: nesting deeper than 200 levels (copying or writing such a line,
+  // as `etdmpc merge` does, overflowed the stack) and a key given twice are refused.
+  json line = parse_json_text(text, where);
   if (!is_cell_line(line, schema)) throw InputError(where, "not an " + schema + " cell line");
   return line;
 }
