@@ -22,6 +22,9 @@ namespace {
 
 using nlohmann::json;
 
+/// No sweep measures more cells than this (each one solves every problem and seed).
+constexpr int kMaxCells = 100000;
+
 template <typename T>
 std::vector<T> read_axis(JsonObjectReader& grid, std::string_view key, std::vector<T> fallback,
                          T minimum) {
@@ -157,6 +160,18 @@ SweepSpec read_sweep_spec(const std::string& file) {
     const auto cognitive = read_axis<double>(grid, "cognitive", {1.49618}, 0.0);
     const auto social = read_axis<double>(grid, "social", {1.49618}, 0.0);
     grid.finish();
+    // The product is refused before it is built: five lists of 150 values (a 3 KB spec) made
+    // 7.6e10 cells, and reading the spec ran out of memory.
+    double count = 1.0;
+    for (std::size_t n :
+         {particles.size(), iterations.size(), inertia.size(), cognitive.size(), social.size()}) {
+      count *= static_cast<double>(n);
+    }
+    if (count > kMaxCells) {
+      std::ostringstream m;
+      m << "the grid has " << count << " cells; expected at most " << kMaxCells;
+      throw InputError(join_path(file, "grid"), m.str());
+    }
     for (int m : particles)
       for (int nit : iterations)
         for (double w : inertia)
