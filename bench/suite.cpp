@@ -26,6 +26,8 @@ constexpr const char* kSpecSchema = "etdmpc.suite/1";
 constexpr const char* kLineSchema = "etdmpc.suite/1";
 constexpr const char* kSummarySchema = "etdmpc.suite-summary/1";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Scenarios one "generate" entry may make (each is generated and checked when the spec is read).
+constexpr int kMaxGenerated = 10000;
 
 /// An axis of the generated family: one value or a non-empty list of distinct values.
 std::vector<json> axis(const json& value, const std::string& path) {
@@ -87,6 +89,16 @@ void read_generated(const json& value, const std::string& path, std::vector<Suit
   }
   r.finish();
   const auto at = [&](const char* field) { return join_path(path, field); };
+  // Refused before the combinations are made: nine lists of ten values (a 300-byte entry) are
+  // 10^9 scenarios, and reading the spec ran out of memory.
+  double count = 1.0;
+  for (const std::vector<json>& values : axes) count *= static_cast<double>(values.size());
+  if (count > kMaxGenerated) {
+    std::ostringstream m;
+    m << "the combinations of these lists make " << count << " scenarios; expected at most "
+      << kMaxGenerated;
+    throw InputError(path, m.str());
+  }
   for (const std::vector<json>& c : combinations(axes)) {
     // Without zones, where they would be placed makes no difference, nor does the frame of the
     // offsets on a straight reference: fly each such scenario once.
