@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "common/input_error.hpp"
+#include "common/json_reader.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -54,7 +55,8 @@ JsonLines read_lines(const std::string& path) {
 }
 
 bool is_cell_line(const json& line, const std::string& schema) {
-  if (!line.is_object() || line.value("schema", "") != schema) return false;
+  // A json fallback: a "schema" that is not a string makes no cell line, not a type_error.
+  if (!line.is_object() || line.value("schema", json()) != schema) return false;
   const auto spec = line.find("spec");
   const auto cell = line.find("cell");
   return spec != line.end() && spec->is_object() && spec->contains("digest") &&
@@ -109,10 +111,12 @@ void check_shape_at(const json& value, const json& shape, const std::string& pat
 
 /// The line of a cells file at `where` (file:line), checked to be a cell line of `schema`.
 json parse_cell_line(const std::string& text, const std::string& where, const std::string& schema) {
-  json line = json::parse(text, nullptr, false);
-  if (line.is_discarded()) {
+  if (!json::accept(text)) {
     throw InputError(where, "not a JSON line; is this an " + schema + " cells file?");
   }
+  // Read as every JSON input is: nesting deeper than 200 levels (copying or writing such a line,
+  // as `etdmpc merge` does, overflowed the stack) and a key given twice are refused.
+  json line = parse_json_text(text, where);
   if (!is_cell_line(line, schema)) throw InputError(where, "not an " + schema + " cell line");
   return line;
 }
