@@ -97,7 +97,7 @@ void check_shape_at(const json& value, const json& shape, const std::string& pat
   if (!value.is_object()) refuse(nullable ? "an object or null" : "an object");
   for (const auto& [key, field] : shape.items()) {
     if (key == "?") continue;
-    const std::string inner = path + "." + key;
+    const std::string inner = path.empty() ? key : path + "." + key;
     const auto it = value.find(key);
     if (it == value.end()) {
       throw InputError(where, "field " + inner +
@@ -142,17 +142,7 @@ std::string spec_digest(const json& canonical) { return fnv1a(canonical.dump());
 int cell_index(const json& line) { return line.at("cell").get<int>(); }
 
 void check_line_shape(const json& line, const json& shape, const std::string& where) {
-  if (shape.is_null()) return;
-  for (const auto& [key, field] : shape.items()) {
-    const auto it = line.find(key);
-    if (it == line.end()) {
-      throw InputError(where, "field " + key +
-                                  " is missing; this line was not written by this "
-                                  "version of etdmpc, or was edited: remove it and "
-                                  "rerun to measure that cell again");
-    }
-    check_shape_at(*it, field, key, where);
-  }
+  if (!shape.is_null()) check_shape_at(line, shape, "", where);
 }
 
 CellStore::CellStore(std::string path, std::string schema, std::string digest, int cell_count,

@@ -12,12 +12,14 @@
 #include <unistd.h>
 
 #include "common/input_error.hpp"
+#include "tests/input_error_support.hpp"
 
 namespace etdmpc::bench {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test_support::error_of;
 
 constexpr const char* kSchema = "etdmpc.test-cells/1";
 
@@ -41,17 +43,6 @@ class CellStoreTest : public ::testing::Test {
   static void write(const std::string& path, const std::string& text) {
     fs::create_directories(fs::path(path).parent_path());
     std::ofstream(path, std::ios::binary) << text;
-  }
-  // The InputError that `action` throws (a test failure if none).
-  template <typename F>
-  static InputError error_of(F action) {
-    try {
-      action();
-    } catch (const InputError& e) {
-      return e;
-    }
-    ADD_FAILURE() << "no InputError";
-    return InputError("", "");
   }
 
   fs::path dir_;

@@ -12,11 +12,13 @@
 #include <unistd.h>
 
 #include "common/input_error.hpp"
+#include "tests/input_error_support.hpp"
 
 namespace etdmpc {
 namespace {
 
 namespace fs = std::filesystem;
+using test_support::error_of;
 
 class AtomicFileTest : public ::testing::Test {
  protected:
@@ -38,16 +40,6 @@ class AtomicFileTest : public ::testing::Test {
     int status = 0;
     ::waitpid(child, &status, 0);
     return child;
-  }
-  template <typename F>
-  static InputError error_of(F action) {
-    try {
-      action();
-    } catch (const InputError& e) {
-      return e;
-    }
-    ADD_FAILURE() << "no InputError";
-    return InputError("", "");
   }
   fs::path dir_;
 };

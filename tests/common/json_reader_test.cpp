@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/input_error_support.hpp"
+
 namespace {
 
 using etdmpc::InputError;
@@ -14,17 +16,7 @@ using etdmpc::JsonObjectReader;
 using etdmpc::parse_json_text;
 using nlohmann::json;
 
-// Runs `f`, which must throw InputError, and returns it.
-template <typename F>
-InputError error_of(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", "");
-}
+using etdmpc::test_support::error_of;
 
 TEST(JsonReader, AKeyGivenTwiceIsRefusedNotSilentlyReplaced) {
   try {
