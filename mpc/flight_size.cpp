@@ -65,7 +65,8 @@ FlightSize flight_size(const problems::Scenario& scenario) {
   size.nodes = size.intervals * scenario.timing.quadrature_substeps;
   size.hop_table_bytes = size.agents * size.agents * static_cast<std::int64_t>(sizeof(int));
   size.record_bytes = size.agents * size.instants * kRecordBytesPerStep;
-  if (size.hop_table_bytes > kFlightMemoryLimit) return size;
+  if (size.hop_table_bytes + size.record_bytes > kFlightMemoryLimit) return size;
+  size.searched = true;
   const std::vector<int> ecc = eccentricities(scenario);
   size.diameter = ecc.empty() ? 0 : *std::max_element(ecc.begin(), ecc.end());
   size.exchange_bytes = exchange_bytes(ecc, size.intervals, scenario.timing.quadrature_substeps);
@@ -81,7 +82,7 @@ void check_flight_size(const problems::Scenario& scenario) {
                                    ", over the 8 GiB this program allows itself; use fewer UAVs");
   }
   if (size.total_bytes() <= kFlightMemoryLimit) return;
-  if (size.exchange_bytes >= size.record_bytes) {
+  if (size.searched && size.exchange_bytes >= size.record_bytes) {
     throw InputError("agents",
                      "this topology's diameter is " + std::to_string(size.diameter) + " hops for " +
                          std::to_string(size.agents) + " UAVs: relaying information over it (20) " +
@@ -92,6 +93,9 @@ void check_flight_size(const problems::Scenario& scenario) {
   throw InputError("timing.duration_s",
                    std::to_string(size.instants) + " instants x " + std::to_string(size.agents) +
                        " UAVs: the run record needs about " + gib(size.record_bytes) +
+                       (size.hop_table_bytes >= (std::int64_t{1} << 29)
+                            ? " and the hop table " + gib(size.hop_table_bytes)
+                            : std::string()) +
                        " (over the 8 GiB this program allows itself); fly a shorter duration, a "
                        "longer timing.update_period_s or fewer UAVs");
 }

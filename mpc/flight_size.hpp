@@ -23,6 +23,9 @@ struct FlightSize {
   std::int64_t exchange_bytes = 0;
   std::int64_t hop_table_bytes = 0;  ///< the hop counts of every pair
   std::int64_t record_bytes = 0;     ///< the run record's steps, in memory and as JSON
+  /// Whether the topology was searched (diameter and exchange_bytes are set): not when the hop
+  /// table and the record alone are over the limit already.
+  bool searched = false;
   std::int64_t total_bytes() const { return exchange_bytes + hop_table_bytes + record_bytes; }
 };
 
@@ -35,8 +38,10 @@ std::vector<int> eccentricities(const problems::Scenario& scenario);
 std::int64_t exchange_bytes(const std::vector<int>& eccentricity, std::int64_t intervals,
                             std::int64_t substeps);
 
-/// The sizes of flying `scenario`. The hop table is checked first: when it alone is over the
-/// limit, the topology is not searched (diameter and exchange_bytes stay 0).
+/// The sizes of flying `scenario`. The hop table and the record come first (O(1)): when they alone
+/// are over the limit, the topology is not searched (O(N E)) and diameter and exchange_bytes
+/// stay 0. So the search runs only for flights of at most about 15000 UAVs, where it takes
+/// seconds, and a scenario too big to fly is refused at once.
 FlightSize flight_size(const problems::Scenario& scenario);
 
 /// Throws InputError naming what to change when flight_size(scenario) is over kFlightMemoryLimit.

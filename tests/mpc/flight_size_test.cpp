@@ -44,6 +44,7 @@ TEST(FlightSize, ExchangeBytesCountOneEntryPerAgentAndAge) {
   EXPECT_EQ(size.diameter, 3);
   EXPECT_EQ(size.exchange_bytes, exchange_bytes({3, 2, 2, 3}, 8, 5));
   EXPECT_EQ(size.hop_table_bytes, 16 * static_cast<std::int64_t>(sizeof(int)));
+  EXPECT_TRUE(size.searched);
   EXPECT_NO_THROW(check_flight_size(s));
 }
 
@@ -75,6 +76,7 @@ TEST(FlightSize, RefusesWhatWouldNotFitNamingWhatToChange) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.path(), "timing.duration_s");
   }
+  EXPECT_FALSE(flight_size(longer).searched);  // refused by its record, before any search
   // 50000 UAVs: the hop table alone (10 GB) is refused before the topology is searched (which
   // is why these agents need no neighbours here).
   problems::Scenario many = longer;
@@ -82,8 +84,14 @@ TEST(FlightSize, RefusesWhatWouldNotFitNamingWhatToChange) {
   many.agents.resize(50000);
   const FlightSize size = flight_size(many);
   EXPECT_GT(size.hop_table_bytes, kFlightMemoryLimit);
+  EXPECT_FALSE(size.searched);
   EXPECT_EQ(size.diameter, 0);
-  EXPECT_THROW(check_flight_size(many), InputError);
+  try {
+    check_flight_size(many);
+    ADD_FAILURE() << "50000 UAVs were accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), "agents");
+  }
 }
 
 }  // namespace
