@@ -61,16 +61,17 @@ void generate(const GenerateArguments& a, const CLI::App& command) {
   }
   const nlohmann::json document = problems::generate_scenario(o);
   // Read it back, controller, trigger and solver included, before anything is written: a
-  // generated file that `etdmpc run` would refuse is a bug here, not bad input (exit code 1).
+  // generated file that `etdmpc run` would refuse is a bug here, not bad input (exit code 1) --
+  // unless it is too big to fly (too many UAVs on too long a chain), which the options chose.
   try {
     const problems::Scenario scenario = problems::scenario_from_json(document);
     try {
-      mpc::check_flight_size(scenario);  // too many UAVs on too long a chain: the options' doing
+      mpc::closed_loop_options(scenario);
     } catch (const InputError& e) {
+      if (mpc::flight_size(scenario).total_bytes() <= mpc::kFlightMemoryLimit) throw;
       throw InputError("--agents", "the generated " + document.at("name").get<std::string>() +
                                        " cannot be flown: " + e.reason());
     }
-    mpc::closed_loop_options(scenario);
   } catch (const InputError& e) {
     if (e.path() == "--agents") throw;
     throw std::logic_error(std::string("generated scenario does not validate (a bug): ") +
