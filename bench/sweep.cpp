@@ -257,11 +257,11 @@ json measure_cell(const SweepSpec& spec, const PsoCell& cell) {
   return line;
 }
 
-/// The fields of a line that the summary reads (measure_cell writes them).
 const json& sweep_line_shape() {
   static const json shape = {
       {"spec",
-       {{"cells", "integer"},
+       {{"name", "string"},
+        {"cells", "integer"},
         {"gap_tolerance", "number"},
         {"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}}},
       {"settings",
@@ -291,7 +291,17 @@ std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& 
 }
 
 std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
-  return merge_cell_files(files, kSweepSchema, sweep_line_shape());
+  std::vector<json> lines = merge_cell_files(files, kSweepSchema, sweep_line_shape());
+  // The summary lists the missing cells of 0 .. spec.cells - 1: a grid's size, never more.
+  for (const json& line : lines) {
+    if (const auto cells = line.at("spec").at("cells").get<std::int64_t>();
+        cells < 1 || cells > kMaxCells) {
+      throw InputError("merge", "cell " + std::to_string(cell_index(line)) +
+                                    " says its sweep has " + std::to_string(cells) +
+                                    " cells; a sweep has 1 to " + std::to_string(kMaxCells));
+    }
+  }
+  return lines;
 }
 
 std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,

@@ -80,6 +80,10 @@ struct SweepOptions {
   std::function<void(int done, int todo, int total)> starting;
 };
 
+/// The fields of a cells line that the summary reads, with their types (measure_cell writes them;
+/// bench::check_line_shape): lines without them are refused when read back or merged.
+const nlohmann::json& sweep_line_shape();
+
 /// The cells already in `path` (an existing JSONL file of the same spec): their lines. A torn
 /// last line (a run killed mid-write) is cut off the file when `repair` is set. Throws InputError
 /// when a line comes from another spec.
