@@ -182,8 +182,10 @@ CsvExport export_csv(const std::string& file) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
-  const json document = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (!document.is_discarded()) {
+  // Read as every input is (parse_json_text: no nesting past 200 levels, no key given twice)
+  // once it is known to be one JSON document and not JSON Lines.
+  if (json::accept(text)) {
+    const json document = parse_json_text(text, file);
     const std::string schema = schema_of(document);
     if (schema.rfind("etdmpc.run/", 0) == 0) return {"run", run_record_rows(document, file)};
     if (schema == "etdmpc.compare/1") return {"compare", compare_rows(document)};
@@ -197,8 +199,11 @@ CsvExport export_csv(const std::string& file) {
   }
   // JSON Lines: a cells file; its first line says the schema.
   const std::string first_line = text.substr(0, text.find('\n'));
-  const json first = json::parse(first_line, nullptr, false);
-  if (first.is_discarded() || !first.is_object()) {
+  if (!json::accept(first_line)) {
+    throw InputError(file, "neither JSON nor JSON Lines (its first line does not parse)");
+  }
+  const json first = parse_json_text(first_line, file + ":1");
+  if (!first.is_object()) {
     throw InputError(file, "neither JSON nor JSON Lines (its first line does not parse)");
   }
   return {"cells " + schema_of(first), cell_rows(file, first)};

@@ -514,6 +514,8 @@ one_error "a key given twice" '^error: .*dup.json: the key "duration_s" appears 
 py "print('{\"policy\":' + '[' * 100000 + ']' * 100000 + '}')" > "$work/deep.json"
 one_error "deep nesting" '^error: .*deep.json: nested deeper than 200 levels' \
   run "$ex1" --trigger @"$work/deep.json" --out "$work/never.json"
+one_error "deep nesting in export" '^error: .*deep.json: nested deeper than 200 levels' \
+  export "$work/deep.json" --csv "$work/never.csv"
 
 # Sizes a scenario implies are checked by validate exactly as by run, before anything is sized.
 for set in timing.duration_s=1e308 timing.update_period_s=1e-9 timing.prediction_horizon_s=5e8; do
