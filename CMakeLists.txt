@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ETDMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ETDMPC_BUILD_BENCHMARKS "Build the Google Benchmark suites in bench/" ON)
 option(ETDMPC_WERROR "Treat warnings as errors (on by default when the CI environment variable is set)" "$ENV{CI}")
 option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ETDMPC_BUILD_PYTHON "Build the Python module etdmpc (on when pybind11 is found)" ON)
@@ -30,8 +31,10 @@ if(ETDMPC_WERROR)
   target_compile_options(etdmpc_warnings INTERFACE -Werror)
 endif()
 if(ETDMPC_BUILD_FUZZERS)
-  # Coverage instrumentation for libFuzzer in every library; fuzz/ links the fuzzer's main.
+  # Coverage instrumentation for libFuzzer in every library; fuzz/ links the fuzzer's main, every
+  # other program (the tests, etdmpc) the runtime without a main.
   target_compile_options(etdmpc_warnings INTERFACE -fsanitize=fuzzer-no-link)
+  target_link_options(etdmpc_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 if(ETDMPC_SANITIZE OR ETDMPC_BUILD_FUZZERS)
   target_compile_options(etdmpc_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

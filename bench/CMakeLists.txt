@@ -6,6 +6,9 @@ etdmpc_library(studies
 
 # Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write
 # JSON and compare two builds).
+if(NOT ETDMPC_BUILD_BENCHMARKS)
+  return()
+endif()
 find_package(benchmark REQUIRED)
 foreach(suite kernels solvers closed_loop)
   add_executable(bench_${suite} ${suite}_benchmark.cpp)

@@ -60,10 +60,13 @@ add_test(NAME fhocp_reference
                  $<TARGET_FILE:etdmpc> ${PROJECT_SOURCE_DIR})
 
 # cmake --install to a temporary prefix, then a project of its own built against it, and the
-# installed program and Python package run from elsewhere.
-add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR}
-                              ${PROJECT_SOURCE_DIR})
-set_tests_properties(install PROPERTIES TIMEOUT 600)
+# installed program and Python package run from elsewhere. Not in a sanitizer build: its installed
+# libraries are instrumented, and a consumer built without the sanitizer runtime cannot link them.
+if(NOT ETDMPC_SANITIZE AND NOT ETDMPC_BUILD_FUZZERS)
+  add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR}
+                                ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install PROPERTIES TIMEOUT 600)
+endif()
 
 # The Python module, with pytest (Debian's python3-pytest), one test per file.
 if(TARGET etdmpc_python)

@@ -38,8 +38,9 @@ TEST(ZoneDetour, TheBumpIsTheLaneThenAHalfCosineRampThenNothing) {
 
 TEST(ZoneDetour, TheRampBendsNoTighterThanTheTurnRadius) {
   // The ramp's curvature is largest at its ends, where its slope is zero: |y''| there.
-  for (const auto& [height, rho] :
+  for (const auto& [h, rho] :
        {std::pair{1000.0, 1000.0}, {1200.0, 1666.7}, {50.0, 1000.0}, std::pair{50.0, 80.0}}) {
+    const double height = h;  // a structured binding cannot be captured by clang 14's lambdas
     const double ramp = detour_ramp(height, rho);
     const double step = 1e-3 * ramp, w = 300.0;
     const auto y = [&](double s) { return height * detour_bump(s, w, ramp); };
