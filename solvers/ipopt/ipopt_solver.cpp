@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <exception>
+#include <iostream>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -39,6 +40,12 @@ constexpr std::size_t kMaxLogInMessage = 400;
 
 const std::vector<std::string> kHessians{"limited-memory", "exact"};
 const std::vector<std::string> kMuStrategies{"adaptive", "monotone"};
+// "equilibration-based" needs HSL's MC19, which this build lacks; "user-scaling" needs scaling
+// callbacks the Problem interface does not have.
+const std::vector<std::string> kScalingMethods{"gradient-based", "none"};
+const std::vector<std::string> kAugSolvers{"extended", "sherman-morrison"};
+/// Ipopt's print levels (J_NONE .. J_ALL).
+constexpr std::int64_t kMaxPrintLevel = 12;
 // Debian's Ipopt 3.11 has MUMPS compiled in; the HSL solvers would need a libhsl.so that is not
 // installed, and a failed load prints to stdout, so only "mumps" is accepted.
 const std::vector<std::string> kLinearSolvers{"mumps"};
@@ -74,6 +81,35 @@ std::optional<SettingError> first_invalid(const IpoptSettings& s) {
   if (!std::isfinite(s.feasibility_tolerance) || s.feasibility_tolerance < 0.0) {
     return SettingError{"feasibility_tolerance", "expected a finite number >= 0, got " +
                                                      number_text(s.feasibility_tolerance)};
+  }
+  if (auto e = positive_error("dual_inf_tol", s.dual_inf_tol)) return e;
+  if (auto e = positive_error("obj_scaling_factor", s.obj_scaling_factor)) return e;
+  if (auto e = positive_error("mu_init", s.mu_init)) return e;
+  for (const auto& [field, value] :
+       {std::pair{"bound_push", s.bound_push}, std::pair{"bound_frac", s.bound_frac}}) {
+    if (!(value > 0.0 && value <= 0.5)) {
+      return SettingError{field, "expected a number in (0, 0.5], got " + number_text(value)};
+    }
+  }
+  if (s.limited_memory_max_history < 1 || s.limited_memory_max_history > 1000) {
+    return SettingError{"limited_memory_max_history",
+                        "expected a whole number in [1, 1000], got " +
+                            std::to_string(s.limited_memory_max_history)};
+  }
+  if (s.print_level < 0 || s.print_level > kMaxPrintLevel) {
+    return SettingError{"print_level",
+                        "expected a whole number in [0, 12] (0: silent; 5: "
+                        "Ipopt's iteration table), got " +
+                            std::to_string(s.print_level)};
+  }
+  if (!contains(kAugSolvers, s.limited_memory_aug_solver)) {
+    return SettingError{
+        "limited_memory_aug_solver",
+        unknown_name("limited_memory_aug_solver", s.limited_memory_aug_solver, kAugSolvers)};
+  }
+  if (!contains(kScalingMethods, s.nlp_scaling_method)) {
+    return SettingError{"nlp_scaling_method",
+                        unknown_name("nlp_scaling_method", s.nlp_scaling_method, kScalingMethods)};
   }
   if (!contains(kMuStrategies, s.mu_strategy)) {
     return SettingError{"mu_strategy", unknown_name("mu_strategy", s.mu_strategy, kMuStrategies)};
@@ -437,6 +473,17 @@ IpoptSettings IpoptSettings::from_json(const nlohmann::json& spec, const std::st
   s.mu_strategy = reader.string_or("mu_strategy", s.mu_strategy);
   s.linear_solver = reader.string_or("linear_solver", s.linear_solver);
   s.warm_start_multipliers = reader.boolean_or("warm_start_multipliers", s.warm_start_multipliers);
+  s.limited_memory_max_history =
+      reader.integer_or("limited_memory_max_history", s.limited_memory_max_history);
+  s.limited_memory_aug_solver =
+      reader.string_or("limited_memory_aug_solver", s.limited_memory_aug_solver);
+  s.dual_inf_tol = reader.number_or("dual_inf_tol", s.dual_inf_tol);
+  s.obj_scaling_factor = reader.number_or("obj_scaling_factor", s.obj_scaling_factor);
+  s.nlp_scaling_method = reader.string_or("nlp_scaling_method", s.nlp_scaling_method);
+  s.bound_push = reader.number_or("bound_push", s.bound_push);
+  s.bound_frac = reader.number_or("bound_frac", s.bound_frac);
+  s.mu_init = reader.number_or("mu_init", s.mu_init);
+  s.print_level = reader.integer_or("print_level", s.print_level);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
   throw_if_invalid(first_invalid(s), path);
@@ -453,6 +500,15 @@ nlohmann::json IpoptSettings::to_json() const {
           {"mu_strategy", mu_strategy},
           {"linear_solver", linear_solver},
           {"warm_start_multipliers", warm_start_multipliers},
+          {"limited_memory_max_history", limited_memory_max_history},
+          {"limited_memory_aug_solver", limited_memory_aug_solver},
+          {"dual_inf_tol", dual_inf_tol},
+          {"obj_scaling_factor", obj_scaling_factor},
+          {"nlp_scaling_method", nlp_scaling_method},
+          {"bound_push", bound_push},
+          {"bound_frac", bound_frac},
+          {"mu_init", mu_init},
+          {"print_level", print_level},
           {"budget", budget_to_json(budget)}};
 }
 
@@ -491,6 +547,12 @@ IpoptSolver::IpoptSolver(IpoptSettings settings)
   auto* capture = new Ipopt::StreamJournal("etdmpc-errors", Ipopt::J_ERROR);
   capture->SetOutputStream(&impl_->log);
   impl_->app->Jnlst()->AddJournal(Ipopt::SmartPtr<Ipopt::Journal>(capture));
+  if (settings_.print_level > 0) {  // asked for: Ipopt's own output, on stderr
+    auto* console = new Ipopt::StreamJournal(
+        "etdmpc-stderr", static_cast<Ipopt::EJournalLevel>(settings_.print_level));
+    console->SetOutputStream(&std::cerr);
+    impl_->app->Jnlst()->AddJournal(Ipopt::SmartPtr<Ipopt::Journal>(console));
+  }
 
   Ipopt::OptionsList& options = *impl_->app->Options();
   const Budget& budget = settings_.budget;
@@ -509,6 +571,15 @@ IpoptSolver::IpoptSolver(IpoptSettings settings)
       options.SetNumericValue("acceptable_constr_viol_tol",
                               std::max(settings_.feasibility_tolerance, settings_.constr_viol_tol));
   ok &= options.SetStringValue("mu_strategy", settings_.mu_strategy);
+  ok &= options.SetIntegerValue("limited_memory_max_history",
+                                static_cast<Index>(settings_.limited_memory_max_history));
+  ok &= options.SetStringValue("limited_memory_aug_solver", settings_.limited_memory_aug_solver);
+  ok &= options.SetNumericValue("dual_inf_tol", settings_.dual_inf_tol);
+  ok &= options.SetNumericValue("obj_scaling_factor", settings_.obj_scaling_factor);
+  ok &= options.SetStringValue("nlp_scaling_method", settings_.nlp_scaling_method);
+  ok &= options.SetNumericValue("bound_push", settings_.bound_push);
+  ok &= options.SetNumericValue("bound_frac", settings_.bound_frac);
+  ok &= options.SetNumericValue("mu_init", settings_.mu_init);
   ok &= options.SetStringValue("linear_solver", settings_.linear_solver);
   ok &= options.SetIntegerValue("max_iter", max_iter);
   // budget.seconds is NOT passed as max_cpu_time: 3.11 measures the CPU time of the whole

@@ -12,6 +12,15 @@
 //    "mu_strategy": "adaptive",        // "adaptive" or "monotone"
 //    "linear_solver": "mumps",         // the only one this Ipopt build has
 //    "warm_start_multipliers": false,  // reuse the previous solve's multipliers (see below)
+//    "limited_memory_max_history": 50, // L-BFGS pairs kept, 1..1000 (Ipopt's default: 6)
+//    "limited_memory_aug_solver": "extended",  // or "sherman-morrison" (Ipopt's default)
+//    "dual_inf_tol": 1,                // Ipopt's dual_inf_tol (> 0, absolute, unscaled)
+//    "obj_scaling_factor": 1,          // Ipopt's obj_scaling_factor (> 0)
+//    "nlp_scaling_method": "gradient-based",  // or "none"
+//    "bound_push": 0.01, "bound_frac": 0.01,  // Ipopt's start pushes into the box, (0, 0.5]
+//    "mu_init": 0.1,                   // Ipopt's first barrier parameter (> 0)
+//    "print_level": 0,                 // 0..12; > 0: Ipopt's output (5: its iteration table)
+//                                      // on stderr, never stdout
 //    "budget": {"evaluations": 4000, "seconds": 0, "iterations": 0, "target": none}}
 // Unknown fields, wrong types and impossible values throw InputError naming the field
 // (e.g. "solver.tol"). "hessian": "exact" is refused: the Problem interface has no second
@@ -26,10 +35,23 @@
 //    returns is inside the bounds (Result::x is clipped anyway); acceptable_constr_viol_tol is
 //    feasibility_tolerance, so an "acceptable" point is never one we would call infeasible.
 //
+// Where our defaults differ from Ipopt's, and why (docs/backends.md has the measurements):
+//  - limited_memory_max_history 50, not 6: the problems here are small (16 variables) and
+//    ill-conditioned; with 6 pairs Ipopt's line search stalls on the steady-formation FHOCPs
+//    (hundreds of iterations, then Restoration_Failed), with 50 a solve keeps every pair it makes
+//    (20-40 iterations) and converges;
+//  - limited_memory_aug_solver "extended": the quasi-Newton update goes into the one factorised
+//    system instead of 2 extra solves per pair; the iterates are the same and, with MUMPS's fixed
+//    cost per call, each iteration is 2-3 times cheaper.
+// The others are Ipopt's defaults, exposed because its documentation names them as the ones to
+// try on a badly scaled problem (obj_scaling_factor, nlp_scaling_method, dual_inf_tol) or for a
+// warm start (bound_push, bound_frac, mu_init).
+//
 // Where Ipopt (or the brief) is silent, our choices:
 //  - start: SolveRequest::starts[0] clipped into the bounds, else the box centre;
-//  - options are set once, in the constructor; print_level 0, sb yes and no console journal at
-//    all, so nothing is ever printed (Ipopt's error lines are captured into Result::message);
+//  - options are set once, in the constructor; sb yes and no console journal at all, so nothing
+//    is ever printed on stdout (Ipopt's error lines are captured into Result::message; with
+//    print_level > 0 a journal at that level writes to stderr);
 //    IpoptApplication::Initialize("") skips reading an ipopt.opt from the working directory;
 //  - evaluations: the callbacks evaluate the problem through an EvaluationGuard
 //    (solvers/evaluation_guard.hpp): each call of Problem::cost() or
@@ -81,6 +103,7 @@
 //    different threads solve one at a time (without the lock two threads abort inside
 //    dmumps_load.F; IpoptSolver.SolversInTwoThreadsMatchSequentialResults checks it);
 //  - the seed is not used: Ipopt is deterministic (same problem and start => same Result).
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -99,6 +122,24 @@ struct IpoptSettings {
   std::string mu_strategy = "adaptive";
   std::string linear_solver = "mumps";
   bool warm_start_multipliers = false;
+  /// Ipopt's limited_memory_max_history: the L-BFGS pairs kept (Ipopt's own default is 6).
+  std::int64_t limited_memory_max_history = 50;
+  /// Ipopt's limited_memory_aug_solver: "extended" (the update inside the factorised system,
+  /// one factorisation per iteration) or "sherman-morrison" (Ipopt's default: 2 solves per pair).
+  std::string limited_memory_aug_solver = "extended";
+  /// Ipopt's dual_inf_tol: the absolute bound on the unscaled dual infeasibility (> 0).
+  double dual_inf_tol = 1.0;
+  /// Ipopt's obj_scaling_factor: f is multiplied by it before Ipopt's own scaling (> 0).
+  double obj_scaling_factor = 1.0;
+  /// Ipopt's nlp_scaling_method: "gradient-based" or "none".
+  std::string nlp_scaling_method = "gradient-based";
+  /// Ipopt's bound_push and bound_frac: how far into the box the start is moved, (0, 0.5].
+  double bound_push = 1e-2;
+  double bound_frac = 1e-2;
+  /// Ipopt's mu_init: the first barrier parameter (> 0).
+  double mu_init = 0.1;
+  /// Ipopt's print_level 0..12; above 0 its iteration output goes to stderr.
+  std::int64_t print_level = 0;
   /// JSON "budget" (solvers/solver_spec.hpp); the default is 4000 evaluations, like PSO's.
   Budget budget = default_budget();
 

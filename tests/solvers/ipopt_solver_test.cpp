@@ -386,6 +386,70 @@ TEST(IpoptSolver, NothingIsPrintedOnStdout) {
   EXPECT_EQ(printed, "");
 }
 
+TEST(IpoptSolver, PrintLevelSendsIpoptsIterationTableToStderrOnly) {
+  const Rosenbrock problem(2);
+  IpoptSettings settings;
+  settings.print_level = 5;
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const Result r = run(problem, settings, {vec2(-1.2, 1.0)});
+  const std::string on_stderr = testing::internal::GetCapturedStderr();
+  const std::string on_stdout = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(r.status, Status::kConverged) << r.message;
+  EXPECT_EQ(on_stdout, "");
+  // Ipopt's own table header and its closing line, as its documentation shows them.
+  EXPECT_NE(on_stderr.find("iter    objective    inf_pr   inf_du"), std::string::npos) << on_stderr;
+  EXPECT_NE(on_stderr.find("EXIT: Optimal Solution Found."), std::string::npos) << on_stderr;
+  // The same solve as a silent one: printing changes nothing.
+  const Result silent = run(problem, {}, {vec2(-1.2, 1.0)});
+  EXPECT_EQ(r.x, silent.x);
+  EXPECT_EQ(r.evaluations, silent.evaluations);
+}
+
+/// f(x) = sum_i c_i (x_i - 1)^2 with curvatures c_i from 1 to 10^4: a convex quadratic whose
+/// minimiser (1, ..., 1) is known and whose condition number a short L-BFGS history cannot
+/// capture.
+class IllConditionedQuadratic final : public Problem {
+ public:
+  explicit IllConditionedQuadratic(int n)
+      : Problem(Vector::Constant(n, -10.0), Vector::Constant(n, 10.0)), curvature_(n) {
+    for (int i = 0; i < n; ++i) curvature_[i] = std::pow(1e4, static_cast<double>(i) / (n - 1));
+  }
+  double cost(const ConstVectorRef& x) const override {
+    return (curvature_.array() * (x.array() - 1.0).square()).sum();
+  }
+  bool has_gradient() const override { return true; }
+  double cost_and_gradient(const ConstVectorRef& x, VectorRef g) const override {
+    g = 2.0 * curvature_.array() * (x.array() - 1.0);
+    return cost(x);
+  }
+
+ private:
+  Vector curvature_;
+};
+
+TEST(IpoptSolver, LongerHistoryAndBothAugmentedSolversReachTheKnownMinimiser) {
+  const IllConditionedQuadratic problem(16);
+  std::vector<std::int64_t> iterations;
+  for (const auto& [history, aug] : {std::pair{std::int64_t{2}, "sherman-morrison"},
+                                     {std::int64_t{2}, "extended"},
+                                     {std::int64_t{50}, "sherman-morrison"},
+                                     {std::int64_t{50}, "extended"}}) {
+    IpoptSettings settings;
+    settings.limited_memory_max_history = history;
+    settings.limited_memory_aug_solver = aug;
+    settings.budget.max_evaluations = 20000;
+    const Result r = run(problem, settings, {Vector::Zero(16)});
+    EXPECT_EQ(r.status, Status::kConverged) << history << " " << aug << ": " << r.message;
+    EXPECT_LT((r.x.array() - 1.0).abs().maxCoeff(), 1e-4) << history << " " << aug;
+    iterations.push_back(r.iterations);
+  }
+  // The option reaches Ipopt: 50 pairs need fewer iterations than 2 on this problem, with
+  // either way of solving the quasi-Newton system.
+  EXPECT_LT(iterations[2], iterations[0]);
+  EXPECT_LT(iterations[3], iterations[1]);
+}
+
 TEST(IpoptSolver, AnOptionsFileInTheWorkingDirectoryIsIgnored) {
   const Rosenbrock problem(2);
   const Result reference = run(problem, {}, {vec2(-1.2, 1.0)});
@@ -513,6 +577,15 @@ TEST(IpoptSettingsTest, DefaultsAreValidAndResolvedInTheJson) {
   EXPECT_EQ(j.at("mu_strategy"), "adaptive");
   EXPECT_EQ(j.at("linear_solver"), "mumps");
   EXPECT_EQ(j.at("warm_start_multipliers"), false);
+  EXPECT_EQ(j.at("limited_memory_max_history"), 50);
+  EXPECT_EQ(j.at("limited_memory_aug_solver"), "extended");
+  EXPECT_EQ(j.at("dual_inf_tol"), 1.0);
+  EXPECT_EQ(j.at("obj_scaling_factor"), 1.0);
+  EXPECT_EQ(j.at("nlp_scaling_method"), "gradient-based");
+  EXPECT_EQ(j.at("bound_push"), 1e-2);
+  EXPECT_EQ(j.at("bound_frac"), 1e-2);
+  EXPECT_EQ(j.at("mu_init"), 0.1);
+  EXPECT_EQ(j.at("print_level"), 0);
   EXPECT_EQ(j.at("budget").at("evaluations"), 4000);
   // The registry builds it, and settings() is the resolved JSON.
   const auto solver = make_solver({{"backend", "ipopt"}}, "solver");
@@ -528,6 +601,15 @@ TEST(IpoptSettingsTest, JsonRoundTripKeepsEverySetting) {
   s.feasibility_tolerance = 1e-4;
   s.mu_strategy = "monotone";
   s.warm_start_multipliers = true;
+  s.limited_memory_max_history = 7;
+  s.limited_memory_aug_solver = "sherman-morrison";
+  s.dual_inf_tol = 0.5;
+  s.obj_scaling_factor = 2.5;
+  s.nlp_scaling_method = "none";
+  s.bound_push = 1e-8;
+  s.bound_frac = 1e-7;
+  s.mu_init = 1e-3;
+  s.print_level = 3;
   s.budget.max_evaluations = 123;
   s.budget.max_iterations = 45;
   s.budget.max_seconds = 6.5;
@@ -537,6 +619,15 @@ TEST(IpoptSettingsTest, JsonRoundTripKeepsEverySetting) {
   EXPECT_EQ(back.tol, 1e-9);
   EXPECT_EQ(back.mu_strategy, "monotone");
   EXPECT_TRUE(back.warm_start_multipliers);
+  EXPECT_EQ(back.limited_memory_max_history, 7);
+  EXPECT_EQ(back.limited_memory_aug_solver, "sherman-morrison");
+  EXPECT_EQ(back.dual_inf_tol, 0.5);
+  EXPECT_EQ(back.obj_scaling_factor, 2.5);
+  EXPECT_EQ(back.nlp_scaling_method, "none");
+  EXPECT_EQ(back.bound_push, 1e-8);
+  EXPECT_EQ(back.bound_frac, 1e-7);
+  EXPECT_EQ(back.mu_init, 1e-3);
+  EXPECT_EQ(back.print_level, 3);
   EXPECT_EQ(back.budget.max_evaluations, 123);
   EXPECT_EQ(back.budget.max_iterations, 45);
   EXPECT_EQ(back.budget.max_seconds, 6.5);
@@ -583,6 +674,21 @@ TEST(IpoptSettingsTest, BadSpecsNameTheirField) {
   EXPECT_TRUE(starts_with(mu, "solver.mu_strategy")) << mu;
   EXPECT_NE(mu.find("did you mean \"adaptive\""), std::string::npos) << mu;
   EXPECT_TRUE(starts_with(error({{"linear_solver", "ma27"}}), "solver.linear_solver"));
+  EXPECT_TRUE(
+      starts_with(error({{"limited_memory_max_history", 0}}), "solver.limited_memory_max_history"));
+  EXPECT_TRUE(starts_with(error({{"limited_memory_max_history", 1.5}}),
+                          "solver.limited_memory_max_history"));
+  EXPECT_TRUE(starts_with(error({{"limited_memory_aug_solver", "woodbury"}}),
+                          "solver.limited_memory_aug_solver"));
+  EXPECT_TRUE(starts_with(error({{"dual_inf_tol", 0}}), "solver.dual_inf_tol"));
+  EXPECT_TRUE(starts_with(error({{"obj_scaling_factor", -1}}), "solver.obj_scaling_factor"));
+  const std::string scaling = error({{"nlp_scaling_method", "equilibration-based"}});
+  EXPECT_TRUE(starts_with(scaling, "solver.nlp_scaling_method")) << scaling;
+  EXPECT_TRUE(starts_with(error({{"bound_push", 0}}), "solver.bound_push"));
+  EXPECT_TRUE(starts_with(error({{"bound_frac", 0.6}}), "solver.bound_frac"));
+  EXPECT_TRUE(starts_with(error({{"mu_init", 0}}), "solver.mu_init"));
+  EXPECT_TRUE(starts_with(error({{"print_level", 13}}), "solver.print_level"));
+  EXPECT_TRUE(starts_with(error({{"print_level", -1}}), "solver.print_level"));
   EXPECT_TRUE(starts_with(error({{"budget", {{"evaluations", -1}}}}), "solver.budget.evaluations"));
   EXPECT_TRUE(starts_with(error({{"budget", {{"seconds", -1}}}}), "solver.budget.seconds"));
   EXPECT_TRUE(starts_with(error({{"budget", {{"evals", 10}}}}), "solver.budget.evals"));
