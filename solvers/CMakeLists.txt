@@ -17,7 +17,7 @@ if(ETDMPC_WITH_PAGMO)
 endif()
 
 etdmpc_library(solvers
-  SOURCES problem.cpp budget.cpp setting_error.cpp solver.cpp solver_spec.cpp derivatives.cpp evaluation_guard.cpp solve_result.cpp registry.cpp ${backend_sources}
+  SOURCES problem.cpp budget.cpp setting_error.cpp solver.cpp solver_spec.cpp derivatives.cpp start_projection.cpp evaluation_guard.cpp solve_result.cpp registry.cpp ${backend_sources}
   DEPS etdmpc::common Eigen3::Eigen nlohmann_json::nlohmann_json ${backend_deps})
 if(ETDMPC_WITH_PAGMO)
   target_compile_definitions(etdmpc_solvers PUBLIC ETDMPC_WITH_PAGMO=1)

@@ -17,6 +17,7 @@ etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
           solvers/budget_test.cpp solvers/evaluation_guard_test.cpp solvers/backend_contract_test.cpp
           solvers/nlopt_solver_test.cpp solvers/ipopt_solver_test.cpp
+          solvers/start_projection_test.cpp
           $<$<BOOL:${ETDMPC_WITH_PAGMO}>:solvers/pagmo_solver_test.cpp>
   LIBS etdmpc::solvers)
 etdmpc_test(problems_test
@@ -26,7 +27,7 @@ etdmpc_test(problems_test
           problems/fhocp_gradient_test.cpp problems/scenario_generator_test.cpp
           problems/local_fhocp_batch_test.cpp problems/cost_options_test.cpp problems/path_frame_test.cpp
           problems/zone_detour_test.cpp
-          problems/zone_escape_test.cpp
+          problems/zone_escape_test.cpp problems/fhocp_slsqp_start_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp

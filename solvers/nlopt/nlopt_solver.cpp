@@ -22,6 +22,7 @@
 #include "solvers/derivatives.hpp"
 #include "solvers/solve_result.hpp"
 #include "solvers/solver_spec.hpp"
+#include "solvers/start_projection.hpp"
 
 namespace etdmpc::solvers {
 namespace {
@@ -30,6 +31,22 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // What NLopt is told for a non-finite or refused value: a large finite "bad" cost keeps every
 // comparison inside NLopt ordered (NaN compares false both ways).
 constexpr double kBadValue = HUGE_VAL;
+/// How far inside the box LD_SLSQP's start is put, as a fraction of each variable's range: a
+/// coordinate exactly on a bound makes NLopt's SLSQP stop after one call without moving
+/// (FTOL/XTOL_REACHED or ROUNDOFF_LIMITED), where 1e-9 is already enough to let it converge.
+constexpr double kSlsqpStartInterior = 1e-6;
+/// objective_scaling "gradient-based": the largest gradient entry NLopt sees at the start (the
+/// default of Ipopt's nlp_scaling_max_gradient).
+constexpr double kScaledMaxGradient = 100.0;
+const std::vector<std::string> kObjectiveScalings{"auto", "gradient-based", "none"};
+
+/// "auto" is "gradient-based" for LD_SLSQP, whose first step takes the identity for the
+/// Hessian (so a gradient of 1e5 asks for a step of 1e5, and its line search gives up at the
+/// start), and "none" for every other algorithm.
+bool scales_objective(const NloptSettings& s) {
+  if (s.objective_scaling == "gradient-based") return true;
+  return s.objective_scaling == "auto" && s.algorithm == "LD_SLSQP";
+}
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -233,6 +250,11 @@ std::optional<SettingError> first_invalid(const NloptSettings& s) {
     return SettingError{"population", "expected a whole number >= 0 (0: NLopt's default), got " +
                                           std::to_string(s.population)};
   }
+  if (std::find(kObjectiveScalings.begin(), kObjectiveScalings.end(), s.objective_scaling) ==
+      kObjectiveScalings.end()) {
+    return SettingError{"objective_scaling",
+                        unknown_name("objective_scaling", s.objective_scaling, kObjectiveScalings)};
+  }
   if (!std::isfinite(s.feasibility_tolerance) || s.feasibility_tolerance <= 0.0) {
     return SettingError{"feasibility_tolerance", "expected a finite number > 0, got " +
                                                      number_text(s.feasibility_tolerance)};
@@ -309,7 +331,8 @@ struct NloptSolver::Workspace {
   nlopt_opt outer = nullptr;  ///< force_stop goes here; NLopt passes it on to the subsidiary
   bool local_start = true;    ///< a non-finite first cost is fatal (local algorithms)
   std::int64_t gradient_cost = 1;
-  std::int64_t calls = 0;  ///< objective calls: NLopt's notion of an iteration
+  std::int64_t calls = 0;        ///< objective calls: NLopt's notion of an iteration
+  double objective_scale = 1.0;  ///< NLopt minimises objective_scale * f (objective_scaling)
 
   // Scratch, sized once per problem shape.
   Eigen::VectorXd x;         ///< the objective's point, clipped into the bounds
@@ -382,8 +405,8 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
           w.fail("non-finite cost " + number_text(f) + " at the start");
         }
       } else if (grad == nullptr || w.gradient.allFinite()) {
-        if (grad != nullptr) Eigen::Map<Eigen::VectorXd>(grad, n) = w.gradient;
-        return f;
+        if (grad != nullptr) Eigen::Map<Eigen::VectorXd>(grad, n) = w.objective_scale * w.gradient;
+        return w.objective_scale * f;
       }
     }
   } catch (const std::exception& e) {
@@ -492,9 +515,10 @@ Plan plan_for(const NloptSettings& s, const Problem& p) {
   return plan;
 }
 
-void set_tolerances(nlopt_opt opt, const NloptSettings& s, const Problem& p) {
+/// `scale`: the objective's (ftol_abs is in the objective's units).
+void set_tolerances(nlopt_opt opt, const NloptSettings& s, const Problem& p, double scale) {
   check(nlopt_set_ftol_rel(opt, s.ftol_rel), opt, "set_ftol_rel");
-  check(nlopt_set_ftol_abs(opt, s.ftol_abs), opt, "set_ftol_abs");
+  check(nlopt_set_ftol_abs(opt, s.ftol_abs * scale), opt, "set_ftol_abs");
   check(nlopt_set_xtol_rel(opt, s.xtol_rel), opt, "set_xtol_rel");
   check(nlopt_set_xtol_abs1(opt, s.xtol_abs), opt, "set_xtol_abs");
   if (s.initial_step > 0.0) {
@@ -521,13 +545,14 @@ void set_bounds(nlopt_opt opt, const Problem& p) {
 
 /// An opt for `algorithm` with bounds, tolerances and (if it takes one) local_algorithm as its
 /// subsidiary; no objective.
-OptHandle configured(nlopt_algorithm algorithm, const NloptSettings& s, const Problem& p) {
+OptHandle configured(nlopt_algorithm algorithm, const NloptSettings& s, const Problem& p,
+                     double scale) {
   const auto n = static_cast<unsigned>(p.dimension());
   OptHandle opt = create(algorithm, n);
   set_bounds(opt.get(), p);
-  set_tolerances(opt.get(), s, p);
+  set_tolerances(opt.get(), s, p, scale);
   if (takes_subsidiary(algorithm)) {
-    OptHandle local = configured(*find_algorithm(s.local_algorithm), s, p);
+    OptHandle local = configured(*find_algorithm(s.local_algorithm), s, p, scale);
     check(nlopt_set_local_optimizer(opt.get(), local.get()), opt.get(), "set_local_optimizer");
   }
   return opt;
@@ -662,6 +687,8 @@ NloptSettings NloptSettings::from_json(const nlohmann::json& spec, const std::st
   }
   s.population = static_cast<int>(population);
   s.feasibility_tolerance = reader.number_or("feasibility_tolerance", s.feasibility_tolerance);
+  s.project_start = reader.boolean_or("project_start", s.project_start);
+  s.objective_scaling = reader.string_or("objective_scaling", s.objective_scaling);
   s.budget = read_budget(reader, s.budget);
   reader.finish();
   throw_if_invalid(first_invalid(s), path);
@@ -680,6 +707,8 @@ nlohmann::json NloptSettings::to_json() const {
           {"initial_step", initial_step},
           {"population", population},
           {"feasibility_tolerance", feasibility_tolerance},
+          {"project_start", project_start},
+          {"objective_scaling", objective_scaling},
           {"budget", budget_to_json(budget)}};
 }
 
@@ -713,6 +742,19 @@ Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
     }
     w.prepare(problem);
     w.nlopt_x = local_start(problem, request);
+    std::string projection_note;
+    if (settings_.project_start) {
+      const bool slsqp = settings_.algorithm == "LD_SLSQP";
+      const StartProjection projected = project_start(
+          problem, w.nlopt_x, settings_.feasibility_tolerance, slsqp ? kSlsqpStartInterior : 0.0);
+      if (projected.moved) {
+        w.nlopt_x = projected.x;
+        projection_note =
+            "; start projected (violation " + number_text(projected.violation_before) + " -> " +
+            number_text(projected.violation_after) + ", " + std::to_string(projected.steps) +
+            (projected.steps == 1 ? " step" : " steps") + (slsqp ? ", off the bounds)" : ")");
+      }
+    }
     proposal.x = w.nlopt_x;  // the start, until NLopt has evaluated something
 
     const Plan plan = plan_for(settings_, problem);
@@ -720,9 +762,21 @@ Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
       proposal.message = "nlopt: " + plan.refusal;
       return finish_result(w.guard, std::move(proposal));
     }
-    OptHandle opt = configured(plan.outer, settings_, problem);
+    // objective_scaling: NLopt minimises scale * f, scale = min(1, 100 / max|grad f(start)|)
+    // (Ipopt's gradient-based rule); the gradient at the start costs one evaluation.
+    w.objective_scale = 1.0;
+    std::string scaling_note;
+    if (scales_objective(settings_) && w.guard.admits(w.gradient_cost)) {
+      cost_and_gradient(w.guard, w.nlopt_x, w.gradient);
+      const double largest = w.gradient.cwiseAbs().maxCoeff();
+      if (std::isfinite(largest) && largest > kScaledMaxGradient) {
+        w.objective_scale = kScaledMaxGradient / largest;
+        scaling_note = "; objective scaled by " + number_text(w.objective_scale);
+      }
+    }
+    OptHandle opt = configured(plan.outer, settings_, problem, w.objective_scale);
     if (plan.wrapped) {
-      OptHandle inner = configured(*plan.wrapped, settings_, problem);
+      OptHandle inner = configured(*plan.wrapped, settings_, problem, w.objective_scale);
       check(nlopt_set_local_optimizer(opt.get(), inner.get()), opt.get(), "set_local_optimizer");
       prefix = "constraints via ";
       prefix += algorithm_name(plan.outer);
@@ -751,7 +805,8 @@ Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
     check(nlopt_set_maxeval(opt.get(), maxeval_for(b)), opt.get(), "set_maxeval");
     check(nlopt_set_maxtime(opt.get(), b.max_seconds), opt.get(), "set_maxtime");
     if (std::isfinite(b.target_cost)) {
-      check(nlopt_set_stopval(opt.get(), b.target_cost), opt.get(), "set_stopval");
+      check(nlopt_set_stopval(opt.get(), b.target_cost * w.objective_scale), opt.get(),
+            "set_stopval");
     }
     // NLopt's Mersenne Twister takes 32 bits: fold the 64-bit seed so that every bit counts.
     nlopt_srand(static_cast<unsigned long>((request.seed ^ (request.seed >> 32)) & 0xffffffffULL));
@@ -760,7 +815,8 @@ Result NloptSolver::solve(const Problem& problem, const SolveRequest& request) {
     const nlopt_result r = nlopt_optimize(opt.get(), w.nlopt_x.data(), &nlopt_cost);
     const bool luksan_limit = is_luksan_limit(r, w, plan, opt.get());
     proposal.status = luksan_limit ? Status::kConverged : status_for(r, w);
-    proposal.message = prefix + describe(r, w, opt.get(), luksan_limit);
+    proposal.message =
+        prefix + describe(r, w, opt.get(), luksan_limit) + projection_note + scaling_note;
     // NLopt's own answer stands when it ended by itself: it ranks points by its own merit (the
     // guard would prefer a slightly infeasible point of lower cost, within the tolerance).
     proposal.authoritative =

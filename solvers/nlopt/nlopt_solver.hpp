@@ -11,6 +11,10 @@
 //                                    // per variable at most its bound range
 //    "population": 0,                // >= 0; 0 = NLopt's own (ISRES, CRS2, MLSL, ESCH)
 //    "feasibility_tolerance": 1e-6,  // > 0 (see below)
+//    "project_start": true,          // an infeasible start is moved onto the linearised
+//                                    // constraints first, SLSQP's off the bounds (below)
+//    "objective_scaling": "auto",    // "gradient-based" | "none"; auto: gradient-based for
+//                                    // LD_SLSQP only (below)
 //    "budget": {"evaluations": 4000, "seconds": 0, "target": none, "iterations": 0}}
 // Unknown fields, wrong types and impossible values throw InputError naming the field, e.g.
 // "solver.algorithm: unknown NLopt algorithm "LD_LBFS"; did you mean "LD_LBFGS"?".
@@ -26,7 +30,24 @@
 //
 // Choices where NLopt is silent or where our interface differs:
 //  - Start: SolveRequest::starts[0] clipped into the bounds, else the centre of the box (NLopt's
-//    global algorithms ignore it or use it as one sample). Bounds are always set.
+//    global algorithms ignore it or use it as one sample). Bounds are always set. With
+//    project_start (the default), a start that violates the constraints by more than
+//    feasibility_tolerance is first moved onto their linearisation (project_start() in
+//    solvers/start_projection.hpp: constraint values and Jacobians only, no cost evaluation), and
+//    Result::message ends with "; start projected (violation 1.75 -> 0, 1 step)". For LD_SLSQP
+//    the start is also put 1e-6 of each variable's range inside the box: NLopt's SLSQP does not
+//    move from a start with a coordinate exactly on a bound (it ends after one call with
+//    FTOL_REACHED, XTOL_REACHED or ROUNDOFF_LIMITED at the start, calling that converged), and a
+//    closed loop's shifted plan often has saturated controls. Without project_start LD_SLSQP
+//    also stops after one call at an infeasible start (ROUNDOFF_LIMITED, infeasible).
+//  - objective_scaling "gradient-based": NLopt minimises s f with s = min(1, 100 /
+//    max_i |df/dx_i(start)|), Ipopt's gradient-based rule (nlp_scaling_max_gradient 100); the
+//    gradient at the start costs one evaluation, ftol_abs and the target are scaled with it, and
+//    Result::message ends with "; objective scaled by 0.000543". LD_SLSQP's first quasi-Newton
+//    step takes the identity for the Hessian, so on the FHOCPs (costs near 1e6, gradients near
+//    1e5) it asks for a step of 1e5 and its line search ends at the start after one call,
+//    reported as FTOL_REACHED; scaled, it converges. "auto" applies it to LD_SLSQP only: the
+//    other algorithms are invariant to the scale of f or were measured unaffected.
 //  - Gradients: an algorithm that asks for one (LD_*, GD_*, or a subsidiary that does) gets it
 //    from solvers/derivatives.hpp: exact when problem.has_gradient() (1 evaluation), forward
 //    differences otherwise (n + 1 evaluations). Constraint Jacobians likewise (inequalities exact
@@ -141,6 +162,9 @@ struct NloptSettings {
   double initial_step = 0.0;                             ///< 0: NLopt's own choice
   int population = 0;                                    ///< 0: NLopt's own choice
   double feasibility_tolerance = kFeasibilityTolerance;  ///< see the header comment
+  bool project_start = true;  ///< an infeasible start moved onto the linearised constraints
+  /// "auto" (gradient-based for LD_SLSQP, none otherwise), "gradient-based" or "none".
+  std::string objective_scaling = "auto";
   Budget budget = default_budget();
 
   /// {"evaluations": 4000}: the default PSO's 40 x 100, so comparisons are fair by default.

@@ -484,6 +484,59 @@ TEST(NloptSolver, NanCosts) {
 
 // ---- settings -----------------------------------------------------------------------------------
 
+/// f = 1e6 sum_i (x_i - 0.3)^2 on [0, 1]^4, with x_1 + x_2 <= 1: the minimiser (0.3, ...) is
+/// interior, the gradient at a corner is near 1e6, like the FHOCPs' (costs near 1e6).
+class SteepQuadratic final : public Problem {
+ public:
+  SteepQuadratic() : Problem(Vector::Zero(4), Vector::Ones(4), 1, 0) {}
+  double cost(const ConstVectorRef& x) const override {
+    return 1e6 * (x.array() - 0.3).square().sum();
+  }
+  bool has_gradient() const override { return true; }
+  double cost_and_gradient(const ConstVectorRef& x, VectorRef g) const override {
+    g = 2e6 * (x.array() - 0.3);
+    return cost(x);
+  }
+  void inequalities(const ConstVectorRef& x, VectorRef c) const override { c[0] = x[0] + x[1] - 1; }
+  bool has_inequality_jacobian() const override { return true; }
+  void inequality_jacobian(const ConstVectorRef&, MatrixRef j) const override { j << 1, 1, 0, 0; }
+};
+
+TEST(NloptSolver, SlsqpFromACornerOrAnInfeasibleStartConvergesWithTheDefaults) {
+  const SteepQuadratic problem;
+  const Vector optimum = Vector::Constant(4, 0.3);
+  // (1, 1, 1, 1): every coordinate on a bound, and x1 + x2 <= 1 violated by 1.
+  for (const Vector& start : {Vector(Vector::Ones(4)), Vector(Vector::Zero(4))}) {
+    const Result r = run(problem, with("LD_SLSQP"), 1, {start});
+    EXPECT_EQ(r.status, Status::kConverged) << r.message;
+    EXPECT_LT((r.x - optimum).cwiseAbs().maxCoeff(), 1e-6) << r.message;
+    EXPECT_NE(r.message.find("objective scaled by"), std::string::npos) << r.message;
+  }
+  const Result corner = run(problem, with("LD_SLSQP"), 1, {Vector::Ones(4)});
+  EXPECT_NE(corner.message.find("start projected (violation 1 -> 0"), std::string::npos)
+      << corner.message;
+  // Scaling changes what NLopt sees, not what it returns: costs and counts are the problem's.
+  EXPECT_EQ(corner.cost, problem.cost(corner.x));
+}
+
+TEST(NloptSolver, ObjectiveScalingIsOnlyForSlsqpUnlessAsked) {
+  const SteepQuadratic problem;
+  const Result lbfgs = run(problem, with("LD_LBFGS"), 1, {Vector::Ones(4)});
+  EXPECT_EQ(lbfgs.message.find("objective scaled"), std::string::npos) << lbfgs.message;
+  NloptSettings asked = with("LD_MMA");
+  asked.objective_scaling = "gradient-based";
+  const Result mma = run(problem, asked, 1, {Vector::Zero(4)});
+  // 100 / max|grad f(0)| = 100 / 6e5.
+  EXPECT_NE(mma.message.find("objective scaled by 0.000166667"), std::string::npos) << mma.message;
+  EXPECT_LT((mma.x - Vector::Constant(4, 0.3)).cwiseAbs().maxCoeff(), 1e-4) << mma.message;
+  NloptSettings off = with("LD_SLSQP");
+  off.objective_scaling = "none";
+  off.project_start = false;
+  const Result raw = run(problem, off, 1, {Vector::Zero(4)});
+  EXPECT_EQ(raw.message.find("objective scaled"), std::string::npos) << raw.message;
+  EXPECT_EQ(raw.message.find("start projected"), std::string::npos) << raw.message;
+}
+
 TEST(NloptSettingsTest, DefaultsAndRoundTrip) {
   const NloptSettings d;
   EXPECT_EQ(d.validation_error(), "");
@@ -495,6 +548,8 @@ TEST(NloptSettingsTest, DefaultsAndRoundTrip) {
   EXPECT_EQ(defaults["ftol_rel"], 1e-12);
   EXPECT_EQ(defaults["xtol_rel"], 1e-10);
   EXPECT_EQ(defaults["constraint_handling"], "auto");
+  EXPECT_EQ(defaults["project_start"], true);
+  EXPECT_EQ(defaults["objective_scaling"], "auto");
   EXPECT_EQ(defaults["backend"], "nlopt");
   EXPECT_FALSE(defaults["budget"].contains("target"));
 
@@ -510,6 +565,8 @@ TEST(NloptSettingsTest, DefaultsAndRoundTrip) {
       {"initial_step", 0.25},
       {"population", 30},
       {"feasibility_tolerance", 1e-5},
+      {"project_start", false},
+      {"objective_scaling", "gradient-based"},
       {"budget", {{"evaluations", 500}, {"seconds", 0.5}, {"target", -2.0}, {"iterations", 70}}}};
   const NloptSettings s = NloptSettings::from_json(spec, "solver");
   EXPECT_EQ(s.algorithm, "GN_ISRES");
@@ -519,6 +576,8 @@ TEST(NloptSettingsTest, DefaultsAndRoundTrip) {
   EXPECT_EQ(s.population, 30);
   EXPECT_EQ(s.budget.target_cost, -2.0);
   EXPECT_EQ(s.budget.max_iterations, 70);
+  EXPECT_FALSE(s.project_start);
+  EXPECT_EQ(s.objective_scaling, "gradient-based");
   EXPECT_EQ(s.to_json(), spec);
   EXPECT_EQ(NloptSettings::from_json(s.to_json(), "solver").to_json(), spec);
   // The "NLOPT_" prefix is accepted and dropped.
@@ -530,6 +589,17 @@ TEST(NloptSettingsTest, DefaultsAndRoundTrip) {
   EXPECT_EQ(solver->name(), "nlopt");
   EXPECT_EQ(solver->settings()["algorithm"], "LN_BOBYQA");
   EXPECT_EQ(solver->settings()["budget"]["evaluations"], 4000);
+}
+
+TEST(NloptSettingsTest, ObjectiveScalingMustBeKnown) {
+  try {
+    NloptSettings::from_json({{"objective_scaling", "gradient"}}, "solver");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(starts_with(e.what(), "solver.objective_scaling")) << e.what();
+    EXPECT_NE(std::string(e.what()).find("gradient-based"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(NloptSettings::from_json({{"project_start", "yes"}}, "solver"), InputError);
 }
 
 TEST(NloptSettingsTest, BadSpecsNameTheirField) {
