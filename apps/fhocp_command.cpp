@@ -116,10 +116,16 @@ void run_fhocp_solve(const FhocpSolveOptions& o) {
   out["seconds"] = result.seconds;
   out["best_known_cost"] = file.best_known.cost;
   out["gap"] = nullptr;
+  out["normalised_gap"] = nullptr;
   out["max_violation"] = nullptr;
   out["x"] = nullptr;
   if (result.x.size() == problem.dimension()) {
     out["gap"] = problems::gap_to_best_known(result.cost, file.best_known.cost);
+    // Against the file's warm start, whatever --start this solve used.
+    if (const auto g =
+            problems::normalised_gap(result.cost, file.best_known.cost, problem.cost(file.start))) {
+      out["normalised_gap"] = *g;
+    }
     out["max_violation"] = problem.max_violation(result.x);
     out["cost_terms"] = problems::cost_terms_json(problem.cost_terms(result.x));
     nlohmann::json x = nlohmann::json::array();
@@ -143,7 +149,8 @@ void add_fhocp_command(CLI::App& app) {
       "eval",
       "Print the problem's values at a point as JSON: cost (23) at full precision, its terms, the "
       "exact gradient, the constraint values c(x) <= 0 (airspeed rows (26), clearance rows), "
-      "max_violation and the gap to best_known. Several points (--x as an array of arrays) give "
+      "max_violation, the gap to best_known and the normalised gap (f - f_best)/(f_start - "
+      "f_best). Several points (--x as an array of arrays) give "
       "an array of records");
   e->add_option("FILE", eval.file, "FHOCP JSON file (a bare name is a library file of data/fhocp/)")
       ->required();
@@ -157,7 +164,9 @@ void add_fhocp_command(CLI::App& app) {
   auto* s = group->add_subcommand(
       "solve",
       "Solve the problem once and print status, cost, evaluations, seconds, gap = (f - "
-      "f_best)/|f_best| to the file's best_known cost, max_violation and x as JSON");
+      "f_best)/|f_best| to the file's best_known cost, normalised_gap = (f - f_best)/(f_start - "
+      "f_best) (the share of what the file's warm start could improve left; null where the start "
+      "is already within 1e-10 of f_best), max_violation and x as JSON");
   s->add_option("FILE", solve.file,
                 "FHOCP JSON file (a bare name is a library file of data/fhocp/)")
       ->required();

@@ -134,16 +134,40 @@ std::string claim_of(solvers::Status status) {
   }
 }
 
+json optional_json(const std::optional<double>& x) {
+  return x ? number_or_null(*x) : json(nullptr);
+}
+
 double relative_gap(double cost, double reference) {
   return problems::gap_to_best_known(cost, reference);
 }
 
-/// Evaluations and seconds until the trace first came within `target` of the reference, or
+/// One problem's gaps: the relative one, the normalised one where it is defined, and the one
+/// the study measures (the spec's "gap": the normalised gap, or the relative one where the
+/// start leaves nothing to improve, or the relative gap throughout).
+struct GapScale {
+  double reference = 0.0;
+  double start_cost = kNaN;
+  bool normalised = true;  ///< measure the normalised gap (spec "gap" and f_start allow it)
+
+  double relative(double cost) const { return relative_gap(cost, reference); }
+  std::optional<double> normalised_gap(double cost) const {
+    return problems::normalised_gap(cost, reference, start_cost);
+  }
+  double measured(double cost) const {
+    if (normalised) {
+      if (const auto g = normalised_gap(cost)) return *g;
+    }
+    return relative(cost);
+  }
+};
+
+/// Evaluations and seconds until the trace first came within `target` (the measured gap), or
 /// nullopt-like (-1) when it never did.
-std::pair<std::int64_t, double> time_to_target(const RunOutcome& run, double reference,
+std::pair<std::int64_t, double> time_to_target(const RunOutcome& run, const GapScale& scale,
                                                double target) {
   for (const auto& point : run.trace) {
-    if (relative_gap(point.cost, reference) <= target) return {point.evaluations, point.seconds};
+    if (scale.measured(point.cost) <= target) return {point.evaluations, point.seconds};
   }
   return {-1, kNaN};
 }
@@ -163,13 +187,13 @@ std::int64_t evaluations_to_convergence(const RunOutcome& run, double reference,
 /// Per target, COCO's expected running time over a set of runs, in evaluations and in seconds
 /// (bench/statistics.hpp), and how many of the runs reached the target.
 json runtime_to_target(const std::vector<const RunOutcome*>& runs,
-                       const std::vector<double>& references, const std::vector<double>& targets) {
+                       const std::vector<GapScale>& scales, const std::vector<double>& targets) {
   json out = json::array();
   for (double target : targets) {
     std::vector<RunEffort> evaluations, seconds;
     int reached = 0;
     for (std::size_t k = 0; k < runs.size(); ++k) {
-      const auto [e, s] = time_to_target(*runs[k], references[k], target);
+      const auto [e, s] = time_to_target(*runs[k], scales[k], target);
       const bool got_there = e >= 0;
       reached += got_there;
       evaluations.push_back({static_cast<double>(got_there ? e : runs[k]->evaluations), got_there});
@@ -187,13 +211,14 @@ json runtime_to_target(const std::vector<const RunOutcome*>& runs,
 /// Every run of one backend on one problem: its outcome and when it reached each target (null:
 /// never), for ECDFs of runtime to target.
 json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint64_t>& seeds,
-               double reference, double start_cost, const std::vector<double>& targets) {
+               const GapScale& scale, const std::vector<double>& targets) {
+  const double reference = scale.reference, start_cost = scale.start_cost;
   json out = json::array();
   for (std::size_t s = 0; s < runs.size(); ++s) {
     const RunOutcome& o = runs[s];
     json reached = json::array();
     for (double target : targets) {
-      const auto [e, t] = time_to_target(o, reference, target);
+      const auto [e, t] = time_to_target(o, scale, target);
       reached.push_back(e >= 0 ? json{{"evaluations", e}, {"seconds", t}} : json(nullptr));
     }
     json converged = json::array();
@@ -205,6 +230,8 @@ json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint6
                    {"status", o.status},
                    {"cost", number_or_null(o.cost)},
                    {"gap", o.feasible ? json(relative_gap(o.cost, reference)) : json(nullptr)},
+                   {"normalised_gap",
+                    o.feasible ? optional_json(scale.normalised_gap(o.cost)) : json(nullptr)},
                    {"violation", o.violation},
                    {"evaluations", o.evaluations},
                    {"seconds", o.seconds},
@@ -213,6 +240,9 @@ json runs_json(const std::vector<RunOutcome>& runs, const std::vector<std::uint6
                    {"claim", o.claim},
                    {"returned_gap", o.returned_feasible
                                         ? number_or_null(relative_gap(o.returned_cost, reference))
+                                        : json(nullptr)},
+                   {"returned_normalised_gap",
+                    o.returned_feasible ? optional_json(scale.normalised_gap(o.returned_cost))
                                         : json(nullptr)}});
   }
   return out;
@@ -394,15 +424,23 @@ CompareSpec compare_spec_from_json(const json& document, const std::string& file
     const json& array = expect_array(*targets, p);
     for (std::size_t k = 0; k < array.size(); ++k) {
       const double t = expect_finite_number(array[k], index_path(p, k));
-      if (t <= 0.0) throw InputError(index_path(p, k), "expected a relative gap > 0");
+      if (t <= 0.0) throw InputError(index_path(p, k), "expected a gap > 0");
       spec.targets.push_back(t);
     }
     if (spec.targets.empty()) throw InputError(p, "expected at least one target");
   }
   spec.success_gap = r.number_or("success_gap", spec.success_gap);
   if (spec.success_gap <= 0.0) {
-    throw InputError(join_path(file, "success_gap"), "expected a relative gap > 0");
+    throw InputError(join_path(file, "success_gap"), "expected a gap > 0");
   }
+  const std::string gap = r.string_or("gap", "normalised");
+  if (gap != "normalised" && gap != "relative") {
+    throw InputError(join_path(file, "gap"),
+                     "expected \"normalised\" ((f - f_ref) / (f_start - f_ref), the default) or "
+                     "\"relative\" ((f - f_ref) / |f_ref|), got \"" +
+                         gap + "\"");
+  }
+  spec.normalised_gap = gap == "normalised";
   const std::string start = r.string_or("start", "warm");
   if (start != "warm" && start != "none") {
     throw InputError(
@@ -497,6 +535,14 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
     }
   }
 
+  std::vector<GapScale> scales(n_problems);
+  for (std::size_t p = 0; p < n_problems; ++p) {
+    scales[p].reference = reference[p];
+    scales[p].start_cost = start_cost[p];
+    scales[p].normalised =
+        spec.normalised_gap && scales[p].normalised_gap(reference[p]).has_value();
+  }
+
   // The time limit and evaluation budget charged to a run that misses a timing tier: the budget's,
   // else the longest run of the study.
   double time_limit = spec.budget.max_seconds;
@@ -525,7 +571,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
       std::vector<double> seconds, evaluations;
       for (std::size_t p = 0; p < n_problems; ++p) {
         for (const RunOutcome& o : outcomes[b][p]) {
-          const bool solved = o.feasible && relative_gap(o.cost, reference[p]) <= kTimingTiers[t];
+          const bool solved = o.feasible && scales[p].measured(o.cost) <= kTimingTiers[t];
           sgm[b][t].solved += solved;
           seconds.push_back(solved ? o.seconds : time_limit);
           evaluations.push_back(solved ? static_cast<double>(o.evaluations) : evaluation_limit);
@@ -566,20 +612,25 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
   for (std::size_t b = 0; b < spec.backends.size(); ++b) {
     json per_problem = json::array();
     std::vector<const RunOutcome*> all_runs;
-    std::vector<double> all_references, all_seconds, all_gaps;
+    std::vector<GapScale> all_scales;
+    std::vector<double> all_seconds, all_gaps, all_normalised_gaps;
     int successes = 0, infeasible = 0;
     double worst_violation = 0.0;
     for (std::size_t p = 0; p < n_problems; ++p) {
       std::vector<const RunOutcome*> runs;
-      std::vector<double> refs, costs, gaps, seconds, evaluations;
+      std::vector<GapScale> refs;
+      std::vector<double> costs, gaps, normalised_gaps, seconds, evaluations;
       int problem_successes = 0;
       double violation = 0.0;
       for (const RunOutcome& o : outcomes[b][p]) {
         runs.push_back(&o);
-        refs.push_back(reference[p]);
+        refs.push_back(scales[p]);
         costs.push_back(o.cost);
-        const double gap = o.feasible ? relative_gap(o.cost, reference[p]) : kInf;
-        gaps.push_back(gap);
+        gaps.push_back(o.feasible ? relative_gap(o.cost, reference[p]) : kInf);
+        if (const auto g = scales[p].normalised_gap(o.cost)) {
+          normalised_gaps.push_back(o.feasible ? *g : kInf);
+        }
+        const double gap = o.feasible ? scales[p].measured(o.cost) : kInf;
         seconds.push_back(o.seconds);
         evaluations.push_back(static_cast<double>(o.evaluations));
         violation = std::max(violation, o.violation);
@@ -589,15 +640,19 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
       successes += problem_successes;
       worst_violation = std::max(worst_violation, violation);
       all_runs.insert(all_runs.end(), runs.begin(), runs.end());
-      all_references.insert(all_references.end(), refs.begin(), refs.end());
+      all_scales.insert(all_scales.end(), refs.begin(), refs.end());
       all_seconds.insert(all_seconds.end(), seconds.begin(), seconds.end());
       all_gaps.insert(all_gaps.end(), gaps.begin(), gaps.end());
+      all_normalised_gaps.insert(all_normalised_gaps.end(), normalised_gaps.begin(),
+                                 normalised_gaps.end());
       per_problem.push_back(
           {{"problem", entries[p].file.name},
            {"reference_cost", reference[p]},
            {"best_cost", number_or_null(*std::min_element(costs.begin(), costs.end()))},
            {"median_cost", number_or_null(median(costs))},
            {"median_gap", number_or_null(median(gaps))},
+           {"median_normalised_gap",
+            normalised_gaps.empty() ? json(nullptr) : number_or_null(median(normalised_gaps))},
            {"success_rate", static_cast<double>(problem_successes) / static_cast<double>(n_seeds)},
            {"max_violation", violation},
            {"median_evaluations", median(evaluations)},
@@ -605,8 +660,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"seconds_p95", percentile(seconds, 95)},
            {"seconds_p99", percentile(seconds, 99)},
            {"runtime_to_target", runtime_to_target(runs, refs, spec.targets)},
-           {"runs",
-            runs_json(outcomes[b][p], spec.seeds, reference[p], start_cost[p], spec.targets)},
+           {"runs", runs_json(outcomes[b][p], spec.seeds, scales[p], spec.targets)},
            {"statuses", [&] {
               json s = json::object();
               for (const RunOutcome& o : outcomes[b][p]) s[o.status] = s.value(o.status, 0) + 1;
@@ -633,7 +687,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
         json& c = claims[o.claim];
         c["runs"] = c["runs"].get<int>() + 1;
         const bool succeeded =
-            o.returned_feasible && relative_gap(o.returned_cost, reference[p]) <= spec.success_gap;
+            o.returned_feasible && scales[p].measured(o.returned_cost) <= spec.success_gap;
         c["succeeded"] = c["succeeded"].get<int>() + (succeeded ? 1 : 0);
       }
     }
@@ -645,11 +699,14 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
            {"success_rate", successes / runs},
            {"infeasible_runs", infeasible},
            {"median_gap", number_or_null(median(all_gaps))},
+           {"median_normalised_gap", all_normalised_gaps.empty()
+                                         ? json(nullptr)
+                                         : number_or_null(median(all_normalised_gaps))},
            {"max_violation", worst_violation},
            {"seconds_p50", percentile(all_seconds, 50)},
            {"seconds_p95", percentile(all_seconds, 95)},
            {"seconds_p99", percentile(all_seconds, 99)},
-           {"runtime_to_target", runtime_to_target(all_runs, all_references, spec.targets)},
+           {"runtime_to_target", runtime_to_target(all_runs, all_scales, spec.targets)},
            {"shifted_geometric_mean", timing},
            {"claims", claims}}},
          {"problems", per_problem}});
@@ -657,14 +714,16 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
 
   json problems_json = json::array();
   for (std::size_t p = 0; p < n_problems; ++p) {
-    problems_json.push_back({{"name", entries[p].file.name},
-                             {"function_id", p + 1},
-                             {"file", entries[p].path},
-                             {"dimension", entries[p].problem->dimension()},
-                             {"start_cost", number_or_null(start_cost[p])},
-                             {"library_best_known", entries[p].file.best_known.cost},
-                             {"found_by", entries[p].file.best_known.found_by},
-                             {"reference_cost", reference[p]}});
+    problems_json.push_back(
+        {{"name", entries[p].file.name},
+         {"function_id", p + 1},
+         {"file", entries[p].path},
+         {"dimension", entries[p].problem->dimension()},
+         {"start_cost", number_or_null(start_cost[p])},
+         {"normalised_gap_defined", scales[p].normalised_gap(reference[p]).has_value()},
+         {"library_best_known", entries[p].file.best_known.cost},
+         {"found_by", entries[p].file.best_known.found_by},
+         {"reference_cost", reference[p]}});
   }
   json out = {
       {"schema", kSchema},
@@ -675,6 +734,8 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
       {"seeds", spec.seeds},
       {"targets", spec.targets},
       {"success_gap", spec.success_gap},
+      {"gap", spec.normalised_gap ? "normalised" : "relative"},
+      {"normalised_gap_floor", problems::kNormalisedGapFloor},
       {"start", spec.warm_start ? "warm" : "none"},
       {"problems", problems_json},
       {"timing",
@@ -718,14 +779,27 @@ std::string format_compare_tables(const json& result) {
       << " seeds, budget " << result.at("budget").dump() << ", start "
       << result.at("start").get<std::string>()
       << "; machine: " << result.at("machine").at("cpu").get<std::string>() << "\n";
-  out << "gap = (f - f_ref) / |f_ref|; success: feasible and gap <= "
-      << result.at("success_gap").get<double>()
-      << "; ERT = COCO expected running time to reach the gap\n\n";
-  out << "| backend | success | median gap | ERT evaluations";
+  // Results written before the normalised gap measured the relative one.
+  const bool normalised = result.value("gap", std::string("relative")) == "normalised";
+  const std::string measured = normalised ? "norm. gap" : "gap";
+  out << "gap = (f - f_ref) / |f_ref|; norm. gap = (f - f_ref) / (f_start - f_ref), the share of "
+         "the improvable cost left";
+  if (normalised) {
+    int undefined = 0;
+    for (const json& p : result.at("problems"))
+      undefined += !p.value("normalised_gap_defined", true);
+    if (undefined > 0) {
+      out << " (" << undefined << " problem(s) whose start is already within "
+          << problems::kNormalisedGapFloor << " of f_ref measure the relative gap)";
+    }
+  }
+  out << "\nsuccess: feasible and " << measured << " <= " << result.at("success_gap").get<double>()
+      << "; ERT = COCO expected running time to reach the " << measured << "\n\n";
+  out << "| backend | success | median gap | median norm. gap | ERT evaluations";
   for (const auto& t : targets) out << " " << t.get<double>();
   out << " | ERT ms";
   for (const auto& t : targets) out << " " << t.get<double>();
-  out << " | solve ms p50 / p95 / p99 | max violation |\n|---|---|---|---|---|---|---|\n";
+  out << " | solve ms p50 / p95 / p99 | max violation |\n|---|---|---|---|---|---|---|---|\n";
   auto fixed = [](double x, int digits) {
     std::ostringstream s;
     s << std::fixed << std::setprecision(digits) << x;
@@ -741,7 +815,8 @@ std::string format_compare_tables(const json& result) {
     const json& s = b.at("summary");
     out << "| " << b.at("label").get<std::string>() << " | "
         << fixed(100.0 * s.at("success_rate").get<double>(), 0) << " % | "
-        << sci(s.at("median_gap")) << " |";
+        << sci(s.at("median_gap")) << " | " << sci(s.value("median_normalised_gap", json(nullptr)))
+        << " |";
     for (const json& e : s.at("runtime_to_target")) {
       out << " "
           << (e.at("ert_evaluations").is_null() ? std::string("-")
@@ -761,7 +836,8 @@ std::string format_compare_tables(const json& result) {
   if (result.contains("timing")) {
     const json& timing = result.at("timing");
     const json& tiers = timing.at("tiers");
-    out << "\nShifted geometric means per gap tier (qpbenchmark: sgm = exp(mean(log(t + sh))) - "
+    out << "\nShifted geometric means per " << measured
+        << " tier (qpbenchmark: sgm = exp(mean(log(t + sh))) - "
            "sh; "
            "solve time in s with sh = "
         << timing.at("shift_seconds").get<double>() << ", a run missing the tier charged "
@@ -805,8 +881,8 @@ std::string format_compare_tables(const json& result) {
       out << "\n";
     }
     out << "\nClaimed and checked (the backend's status against the point it returned: success = "
-           "feasible and gap <= "
-        << result.at("success_gap").get<double>()
+           "feasible and "
+        << measured << " <= " << result.at("success_gap").get<double>()
         << "; claims success: converged or target_reached; claims failure: infeasible or "
            "failed; budget end: max_iterations, max_evaluations, max_time):\n\n"
         << "| backend | claims success | of which hold | claims failure | of which succeed | "

@@ -3,7 +3,9 @@
 // closed loop on the paper's examples. The spec (data/studies/backends.json, format in
 // docs/compare-format.md) names the backends, the problems folder, the seeds and one budget that
 // every backend gets. Per backend and problem it measures, over the seeds:
-//   best and median final cost, the gap to the best known cost, (f - f_best) / |f_best|;
+//   best and median final cost, the gap to the best known cost, relative (f - f_best) / |f_best|
+//   and normalised (f - f_best) / (f_start - f_best), the share of the improvable cost left
+//   (spec "gap" says which one targets and success measure: normalised by default);
 //   runtime to target (COCO's expected running time, ERT): for each target gap, the evaluations
 //   and seconds spent by all runs until they reached it or stopped, divided by the number that
 //   reached it;
@@ -51,6 +53,10 @@ struct CompareSpec {
   nlohmann::json budget_json;
   std::vector<double> targets{1e-2, 1e-4, 1e-6};
   double success_gap = 1e-4;
+  /// The gap targets, success and the timing tiers measure: (f - f_ref) / (f_start - f_ref)
+  /// (spec "gap": "normalised", the default; the relative gap where f_start - f_ref is too small,
+  /// problems::normalised_gap), else (f - f_ref) / |f_ref| ("relative").
+  bool normalised_gap = true;
   bool warm_start = true;  ///< start from the loop's warm start (the shifted plan), else none
   std::vector<CompareBackend> backends;
   std::vector<ClosedLoopRunSpec> closed_loop_runs;

@@ -14,6 +14,7 @@
 #include "common/json_reader.hpp"
 #include "mpc/run_result.hpp"
 #include "problems/fhocp_file.hpp"
+#include "problems/fhocp_point.hpp"
 #include "solvers/pso/pso_solver.hpp"
 #include "solvers/random.hpp"
 
@@ -71,13 +72,16 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
   settings.cognitive = cell.cognitive;
   settings.social = cell.social;
   solvers::PsoSolver solver(settings);
-  std::vector<double> gaps, seconds;
+  std::vector<double> gaps, normalised_gaps, seconds;
   const auto files = problems::fhocp_files_in(spec.problems_dir);
-  int below_best_known = 0;
+  int below_best_known = 0, without_normalised_gap = 0;
   for (std::size_t p = 0; p < files.size(); ++p) {
     const problems::FhocpFile f = problems::read_fhocp_file(files[p]);
     const problems::LocalFhocp problem(f.data);
     const double best = f.best_known.cost;
+    const double start_cost = problem.cost(f.start);
+    const bool has_normalised_gap = problems::normalised_gap(best, best, start_cost).has_value();
+    without_normalised_gap += !has_normalised_gap;
     for (std::uint64_t seed : spec.seeds) {
       solvers::SolveRequest request;
       request.starts = {f.start};  // the loop's warm start
@@ -89,6 +93,9 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
           usable ? (r.cost - best) / std::abs(best) : std::numeric_limits<double>::infinity();
       below_best_known += gap < 0.0;
       gaps.push_back(gap);
+      // The relative gap stands in where the start leaves nothing to improve.
+      normalised_gaps.push_back(
+          !usable ? gap : problems::normalised_gap(r.cost, best, start_cost).value_or(gap));
       seconds.push_back(r.seconds);
     }
   }
@@ -98,6 +105,9 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
           {"p90_gap", number_or_null(percentile(gaps, 90))},
           {"max_gap", number_or_null(*std::max_element(gaps.begin(), gaps.end()))},
           {"runs_below_best_known", below_best_known},
+          {"median_normalised_gap", number_or_null(median(normalised_gaps))},
+          {"p90_normalised_gap", number_or_null(percentile(normalised_gaps, 90))},
+          {"problems_without_normalised_gap", without_normalised_gap},
           {"median_seconds", median(seconds)},
           {"p95_seconds", percentile(seconds, 95)}};
 }
@@ -212,9 +222,17 @@ SweepSpec read_sweep_spec(const std::string& file) {
   if (spec.problems_dir.empty() && spec.scenario.empty()) {
     throw InputError(file, "expected \"problems\" and/or \"closed_loop\": nothing to measure");
   }
+  const std::string gap = r.string_or("gap", "normalised");
+  if (gap != "normalised" && gap != "relative") {
+    throw InputError(join_path(file, "gap"),
+                     "expected \"normalised\" ((f - f_best) / (f_start - f_best), the default) or "
+                     "\"relative\" ((f - f_best) / |f_best|), got \"" +
+                         gap + "\"");
+  }
+  spec.normalised_gap = gap == "normalised";
   spec.gap_tolerance = r.number_or("gap_tolerance", spec.gap_tolerance);
   if (spec.gap_tolerance <= 0.0) {
-    throw InputError(join_path(file, "gap_tolerance"), "expected a relative gap > 0");
+    throw InputError(join_path(file, "gap_tolerance"), "expected a gap > 0");
   }
   if (const json* t = r.optional("thresholds")) {
     JsonObjectReader th(*t, join_path(file, "thresholds"));
@@ -230,6 +248,9 @@ SweepSpec read_sweep_spec(const std::string& file) {
   for (const char* key : {"problems", "grid", "seeds", "closed_loop"}) {
     if (document.contains(key)) spec.canonical[key] = document.at(key);
   }
+  // What a library cell holds: cells measured before the normalised gap lack it, so they are
+  // another spec's.
+  if (!spec.problems_dir.empty()) spec.canonical["library_gaps"] = "relative, normalised";
   spec.digest = spec_digest(spec.canonical);
   return spec;
 }
@@ -238,6 +259,7 @@ json sweep_spec_block(const SweepSpec& spec) {
   return {{"name", spec.name},
           {"digest", spec.digest},
           {"cells", spec.cells.size()},
+          {"gap", spec.normalised_gap ? "normalised" : "relative"},
           {"gap_tolerance", spec.gap_tolerance},
           {"thresholds",
            {{"centroid_m", spec.centroid_threshold_m}, {"pairwise_m", spec.pairwise_threshold_m}}}};
@@ -262,6 +284,7 @@ const json& sweep_line_shape() {
       {"spec",
        {{"name", "string"},
         {"cells", "integer"},
+        {"gap", "string"},
         {"gap_tolerance", "number"},
         {"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}}},
       {"settings",
@@ -271,7 +294,11 @@ const json& sweep_line_shape() {
         {"cognitive", "number"},
         {"social", "number"}}},
       {"evaluations_per_solve", "integer"},
-      {"library", {{"?", true}, {"median_gap", "number?"}, {"median_seconds", "number"}}},
+      {"library",
+       {{"?", true},
+        {"median_gap", "number?"},
+        {"median_normalised_gap", "number?"},
+        {"median_seconds", "number"}}},
       {"closed_loop",
        {{"?", true},
         {"median_solves", "number"},

@@ -3,8 +3,9 @@
 // population size and iteration number lead to satisfying optimal results but increase the
 // convergence time; a compromise is chosen"; this measures it. A grid over M (particles) x NIT
 // (iterations) x w x c1 x c2 (data/studies/pso-compromise.json), each cell measured
-//   (a) on the FHOCP library (data/fhocp/): median gap to the best known cost and median solve
-//       time over every problem and seed;
+//   (a) on the FHOCP library (data/fhocp/): median gaps to the best known cost (relative, and
+//       normalised by the warm start's improvable cost) and median solve time over every
+//       problem and seed;
 //   (b) in closed loop on a scenario (Example 1, event-triggered): solves, formation errors after
 //       40 s and solver seconds, medians over seeds, and whether the errors stay within the
 //       thresholds.
@@ -50,6 +51,9 @@ struct SweepSpec {
   std::string variant;
   nlohmann::json overrides = nlohmann::json::object();  ///< "set": {"path": value} on the scenario
   std::vector<std::uint64_t> closed_loop_seeds;
+  /// What gap_tolerance bounds: the median normalised gap (f - f_best) / (f_start - f_best)
+  /// (spec "gap": "normalised", the default), or the median relative gap ("relative").
+  bool normalised_gap = true;
   double gap_tolerance = 1e-3;
   double centroid_threshold_m = 20.0;
   double pairwise_threshold_m = 30.0;

@@ -18,18 +18,24 @@ namespace {
 using nlohmann::json;
 constexpr const char* kSummarySchema = "etdmpc.sweep-summary/1";
 
+/// The library field the summary ranks cells by: the spec block's "gap".
+std::string gap_key(const json& spec_block) {
+  return spec_block.value("gap", std::string("relative")) == "normalised" ? "median_normalised_gap"
+                                                                          : "median_gap";
+}
+
 /// Non-dominated cells of (median seconds, median gap), both minimised, sorted by seconds.
-std::vector<int> pareto_front(const std::vector<json>& cells) {
+std::vector<int> pareto_front(const std::vector<json>& cells, const std::string& key) {
   std::vector<int> front;
   for (const json& a : cells) {
     const json& la = a.at("library");
-    if (la.is_null() || la.at("median_gap").is_null()) continue;
-    const double ta = la.at("median_seconds"), ga = la.at("median_gap");
+    if (la.is_null() || la.at(key).is_null()) continue;
+    const double ta = la.at("median_seconds"), ga = la.at(key);
     bool dominated = false;
     for (const json& b : cells) {
       const json& lb = b.at("library");
-      if (&a == &b || lb.is_null() || lb.at("median_gap").is_null()) continue;
-      const double tb = lb.at("median_seconds"), gb = lb.at("median_gap");
+      if (&a == &b || lb.is_null() || lb.at(key).is_null()) continue;
+      const double tb = lb.at("median_seconds"), gb = lb.at(key);
       if (tb <= ta && gb <= ga && (tb < ta || gb < ga)) dominated = true;
     }
     if (!dominated) front.push_back(cell_index(a));
@@ -46,6 +52,7 @@ json summary_of(const json& spec_block, std::vector<json> lines) {
   std::sort(lines.begin(), lines.end(),
             [](const json& a, const json& b) { return cell_index(a) < cell_index(b); });
   const double tolerance = spec_block.at("gap_tolerance");
+  const std::string key = gap_key(spec_block);
   const double centroid_limit = spec_block.at("thresholds").at("centroid_m");
   const double pairwise_limit = spec_block.at("thresholds").at("pairwise_m");
   // The cheapest cell (fewest evaluations per solve, then the smaller gap) meeting the criteria.
@@ -53,8 +60,7 @@ json summary_of(const json& spec_block, std::vector<json> lines) {
     const json* best = nullptr;
     for (const json& c : lines) {
       const json& lib = c.at("library");
-      if (lib.is_null() || lib.at("median_gap").is_null() ||
-          lib.at("median_gap").get<double>() > tolerance) {
+      if (lib.is_null() || lib.at(key).is_null() || lib.at(key).get<double>() > tolerance) {
         continue;
       }
       if (need_closed_loop) {
@@ -64,11 +70,11 @@ json summary_of(const json& spec_block, std::vector<json> lines) {
           continue;
         }
       }
-      const auto key = [](const json& x) {
+      const auto rank = [&](const json& x) {
         return std::make_pair(x.at("evaluations_per_solve").get<std::int64_t>(),
-                              x.at("library").at("median_gap").get<double>());
+                              x.at("library").at(key).get<double>());
       };
-      if (best == nullptr || key(c) < key(*best)) best = &c;
+      if (best == nullptr || rank(c) < rank(*best)) best = &c;
     }
     return best ? json(cell_index(*best)) : json(nullptr);
   };
@@ -83,11 +89,12 @@ json summary_of(const json& spec_block, std::vector<json> lines) {
   return {{"schema", kSummarySchema},
           {"name", spec_block.at("name")},
           {"digest", spec_block.at("digest")},
+          {"gap", key == "median_gap" ? "relative" : "normalised"},
           {"gap_tolerance", tolerance},
           {"thresholds", spec_block.at("thresholds")},
           {"cells", lines},
           {"missing_cells", missing},
-          {"pareto_front", pareto_front(lines)},
+          {"pareto_front", pareto_front(lines, key)},
           {"compromise", has_loop ? cheapest(true) : cheapest(false)},
           {"compromise_library_only", cheapest(false)}};
 }
@@ -120,8 +127,10 @@ std::string format_sweep_summary(const json& summary) {
   out << "Quality/time Pareto front (library: median gap to the best known cost, median solve "
          "time; closed loop: medians over seeds, maximum errors over the scenario's steady "
          "window):\n\n"
-      << "| M | NIT | evaluations | median gap | median solve ms | solves | centroid err m | "
-         "pairwise err m | loop solver s |\n|---|---|---|---|---|---|---|---|---|\n";
+      << "| M | NIT | evaluations | median gap | median norm. gap | median solve ms | solves | "
+         "centroid err m | pairwise err m | loop solver s "
+         "|\n|---|---|---|---|---|---|---|---|---|---|"
+         "\n";
   for (const json& id : summary.at("pareto_front")) {
     const json& c = *by_cell.at(id.get<int>());
     const json& lib = c.at("library");
@@ -129,7 +138,16 @@ std::string format_sweep_summary(const json& summary) {
     out << "| " << c.at("settings").at("particles").get<int>() << " | "
         << c.at("settings").at("iterations").get<int>() << " | "
         << c.at("evaluations_per_solve").get<std::int64_t>() << " | " << std::scientific
-        << std::setprecision(2) << lib.at("median_gap").get<double>() << " | " << std::fixed
+        << std::setprecision(2) << lib.at("median_gap").get<double>() << " | "
+        << (lib.value("median_normalised_gap", json(nullptr)).is_null()
+                ? std::string("-")
+                : [&] {
+                    std::ostringstream g;
+                    g << std::scientific << std::setprecision(2)
+                      << lib.at("median_normalised_gap").get<double>();
+                    return g.str();
+                  }())
+        << " | " << std::fixed
         << std::setprecision(2) << 1e3 * lib.at("median_seconds").get<double>() << " | ";
     if (loop.is_null()) {
       out << "- | - | - | - |\n";
@@ -140,10 +158,11 @@ std::string format_sweep_summary(const json& summary) {
           << loop.at("median_solver_seconds").get<double>() << " |\n";
     }
   }
-  out << std::defaultfloat << "\nCompromise (fewest evaluations with median gap <= "
-      << summary.at("gap_tolerance").get<double>() << " and closed-loop errors within "
-      << th.at("centroid_m").get<double>() << " m / " << th.at("pairwise_m").get<double>()
-      << " m): " << describe(summary.at("compromise")) << "\n";
+  const bool normalised = summary.value("gap", std::string("relative")) == "normalised";
+  out << std::defaultfloat << "\nCompromise (fewest evaluations with median "
+      << (normalised ? "norm. gap" : "gap") << " <= " << summary.at("gap_tolerance").get<double>()
+      << " and closed-loop errors within " << th.at("centroid_m").get<double>() << " m / "
+      << th.at("pairwise_m").get<double>() << " m): " << describe(summary.at("compromise")) << "\n";
   if (summary.at("compromise").is_null()) {
     // Say how close the closed loop came, so a reader sees whether thresholds or gap decided.
     const json* closest = nullptr;

@@ -83,6 +83,15 @@ double gap_to_best_known(double cost, double best_known_cost) {
   return (cost - best_known_cost) / std::max(std::abs(best_known_cost), 1e-300);
 }
 
+std::optional<double> normalised_gap(double cost, double best_known_cost, double start_cost) {
+  const double improvable = start_cost - best_known_cost;
+  if (!std::isfinite(improvable) ||
+      !(improvable > kNormalisedGapFloor * std::abs(best_known_cost))) {
+    return std::nullopt;
+  }
+  return (cost - best_known_cost) / improvable;
+}
+
 json point_evaluation_json(const FhocpFile& file, const LocalFhocp& problem,
                            const NamedPoint& point) {
   Eigen::VectorXd gradient(problem.dimension());
@@ -103,6 +112,9 @@ json point_evaluation_json(const FhocpFile& file, const LocalFhocp& problem,
   out["max_violation"] = problem.max_violation(point.x);
   out["best_known_cost"] = file.best_known.cost;
   out["gap"] = gap_to_best_known(problem.cost(point.x), file.best_known.cost);
+  const auto normalised =
+      normalised_gap(problem.cost(point.x), file.best_known.cost, problem.cost(file.start));
+  out["normalised_gap"] = normalised ? nlohmann::json(*normalised) : nlohmann::json(nullptr);
   return out;
 }
 

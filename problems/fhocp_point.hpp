@@ -2,6 +2,7 @@
 // Points of an FHOCP file's problem, as a user names them (etdmpc fhocp eval --x): one of the
 // file's own points (start, recorded, best_known) or decision vectors given as JSON, and the
 // problem's values at a point (cost, its terms, exact gradient, constraints) as a JSON record.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,19 @@ nlohmann::json point_evaluation_json(const FhocpFile& file, const LocalFhocp& pr
 /// The cost terms as a JSON object (every term of LocalCostTerms).
 nlohmann::json cost_terms_json(const LocalCostTerms& terms);
 
-/// (f - f_best) / |f_best|: the relative gap to the best known cost (the studies' measure).
+/// (f - f_best) / |f_best|: the relative gap to the best known cost.
 double gap_to_best_known(double cost, double best_known_cost);
+
+/// Below this share of |f_best|, f_start - f_best is too small to divide by: the start is
+/// already as good as the best known point up to the cost's own rounding (a sum of terms near
+/// 1e6 carries errors near 1e-10 of itself).
+inline constexpr double kNormalisedGapFloor = 1e-10;
+
+/// (f - f_best) / (f_start - f_best): the share of the improvable cost a point leaves (0 at the
+/// best known point, 1 at the start). Most of an FHOCP's cost is the formation error the UAV
+/// starts the instant with, which no control changes, so the relative gap makes every point
+/// look close; this measures what the solver could change. Empty where f_start - f_best <=
+/// kNormalisedGapFloor |f_best| (or is not a finite number).
+std::optional<double> normalised_gap(double cost, double best_known_cost, double start_cost);
 
 }  // namespace etdmpc::problems

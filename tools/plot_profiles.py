@@ -7,7 +7,7 @@ An instance is one (problem, seed) run: each backend solved every problem once p
 
 Performance profile: for each instance p and backend s, the cost t_ps is the run's solve time
 (seconds) or its evaluations when the run succeeded (feasible and gap <= the result's
-success_gap), else infinity. The ratio r_ps = t_ps / min_s t_ps (infinity for a failure, and for
+success_gap, the gap being the result's "gap": normalised or relative), else infinity. The ratio r_ps = t_ps / min_s t_ps (infinity for a failure, and for
 every backend on an instance that none solved); the profile rho_s(tau) is the fraction of
 instances with r_ps <= tau, drawn against log2(tau). rho_s(1) is how often s was the fastest,
 the right end how often it succeeded at all.
@@ -114,10 +114,17 @@ def read_compare(path):
         raise pc.BadInput(f"{path}.data_profile_tolerances: missing (a result written before "
                           "data profiles existed; run etdmpc compare again)")
     tolerances = [float(t) for t in pc.field(r, "data_profile_tolerances", path, list)]
-    dims = {}
+    # The gap success measures (etdmpc compare's "gap"; results written before it: relative). A
+    # problem whose normalised gap is undefined is measured by its relative gap, as compare does.
+    measure = r.get("gap", "relative")
+    if measure not in ("relative", "normalised"):
+        raise pc.BadInput(f"{path}.gap: expected \"normalised\" or \"relative\", got {measure!r}")
+    dims, normalised = {}, {}
     for k, p in enumerate(pc.field(r, "problems", path, list)):
         w = f"{path}.problems[{k}]"
-        dims[pc.field(p, "name", w, str)] = int(pc.number(p, "dimension", w))
+        name = pc.field(p, "name", w, str)
+        dims[name] = int(pc.number(p, "dimension", w))
+        normalised[name] = measure == "normalised" and p.get("normalised_gap_defined", True)
     backends = pc.field(r, "backends", path, list)
     if not backends:
         raise pc.BadInput(f"{path}.backends: empty; nothing to plot")
@@ -135,7 +142,8 @@ def read_compare(path):
             for s, run in enumerate(pc.field(problem, "runs", wp, list)):
                 ws = f"{wp}.runs[{s}]"
                 key = (name, run.get("seed", s))
-                gap = pc.number(run, "gap", ws, allow_null=True)
+                gap = pc.number(run, "normalised_gap" if normalised[name] else "gap", ws,
+                                allow_null=True)
                 ok = gap is not None and gap <= success_gap
                 cols["seconds"][key] = pc.number(run, "seconds", ws) if ok else INF
                 cols["evaluations"][key] = pc.number(run, "evaluations", ws) if ok else INF

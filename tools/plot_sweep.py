@@ -7,7 +7,8 @@ solution quality and convergence time (Section IV) without measuring it; the swe
 and these figures show it:
 
   pareto     quality against time: every cell (M, NIT, w, c1, c2) as a point, x = median solve
-             seconds (log), y = median gap to the best known cost (log), labelled MxNIT; the
+             seconds (log), y = median gap (log; the summary's "gap": normalised
+             (f - f_best)/(f_start - f_best), or relative), labelled MxNIT; the
              summary's Pareto front joined; the gap tolerance as a line; the compromise (and the
              library-only compromise when it differs) marked and named. Filled points met the
              closed-loop thresholds (median centroid and pairwise errors after 40 s), hollow ones
@@ -36,7 +37,7 @@ COMBO_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b
 
 
 class Cell:
-    def __init__(self, c, where, thresholds):
+    def __init__(self, c, where, thresholds, normalised=False):
         self.id = pc.field(c, "cell", where, int)
         s = pc.field(c, "settings", where, dict)
         w = where + ".settings"
@@ -48,8 +49,10 @@ class Cell:
         self.gap = self.p90 = self.seconds = None
         self.has_library = lib is not None
         if lib is not None:
-            self.gap = pc.number(lib, "median_gap", where + ".library", allow_null=True)
-            self.p90 = pc.number(lib, "p90_gap", where + ".library", allow_null=True)
+            # The summary's measure: the normalised gap, or the relative one (older summaries).
+            key = "normalised_gap" if normalised else "gap"
+            self.gap = pc.number(lib, "median_" + key, where + ".library", allow_null=True)
+            self.p90 = pc.number(lib, "p90_" + key, where + ".library", allow_null=True)
             self.seconds = pc.number(lib, "median_seconds", where + ".library")
         loop = pc.field(c, "closed_loop", where, (dict, type(None)))
         self.loop = None
@@ -84,7 +87,12 @@ def read_summary(path):
     cells_json = pc.field(s, "cells", path, list)
     if not cells_json:
         raise pc.BadInput(f"{path}.cells: empty; nothing to plot")
-    cells = [Cell(c, f"{path}.cells[{k}]", thresholds) for k, c in enumerate(cells_json)]
+    measure = s.get("gap", "relative")
+    if measure not in ("relative", "normalised"):
+        raise pc.BadInput(f"{path}.gap: expected \"normalised\" or \"relative\", got {measure!r}")
+    normalised = measure == "normalised"
+    cells = [Cell(c, f"{path}.cells[{k}]", thresholds, normalised)
+             for k, c in enumerate(cells_json)]
     by_id = {c.id: c for c in cells}
     if len(by_id) != len(cells):
         raise pc.BadInput(f"{path}.cells: a cell id is listed twice")
@@ -101,6 +109,7 @@ def read_summary(path):
             raise pc.BadInput(f"{path}.{key}: no cell {cid}")
         compromise[key] = by_id.get(cid) if cid is not None else None
     return {"name": name, "tolerance": tolerance, "thresholds": thresholds, "cells": cells,
+            "normalised": normalised,
             "front": [by_id[c] for c in front], "compromise": compromise.get("compromise"),
             "compromise_library": compromise.get("compromise_library_only"),
             "missing": s.get("missing_cells") or []}
@@ -168,7 +177,8 @@ def figure_pareto(plt, study):
     ax.set_yscale("log")
     ax.set_ylim(floor / 1.6, ceiling * 1.6)
     ax.set_xlabel("median solve time per FHOCP (s)")
-    ax.set_ylabel("median gap to the best known cost, (f − f_best)/|f_best|")
+    ax.set_ylabel("median normalised gap, (f − f_best)/(f_start − f_best)" if study["normalised"]
+                  else "median gap to the best known cost, (f − f_best)/|f_best|")
     th = study["thresholds"]
     handles, _ = ax.get_legend_handles_labels()
     handles += [
@@ -196,7 +206,8 @@ def figure_pareto(plt, study):
     chosen = compromise.long_name(several) if compromise else "none meets the criteria"
     ax.set_title(f"PSO parameter compromise, quality against time: {study['name']} "
                  f"({len(study['cells'])} cells{missing})\ncompromise (fewest evaluations with "
-                 f"median gap ≤ {study['tolerance']:g} and closed-loop errors within "
+                 f"median {'normalised ' if study['normalised'] else ''}gap ≤ "
+                 f"{study['tolerance']:g} and closed-loop errors within "
                  f"{th[0]:g} m / {th[1]:g} m): {chosen}", loc="left")
     if not cells:
         ax.text(0.5, 0.5, "no cell has a library part", transform=ax.transAxes, ha="center")
@@ -282,7 +293,8 @@ def figure_heatmaps(plt, study, combo, several):
     compromise = study["compromise"]
     tol = study["tolerance"]
     heat_panel(plt, fig, axes[0][0], cells, lambda c: c.gap,
-               f"median gap to the best known cost (hatched: above the tolerance {tol:g})",
+               f"median {'normalised gap' if study['normalised'] else 'gap to the best known cost'}"
+               f" (hatched: above the tolerance {tol:g})",
                True, gap_text, "gap", limit=tol, highlight=compromise, none_text="infeasible")
     heat_panel(plt, fig, axes[0][1], cells, lambda c: c.seconds,
                "median solve time per FHOCP", True, seconds_text, "s", highlight=compromise)

@@ -559,13 +559,14 @@ one_error "control characters escaped" '^error: .*bad\\x1b\[31mname\\n.json: can
 # writes nothing when it fails.
 py "
 import json
-spec = {'name': 't', 'digest': '0123456789abcdef', 'cells': 2, 'gap_tolerance': 1e-4,
-        'thresholds': {'centroid_m': 30, 'pairwise_m': 30}}
+spec = {'name': 't', 'digest': '0123456789abcdef', 'cells': 2, 'gap': 'normalised',
+        'gap_tolerance': 1e-4, 'thresholds': {'centroid_m': 30, 'pairwise_m': 30}}
 def line(cell, **change):
     l = {'schema': 'etdmpc.sweep/1', 'spec': spec, 'cell': cell,
          'settings': {'backend': 'pso', 'particles': 10, 'iterations': 10, 'inertia': 0.7,
                       'cognitive': 1.5, 'social': 1.5},
-         'evaluations_per_solve': 100, 'library': {'median_gap': 1e-3, 'median_seconds': 0.1},
+         'evaluations_per_solve': 100,
+         'library': {'median_gap': 1e-3, 'median_normalised_gap': 0.1, 'median_seconds': 0.1},
          'closed_loop': None, 'wall_seconds': 1.0}
     l.update(change)
     return json.dumps(l) + '\\n'

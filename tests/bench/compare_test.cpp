@@ -102,6 +102,43 @@ TEST_F(CompareStudy, ResultHasEveryMeasureAndHonestGaps) {
   EXPECT_NE(table.find("| slsqp |"), std::string::npos);
 }
 
+TEST_F(CompareStudy, NormalisedGapIsTheShareOfTheImprovableCostLeftAndSuccessMeasuresIt) {
+  const json result =
+      run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}, nullptr});
+  EXPECT_EQ(result.at("gap"), "normalised");
+  const json& problems = result.at("problems");
+  for (const json& b : result.at("backends")) {
+    int successes = 0, runs = 0;
+    for (std::size_t p = 0; p < problems.size(); ++p) {
+      const double reference = problems[p].at("reference_cost");
+      const double start = problems[p].at("start_cost");
+      ASSERT_TRUE(problems[p].at("normalised_gap_defined").get<bool>());
+      for (const json& run : b.at("problems")[p].at("runs")) {
+        ++runs;
+        if (run.at("cost").is_null() || run.at("gap").is_null()) continue;
+        const double cost = run.at("cost");
+        EXPECT_DOUBLE_EQ(run.at("normalised_gap").get<double>(),
+                         (cost - reference) / (start - reference));
+        successes += (cost - reference) / (start - reference) <= 1e-4;
+      }
+    }
+    EXPECT_DOUBLE_EQ(b.at("summary").at("success_rate").get<double>(),
+                     static_cast<double>(successes) / runs)
+        << b.at("label");
+  }
+  EXPECT_NE(format_compare_tables(result).find("success: feasible and norm. gap <= 0.0001"),
+            std::string::npos);
+
+  json relative = small_spec();
+  relative["gap"] = "relative";
+  const json old = run_compare(read_compare_spec(write_spec(relative)), {1, false, {}, nullptr});
+  EXPECT_EQ(old.at("gap"), "relative");
+  EXPECT_NE(format_compare_tables(old).find("success: feasible and gap <= 0.0001"),
+            std::string::npos);
+  relative["gap"] = "share";
+  EXPECT_EQ(error_path(relative), (dir_ / "spec.json").string() + ".gap");
+}
+
 TEST_F(CompareStudy, TimingTiersAndClaimsFollowTheRuns) {
   const json result =
       run_compare(read_compare_spec(write_spec(small_spec())), {1, false, {}, nullptr});
@@ -121,7 +158,9 @@ TEST_F(CompareStudy, TimingTiersAndClaimsFollowTheRuns) {
       for (const json& p : b.at("problems")) {
         for (const json& run : p.at("runs")) {
           EXPECT_LE(run.at("seconds").get<double>(), limit);
-          const bool ok = !run.at("gap").is_null() && run.at("gap").get<double>() <= tier;
+          // The default measure: the normalised gap (defined on every library problem).
+          const bool ok =
+              !run.at("normalised_gap").is_null() && run.at("normalised_gap").get<double>() <= tier;
           solved += ok;
           ++runs;
           log_seconds += std::log((ok ? run.at("seconds").get<double>() : limit) + 10.0);
@@ -135,9 +174,9 @@ TEST_F(CompareStudy, TimingTiersAndClaimsFollowTheRuns) {
             EXPECT_EQ(run.at("claim"), expected);
             auto& c = claims[expected];
             ++c.first;
-            c.second +=
-                !run.at("returned_gap").is_null() &&
-                run.at("returned_gap").get<double>() <= result.at("success_gap").get<double>();
+            c.second += !run.at("returned_normalised_gap").is_null() &&
+                        run.at("returned_normalised_gap").get<double>() <=
+                            result.at("success_gap").get<double>();
           }
         }
       }

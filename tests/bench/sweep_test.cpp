@@ -168,11 +168,17 @@ TEST_F(Sweep, MergeRefusesOverlapsAndMismatchedSpecs) {
 TEST_F(Sweep, SummaryNamesTheCheapestCellWithinTheTolerance) {
   const SweepSpec s = spec();
   const json summary = sweep_summary(s, run_sweep(s, out("whole.jsonl"), {}));
-  // Recompute the rule by hand from the cells.
+  // Recompute the rule by hand from the cells: the default measure is the normalised gap.
+  ASSERT_TRUE(s.normalised_gap);
+  EXPECT_EQ(summary.at("gap"), "normalised");
   json expected = nullptr;
   std::int64_t cheapest = 0;
   for (const json& c : summary.at("cells")) {
-    if (c.at("library").at("median_gap").get<double>() > s.gap_tolerance) continue;
+    const json& lib = c.at("library");
+    // The normalised gap is never below the relative one's share: f_start - f_best <= |f_best|
+    // on these problems, so (f - f_best) / (f_start - f_best) >= (f - f_best) / |f_best|.
+    EXPECT_GE(lib.at("median_normalised_gap").get<double>(), lib.at("median_gap").get<double>());
+    if (lib.at("median_normalised_gap").get<double>() > s.gap_tolerance) continue;
     const json& loop = c.at("closed_loop");
     if (loop.at("median_centroid_error_m").get<double>() > s.centroid_threshold_m ||
         loop.at("median_pairwise_error_m").get<double>() > s.pairwise_threshold_m) {
@@ -186,6 +192,28 @@ TEST_F(Sweep, SummaryNamesTheCheapestCellWithinTheTolerance) {
   }
   EXPECT_EQ(summary.at("compromise"), expected);
   EXPECT_NE(format_sweep_summary(summary).find("Compromise"), std::string::npos);
+  EXPECT_NE(format_sweep_summary(summary).find("median norm. gap <="), std::string::npos);
+}
+
+TEST_F(Sweep, RelativeGapIsTheOldCriterionAndABadMeasureIsNamed) {
+  const std::string file = out("relative.json");
+  json document = {
+      {"name", "rel"}, {"problems", "fhocp"}, {"grid", {{"particles", {4}}, {"iterations", {2}}}},
+      {"seeds", 1},    {"gap", "relative"},   {"gap_tolerance", 1.0}};
+  std::ofstream(file) << document.dump();
+  const SweepSpec s = read_sweep_spec(file);
+  EXPECT_FALSE(s.normalised_gap);
+  const json summary = sweep_summary(s, run_sweep(s, out("rel.jsonl"), {}));
+  EXPECT_EQ(summary.at("gap"), "relative");
+  EXPECT_EQ(summary.at("compromise_library_only"), 0);  // any gap is within 1
+  document["gap"] = "absolute";
+  std::ofstream(file) << document.dump();
+  try {
+    read_sweep_spec(file);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), file + ".gap");
+  }
 }
 
 }  // namespace

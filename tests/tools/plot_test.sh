@@ -116,12 +116,27 @@ json.dump({"schema": "etdmpc.sweep-summary/1", "name": "fake", "digest": "0",
            "gap_tolerance": 1e-3, "thresholds": {"centroid_m": 20, "pairwise_m": 30},
            "missing_cells": [5], "cells": cells, "pareto_front": [1, 3, 2, 7, 6],
            "compromise": 2, "compromise_library_only": 2}, open(sys.argv[1], "w"), indent=1)
+# The same cells measured by the normalised gap (ten times the relative one here).
+for c in cells:
+    g = c["library"]["median_gap"]
+    c["library"]["median_normalised_gap"] = None if g is None else 10 * g
+    c["library"]["p90_normalised_gap"] = None if g is None else 40 * g
+json.dump({"schema": "etdmpc.sweep-summary/1", "name": "fakenorm", "digest": "0", "gap": "normalised",
+           "gap_tolerance": 1e-2, "thresholds": {"centroid_m": 20, "pairwise_m": 30},
+           "missing_cells": [5], "cells": cells, "pareto_front": [1, 3, 2, 7, 6],
+           "compromise": 2, "compromise_library_only": 2},
+          open(sys.argv[1].replace("sweep.summary", "sweepnorm.summary"), "w"), indent=1)
 EOF
 "$python" "$tools/plot_sweep.py" "$work/sweep.summary.json" --out "$work/sweep-figs" \
   > "$work/stdout"; rc=$?
 check "plot_sweep exit code" test "$rc" = 0
 expect_pngs "plot_sweep" "$work/stdout" "$work/sweep-figs" fake_pareto.png \
   fake_heatmaps_w0.5_c1-1.49618_c2-1.49618.png fake_heatmaps_w0.7298_c1-1.49618_c2-1.49618.png
+"$python" "$tools/plot_sweep.py" "$work/sweepnorm.summary.json" --out "$work/sweepnorm-figs" \
+  > "$work/stdout"; rc=$?
+check "plot_sweep on a normalised-gap summary: exit code" test "$rc" = 0
+expect_pngs "plot_sweep (normalised gap)" "$work/stdout" "$work/sweepnorm-figs" fakenorm_pareto.png \
+  fakenorm_heatmaps_w0.5_c1-1.49618_c2-1.49618.png fakenorm_heatmaps_w0.7298_c1-1.49618_c2-1.49618.png
 expect_bad_input "plot_sweep on a run record" "$work/bad-figs" \
   "$python" "$tools/plot_sweep.py" "$work/run.json" --out "$work/bad-figs"
 "$python" -c "
