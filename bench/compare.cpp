@@ -433,14 +433,7 @@ CompareSpec compare_spec_from_json(const json& document, const std::string& file
   if (spec.success_gap <= 0.0) {
     throw InputError(join_path(file, "success_gap"), "expected a gap > 0");
   }
-  const std::string gap = r.string_or("gap", "normalised");
-  if (gap != "normalised" && gap != "relative") {
-    throw InputError(join_path(file, "gap"),
-                     "expected \"normalised\" ((f - f_ref) / (f_start - f_ref), the default) or "
-                     "\"relative\" ((f - f_ref) / |f_ref|), got \"" +
-                         gap + "\"");
-  }
-  spec.normalised_gap = gap == "normalised";
+  spec.normalised_gap = read_normalised_gap(r, file);
   const std::string start = r.string_or("start", "warm");
   if (start != "warm" && start != "none") {
     throw InputError(

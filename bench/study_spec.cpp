@@ -113,6 +113,17 @@ StudyHeader read_study_header(JsonObjectReader& reader, const std::string& schem
   return header;
 }
 
+bool read_normalised_gap(JsonObjectReader& reader, const std::string& path) {
+  const std::string gap = reader.string_or("gap", "normalised");
+  if (gap != "normalised" && gap != "relative") {
+    throw InputError(join_path(path, "gap"),
+                     "expected \"normalised\" ((f - f_best) / (f_start - f_best), the default) or "
+                     "\"relative\" ((f - f_best) / |f_best|), got \"" +
+                         gap + "\"");
+  }
+  return gap == "normalised";
+}
+
 void check_schema(JsonObjectReader& reader, const std::string& expected) {
   const std::string schema = reader.string_or("schema", expected);
   if (schema != expected) {

@@ -41,6 +41,10 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text, const std::s
 /// Reads the optional "schema" field; throws InputError unless it is absent or `expected`.
 void check_schema(JsonObjectReader& reader, const std::string& expected);
 
+/// A study's "gap": true for "normalised" (the default), (f - f_best) / (f_start - f_best);
+/// false for "relative", (f - f_best) / |f_best|; anything else is an InputError at `path`.gap.
+bool read_normalised_gap(JsonObjectReader& reader, const std::string& path);
+
 /// What every study spec starts with.
 struct StudyHeader {
   std::string name;         ///< required, non-empty: it names the result and its default file

@@ -222,14 +222,7 @@ SweepSpec read_sweep_spec(const std::string& file) {
   if (spec.problems_dir.empty() && spec.scenario.empty()) {
     throw InputError(file, "expected \"problems\" and/or \"closed_loop\": nothing to measure");
   }
-  const std::string gap = r.string_or("gap", "normalised");
-  if (gap != "normalised" && gap != "relative") {
-    throw InputError(join_path(file, "gap"),
-                     "expected \"normalised\" ((f - f_best) / (f_start - f_best), the default) or "
-                     "\"relative\" ((f - f_best) / |f_best|), got \"" +
-                         gap + "\"");
-  }
-  spec.normalised_gap = gap == "normalised";
+  spec.normalised_gap = read_normalised_gap(r, file);
   spec.gap_tolerance = r.number_or("gap_tolerance", spec.gap_tolerance);
   if (spec.gap_tolerance <= 0.0) {
     throw InputError(join_path(file, "gap_tolerance"), "expected a gap > 0");
