@@ -42,10 +42,11 @@
 //    (20-40 iterations) and converges;
 //  - limited_memory_aug_solver "extended": the quasi-Newton update goes into the one factorised
 //    system instead of 2 extra solves per pair; the iterates are the same and, with MUMPS's fixed
-//    cost per call, each iteration is 2-3 times cheaper.
-// The others are Ipopt's defaults, exposed because its documentation names them as the ones to
-// try on a badly scaled problem (obj_scaling_factor, nlp_scaling_method, dual_inf_tol) or for a
-// warm start (bound_push, bound_frac, mu_init).
+//    cost per call, each iteration is 2-3 times cheaper;
+//  - mu_strategy "adaptive", not "monotone": on the library 89 % of solves succeed against 86 %.
+// The other exposed options keep Ipopt's defaults: its options for scaling (obj_scaling_factor,
+// nlp_scaling_method), the absolute dual_inf_tol, and those of the starting point and barrier
+// (bound_push, bound_frac, mu_init); none of them helped here (docs/backends.md).
 //
 // Where Ipopt (or the brief) is silent, our choices:
 //  - start: SolveRequest::starts[0] clipped into the bounds, else the box centre;
