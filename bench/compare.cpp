@@ -154,6 +154,8 @@ struct GapScale {
   std::optional<double> normalised_gap(double cost) const {
     return problems::normalised_gap(cost, reference, start_cost);
   }
+  /// Whether the start leaves enough to improve for the normalised gap to be defined.
+  bool defined() const { return normalised_gap(reference).has_value(); }
   double measured(double cost) const {
     if (normalised) {
       if (const auto g = normalised_gap(cost)) return *g;
@@ -532,8 +534,7 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
   for (std::size_t p = 0; p < n_problems; ++p) {
     scales[p].reference = reference[p];
     scales[p].start_cost = start_cost[p];
-    scales[p].normalised =
-        spec.normalised_gap && scales[p].normalised_gap(reference[p]).has_value();
+    scales[p].normalised = spec.normalised_gap && scales[p].defined();
   }
 
   // The time limit and evaluation budget charged to a run that misses a timing tier: the budget's,
@@ -707,16 +708,15 @@ json run_compare(const CompareSpec& spec, const CompareOptions& options) {
 
   json problems_json = json::array();
   for (std::size_t p = 0; p < n_problems; ++p) {
-    problems_json.push_back(
-        {{"name", entries[p].file.name},
-         {"function_id", p + 1},
-         {"file", entries[p].path},
-         {"dimension", entries[p].problem->dimension()},
-         {"start_cost", number_or_null(start_cost[p])},
-         {"normalised_gap_defined", scales[p].normalised_gap(reference[p]).has_value()},
-         {"library_best_known", entries[p].file.best_known.cost},
-         {"found_by", entries[p].file.best_known.found_by},
-         {"reference_cost", reference[p]}});
+    problems_json.push_back({{"name", entries[p].file.name},
+                             {"function_id", p + 1},
+                             {"file", entries[p].path},
+                             {"dimension", entries[p].problem->dimension()},
+                             {"start_cost", number_or_null(start_cost[p])},
+                             {"normalised_gap_defined", scales[p].defined()},
+                             {"library_best_known", entries[p].file.best_known.cost},
+                             {"found_by", entries[p].file.best_known.found_by},
+                             {"reference_cost", reference[p]}});
   }
   json out = {
       {"schema", kSchema},

@@ -5,14 +5,13 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "common/input_error.hpp"
 #include "tests/input_error_support.hpp"
+#include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -27,25 +26,14 @@ json line(int cell, const std::string& digest = "d1", const std::string& schema 
   return {{"schema", schema}, {"spec", {{"digest", digest}}}, {"cell", cell}, {"value", 10 * cell}};
 }
 
-class CellStoreTest : public ::testing::Test {
+class CellStoreTest : public test_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-cells-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  CellStoreTest() : ScratchFolderTest("cells") {}
 
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string contents(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
   static void write(const std::string& path, const std::string& text) {
     fs::create_directories(fs::path(path).parent_path());
     std::ofstream(path, std::ios::binary) << text;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(CellStoreTest, AppendWritesOneCompleteLinePerCellAndReadGivesThemBack) {

@@ -6,9 +6,9 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "common/input_error.hpp"
+#include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -38,20 +38,14 @@ TEST(CsvExport, FlatteningAndTheHeaderUnion) {
             ",,,,,,1,\"x,y\"\r\n");
 }
 
-class CsvFiles : public ::testing::Test {
+class CsvFiles : public test_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-csv-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  CsvFiles() : ScratchFolderTest("csv") {}
   std::string write(const std::string& name, const std::string& text) {
-    const std::string file = (dir_ / name).string();
-    std::ofstream(file) << text;
-    return file;
+    const std::string path = file(name);
+    std::ofstream(path) << text;
+    return path;
   }
-  fs::path dir_;
 };
 
 TEST_F(CsvFiles, RunRecordGivesOneRowPerInstantAndAgent) {

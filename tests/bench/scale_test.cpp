@@ -11,11 +11,11 @@
 #include <queue>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 #include "problems/scenario_generator.hpp"
+#include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -23,14 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class Scale : public ::testing::Test {
+class Scale : public test_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-scale-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Scale() : ScratchFolderTest("scale") {}
 
   // Two sizes, 5 s (10 instants), a tiny PSO: the whole study flies in well under a second.
   // knn:3 is capped to knn:2 for N = 3; for N = 5 (a 3 + 2 grid) it leaves a diameter of 2.
@@ -51,9 +46,9 @@ class Scale : public ::testing::Test {
   }
 
   std::string write(const json& document, const std::string& name = "spec.json") const {
-    const std::string file = (dir_ / name).string();
-    std::ofstream(file) << document.dump();
-    return file;
+    const std::string path = file(name);
+    std::ofstream(path) << document.dump();
+    return path;
   }
 
   // Reads a spec that must be refused; returns the error's path with the file name cut off.
@@ -83,8 +78,6 @@ class Scale : public ::testing::Test {
     }
     return {{"rows", rows}, {"skipped", result.at("skipped")}, {"spec", result.at("spec")}};
   }
-
-  fs::path dir_;
 };
 
 TEST_F(Scale, ShippedSpecReads) {

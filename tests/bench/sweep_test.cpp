@@ -6,11 +6,11 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "bench/sweep_summary.hpp"
 #include "common/input_error.hpp"
 #include "problems/fhocp_file.hpp"
+#include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc::bench {
 namespace {
@@ -18,16 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class Sweep : public ::testing::Test {
+class Sweep : public test_support::ScratchFolderTest {
  protected:
+  Sweep() : ScratchFolderTest("sweep") {}
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-sweep-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    ScratchFolderTest::SetUp();
     fs::create_directories(dir_ / "fhocp");
     const auto files = problems::fhocp_files_in(std::string(ETDMPC_SOURCE_DIR) + "/data/fhocp");
     fs::copy_file(files.front(), dir_ / "fhocp" / fs::path(files.front()).filename());
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // 2 x 3 cells, one problem, two seeds, a 2 s closed loop: quick, and every part exercised.
   SweepSpec spec(int first_particles = 4) {
@@ -39,13 +38,10 @@ class Sweep : public ::testing::Test {
         {"closed_loop",
          {{"scenario", std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-1.json"},
           {"set", {{"timing.duration_s", 2}, {"metrics", {{"steady_after_s", 1}}}}}}}};
-    const std::string file =
-        (dir_ / ("spec-" + std::to_string(first_particles) + ".json")).string();
-    std::ofstream(file) << document.dump();
-    return read_sweep_spec(file);
+    const std::string path = file("spec-" + std::to_string(first_particles) + ".json");
+    std::ofstream(path) << document.dump();
+    return read_sweep_spec(path);
   }
-
-  std::string out(const std::string& name) const { return (dir_ / name).string(); }
 
   // What must not depend on interruptions, shards or timing: everything but the seconds.
   static json deterministic(const json& line) {
@@ -61,8 +57,6 @@ class Sweep : public ::testing::Test {
     for (const json& l : lines) EXPECT_TRUE(m.emplace(l.at("cell"), deterministic(l)).second);
     return m;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(Sweep, AClosedLoopThatEndsBeforeItsSteadyWindowIsRefused) {
@@ -97,36 +91,36 @@ TEST_F(Sweep, GridIsTheCartesianProductInAFixedOrder) {
 
 TEST_F(Sweep, KilledAndRerunEndsWithExactlyTheCellsOfAnUninterruptedRun) {
   const SweepSpec s = spec();
-  const auto whole = run_sweep(s, out("whole.jsonl"), {});
+  const auto whole = run_sweep(s, file("whole.jsonl"), {});
   ASSERT_EQ(whole.size(), 6u);
 
   SweepOptions first;
   first.stop_after = 2;  // as if killed after two cells...
-  run_sweep(s, out("resumed.jsonl"), first);
-  std::ofstream(out("resumed.jsonl"), std::ios::app) << R"({"schema":"etdmpc.sweep/1","cel)";
+  run_sweep(s, file("resumed.jsonl"), first);
+  std::ofstream(file("resumed.jsonl"), std::ios::app) << R"({"schema":"etdmpc.sweep/1","cel)";
   // ...in the middle of writing the third.
-  EXPECT_EQ(read_finished_cells(out("resumed.jsonl"), s, false).size(), 2u);
-  const auto resumed = run_sweep(s, out("resumed.jsonl"), {});
+  EXPECT_EQ(read_finished_cells(file("resumed.jsonl"), s, false).size(), 2u);
+  const auto resumed = run_sweep(s, file("resumed.jsonl"), {});
   EXPECT_EQ(by_cell(resumed), by_cell(whole));
   // The file itself holds each cell once, every line complete.
-  EXPECT_EQ(by_cell(read_finished_cells(out("resumed.jsonl"), s, false)), by_cell(whole));
+  EXPECT_EQ(by_cell(read_finished_cells(file("resumed.jsonl"), s, false)), by_cell(whole));
   // A third run has nothing left to do.
   int calls = 0;
   SweepOptions again;
   again.progress = [&](int, int, double) { ++calls; };
-  EXPECT_EQ(run_sweep(s, out("resumed.jsonl"), again).size(), 6u);
+  EXPECT_EQ(run_sweep(s, file("resumed.jsonl"), again).size(), 6u);
   EXPECT_EQ(calls, 0);
 }
 
 TEST_F(Sweep, ShardsCoverEveryCellOnceAndMergeToTheWholeRun) {
   const SweepSpec s = spec();
-  const auto whole = run_sweep(s, out("whole.jsonl"), {});
+  const auto whole = run_sweep(s, file("whole.jsonl"), {});
   std::vector<std::string> files;
   std::size_t total = 0;
   for (int i = 0; i < 4; ++i) {  // 4 shards of 6 cells: sizes 2, 2, 1, 1
     SweepOptions o;
     o.shard = {i, 4};
-    files.push_back(out("shard" + std::to_string(i) + ".jsonl"));
+    files.push_back(file("shard" + std::to_string(i) + ".jsonl"));
     const auto lines = run_sweep(s, files.back(), o);
     for (const json& l : lines) EXPECT_EQ(l.at("cell").get<int>() % 4, i);
     total += lines.size();
@@ -142,32 +136,32 @@ TEST_F(Sweep, ShardsCoverEveryCellOnceAndMergeToTheWholeRun) {
 TEST_F(Sweep, MergeRefusesOverlapsAndMismatchedSpecs) {
   SweepOptions half;
   half.shard = {0, 2};
-  run_sweep(spec(), out("a.jsonl"), half);
-  run_sweep(spec(), out("b.jsonl"), half);  // the same shard again: overlapping cells
+  run_sweep(spec(), file("a.jsonl"), half);
+  run_sweep(spec(), file("b.jsonl"), half);  // the same shard again: overlapping cells
   try {
-    merge_sweep_files({out("a.jsonl"), out("b.jsonl")});
+    merge_sweep_files({file("a.jsonl"), file("b.jsonl")});
     ADD_FAILURE() << "overlap accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("also in"), std::string::npos) << e.what();
   }
   SweepOptions other;
   other.shard = {1, 2};
-  run_sweep(spec(5), out("c.jsonl"), other);  // another grid: another digest
+  run_sweep(spec(5), file("c.jsonl"), other);  // another grid: another digest
   try {
-    merge_sweep_files({out("a.jsonl"), out("c.jsonl")});
+    merge_sweep_files({file("a.jsonl"), file("c.jsonl")});
     ADD_FAILURE() << "mismatched spec accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("different spec"), std::string::npos) << e.what();
   }
   // Resuming into a file of another spec is refused too, and the file is left alone.
-  const auto size = fs::file_size(out("a.jsonl"));
-  EXPECT_THROW(run_sweep(spec(5), out("a.jsonl"), {}), InputError);
-  EXPECT_EQ(fs::file_size(out("a.jsonl")), size);
+  const auto size = fs::file_size(file("a.jsonl"));
+  EXPECT_THROW(run_sweep(spec(5), file("a.jsonl"), {}), InputError);
+  EXPECT_EQ(fs::file_size(file("a.jsonl")), size);
 }
 
 TEST_F(Sweep, SummaryNamesTheCheapestCellWithinTheTolerance) {
   const SweepSpec s = spec();
-  const json summary = sweep_summary(s, run_sweep(s, out("whole.jsonl"), {}));
+  const json summary = sweep_summary(s, run_sweep(s, file("whole.jsonl"), {}));
   // Recompute the rule by hand from the cells: the default measure is the normalised gap.
   ASSERT_TRUE(s.normalised_gap);
   EXPECT_EQ(summary.at("gap"), "normalised");
@@ -196,23 +190,23 @@ TEST_F(Sweep, SummaryNamesTheCheapestCellWithinTheTolerance) {
 }
 
 TEST_F(Sweep, RelativeGapIsTheOldCriterionAndABadMeasureIsNamed) {
-  const std::string file = out("relative.json");
+  const std::string spec_file = file("relative.json");
   json document = {
       {"name", "rel"}, {"problems", "fhocp"}, {"grid", {{"particles", {4}}, {"iterations", {2}}}},
       {"seeds", 1},    {"gap", "relative"},   {"gap_tolerance", 1.0}};
-  std::ofstream(file) << document.dump();
-  const SweepSpec s = read_sweep_spec(file);
+  std::ofstream(spec_file) << document.dump();
+  const SweepSpec s = read_sweep_spec(spec_file);
   EXPECT_FALSE(s.normalised_gap);
-  const json summary = sweep_summary(s, run_sweep(s, out("rel.jsonl"), {}));
+  const json summary = sweep_summary(s, run_sweep(s, file("rel.jsonl"), {}));
   EXPECT_EQ(summary.at("gap"), "relative");
   EXPECT_EQ(summary.at("compromise_library_only"), 0);  // any gap is within 1
   document["gap"] = "absolute";
-  std::ofstream(file) << document.dump();
+  std::ofstream(spec_file) << document.dump();
   try {
-    read_sweep_spec(file);
+    read_sweep_spec(spec_file);
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.path(), file + ".gap");
+    EXPECT_EQ(e.path(), spec_file + ".gap");
   }
 }
 

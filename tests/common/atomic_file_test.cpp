@@ -13,6 +13,7 @@
 
 #include "common/input_error.hpp"
 #include "tests/input_error_support.hpp"
+#include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc {
 namespace {
@@ -20,19 +21,9 @@ namespace {
 namespace fs = std::filesystem;
 using test_support::error_of;
 
-class AtomicFileTest : public ::testing::Test {
+class AtomicFileTest : public test_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("etdmpc-atomic-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string contents(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
+  AtomicFileTest() : ScratchFolderTest("atomic") {}
   /// The pid of a process that has exited (and been reaped): certainly not running.
   static pid_t dead_pid() {
     const pid_t child = ::fork();
@@ -41,7 +32,6 @@ class AtomicFileTest : public ::testing::Test {
     ::waitpid(child, &status, 0);
     return child;
   }
-  fs::path dir_;
 };
 
 TEST_F(AtomicFileTest, WritesTheFileAndRemovesOnlyTheTemporariesOfDeadWriters) {
