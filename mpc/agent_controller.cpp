@@ -107,9 +107,9 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
   for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
     const auto& s = info.known(i, me.neighbors[k]).estimate.state;
     ctx.neighbor_positions.emplace_back(s.px, s.py);
-    ctx.neighbor_offsets.push_back(scenario.offset_at(me.offsets[k], ctx.t));  // p_ij^d at t
+    ctx.neighbor_offsets.push_back(scenario.planned_offset(i, k, ctx.t));  // p_ij^d at t
   }
-  ctx.reference = scenario.reference.position(ctx.t);
+  ctx.reference = scenario.formation_center(ctx.t);  // p_O^d, moved by the passage plan
   ctx.zones = scenario.zones;
   ctx.predicted_cost = predicted;
   ctx.cost_history = flight.costs[i];
@@ -125,7 +125,7 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     std::vector<Eigen::Vector2d> offsets(ctx.own_track.size());
     for (std::size_t n = 0; n < offsets.size(); ++n) {
       offsets[n] =
-          scenario.offset_at(me.offsets[k], ctx.t + static_cast<double>(n) * timing.substep());
+          scenario.planned_offset(i, k, ctx.t + static_cast<double>(n) * timing.substep());
     }
     ctx.offsets_ahead.push_back(std::move(offsets));
   }

@@ -150,12 +150,21 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
       centroid += Eigen::Vector2d(run.steps[i][c].state.px, run.steps[i][c].state.py);
       ++flying;
     }
-    Eigen::Vector2d target = scenario.reference.position(t);
+    // The centre of the formation as planned (the passage plan moves it with the slots).
+    Eigen::Vector2d target = scenario.formation_center(t);
     if (flying < run.steps.size() && flying > 0) {  // some are lost: those left have a centre
+      target = scenario.reference.position(t);
+      Eigen::Vector2d shift_sum = Eigen::Vector2d::Zero();
       for (std::size_t i = 0; i < run.steps.size(); ++i) {
-        if (in_formation(i, c)) slot_sum += scenario.slots[i];
+        if (!in_formation(i, c)) continue;
+        slot_sum += scenario.slots[i];
+        shift_sum += scenario.slot_shift(static_cast<int>(i), t);
       }
       target += scenario.offset_at(slot_sum / static_cast<double>(flying), t);
+      if (scenario.plans_passages()) {
+        target += scenario.formation_center(t) - scenario.reference.position(t) +
+                  shift_sum / static_cast<double>(flying);
+      }
     }
     centroid /= static_cast<double>(std::max<std::size_t>(flying, 1));
     double pair = 0.0;
@@ -163,7 +172,7 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
       if (!in_formation(i, c) || !in_formation(j, c)) continue;
       const auto& zi = run.steps[i][c].state;
       const auto& zj = run.steps[j][c].state;
-      const Eigen::Vector2d desired = scenario.offset_at(scenario.slots[i] - scenario.slots[j], t);
+      const Eigen::Vector2d desired = scenario.planned_slot_difference(i, j, t);
       pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
     }
     f.t.push_back(t);

@@ -11,7 +11,7 @@ std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_
   const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
   std::vector<Eigen::Vector2d> reference(static_cast<std::size_t>(nodes));
   for (int n = 0; n < nodes; ++n)
-    reference[n] = scenario.reference.position(t_c + n * timing.substep());
+    reference[n] = scenario.formation_center(t_c + n * timing.substep());
   return reference;
 }
 
@@ -26,6 +26,27 @@ std::vector<Eigen::Vector2d> offset_rotation_nodes(const Scenario& scenario, dou
   for (int n = 0; n < nodes; ++n)
     rotation[n] = scenario.offset_rotation(t_c + n * timing.substep());
   return rotation;
+}
+
+// [node]: the passage plan's slot_shift of `agent` at each node.
+std::vector<Eigen::Vector2d> slot_shift_nodes(const Scenario& scenario, int agent, double t_c) {
+  const Timing& timing = scenario.timing;
+  const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
+  std::vector<Eigen::Vector2d> shift(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n) shift[n] = scenario.slot_shift(agent, t_c + n * timing.substep());
+  return shift;
+}
+
+// Whether the passage plan moves any slot at some node of the horizon from t_c.
+bool plan_moves_slots(const Scenario& scenario, double t_c) {
+  if (!scenario.plans_passages()) return false;
+  const Timing& timing = scenario.timing;
+  const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
+  for (int n = 0; n < nodes; ++n) {
+    const double t = t_c + n * timing.substep();
+    if (scenario.passage_plan->active(t, scenario.reference.position(t))) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -125,6 +146,12 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
     d.neighbor_offsets.push_back(me.offsets[k]);
     d.neighbor_positions.push_back(track_of(me.neighbors[k]));
+  }
+  // The passage plan's moved slots, only over horizons where it moves any (elsewhere the
+  // problem is the plain formation's, bit for bit).
+  if (plan_moves_slots(scenario, t_c)) {
+    d.slot_shift = slot_shift_nodes(scenario, agent, t_c);
+    for (int j : me.neighbors) d.neighbor_slot_shifts.push_back(slot_shift_nodes(scenario, j, t_c));
   }
   return d;
 }

@@ -149,6 +149,12 @@ json to_json(const LocalFhocpData& d) {
   if (d.centroid_term == CentroidTerm::kSlot) out["slot"] = vec_json(d.slot);
   if (d.zone_detour != ZoneDetour::kNone) out["zone_detour"] = to_string(d.zone_detour);
   if (d.needs_own_track()) out["own_track"] = track_json(d.own_track);
+  if (!d.slot_shift.empty()) {
+    out["slot_shift"] = track_json(d.slot_shift);
+    json shifts = json::array();
+    for (const auto& shift : d.neighbor_slot_shifts) shifts.push_back(track_json(shift));
+    out["neighbor_slot_shifts"] = shifts;
+  }
   if (d.weights.control_rate != 0.0) {
     out["previous_control"] = {d.previous_control.a, d.previous_control.omega};
   }
@@ -262,6 +268,25 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
   if (d.needs_own_track()) {
     d.own_track = read_track(r.value("own_track"), join_path(path, "own_track"), nodes);
   }
+  if (r.has("slot_shift")) {
+    // The passage plan's moved slots (passage_plan.hpp): one track per neighbour as well.
+    d.slot_shift = read_track(r.value("slot_shift"), join_path(path, "slot_shift"), nodes);
+    const std::string p = join_path(path, "neighbor_slot_shifts");
+    const json& shifts = expect_array(r.value("neighbor_slot_shifts"), p);
+    if (shifts.size() != d.neighbor_offsets.size()) {
+      throw InputError(p, "has " + std::to_string(shifts.size()) + " tracks; expected one per "
+                       "neighbour (" + std::to_string(d.neighbor_offsets.size()) + ")");
+    }
+    for (std::size_t j = 0; j < shifts.size(); ++j) {
+      d.neighbor_slot_shifts.push_back(read_track(shifts[j], index_path(p, j), nodes));
+    }
+  }
+  if (!r.has("slot_shift") && r.has("neighbor_slot_shifts")) {
+    throw InputError(join_path(path, "neighbor_slot_shifts"),
+                     "given without slot_shift; give both or neither");
+  }
+  r.allow("slot_shift");
+  r.allow("neighbor_slot_shifts");
   if (d.weights.control_rate != 0.0) {
     const Eigen::Vector2d u =
         read_pair(r.value("previous_control"), join_path(path, "previous_control"));

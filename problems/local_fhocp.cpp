@@ -65,6 +65,14 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
     check_size(data_.offset_rotation.size(), nodes, "offset_rotation");
   }
   if (data_.needs_own_track()) check_size(data_.own_track.size(), nodes, "own_track");
+  const bool shifted = !data_.slot_shift.empty();
+  if (shifted) {
+    check_size(data_.slot_shift.size(), nodes, "slot_shift");
+    check_size(data_.neighbor_slot_shifts.size(), neighbors, "neighbor_slot_shifts");
+    for (const auto& shift : data_.neighbor_slot_shifts) check_size(shift.size(), nodes, "a shift");
+  } else if (!data_.neighbor_slot_shifts.empty()) {
+    throw std::invalid_argument("LocalFhocpData: neighbor_slot_shifts without slot_shift");
+  }
   if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
     throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
   }
@@ -104,17 +112,18 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   const auto at_node = [&](const Eigen::Vector2d& v, std::size_t k) -> Eigen::Vector2d {
     return turning ? rotated(data_.offset_rotation[k], v) : v;
   };
+  // q_j = p^_j + p_ij^d at node k, p_ij^d moved by the passage plan when it moves the slots.
+  const auto desired = [&](std::size_t j, std::size_t k) -> Eigen::Vector2d {
+    const Eigen::Vector2d q = data_.neighbor_positions[j][k] + at_node(data_.neighbor_offsets[j], k);
+    if (!shifted) return q;
+    return q + (data_.slot_shift[k] - data_.neighbor_slot_shifts[j][k]);
+  };
   for (std::size_t k = 0; k < nodes; ++k) {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (std::size_t j = 0; j < neighbors; ++j) {
-      mean += data_.neighbor_positions[j][k] + at_node(data_.neighbor_offsets[j], k);
-    }
+    for (std::size_t j = 0; j < neighbors; ++j) mean += desired(j, k);
     if (neighbors > 0) mean /= n;
     double spread = 0.0;
-    for (std::size_t j = 0; j < neighbors; ++j) {
-      spread += (data_.neighbor_positions[j][k] + at_node(data_.neighbor_offsets[j], k) - mean)
-                    .squaredNorm();
-    }
+    for (std::size_t j = 0; j < neighbors; ++j) spread += (desired(j, k) - mean).squaredNorm();
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     switch (data_.centroid_term) {
       case CentroidTerm::kPaper:
@@ -122,6 +131,7 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
         break;
       case CentroidTerm::kSlot:
         g = data_.reference[k] + at_node(data_.slot, k);
+        if (shifted) g += data_.slot_shift[k];
         break;
       case CentroidTerm::kOwnShare: {
         // Move by the estimated centre error e^ (own held track included), not N times it.

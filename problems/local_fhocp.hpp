@@ -46,7 +46,7 @@ struct LocalFhocpData {
   std::vector<Eigen::Vector2d> neighbor_offsets;  ///< p_ij^d for each j in N_i
   std::vector<std::vector<Eigen::Vector2d>> neighbor_positions;  ///< [j][node]: p^_j
   std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
-  std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d
+  std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d (the planned centre, see slot_shift)
   /// [node]: (cos, sin) of the angle the offsets and the slot are turned by at the node (the
   /// scenario's path frame); empty: as given (the world frame).
   std::vector<Eigen::Vector2d> offset_rotation;
@@ -56,6 +56,12 @@ struct LocalFhocpData {
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   ZoneDetour zone_detour = ZoneDetour::kNone;  ///< targets moved round the zones (zone_detour.hpp)
   Eigen::Vector2d slot{0.0, 0.0};              ///< s_i, this agent's slot about the centre (kSlot)
+  /// The passage plan (passage_plan.hpp), when it moves slots over this horizon: [node] d_i - d̄,
+  /// this agent's slot moved relative to the planned centre (`reference` is then that centre),
+  /// and [j][node] d_j - d̄ for each neighbour, so that p_ij^d becomes p_ij^d + d_i - d_j.
+  /// Both empty: the plain formation.
+  std::vector<Eigen::Vector2d> slot_shift;
+  std::vector<std::vector<Eigen::Vector2d>> neighbor_slot_shifts;
   /// [node]: p^_i, the agent's held plan predicted from its measured state (what the others
   /// assume of it); required by kOwnShare and by weights.consistency > 0, else may be empty.
   std::vector<Eigen::Vector2d> own_track;

@@ -444,6 +444,20 @@ Safety read_safety(const json* value) {
   return s;
 }
 
+PassagePlanSettings read_passage_plan(const json* value) {
+  PassagePlanSettings p;
+  if (value == nullptr) return p;
+  auto r = open_object(*value, "passage_plan", {"enabled", "margin_m", "limit_margin"});
+  p.enabled = r.boolean_or("enabled", p.enabled);
+  p.margin = bounded(r, "margin_m", true, p.margin);
+  p.limit_margin = bounded(r, "limit_margin", true, p.limit_margin);
+  if (p.limit_margin >= 1.0) {
+    fail("passage_plan.limit_margin", p.limit_margin,
+         " leaves nothing of the limits; expected a fraction in [0, 1), e.g. 0.1");
+  }
+  return p;
+}
+
 Metrics read_metrics(const json* value) {
   Metrics m;
   if (value == nullptr) return m;
@@ -530,6 +544,7 @@ Scenario scenario_from_json(const json& document) {
                           "centroid_term",
                           "offsets_frame",
                           "zone_detour",
+                          "passage_plan",
                           "centralized_budget",
                           "safety",
                           "weights",
@@ -561,6 +576,7 @@ Scenario scenario_from_json(const json& document) {
   s.centroid_term = read_centroid_term(top);
   s.offsets_frame = read_offsets_frame(top);
   s.zone_detour = read_zone_detour(top);
+  s.passage = read_passage_plan(top.optional("passage_plan"));
   if (const std::string budget = top.string_or("centralized_budget", "scaled");
       budget == "same" || budget == "scaled") {
     s.scale_centralized_budget = budget == "scaled";
@@ -595,6 +611,7 @@ Scenario scenario_from_json(const json& document) {
   s.trigger = read_spec(top.optional("trigger"), "trigger", {{"policy", "always"}});
   const json* variants = top.optional("variants");
   s.variants = variants == nullptr ? json::array() : read_variants(document, *variants);
+  s.plan_passages();
   return s;
 }
 
@@ -630,6 +647,41 @@ Eigen::Vector2d Scenario::offset_rotation(double t) const {
   if (!offsets_turn()) return {1.0, 0.0};
   const double angle = reference.heading(t) - reference.heading(0.0);
   return {std::cos(angle), std::sin(angle)};
+}
+
+void Scenario::plan_passages() {
+  passage_plan.reset();
+  if (passage.enabled && !zones.empty()) {
+    passage_plan = std::make_shared<const PassagePlan>(*this, passage);
+  }
+}
+
+Eigen::Vector2d Scenario::formation_center(double t) const {
+  const Eigen::Vector2d p = reference.position(t);
+  if (!plans_passages()) return p;
+  return p + passage_plan->mean_displacement(t, p);
+}
+
+Eigen::Vector2d Scenario::slot_shift(int agent, double t) const {
+  if (!plans_passages()) return Eigen::Vector2d::Zero();
+  const Eigen::Vector2d p = reference.position(t);
+  return passage_plan->displacement(agent, t, p) - passage_plan->mean_displacement(t, p);
+}
+
+Eigen::Vector2d Scenario::planned_offset(int agent, std::size_t neighbor, double t) const {
+  const AgentSpec& a = agents[agent];
+  const Eigen::Vector2d offset = offset_at(a.offsets[neighbor], t);
+  if (!plans_passages()) return offset;
+  const Eigen::Vector2d p = reference.position(t);
+  return offset + passage_plan->displacement(agent, t, p) -
+         passage_plan->displacement(a.neighbors[neighbor], t, p);
+}
+
+Eigen::Vector2d Scenario::planned_slot_difference(int i, int j, double t) const {
+  const Eigen::Vector2d offset = offset_at(slots[i] - slots[j], t);
+  if (!plans_passages()) return offset;
+  const Eigen::Vector2d p = reference.position(t);
+  return offset + passage_plan->displacement(i, t, p) - passage_plan->displacement(j, t, p);
 }
 
 std::string to_string(ZoneModel model) {
@@ -670,6 +722,9 @@ json to_json(const Scenario& s) {
   out["centroid_term"] = to_string(s.centroid_term);
   out["offsets_frame"] = to_string(s.offsets_frame);
   out["zone_detour"] = to_string(s.zone_detour);
+  out["passage_plan"] = {{"enabled", s.passage.enabled},
+                         {"margin_m", s.passage.margin},
+                         {"limit_margin", s.passage.limit_margin}};
   out["centralized_budget"] = s.scale_centralized_budget ? "scaled" : "same";
   out["weights"] = {{"alpha", w.alpha},
                     {"beta", w.beta},

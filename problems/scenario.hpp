@@ -5,6 +5,7 @@
 // Read from JSON (format: docs/scenario-format.md) with every field checked; a bad file throws
 // InputError naming the JSON path of the bad field.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "problems/imperfections.hpp"
+#include "problems/passage_plan.hpp"
 #include "problems/reference_trajectory.hpp"
 #include "problems/unicycle.hpp"
 
@@ -165,6 +167,12 @@ struct Scenario {
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
   ZoneDetour zone_detour = ZoneDetour::kNone;
+  /// How the formation plans its way past zones on its route (problems/passage_plan.hpp).
+  PassagePlanSettings passage;
+  /// The plan itself, worked out by plan_passages() (scenario_from_json calls it); null: none.
+  /// Code that changes the zones, reference, slots, limits or timing of a read scenario calls
+  /// plan_passages() again.
+  std::shared_ptr<const PassagePlan> passage_plan;
   /// The centralized baseline's solver budget: N times the spec's (its Problem 1 has N times
   /// the variables of one local problem; "centralized_budget": "scaled", the default) or the
   /// spec's as given ("same").
@@ -201,6 +209,23 @@ struct Scenario {
   Eigen::Vector2d offset_at(const Eigen::Vector2d& offset, double t) const {
     return offsets_turn() ? rotated(offset_rotation(t), offset) : offset;
   }
+
+  /// Works out passage_plan from the current fields (none when passage.enabled is false or
+  /// there are no zones).
+  void plan_passages();
+  /// Whether the passage plan moves any slot during the flight.
+  bool plans_passages() const { return passage_plan != nullptr && !passage_plan->empty(); }
+  /// The formation's planned centre at t: p_O^d(t) moved by the slots' mean displacement
+  /// (exactly p_O^d(t) without a passage plan).
+  Eigen::Vector2d formation_center(double t) const;
+  /// d_i(t) less the slots' mean displacement: where the plan moves slot i relative to the
+  /// planned centre at t (zero without a passage plan).
+  Eigen::Vector2d slot_shift(int agent, double t) const;
+  /// The desired p_ij^d at t, j = agents[i].neighbors[k]: the offset in its frame at t, plus
+  /// d_i(t) - d_j(t) under the passage plan.
+  Eigen::Vector2d planned_offset(int agent, std::size_t neighbor, double t) const;
+  /// The same for any pair, from the slots: s_i(t) - s_j(t).
+  Eigen::Vector2d planned_slot_difference(int i, int j, double t) const;
 };
 
 /// Reads and validates a scenario (and each of its variants).

@@ -1,0 +1,122 @@
+#pragma once
+// The passage plan: how the formation as a whole gets past the no-fly zones that lie on its
+// route, worked out once from what every UAV already has (the reference, the zones, the
+// formation's slots and the limits), so that every UAV computes the same plan, bit for bit, with
+// no consensus round. It sits between the reference and Problem 2: the plan turns the fixed
+// formation into a time-varying one, slot s_i(t) = s_i + d_i(t), and hence p_ij^d(t) = s_i(t) -
+// s_j(t); Problem 2's slot, centroid and pairwise terms, E3/E4 and the run summary's errors are
+// all measured against it. With no zone ahead every d_i is zero: the plain formation.
+//
+// For each zone whose d_safe circle (widened by the plan's margin to b = d_safe + margin) the
+// formation's swept corridor meets, in the zone's frame (the reference's direction `along` at
+// its closest approach to the centre, and the left normal `across`), with a_i the slots'
+// across-track and l_i their along-track offsets and a_c the centre's across-track offset:
+// - split: slot i goes left if a_i - a_c >= 0 (ties, within 1 m, go left), right otherwise;
+//   each side moves as one rigid group, pushed across by the least that clears its innermost
+//   slot: H_left = b - min_{left} (a_i - a_c), H_right = b - min_{right} (a_c - a_i) (0 for a
+//   group already clear); so each group keeps its shape, and the innermost lane is tangent to b;
+// - shift: the whole formation goes to one side, by H = b - min_i (a_i - a_c) (left) or
+//   b - min_i (a_c - a_i) (right), the smaller; chosen when it moves no slot further than the
+//   split would (H <= max(H_left, H_right)), so that a zone clipping the edge of the formation
+//   moves the formation aside instead of splitting it;
+// - the push is held while any slot is alongside the circle (reference progress S, the
+//   reference's along-track position relative to the centre, in [-b - max l_i, b - min l_i])
+//   and reached and left on half-cosine ramps of length L before and after: the rejoin is the
+//   exit ramp, and since each slot keeps its along-track place no slot falls behind;
+// - L is the shortest ramp that a slot can follow within (1 - m) of the limits (m the plan's
+//   limit margin) at the reference's speed v: a ramp of height H over L has largest slope
+//   s = pi H / (2 L) and largest second derivative k = pi^2 H / (2 L^2), so
+//     turn rate  v k <= (1 - m) omega_max          L >= pi sqrt(H v / (2 (1 - m) omega_max)),
+//     airspeed   v sqrt(1 + s^2) <= (1 - m) v_max   L >= pi H / (2 sqrt(r^2 - 1)), r = (1 - m) v_max / v,
+//     speed change v^2 s k <= (1 - m) a_max         L >= (pi^3 H^2 v^2 / (4 (1 - m) a_max))^(1/3);
+//   L is also the look-ahead: the formation starts to move aside L before the first slot
+//   reaches the circle, derived from v, omega_max, a_max and the zone's size (through H).
+// Several zones compose by adding their pushes. Afterwards every slot's planned track is
+// sampled against every zone; a track that still enters a d_safe circle (zones that leave no
+// lane between them) is reported as a warning, and where the reference leaves no airspeed to
+// move sideways (r <= 1) the zone gets no passage and a warning.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace etdmpc::problems {
+
+struct Scenario;
+
+/// The plan's two settings (scenario field "passage_plan").
+struct PassagePlanSettings {
+  bool enabled = true;
+  double margin = 50.0;        ///< m beyond d_safe: lanes keep off the penalty's switch
+  double limit_margin = 0.10;  ///< fraction of v_max, omega_max and a_max left to the FHOCP
+};
+
+/// One zone's passage.
+struct ZonePassage {
+  int zone = 0;                     ///< index into Scenario::zones
+  double closest_time = 0.0;        ///< s: when the reference is nearest the centre
+  Eigen::Vector2d along{1.0, 0.0};  ///< the reference's direction then
+  Eigen::Vector2d across{0.0, 1.0};  ///< its left normal
+  Eigen::Vector2d center{0.0, 0.0};  ///< the zone's centre
+  double lane_radius = 0.0;          ///< b = d_safe + margin, m
+  bool split = false;                ///< false: the whole formation is shifted to one side
+  std::vector<int> sides;            ///< per agent: +1 left (+across), -1 right
+  double push_left = 0.0;            ///< H of the left group, m (>= 0)
+  double push_right = 0.0;           ///< H of the right group, m (>= 0)
+  double hold_begin = 0.0;           ///< reference progress S from which the push is full, m
+  double hold_end = 0.0;             ///< ... up to which it stays full, m
+  double ramp = 0.0;                 ///< L, m
+  double speed = 0.0;                ///< v, the reference's speed at closest_time, m/s
+  double entry_time = 0.0;           ///< s: when the entry ramp begins (S = hold_begin - L)
+  double exit_time = 0.0;            ///< s: when the exit ramp ends (S = hold_end + L)
+  double mean_push = 0.0;            ///< the slots' mean push, m (left positive)
+
+  /// The push of a slot on `side` when fully pushed, m, signed along `across`.
+  double push(int side) const { return side > 0 ? push_left : -push_right; }
+
+  /// The fraction of the full push at reference progress S: 0, the ramp, 1, the ramp, 0.
+  double profile(double progress) const;
+  /// The reference's progress S at t, m: its along-track position relative to the centre.
+  double progress(const Eigen::Vector2d& reference_position) const {
+    return (reference_position - center).dot(along);
+  }
+};
+
+class PassagePlan {
+ public:
+  /// Works out the plan of `scenario` (its zones, reference, slots, limits and timing).
+  PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings);
+
+  const PassagePlanSettings& settings() const { return settings_; }
+  const std::vector<ZonePassage>& passages() const { return passages_; }
+  /// What the scenario's zones leave the plan unable to do, one sentence each.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// The least distance of any slot's planned track to any zone's d_safe circle over the
+  /// flight, m (negative inside; +infinity without zones), sampled every sub-step.
+  double least_planned_clearance() const { return least_planned_clearance_; }
+
+  /// Whether any zone gets a passage (else every displacement is zero).
+  bool empty() const { return passages_.empty(); }
+  /// d_i(t): where slot i is moved at t (world frame, m); `reference_position` is p_O^d(t).
+  /// Zero outside every passage's [entry_time, exit_time] (widened by one sub-step, so that the
+  /// ramps' ends, found by a scan, are never cut).
+  Eigen::Vector2d displacement(int agent, double t, const Eigen::Vector2d& reference_position) const;
+  /// Whether any passage moves slots at t.
+  bool active(double t, const Eigen::Vector2d& reference_position) const;
+  /// The mean of every slot's d_i(t): how far the formation's planned centre is moved.
+  Eigen::Vector2d mean_displacement(double t, const Eigen::Vector2d& reference_position) const;
+
+ private:
+  PassagePlanSettings settings_;
+  int agents_ = 0;
+  std::vector<ZonePassage> passages_;
+  std::vector<std::string> warnings_;
+  double least_planned_clearance_ = 0.0;
+  double window_pad_ = 0.0;  ///< s: one sub-step
+
+  /// The passage's fraction of its full push at t, 0 outside its time window.
+  double fraction(const ZonePassage& p, double t, const Eigen::Vector2d& reference_position) const;
+};
+
+}  // namespace etdmpc::problems

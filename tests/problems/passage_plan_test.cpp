@@ -1,0 +1,249 @@
+// The passage plan (problems/passage_plan.hpp): sides, pushes and ramp worked by hand for a
+// three-slot line abreast and one circle; the planned tracks against the limits by finite
+// differences and against the circle by sampling; the plan identical from every copy of the
+// scenario; zones that leave no lane warned about; the local FHOCP's targets moved with the plan
+// (and left bit for bit as they were where it moves nothing); bad settings refused.
+#include "problems/passage_plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "common/input_error.hpp"
+#include "problems/fhocp_builder.hpp"
+#include "problems/fhocp_file.hpp"
+#include "problems/scenario.hpp"
+
+namespace etdmpc::problems {
+namespace {
+
+using json = nlohmann::json;
+constexpr double kPi = std::numbers::pi;
+
+// Three UAVs abreast at y = -500, 0, 500 m (ids 1, 2, 3, a line topology) behind a reference
+// from the origin along +x at 150 m/s; zones as given (R 800 m, d_safe 1000 m).
+json line_abreast(const json& zones) {
+  json agents = json::array();
+  for (int k = 0; k < 3; ++k) {
+    json neighbors = k == 0 ? json{2} : k == 1 ? json{1, 3} : json{2};
+    agents.push_back({{"id", k + 1},
+                      {"state", {{"px", 0.0}, {"py", -500.0 + 500.0 * k}, {"theta", 0.0}, {"v", 150.0}}},
+                      {"neighbors", neighbors}});
+  }
+  return {{"name", "line-abreast"},
+          {"agents", agents},
+          {"desired_offsets",
+           json::array({{{"i", 1}, {"j", 2}, {"p_ij", {0.0, -500.0}}},
+                        {{"i", 2}, {"j", 3}, {"p_ij", {0.0, -500.0}}}})},
+          {"reference", {{"type", "line"}, {"start", {0.0, 0.0}}, {"velocity", {150.0, 0.0}}}},
+          {"zones", zones},
+          {"centroid_term", "slot"},
+          {"weights", {{"alpha", 1.0}, {"beta", 1.0}, {"mu", 3e10}, {"gamma", 100.0}}},
+          {"limits", {{"a_max", 10.0}, {"omega_max", 0.15}, {"v_min", 60.0}, {"v_max", 250.0}}},
+          {"timing", {{"prediction_horizon_s", 4.0}, {"update_period_s", 0.5}, {"duration_s", 200.0}}}};
+}
+
+json zone_at(double x, double y) {
+  return {{"center", {x, y}}, {"radius", 800.0}, {"d_safe", 1000.0}};
+}
+
+Eigen::Vector2d planned_slot(const Scenario& s, int i, double t) {
+  return s.reference.position(t) + s.offset_at(s.slots[i], t) +
+         s.passage_plan->displacement(i, t, s.reference.position(t));
+}
+
+// The ramp length of the header's three bounds, worked independently: turn rate, airspeed and
+// speed change at v = 150 m/s with 10 % of each limit kept back.
+double hand_ramp(double h) {
+  const double v = 150.0, keep = 0.9;
+  const double turn = kPi * std::sqrt(h * v / (2 * keep * 0.15));
+  const double r = keep * 250.0 / v;
+  const double airspeed = kPi * h / (2 * std::sqrt(r * r - 1));
+  const double change = std::pow(std::pow(kPi, 3) * h * h * v * v / (4 * keep * 10.0), 1.0 / 3.0);
+  return std::max({turn, airspeed, change});
+}
+
+TEST(PassagePlan, AZoneOnTheMiddleTrackSplitsTheLineWithPushesWorkedByHand) {
+  const Scenario s = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 0.0)})));
+  ASSERT_TRUE(s.plans_passages());
+  ASSERT_EQ(s.passage_plan->passages().size(), 1u);
+  const ZonePassage& p = s.passage_plan->passages()[0];
+  EXPECT_NEAR(p.closest_time, 100.0, 1e-6);  // x = 15000 m at 150 m/s
+  EXPECT_NEAR(p.speed, 150.0, 1e-9);
+  const double b = 1050.0;  // d_safe + the 50 m margin
+  EXPECT_EQ(p.lane_radius, b);
+  // Slots across the centre's line: -500, 0 (a tie: left), +500. Split: left {0, 500} pushed
+  // b - 0, right {-500} pushed b - 500. Shifting everyone would push by b + 500: more.
+  EXPECT_TRUE(p.split);
+  EXPECT_EQ(p.sides, (std::vector<int>{-1, +1, +1}));
+  EXPECT_NEAR(p.push_left, b, 1e-9);
+  EXPECT_NEAR(p.push_right, b - 500.0, 1e-9);
+  EXPECT_NEAR(p.hold_begin, -b, 1e-9);  // every slot is abreast of the centre (l_i = 0)
+  EXPECT_NEAR(p.hold_end, b, 1e-9);
+  EXPECT_NEAR(p.ramp, hand_ramp(b), 1e-6);
+  EXPECT_NEAR(p.ramp, 2774.8, 0.1);  // the speed change bounds it here
+  EXPECT_NEAR(p.mean_push, (b + b - (b - 500.0)) / 3.0, 1e-9);
+  // At the closest approach the middle slot is on the lane, tangent to b; the right one at b too.
+  EXPECT_NEAR((planned_slot(s, 1, 100.0) - p.center).norm(), b, 1e-6);
+  EXPECT_NEAR((planned_slot(s, 0, 100.0) - p.center).norm(), b, 1e-6);
+  EXPECT_NEAR((planned_slot(s, 2, 100.0) - p.center).norm(), b + 500.0, 1e-6);
+  // Half way up the entry ramp, half the push; before it and after the exit ramp, none.
+  const double half = 100.0 + (-b - p.ramp / 2) / 150.0;
+  EXPECT_NEAR(s.passage_plan->displacement(1, half, s.reference.position(half)).y(), b / 2, 1e-6);
+  for (double t : {0.0, 100.0 + (-b - p.ramp) / 150.0 - 0.2, 100.0 + (b + p.ramp) / 150.0 + 0.2}) {
+    EXPECT_EQ(s.passage_plan->displacement(1, t, s.reference.position(t)), Eigen::Vector2d::Zero())
+        << t;
+  }
+  EXPECT_NEAR(p.entry_time, 100.0 + (-b - p.ramp) / 150.0, 0.1 + 1e-9);
+  EXPECT_NEAR(p.exit_time, 100.0 + (b + p.ramp) / 150.0, 0.1 + 1e-9);
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
+}
+
+TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheWholeFormationAZoneBesideTheCorridorNone) {
+  // Centre 900 m left of the middle track: every slot is right of it; the nearest, at 500,
+  // needs b - 400 = 650 m.
+  const Scenario shifted = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 900.0)})));
+  ASSERT_EQ(shifted.passage_plan->passages().size(), 1u);
+  const ZonePassage& p = shifted.passage_plan->passages()[0];
+  EXPECT_FALSE(p.split);
+  EXPECT_EQ(p.sides, (std::vector<int>{-1, -1, -1}));
+  EXPECT_NEAR(p.push_right, 650.0, 1e-9);
+  EXPECT_EQ(p.push_left, 0.0);
+  // A shift keeps the shape: p_ij^d(t) is the plain offset throughout.
+  for (double t = 0.0; t <= 200.0; t += 5.0) {
+    EXPECT_TRUE(shifted.planned_offset(1, 0, t).isApprox(shifted.offset_at(shifted.agents[1].offsets[0], t)));
+  }
+  // A circle whose edge the outermost track passes 1 m outside: nothing to plan.
+  const Scenario clear = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 1551.0)})));
+  EXPECT_FALSE(clear.plans_passages());
+  EXPECT_EQ(clear.formation_center(100.0), clear.reference.position(100.0));
+}
+
+TEST(PassagePlan, PlannedTracksStayWithinTheLimitsLessTheMargin) {
+  // Finite differences of every slot's planned track: airspeed, turn rate and speed change.
+  const Scenario s = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 0.0)})));
+  const double h = 0.01;
+  for (int i = 0; i < 3; ++i) {
+    double top_speed = 0.0, top_turn = 0.0, top_change = 0.0;
+    for (double t = 60.0; t < 140.0; t += 0.05) {
+      const Eigen::Vector2d v0 = (planned_slot(s, i, t) - planned_slot(s, i, t - h)) / h;
+      const Eigen::Vector2d v1 = (planned_slot(s, i, t + h) - planned_slot(s, i, t)) / h;
+      const double turn = std::abs(std::atan2(v0.x() * v1.y() - v0.y() * v1.x(), v0.dot(v1))) / h;
+      top_speed = std::max(top_speed, v1.norm());
+      top_turn = std::max(top_turn, turn);
+      top_change = std::max(top_change, std::abs(v1.norm() - v0.norm()) / h);
+    }
+    EXPECT_LE(top_speed, 0.9 * 250.0 + 0.01) << i;
+    EXPECT_LE(top_turn, 0.9 * 0.15 + 1e-3) << i;
+    EXPECT_LE(top_change, 0.9 * 10.0 + 0.05) << i;
+    EXPECT_GT(top_turn, 0.01) << i;  // and it does turn
+  }
+}
+
+TEST(PassagePlan, EveryCopyOfTheScenarioWorksOutTheSamePlan) {
+  // No consensus round: each UAV reads the same shared data and gets the same bits.
+  const json document = line_abreast(json::array({zone_at(15000.0, 0.0), zone_at(32000.0, -700.0)}));
+  const Scenario a = scenario_from_json(document);
+  const Scenario b = scenario_from_json(json::parse(document.dump()));
+  const Scenario c = scenario_from_json(to_json(a));
+  ASSERT_EQ(a.passage_plan->passages().size(), 2u);
+  for (const Scenario* other : {&b, &c}) {
+    for (double t = 0.0; t <= 200.0; t += 0.1) {
+      for (int i = 0; i < 3; ++i) {
+        ASSERT_EQ(a.slot_shift(i, t), other->slot_shift(i, t)) << t;
+        ASSERT_EQ(a.formation_center(t), other->formation_center(t)) << t;
+      }
+    }
+  }
+}
+
+TEST(PassagePlan, ZonesThatLeaveNoLaneAreWarnedAbout) {
+  // Two circles overlapping across the corridor: each pushes the middle slot into the other.
+  const Scenario s = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 900.0), zone_at(15000.0, -900.0)})));
+  ASSERT_TRUE(s.passage_plan != nullptr);
+  EXPECT_FALSE(s.passage_plan->warnings().empty());
+  EXPECT_LT(s.passage_plan->least_planned_clearance(), 0.0);
+  EXPECT_NE(s.passage_plan->warnings()[0].find("no lane"), std::string::npos);
+}
+
+TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
+  json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
+  document["reference"]["velocity"] = {230.0, 0.0};  // above 0.9 v_max = 225 m/s
+  document["agents"][0]["state"]["v"] = 230.0;
+  const Scenario s = scenario_from_json(document);
+  EXPECT_FALSE(s.plans_passages());
+  ASSERT_EQ(s.passage_plan->warnings().size(), 2u);  // no passage, and so a slot inside
+  EXPECT_NE(s.passage_plan->warnings()[0].find("no airspeed"), std::string::npos);
+}
+
+TEST(PassagePlan, TheLocalProblemTracksThePlannedSlotsAndOffsets) {
+  const Scenario s = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 0.0)})));
+  // At t = 100 s the plan is fully pushed: d = (-550, +1050, +1050) m across, mean 516.7 m.
+  std::vector<AgentEstimate> estimates = initial_estimates(s);
+  const LocalFhocpData d = local_fhocp_data(s, 1, 100.0, estimates);
+  const double mean = (-550.0 + 1050.0 + 1050.0) / 3.0;
+  ASSERT_EQ(d.slot_shift.size(), static_cast<std::size_t>(d.num_nodes()));
+  EXPECT_NEAR(d.reference[0].y(), mean, 1e-9);
+  EXPECT_NEAR(d.slot_shift[0].y(), 1050.0 - mean, 1e-9);
+  ASSERT_EQ(d.neighbor_slot_shifts.size(), 2u);  // neighbours 1 and 3
+  EXPECT_NEAR(d.neighbor_slot_shifts[0][0].y(), -550.0 - mean, 1e-9);
+  EXPECT_NEAR(d.neighbor_slot_shifts[1][0].y(), 1050.0 - mean, 1e-9);
+  // The slot term's target is the planned slot: a UAV exactly there pays nothing for it.
+  LocalFhocpData there = d;
+  there.state = {15000.0, 1050.0, 0.0, 150.0};
+  there.weights.alpha = 0.0;
+  there.weights.gamma = 0.0;
+  const LocalFhocp problem(there);
+  const Eigen::VectorXd hold = zero_plan(there.intervals);
+  EXPECT_LT(problem.cost_terms(hold).centroid, 1e-6);
+  // The pairwise desired offsets move with the slots: UAV 2 is planned 1600 m left of UAV 1.
+  EXPECT_NEAR(s.planned_offset(1, 0, 100.0).y(), 500.0 + 1050.0 + 550.0, 1e-9);
+  EXPECT_NEAR(s.planned_slot_difference(1, 0, 100.0).y(), 2100.0, 1e-9);
+  // The FHOCP file keeps the moved slots.
+  const LocalFhocpData back = local_fhocp_data_from_json(to_json(d), "problem");
+  EXPECT_EQ(back.slot_shift, d.slot_shift);
+  EXPECT_EQ(back.neighbor_slot_shifts, d.neighbor_slot_shifts);
+}
+
+TEST(PassagePlan, WhereThePlanMovesNothingTheLocalProblemIsThePlainOne) {
+  json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
+  const Scenario planned = scenario_from_json(document);
+  document["passage_plan"] = {{"enabled", false}};
+  const Scenario plain = scenario_from_json(document);
+  EXPECT_EQ(plain.passage_plan, nullptr);
+  const std::vector<AgentEstimate> estimates = initial_estimates(plain);
+  for (double t_c : {0.0, 10.0}) {  // before the entry ramp (t = 74.5 s)
+    const LocalFhocpData a = local_fhocp_data(planned, 1, t_c, estimates);
+    const LocalFhocpData b = local_fhocp_data(plain, 1, t_c, estimates);
+    EXPECT_TRUE(a.slot_shift.empty());
+    EXPECT_EQ(a.reference, b.reference);
+    EXPECT_EQ(to_json(a), to_json(b));
+  }
+}
+
+TEST(PassagePlan, BadSettingsAreRefusedNamingTheField) {
+  const json base = line_abreast(json::array({zone_at(15000.0, 0.0)}));
+  const auto path_of = [&](const json& setting) {
+    json document = base;
+    document["passage_plan"] = setting;
+    try {
+      scenario_from_json(document);
+    } catch (const InputError& e) {
+      return e.path();
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(path_of({{"enabled", "yes"}}), "passage_plan.enabled");
+  EXPECT_EQ(path_of({{"margin_m", -1.0}}), "passage_plan.margin_m");
+  EXPECT_EQ(path_of({{"limit_margin", 1.0}}), "passage_plan.limit_margin");
+  EXPECT_EQ(path_of({{"limit_margin", "a lot"}}), "passage_plan.limit_margin");
+  EXPECT_EQ(path_of({{"margins", 1.0}}), "passage_plan.margins");
+  EXPECT_EQ(path_of(json::array()), "passage_plan");
+}
+
+}  // namespace
+}  // namespace etdmpc::problems
