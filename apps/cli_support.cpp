@@ -69,6 +69,13 @@ mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario
 }
 
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file) {
+  // What the passage plan cannot do (zones that leave no lane, a reference too fast to move
+  // sideways): the flight goes ahead, kept out by the penalty and the escape turn.
+  if (scenario.passage_plan != nullptr) {
+    for (const std::string& w : scenario.passage_plan->warnings()) {
+      std::cerr << "warning: " << printable(file) << ": passage_plan: " << w << '\n';
+    }
+  }
   if (!scenario.safety.warn_unsafe_zones) return;
   for (const mpc::UnsafeZoneSetting& u : mpc::unsafe_zone_settings(scenario)) {
     std::cerr << "warning: " << printable(file) << ": zones[" << u.zone << "].d_safe: " << u.reason

@@ -33,9 +33,10 @@ problems::Scenario scenario_from_document(const nlohmann::json& document, const 
 /// `run` refuse a scenario in the same words.
 mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario,
                                               const std::string& file);
-/// Prints "warning: <file>: zones[k].d_safe: ..." to stderr for every zone setting the FHOCP
-/// alone cannot make safe (mpc::unsafe_zone_settings), when the scenario asked to be warned
-/// (safety.unsafe_zones = "warn"; otherwise closed_loop_options refuses them).
+/// Prints "warning: <file>: passage_plan: ..." to stderr for whatever the passage plan could not
+/// plan (problems/passage_plan.hpp), and "warning: <file>: zones[k].d_safe: ..." for every zone
+/// setting the FHOCP alone cannot make safe (mpc::unsafe_zone_settings), when the scenario asked
+/// to be warned (safety.unsafe_zones = "warn"; otherwise closed_loop_options refuses them).
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file);
 /// A few lines about a run's summary, for the terminal.
 void print_run_summary(const mpc::RunResult& run, std::ostream& out);

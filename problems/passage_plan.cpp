@@ -91,28 +91,56 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const ReferenceTrajectory& reference = scenario.reference;
   const double duration = scenario.timing.duration;
   const double scan = scenario.timing.update_period;
+  const double step = scenario.timing.substep();
+  // Zones in the order the reference passes them; each sees the slots where the passages
+  // before it already move them, so that lanes of neighbouring zones compose.
+  std::vector<std::pair<double, std::size_t>> order;
   for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
+    order.emplace_back(closest_time(reference, scenario.zones[z].center, duration, scan), z);
+  }
+  std::stable_sort(order.begin(), order.end());
+  for (const auto& [closest, z] : order) {
     const NoFlyZone& zone = scenario.zones[z];
     ZonePassage p;
     p.zone = static_cast<int>(z);
     p.center = zone.center;
     p.lane_radius = zone.d_safe + settings_.margin;
-    p.closest_time = closest_time(reference, zone.center, duration, scan);
+    p.closest_time = closest;
     const double heading = reference.heading(p.closest_time);
     p.along = {std::cos(heading), std::sin(heading)};
     p.across = {-p.along.y(), p.along.x()};
     p.speed = reference_speed(reference, p.closest_time, scan);
-    const Eigen::Vector2d ref = reference.position(p.closest_time);
-    const double zone_across = (zone.center - ref).dot(p.across);
     const double b = p.lane_radius;
-    // Each slot's place in the zone's frame at the closest approach.
-    std::vector<double> across(agents_), along(agents_);
+    // Each slot's along-track offset at the closest approach; the push is held while any slot
+    // is alongside the circle (slot along-track S + l_i within +-b).
+    std::vector<double> along(agents_);
+    for (int i = 0; i < agents_; ++i) {
+      along[i] = scenario.offset_at(scenario.slots[i], p.closest_time).dot(p.along);
+    }
+    const auto [front, back] = std::minmax_element(along.begin(), along.end());
+    p.hold_begin = -b - *back;
+    p.hold_end = b - *front;
+    // Each slot's across-track place relative to the centre, a_i - a_c, as the earlier passages
+    // leave it: at the closest approach (which decides its side) and its least and largest
+    // over the hold (which decide the push).
+    const auto across_at = [&](int i, double t) {
+      const Eigen::Vector2d ref = reference.position(t);
+      const Eigen::Vector2d slot = ref + scenario.offset_at(scenario.slots[i], t) + displacement(i, t, ref);
+      return (slot - zone.center).dot(p.across);
+    };
+    const double hold_from = time_at_progress(reference, p, p.hold_begin, duration, step);
+    const double hold_to = time_at_progress(reference, p, p.hold_end, duration, step);
+    std::vector<double> across(agents_), lowest(agents_), highest(agents_);
     bool meets = false;
     for (int i = 0; i < agents_; ++i) {
-      const Eigen::Vector2d slot = scenario.offset_at(scenario.slots[i], p.closest_time);
-      across[i] = slot.dot(p.across) - zone_across;  // a_i - a_c
-      along[i] = slot.dot(p.along);
-      meets = meets || std::abs(across[i]) < b;
+      across[i] = across_at(i, p.closest_time);
+      lowest[i] = highest[i] = across[i];
+      for (double t = hold_from; t <= hold_to; t += step) {
+        const double a = across_at(i, t);
+        lowest[i] = std::min(lowest[i], a);
+        highest[i] = std::max(highest[i], a);
+      }
+      meets = meets || (highest[i] > -b && lowest[i] < b);
     }
     if (!meets) continue;  // the swept corridor passes the circle: nothing to plan
     // Split: each side clears its innermost slot; shift: everyone on the nearer side.
@@ -124,14 +152,16 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     for (int i = 0; i < agents_; ++i) {
       split_side[i] = across[i] > -kSideTie ? +1 : -1;
       if (split_side[i] > 0) {
-        least_left = std::min(least_left, across[i]);
+        least_left = std::min(least_left, lowest[i]);
       } else {
-        least_right = std::min(least_right, -across[i]);
+        least_right = std::min(least_right, -highest[i]);
       }
-      least_all_left = std::min(least_all_left, across[i]);
-      least_all_right = std::min(least_all_right, -across[i]);
+      least_all_left = std::min(least_all_left, lowest[i]);
+      least_all_right = std::min(least_all_right, -highest[i]);
     }
-    const auto push = [b](double least) { return std::isfinite(least) ? std::max(0.0, b - least) : 0.0; };
+    const auto push = [b](double least) {
+      return std::isfinite(least) ? std::max(0.0, b - least) : 0.0;
+    };
     const double split_left = push(least_left), split_right = push(least_right);
     const double shift_left = push(least_all_left), shift_right = push(least_all_right);
     const double split_most = std::max(split_left, split_right);
@@ -146,10 +176,28 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       p.push_left = split_left;
       p.push_right = split_right;
     }
-    // Held while any slot is alongside the circle (slot along-track S + l_i within +-b).
-    const auto [front, back] = std::minmax_element(along.begin(), along.end());
-    p.hold_begin = -b - *back;
-    p.hold_end = b - *front;
+    // Each slot's own push, inner slots first on each side: what it needs to clear b, and at
+    // least what keeps the gap to the slot inside it at half its width or more (so a slot far
+    // out moves only as far as its inner neighbour makes it; a slot on a tie, the same push).
+    p.pushes.assign(agents_, 0.0);
+    for (int side : {+1, -1}) {
+      std::vector<int> members;
+      for (int i = 0; i < agents_; ++i) {
+        if (p.sides[i] == side) members.push_back(i);
+      }
+      std::stable_sort(members.begin(), members.end(),
+                       [&](int u, int v) { return side * across[u] < side * across[v]; });
+      double inner_push = 0.0, inner_across = 0.0;
+      for (std::size_t k = 0; k < members.size(); ++k) {
+        const int i = members[k];
+        const double worst = side > 0 ? lowest[i] : -highest[i];  // least clearance side * (a - a_c)
+        double need = std::max(0.0, b - worst);
+        if (k > 0) need = std::max(need, inner_push - side * (across[i] - inner_across) / 2.0);
+        p.pushes[i] = side * need;
+        inner_push = need;
+        inner_across = across[i];
+      }
+    }
     p.ramp = ramp_length(std::max(p.push_left, p.push_right), p.speed, scenario.limits,
                          settings_.limit_margin);
     if (!std::isfinite(p.ramp)) {
@@ -160,16 +208,13 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       warnings_.push_back(w.str());
       continue;
     }
-    p.entry_time =
-        time_at_progress(reference, p, p.hold_begin - p.ramp, duration, scenario.timing.substep());
-    p.exit_time =
-        time_at_progress(reference, p, p.hold_end + p.ramp, duration, scenario.timing.substep());
-    for (int i = 0; i < agents_; ++i) p.mean_push += p.push(p.sides[i]);
+    p.entry_time = time_at_progress(reference, p, p.hold_begin - p.ramp, duration, step);
+    p.exit_time = time_at_progress(reference, p, p.hold_end + p.ramp, duration, step);
+    for (int i = 0; i < agents_; ++i) p.mean_push += p.pushes[i];
     p.mean_push /= agents_;
     passages_.push_back(std::move(p));
   }
   // Where the composed plan still leaves a slot inside a d_safe circle.
-  const double step = scenario.timing.substep();
   const int samples = static_cast<int>(std::floor(duration / step));
   std::vector<double> worst(scenario.zones.size(), std::numeric_limits<double>::infinity());
   std::vector<int> worst_slot(scenario.zones.size(), 0);
@@ -209,7 +254,7 @@ Eigen::Vector2d PassagePlan::displacement(int agent, double t,
   Eigen::Vector2d d = Eigen::Vector2d::Zero();
   for (const ZonePassage& p : passages_) {
     const double f = fraction(p, t, reference_position);
-    if (f != 0.0) d += (p.push(p.sides[agent]) * f) * p.across;
+    if (f != 0.0) d += (p.pushes[agent] * f) * p.across;
   }
   return d;
 }

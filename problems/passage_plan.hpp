@@ -64,6 +64,7 @@ struct ZonePassage {
   std::vector<int> sides;            ///< per agent: +1 left (+across), -1 right
   double push_left = 0.0;            ///< H of the left group, m (>= 0)
   double push_right = 0.0;           ///< H of the right group, m (>= 0)
+  std::vector<double> pushes;        ///< per agent: its full push, m, signed along `across`
   double hold_begin = 0.0;           ///< reference progress S from which the push is full, m
   double hold_end = 0.0;             ///< ... up to which it stays full, m
   double ramp = 0.0;                 ///< L, m
@@ -71,9 +72,6 @@ struct ZonePassage {
   double entry_time = 0.0;           ///< s: when the entry ramp begins (S = hold_begin - L)
   double exit_time = 0.0;            ///< s: when the exit ramp ends (S = hold_end + L)
   double mean_push = 0.0;            ///< the slots' mean push, m (left positive)
-
-  /// The push of a slot on `side` when fully pushed, m, signed along `across`.
-  double push(int side) const { return side > 0 ? push_left : -push_right; }
 
   /// The fraction of the full push at reference progress S: 0, the ramp, 1, the ramp, 0.
   double profile(double progress) const;

@@ -80,15 +80,21 @@ TEST(PassagePlan, AZoneOnTheMiddleTrackSplitsTheLineWithPushesWorkedByHand) {
   EXPECT_EQ(p.sides, (std::vector<int>{-1, +1, +1}));
   EXPECT_NEAR(p.push_left, b, 1e-9);
   EXPECT_NEAR(p.push_right, b - 500.0, 1e-9);
+  // The outer left slot needs only b - 500 to clear, but keeps at least half its 500 m gap to
+  // the inner one: b - 250.
+  ASSERT_EQ(p.pushes.size(), 3u);
+  EXPECT_NEAR(p.pushes[0], -(b - 500.0), 1e-9);
+  EXPECT_NEAR(p.pushes[1], b, 1e-9);
+  EXPECT_NEAR(p.pushes[2], b - 250.0, 1e-9);
   EXPECT_NEAR(p.hold_begin, -b, 1e-9);  // every slot is abreast of the centre (l_i = 0)
   EXPECT_NEAR(p.hold_end, b, 1e-9);
   EXPECT_NEAR(p.ramp, hand_ramp(b), 1e-6);
   EXPECT_NEAR(p.ramp, 2774.8, 0.1);  // the speed change bounds it here
-  EXPECT_NEAR(p.mean_push, (b + b - (b - 500.0)) / 3.0, 1e-9);
+  EXPECT_NEAR(p.mean_push, (b + (b - 250.0) - (b - 500.0)) / 3.0, 1e-9);
   // At the closest approach the middle slot is on the lane, tangent to b; the right one at b too.
   EXPECT_NEAR((planned_slot(s, 1, 100.0) - p.center).norm(), b, 1e-6);
   EXPECT_NEAR((planned_slot(s, 0, 100.0) - p.center).norm(), b, 1e-6);
-  EXPECT_NEAR((planned_slot(s, 2, 100.0) - p.center).norm(), b + 500.0, 1e-6);
+  EXPECT_NEAR((planned_slot(s, 2, 100.0) - p.center).norm(), b + 250.0, 1e-6);
   // Half way up the entry ramp, half the push; before it and after the exit ramp, none.
   const double half = 100.0 + (-b - p.ramp / 2) / 150.0;
   EXPECT_NEAR(s.passage_plan->displacement(1, half, s.reference.position(half)).y(), b / 2, 1e-6);
@@ -102,9 +108,9 @@ TEST(PassagePlan, AZoneOnTheMiddleTrackSplitsTheLineWithPushesWorkedByHand) {
   EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
 }
 
-TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheWholeFormationAZoneBesideTheCorridorNone) {
+TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheFormationAZoneBesideTheCorridorNone) {
   // Centre 900 m left of the middle track: every slot is right of it; the nearest, at 500,
-  // needs b - 400 = 650 m.
+  // needs b - 400 = 650 m; the next ones move only to keep half their 500 m gaps.
   const Scenario shifted = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 900.0)})));
   ASSERT_EQ(shifted.passage_plan->passages().size(), 1u);
   const ZonePassage& p = shifted.passage_plan->passages()[0];
@@ -112,9 +118,13 @@ TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheWholeFormationAZoneBesideTheCorrido
   EXPECT_EQ(p.sides, (std::vector<int>{-1, -1, -1}));
   EXPECT_NEAR(p.push_right, 650.0, 1e-9);
   EXPECT_EQ(p.push_left, 0.0);
-  // A shift keeps the shape: p_ij^d(t) is the plain offset throughout.
-  for (double t = 0.0; t <= 200.0; t += 5.0) {
-    EXPECT_TRUE(shifted.planned_offset(1, 0, t).isApprox(shifted.offset_at(shifted.agents[1].offsets[0], t)));
+  EXPECT_NEAR(p.pushes[2], -650.0, 1e-9);
+  EXPECT_NEAR(p.pushes[1], -400.0, 1e-9);
+  EXPECT_NEAR(p.pushes[0], -150.0, 1e-9);
+  // The gaps across shrink to no less than half: p_21^d and p_32^d keep >= 250 m across.
+  for (double t = 0.0; t <= 200.0; t += 0.5) {
+    EXPECT_GE(shifted.planned_slot_difference(1, 0, t).y(), 250.0 - 1e-9) << t;
+    EXPECT_GE(shifted.planned_slot_difference(2, 1, t).y(), 250.0 - 1e-9) << t;
   }
   // A circle whose edge the outermost track passes 1 m outside: nothing to plan.
   const Scenario clear = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 1551.0)})));
@@ -182,16 +192,16 @@ TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
 
 TEST(PassagePlan, TheLocalProblemTracksThePlannedSlotsAndOffsets) {
   const Scenario s = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 0.0)})));
-  // At t = 100 s the plan is fully pushed: d = (-550, +1050, +1050) m across, mean 516.7 m.
+  // At t = 100 s the plan is fully pushed: d = (-550, +1050, +800) m across, mean 433.3 m.
   std::vector<AgentEstimate> estimates = initial_estimates(s);
   const LocalFhocpData d = local_fhocp_data(s, 1, 100.0, estimates);
-  const double mean = (-550.0 + 1050.0 + 1050.0) / 3.0;
+  const double mean = (-550.0 + 1050.0 + 800.0) / 3.0;
   ASSERT_EQ(d.slot_shift.size(), static_cast<std::size_t>(d.num_nodes()));
   EXPECT_NEAR(d.reference[0].y(), mean, 1e-9);
   EXPECT_NEAR(d.slot_shift[0].y(), 1050.0 - mean, 1e-9);
   ASSERT_EQ(d.neighbor_slot_shifts.size(), 2u);  // neighbours 1 and 3
   EXPECT_NEAR(d.neighbor_slot_shifts[0][0].y(), -550.0 - mean, 1e-9);
-  EXPECT_NEAR(d.neighbor_slot_shifts[1][0].y(), 1050.0 - mean, 1e-9);
+  EXPECT_NEAR(d.neighbor_slot_shifts[1][0].y(), 800.0 - mean, 1e-9);
   // The slot term's target is the planned slot: a UAV exactly there pays nothing for it.
   LocalFhocpData there = d;
   there.state = {15000.0, 1050.0, 0.0, 150.0};
