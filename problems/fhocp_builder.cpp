@@ -44,7 +44,7 @@ bool plan_moves_slots(const Scenario& scenario, double t_c) {
   const int nodes = timing.intervals() * timing.quadrature_substeps + 1;
   for (int n = 0; n < nodes; ++n) {
     const double t = t_c + n * timing.substep();
-    if (scenario.passage_plan->active(t, scenario.reference.position(t))) return true;
+    if (scenario.passage_plan->active(t)) return true;
   }
   return false;
 }

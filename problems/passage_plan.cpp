@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "problems/scenario.hpp"
-#include "problems/zone_detour.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -64,41 +63,179 @@ double ramp_length(double height, double v, const UnicycleLimits& limits, double
 }
 
 /// The flight time at which the reference's progress through `p` first reaches `target` m (a
-/// scan at `step`: the reference moves forward), or the closest end of [0, duration].
+/// scan at `step`, then bisection to 1e-9 s: the reference moves forward), or the closest end
+/// of [0, duration].
 double time_at_progress(const ReferenceTrajectory& reference, const ZonePassage& p,
                         double target, double duration, double step) {
-  if (p.progress(reference.position(0.0)) >= target) return 0.0;
+  const auto reached = [&](double t) { return p.progress(reference.position(t)) >= target; };
+  if (reached(0.0)) return 0.0;
   const int samples = static_cast<int>(std::ceil(duration / step));
   for (int n = 1; n <= samples; ++n) {
     const double t = std::min(duration, n * step);
-    if (p.progress(reference.position(t)) >= target) return t;
+    if (!reached(t)) continue;
+    double lo = std::min(duration, (n - 1) * step), hi = t;
+    while (hi - lo > 1e-9) {
+      const double mid = (lo + hi) / 2.0;
+      (reached(mid) ? hi : lo) = mid;
+    }
+    return hi;
   }
   return duration;
 }
 
 }  // namespace
 
-double ZonePassage::profile(double s) const {
-  const double middle = (hold_begin + hold_end) / 2.0;
-  return detour_bump(s - middle, (hold_end - hold_begin) / 2.0, ramp);
+namespace {
+
+/// A bound on one slot's displacement d while it is alongside one zone, from `from` to `to`
+/// (s): d.direction >= value (sense +1: the slot passes on the zone's left) or <= value (sense
+/// -1). A hard bound keeps the slot itself b from the centre; a soft one keeps half its gap to
+/// the slot inside it on the same side.
+struct SlotBound {
+  double from = 0.0;
+  double to = 0.0;
+  Eigen::Vector2d direction{0.0, 1.0};  ///< the zone's `across`
+  double value = 0.0;                   ///< m
+  int sense = +1;
+  bool hard = true;
+  double speed = 0.0;  ///< the reference's speed there, m/s
+  double ramp = 0.0;   ///< s: the passage's ramp, the same for all its slots (so gaps hold)
+  int passage = 0;     ///< index into passages_
+};
+
+/// What one slot does while it is alongside one or more zones at a time: moved by `push` from
+/// `from` to `to`.
+struct SlotHold {
+  double from = 0.0;
+  double to = 0.0;
+  Eigen::Vector2d push{0.0, 0.0};
+  double speed = 0.0;
+  double ramp = 0.0;
+  int passage = 0;  ///< the passage of its first bound, for messages
+};
+
+double half_cosine(double fraction) { return (1.0 - std::cos(kPi * fraction)) / 2.0; }
+
+/// The holds of one slot from its bounds: bounds whose times overlap form one hold, moved by
+/// the displacement nearest zero that meets all of them (along the first bound's direction; the
+/// others' directions are projected onto it), or all the hard ones where the soft ones cannot be
+/// met too, or half way between the hard ones where not even those can (two zones that want the
+/// slot on opposite sides at once: the clearance check says what that leaves). A hold that
+/// moves nothing is dropped.
+std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds) {
+  std::stable_sort(bounds.begin(), bounds.end(),
+                   [](const SlotBound& u, const SlotBound& v) { return u.from < v.from; });
+  std::vector<SlotHold> holds;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < bounds.size();) {
+    std::size_t end = k + 1;
+    double to = bounds[k].to;
+    while (end < bounds.size() && bounds[end].from <= to) to = std::max(to, bounds[end++].to);
+    const Eigen::Vector2d direction = bounds[k].direction;
+    double hard_low = -inf, hard_high = inf, low = -inf, high = inf;
+    SlotHold hold{bounds[k].from, to, Eigen::Vector2d::Zero(), inf, 0.0, bounds[k].passage};
+    for (std::size_t j = k; j < end; ++j) {
+      const SlotBound& bound = bounds[j];
+      hold.speed = std::min(hold.speed, bound.speed);
+      hold.ramp = std::max(hold.ramp, bound.ramp);
+      const double c = bound.direction.dot(direction);
+      if (c < 0.1) continue;  // a zone across a turn of more than 84 degrees: not comparable
+      const double x = bound.value / c;
+      if (bound.sense > 0) {
+        low = std::max(low, x);
+        if (bound.hard) hard_low = std::max(hard_low, x);
+      } else {
+        high = std::min(high, x);
+        if (bound.hard) hard_high = std::min(hard_high, x);
+      }
+    }
+    double x = 0.0;
+    if (low <= high) {
+      x = std::clamp(0.0, low, high);
+    } else if (hard_low <= hard_high) {
+      x = std::clamp(0.0, hard_low, hard_high);
+    } else {
+      x = (hard_low + hard_high) / 2.0;
+    }
+    if (x != 0.0) {
+      hold.push = x * direction;
+      holds.push_back(hold);
+    }
+    k = end;
+  }
+  return holds;
 }
+
+/// Each slot's displacement from its holds: ramp up to its first hold, hold, then straight on
+/// to the next hold's push where the two are too close to go back to the plain slot in between,
+/// and ramp down after the last. `ramp_time(height, speed)` is the ramp of that height in seconds.
+template <typename RampTime>
+std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
+                                          const std::vector<int>& zone_of, int id,
+                                          const RampTime& ramp_time,
+                                          std::vector<std::string>& warnings) {
+  std::vector<DisplacementPiece> out;
+  const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < holds.size(); ++k) {
+    const SlotHold& hold = holds[k];
+    if (k == 0) out.push_back({hold.from - hold.ramp, hold.from, zero, hold.push});
+    out.push_back({hold.from, hold.to, hold.push, hold.push});
+    if (k + 1 == holds.size()) {
+      out.push_back({hold.to, hold.to + hold.ramp, hold.push, zero});
+      continue;
+    }
+    const SlotHold& next = holds[k + 1];
+    const double gap = next.from - hold.to;
+    if (hold.ramp + next.ramp <= gap) {  // back to the plain slot in between
+      out.push_back({hold.to, hold.to + hold.ramp, hold.push, zero});
+      out.push_back({next.from - next.ramp, next.from, zero, next.push});
+      continue;
+    }
+    // Straight from one lane to the next, centred in the gap, as fast as the limits allow.
+    double across_time =
+        ramp_time((next.push - hold.push).norm(), std::min(hold.speed, next.speed));
+    if (across_time > gap) {
+      std::ostringstream w;
+      w << "zones[" << zone_of[hold.passage] << "] and zones[" << zone_of[next.passage]
+        << "] are too close along the route for UAV " << id
+        << "'s slot to change lanes within the limits less the margin (" << across_time
+        << " s needed, " << gap << " s between them)";
+      warnings.push_back(w.str());
+      across_time = gap;
+    }
+    const double begin = hold.to + (gap - across_time) / 2.0;
+    if (begin > hold.to) out.push_back({hold.to, begin, hold.push, hold.push});
+    out.push_back({begin, begin + across_time, hold.push, next.push});
+    if (begin + across_time < next.from) {
+      out.push_back({begin + across_time, next.from, next.push, next.push});
+    }
+  }
+  return out;
+}
+
+}  // namespace
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
     : settings_(settings), agents_(scenario.num_agents()) {
   least_planned_clearance_ = std::numeric_limits<double>::infinity();
-  window_pad_ = scenario.timing.substep();
+  pieces_.assign(static_cast<std::size_t>(agents_), {});
   if (!settings_.enabled || scenario.zones.empty()) return;
   const ReferenceTrajectory& reference = scenario.reference;
   const double duration = scenario.timing.duration;
   const double scan = scenario.timing.update_period;
   const double step = scenario.timing.substep();
-  // Zones in the order the reference passes them; each sees the slots where the passages
-  // before it already move them, so that lanes of neighbouring zones compose.
+  grid_step_ = step;
+  const auto ramp_time = [&](double height, double speed) {
+    return ramp_length(height, speed, scenario.limits, settings_.limit_margin) / speed;
+  };
+  // Zones in the order the reference passes them.
   std::vector<std::pair<double, std::size_t>> order;
   for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
     order.emplace_back(closest_time(reference, scenario.zones[z].center, duration, scan), z);
   }
   std::stable_sort(order.begin(), order.end());
+  std::vector<std::vector<SlotBound>> bounds(static_cast<std::size_t>(agents_));
+  std::vector<int> zone_of;  // [passage]: its zone
   for (const auto& [closest, z] : order) {
     const NoFlyZone& zone = scenario.zones[z];
     ZonePassage p;
@@ -111,95 +248,127 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     p.across = {-p.along.y(), p.along.x()};
     p.speed = reference_speed(reference, p.closest_time, scan);
     const double b = p.lane_radius;
-    // Each slot's along-track offset at the closest approach; the push is held while any slot
-    // is alongside the circle (slot along-track S + l_i within +-b).
-    std::vector<double> along(agents_);
-    for (int i = 0; i < agents_; ++i) {
-      along[i] = scenario.offset_at(scenario.slots[i], p.closest_time).dot(p.along);
-    }
-    const auto [front, back] = std::minmax_element(along.begin(), along.end());
-    p.hold_begin = -b - *back;
-    p.hold_end = b - *front;
-    // Each slot's across-track place relative to the centre, a_i - a_c, as the earlier passages
-    // leave it: at the closest approach (which decides its side) and its least and largest
-    // over the hold (which decide the push).
-    const auto across_at = [&](int i, double t) {
-      const Eigen::Vector2d ref = reference.position(t);
-      const Eigen::Vector2d slot = ref + scenario.offset_at(scenario.slots[i], t) + displacement(i, t, ref);
-      return (slot - zone.center).dot(p.across);
-    };
-    const double hold_from = time_at_progress(reference, p, p.hold_begin, duration, step);
-    const double hold_to = time_at_progress(reference, p, p.hold_end, duration, step);
-    std::vector<double> across(agents_), lowest(agents_), highest(agents_);
+    // Each slot's place in the zone's frame: along-track l_i at the closest approach, and
+    // across, a_i - a_c, then (which decides its side) and at its worst over the time it is
+    // alongside the circle (S + l_i within +-b), which decides its push.
+    std::vector<double> along(agents_), across(agents_), lowest(agents_), highest(agents_);
+    std::vector<double> hold_from(agents_), hold_to(agents_);
     bool meets = false;
     for (int i = 0; i < agents_; ++i) {
-      across[i] = across_at(i, p.closest_time);
-      lowest[i] = highest[i] = across[i];
-      for (double t = hold_from; t <= hold_to; t += step) {
-        const double a = across_at(i, t);
-        lowest[i] = std::min(lowest[i], a);
-        highest[i] = std::max(highest[i], a);
+      along[i] = scenario.offset_at(scenario.slots[i], p.closest_time).dot(p.along);
+      hold_from[i] = time_at_progress(reference, p, -b - along[i], duration, step);
+      hold_to[i] = time_at_progress(reference, p, b - along[i], duration, step);
+      const auto across_at = [&](double t) {
+        const Eigen::Vector2d slot = reference.position(t) + scenario.offset_at(scenario.slots[i], t);
+        return (slot - zone.center).dot(p.across);
+      };
+      across[i] = lowest[i] = highest[i] = across_at(p.closest_time);
+      for (double t = hold_from[i]; t <= hold_to[i]; t += step) {
+        lowest[i] = std::min(lowest[i], across_at(t));
+        highest[i] = std::max(highest[i], across_at(t));
       }
       meets = meets || (highest[i] > -b && lowest[i] < b);
     }
     if (!meets) continue;  // the swept corridor passes the circle: nothing to plan
-    // Split: each side clears its innermost slot; shift: everyone on the nearer side.
-    double least_left = std::numeric_limits<double>::infinity();
-    double least_right = std::numeric_limits<double>::infinity();
-    double least_all_left = std::numeric_limits<double>::infinity();   // min (a_i - a_c)
-    double least_all_right = std::numeric_limits<double>::infinity();  // min (a_c - a_i)
+    // Three ways past: shift everyone left, shift everyone right, or split by side. Each
+    // gives every slot its bounds (bounds_for); the one that leaves fewest slots wanting both
+    // sides of the zones before it at once wins, and among equals, the nearer shift when it
+    // moves no slot further than the split would, else the split, else the farther shift.
     std::vector<int> split_side(agents_);
-    for (int i = 0; i < agents_; ++i) {
-      split_side[i] = across[i] > -kSideTie ? +1 : -1;
-      if (split_side[i] > 0) {
-        least_left = std::min(least_left, lowest[i]);
-      } else {
-        least_right = std::min(least_right, -highest[i]);
-      }
-      least_all_left = std::min(least_all_left, lowest[i]);
-      least_all_right = std::min(least_all_right, -highest[i]);
-    }
-    const auto push = [b](double least) {
-      return std::isfinite(least) ? std::max(0.0, b - least) : 0.0;
+    for (int i = 0; i < agents_; ++i) split_side[i] = across[i] > -kSideTie ? +1 : -1;
+    const int passage = static_cast<int>(passages_.size());
+    struct Option {
+      std::vector<int> sides;
+      std::vector<SlotBound> bounds;  // hard and soft, all slots
+      std::vector<std::size_t> owner;  // [bound]: its slot
+      std::vector<double> pushes;
+      double most = 0.0;  // the largest push
+      int conflicts = 0;
     };
-    const double split_left = push(least_left), split_right = push(least_right);
-    const double shift_left = push(least_all_left), shift_right = push(least_all_right);
-    const double split_most = std::max(split_left, split_right);
-    if (std::min(shift_left, shift_right) <= split_most) {
-      p.split = false;
-      const int side = shift_left <= shift_right ? +1 : -1;
-      p.sides.assign(agents_, side);
-      (side > 0 ? p.push_left : p.push_right) = std::min(shift_left, shift_right);
+    // Each slot's bounds, inner slots first on each side: the hard one, what it needs to clear
+    // b itself (negative: how far it may move towards the zone), and the soft one, at least the
+    // push of the slot inside it less half their across-track gap, so that gaps across the track
+    // shrink to no less than half their width (a slot far out moves only as far as its inner
+    // neighbour makes it; a slot on a tie, the same push). pushes[i] is what the zone alone asks.
+    const auto bounds_for = [&](std::vector<int> sides) {
+      Option o;
+      o.sides = std::move(sides);
+      o.pushes.assign(agents_, 0.0);
+      for (int side : {+1, -1}) {
+        std::vector<int> members;
+        for (int i = 0; i < agents_; ++i) {
+          if (o.sides[i] == side) members.push_back(i);
+        }
+        std::stable_sort(members.begin(), members.end(),
+                         [&](int u, int v) { return side * across[u] < side * across[v]; });
+        double inner_need = 0.0, inner_across = 0.0;
+        for (std::size_t k = 0; k < members.size(); ++k) {
+          const int i = members[k];
+          const double worst = side > 0 ? lowest[i] : -highest[i];
+          const double own = b - worst;
+          double need = own;
+          if (k > 0) need = std::max(need, inner_need - side * (across[i] - inner_across) / 2.0);
+          o.pushes[i] = side * std::max(0.0, need);
+          o.most = std::max(o.most, std::max(0.0, need));
+          const SlotBound hard{hold_from[i], hold_to[i], p.across, side * own, side, true,
+                               p.speed, 0.0, passage};
+          o.bounds.push_back(hard);
+          o.owner.push_back(static_cast<std::size_t>(i));
+          // A hard bound that contradicts one of an earlier zone at the same time.
+          for (const SlotBound& earlier : bounds[i]) {
+            if (!earlier.hard || earlier.sense == side || earlier.to < hard.from ||
+                hard.to < earlier.from) {
+              continue;
+            }
+            const double c = earlier.direction.dot(p.across);
+            if (c < 0.1) continue;
+            const double low = side > 0 ? hard.value : earlier.value / c;
+            const double high = side > 0 ? earlier.value / c : hard.value;
+            if (low > high) {
+              ++o.conflicts;
+              break;
+            }
+          }
+          if (need > own) {
+            SlotBound soft = hard;
+            soft.value = side * need;
+            soft.hard = false;
+            o.bounds.push_back(soft);
+            o.owner.push_back(static_cast<std::size_t>(i));
+          }
+          inner_need = std::max(0.0, need);
+          inner_across = across[i];
+        }
+      }
+      return o;
+    };
+    Option left = bounds_for(std::vector<int>(agents_, +1));
+    Option right = bounds_for(std::vector<int>(agents_, -1));
+    Option split = bounds_for(split_side);
+    Option& nearer = left.most <= right.most ? left : right;
+    Option& farther = left.most <= right.most ? right : left;
+    std::vector<Option*> preference;
+    if (nearer.most <= split.most) {
+      preference = {&nearer, &split, &farther};
     } else {
-      p.split = true;
-      p.sides = split_side;
-      p.push_left = split_left;
-      p.push_right = split_right;
+      preference = {&split, &nearer, &farther};
     }
-    // Each slot's own push, inner slots first on each side: what it needs to clear b, and at
-    // least what keeps the gap to the slot inside it at half its width or more (so a slot far
-    // out moves only as far as its inner neighbour makes it; a slot on a tie, the same push).
-    p.pushes.assign(agents_, 0.0);
-    for (int side : {+1, -1}) {
-      std::vector<int> members;
-      for (int i = 0; i < agents_; ++i) {
-        if (p.sides[i] == side) members.push_back(i);
-      }
-      std::stable_sort(members.begin(), members.end(),
-                       [&](int u, int v) { return side * across[u] < side * across[v]; });
-      double inner_push = 0.0, inner_across = 0.0;
-      for (std::size_t k = 0; k < members.size(); ++k) {
-        const int i = members[k];
-        const double worst = side > 0 ? lowest[i] : -highest[i];  // least clearance side * (a - a_c)
-        double need = std::max(0.0, b - worst);
-        if (k > 0) need = std::max(need, inner_push - side * (across[i] - inner_across) / 2.0);
-        p.pushes[i] = side * need;
-        inner_push = need;
-        inner_across = across[i];
+    Option* chosen = preference[0];
+    for (Option* o : preference) {
+      if (o->conflicts < chosen->conflicts) chosen = o;
+    }
+    p.split = chosen == &split && std::count(split_side.begin(), split_side.end(), +1) > 0 &&
+              std::count(split_side.begin(), split_side.end(), -1) > 0;
+    p.sides = chosen->sides;
+    p.pushes = chosen->pushes;
+    for (int i = 0; i < agents_; ++i) {
+      if (p.sides[i] > 0) {
+        p.push_left = std::max(p.push_left, p.pushes[i]);
+      } else {
+        p.push_right = std::max(p.push_right, -p.pushes[i]);
       }
     }
-    p.ramp = ramp_length(std::max(p.push_left, p.push_right), p.speed, scenario.limits,
-                         settings_.limit_margin);
+    p.ramp = ramp_length(chosen->most, p.speed, scenario.limits, settings_.limit_margin);
     if (!std::isfinite(p.ramp)) {
       std::ostringstream w;
       w << "zones[" << z << "]: the reference flies at " << p.speed
@@ -208,12 +377,43 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       warnings_.push_back(w.str());
       continue;
     }
-    p.entry_time = time_at_progress(reference, p, p.hold_begin - p.ramp, duration, step);
-    p.exit_time = time_at_progress(reference, p, p.hold_end + p.ramp, duration, step);
-    for (int i = 0; i < agents_; ++i) p.mean_push += p.pushes[i];
-    p.mean_push /= agents_;
+    for (std::size_t k = 0; k < chosen->bounds.size(); ++k) {
+      SlotBound bound = chosen->bounds[k];
+      bound.ramp = p.ramp / p.speed;
+      bounds[chosen->owner[k]].push_back(bound);
+    }
+    zone_of.push_back(p.zone);
     passages_.push_back(std::move(p));
   }
+  for (ZonePassage& p : passages_) {
+    p.entry_time = std::numeric_limits<double>::infinity();
+    p.exit_time = -std::numeric_limits<double>::infinity();
+  }
+  const std::vector<int> ids = scenario.agent_ids();
+  for (int i = 0; i < agents_; ++i) {
+    const std::vector<SlotHold> holds = holds_of(bounds[i]);
+    pieces_[i] = lay_pieces(holds, zone_of, ids[i], ramp_time, warnings_);
+    for (const DisplacementPiece& piece : pieces_[i]) active_.emplace_back(piece.t0, piece.t1);
+    for (const SlotHold& hold : holds) {
+      ZonePassage& p = passages_[hold.passage];
+      p.entry_time = std::min(p.entry_time, hold.from - hold.ramp);
+      p.exit_time = std::max(p.exit_time, hold.to + hold.ramp);
+    }
+  }
+  std::sort(active_.begin(), active_.end());
+  std::vector<std::pair<double, double>> union_of;
+  for (const auto& span : active_) {
+    if (!union_of.empty() && span.first <= union_of.back().second) {
+      union_of.back().second = std::max(union_of.back().second, span.second);
+    } else {
+      union_of.push_back(span);
+    }
+  }
+  active_ = std::move(union_of);
+  // The planned centre's displacement at every sub-step of the flight and its last horizon.
+  const int grid = static_cast<int>(std::ceil((duration + scenario.timing.prediction_horizon) / step)) + 1;
+  mean_grid_.resize(static_cast<std::size_t>(grid));
+  for (int k = 0; k < grid; ++k) mean_grid_[k] = mean_of_slots(k * step);
   // Where the composed plan still leaves a slot inside a d_safe circle.
   const int samples = static_cast<int>(std::floor(duration / step));
   std::vector<double> worst(scenario.zones.size(), std::numeric_limits<double>::infinity());
@@ -222,10 +422,10 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     const double t = n * step;
     const Eigen::Vector2d ref = reference.position(t);
     for (int i = 0; i < agents_; ++i) {
-      const Eigen::Vector2d planned =
-          ref + scenario.offset_at(scenario.slots[i], t) + displacement(i, t, ref);
+      const Eigen::Vector2d planned = ref + scenario.offset_at(scenario.slots[i], t) + displacement(i, t);
       for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
-        const double clearance = (planned - scenario.zones[z].center).norm() - scenario.zones[z].d_safe;
+        const double clearance =
+            (planned - scenario.zones[z].center).norm() - scenario.zones[z].d_safe;
         if (clearance < worst[z]) worst[z] = clearance, worst_slot[z] = i;
       }
     }
@@ -243,37 +443,39 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   }
 }
 
-double PassagePlan::fraction(const ZonePassage& p, double t,
-                             const Eigen::Vector2d& reference_position) const {
-  if (t < p.entry_time - window_pad_ || t > p.exit_time + window_pad_) return 0.0;
-  return p.profile(p.progress(reference_position));
-}
-
-Eigen::Vector2d PassagePlan::displacement(int agent, double t,
-                                          const Eigen::Vector2d& reference_position) const {
-  Eigen::Vector2d d = Eigen::Vector2d::Zero();
-  for (const ZonePassage& p : passages_) {
-    const double f = fraction(p, t, reference_position);
-    if (f != 0.0) d += (p.pushes[agent] * f) * p.across;
+Eigen::Vector2d PassagePlan::displacement(int agent, double t) const {
+  for (const DisplacementPiece& piece : pieces_[agent]) {
+    if (t < piece.t0) break;
+    if (t > piece.t1) continue;
+    if (piece.start == piece.end || piece.t1 <= piece.t0) return piece.end;
+    const double f = half_cosine((t - piece.t0) / (piece.t1 - piece.t0));
+    return piece.start + f * (piece.end - piece.start);
   }
-  return d;
+  return Eigen::Vector2d::Zero();
 }
 
-bool PassagePlan::active(double t, const Eigen::Vector2d& reference_position) const {
-  for (const ZonePassage& p : passages_) {
-    if (fraction(p, t, reference_position) != 0.0) return true;
+bool PassagePlan::active(double t) const {
+  for (const auto& [from, to] : active_) {
+    if (t < from) return false;
+    if (t <= to) return true;
   }
   return false;
 }
 
-Eigen::Vector2d PassagePlan::mean_displacement(double t,
-                                               const Eigen::Vector2d& reference_position) const {
-  Eigen::Vector2d d = Eigen::Vector2d::Zero();
-  for (const ZonePassage& p : passages_) {
-    const double f = fraction(p, t, reference_position);
-    if (f != 0.0) d += (p.mean_push * f) * p.across;
+Eigen::Vector2d PassagePlan::mean_of_slots(double t) const {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int i = 0; i < agents_; ++i) sum += displacement(i, t);
+  return sum / static_cast<double>(agents_);
+}
+
+Eigen::Vector2d PassagePlan::mean_displacement(double t) const {
+  if (grid_step_ > 0.0 && t >= 0.0) {
+    const double k = std::round(t / grid_step_);
+    if (k < static_cast<double>(mean_grid_.size()) && std::abs(t - k * grid_step_) <= 1e-9 * std::max(1.0, t)) {
+      return mean_grid_[static_cast<std::size_t>(k)];
+    }
   }
-  return d;
+  return mean_of_slots(t);
 }
 
 }  // namespace etdmpc::problems

@@ -659,29 +659,26 @@ void Scenario::plan_passages() {
 Eigen::Vector2d Scenario::formation_center(double t) const {
   const Eigen::Vector2d p = reference.position(t);
   if (!plans_passages()) return p;
-  return p + passage_plan->mean_displacement(t, p);
+  return p + passage_plan->mean_displacement(t);
 }
 
 Eigen::Vector2d Scenario::slot_shift(int agent, double t) const {
   if (!plans_passages()) return Eigen::Vector2d::Zero();
-  const Eigen::Vector2d p = reference.position(t);
-  return passage_plan->displacement(agent, t, p) - passage_plan->mean_displacement(t, p);
+  return passage_plan->displacement(agent, t) - passage_plan->mean_displacement(t);
 }
 
 Eigen::Vector2d Scenario::planned_offset(int agent, std::size_t neighbor, double t) const {
   const AgentSpec& a = agents[agent];
   const Eigen::Vector2d offset = offset_at(a.offsets[neighbor], t);
   if (!plans_passages()) return offset;
-  const Eigen::Vector2d p = reference.position(t);
-  return offset + passage_plan->displacement(agent, t, p) -
-         passage_plan->displacement(a.neighbors[neighbor], t, p);
+  return offset + passage_plan->displacement(agent, t) -
+         passage_plan->displacement(a.neighbors[neighbor], t);
 }
 
 Eigen::Vector2d Scenario::planned_slot_difference(int i, int j, double t) const {
   const Eigen::Vector2d offset = offset_at(slots[i] - slots[j], t);
   if (!plans_passages()) return offset;
-  const Eigen::Vector2d p = reference.position(t);
-  return offset + passage_plan->displacement(i, t, p) - passage_plan->displacement(j, t, p);
+  return offset + passage_plan->displacement(i, t) - passage_plan->displacement(j, t);
 }
 
 std::string to_string(ZoneModel model) {

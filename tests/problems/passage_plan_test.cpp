@@ -51,7 +51,7 @@ json zone_at(double x, double y) {
 
 Eigen::Vector2d planned_slot(const Scenario& s, int i, double t) {
   return s.reference.position(t) + s.offset_at(s.slots[i], t) +
-         s.passage_plan->displacement(i, t, s.reference.position(t));
+         s.passage_plan->displacement(i, t);
 }
 
 // The ramp length of the header's three bounds, worked independently: turn rate, airspeed and
@@ -86,24 +86,23 @@ TEST(PassagePlan, AZoneOnTheMiddleTrackSplitsTheLineWithPushesWorkedByHand) {
   EXPECT_NEAR(p.pushes[0], -(b - 500.0), 1e-9);
   EXPECT_NEAR(p.pushes[1], b, 1e-9);
   EXPECT_NEAR(p.pushes[2], b - 250.0, 1e-9);
-  EXPECT_NEAR(p.hold_begin, -b, 1e-9);  // every slot is abreast of the centre (l_i = 0)
-  EXPECT_NEAR(p.hold_end, b, 1e-9);
   EXPECT_NEAR(p.ramp, hand_ramp(b), 1e-6);
   EXPECT_NEAR(p.ramp, 2774.8, 0.1);  // the speed change bounds it here
-  EXPECT_NEAR(p.mean_push, (b + (b - 250.0) - (b - 500.0)) / 3.0, 1e-9);
+  EXPECT_NEAR(s.passage_plan->mean_displacement(100.0).y(), (b + (b - 250.0) - (b - 500.0)) / 3.0,
+              1e-9);
   // At the closest approach the middle slot is on the lane, tangent to b; the right one at b too.
   EXPECT_NEAR((planned_slot(s, 1, 100.0) - p.center).norm(), b, 1e-6);
   EXPECT_NEAR((planned_slot(s, 0, 100.0) - p.center).norm(), b, 1e-6);
   EXPECT_NEAR((planned_slot(s, 2, 100.0) - p.center).norm(), b + 250.0, 1e-6);
   // Half way up the entry ramp, half the push; before it and after the exit ramp, none.
   const double half = 100.0 + (-b - p.ramp / 2) / 150.0;
-  EXPECT_NEAR(s.passage_plan->displacement(1, half, s.reference.position(half)).y(), b / 2, 1e-6);
+  EXPECT_NEAR(s.passage_plan->displacement(1, half).y(), b / 2, 1e-6);
   for (double t : {0.0, 100.0 + (-b - p.ramp) / 150.0 - 0.2, 100.0 + (b + p.ramp) / 150.0 + 0.2}) {
-    EXPECT_EQ(s.passage_plan->displacement(1, t, s.reference.position(t)), Eigen::Vector2d::Zero())
+    EXPECT_EQ(s.passage_plan->displacement(1, t), Eigen::Vector2d::Zero())
         << t;
   }
-  EXPECT_NEAR(p.entry_time, 100.0 + (-b - p.ramp) / 150.0, 0.1 + 1e-9);
-  EXPECT_NEAR(p.exit_time, 100.0 + (b + p.ramp) / 150.0, 0.1 + 1e-9);
+  EXPECT_NEAR(p.entry_time, 100.0 + (-b - p.ramp) / 150.0, 1e-6);
+  EXPECT_NEAR(p.exit_time, 100.0 + (b + p.ramp) / 150.0, 1e-6);
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
 }
@@ -170,14 +169,28 @@ TEST(PassagePlan, EveryCopyOfTheScenarioWorksOutTheSamePlan) {
   }
 }
 
-TEST(PassagePlan, ZonesThatLeaveNoLaneAreWarnedAbout) {
-  // Two circles overlapping across the corridor: each pushes the middle slot into the other.
+TEST(PassagePlan, AWallOfTwoZonesAcrossTheCorridorIsPassedOnOneSide) {
+  // Two circles overlapping across the whole corridor: splitting would push slots into the
+  // other circle, so the formation goes round both on one side.
   const Scenario s = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 900.0), zone_at(15000.0, -900.0)})));
-  ASSERT_TRUE(s.passage_plan != nullptr);
-  EXPECT_FALSE(s.passage_plan->warnings().empty());
+  ASSERT_EQ(s.passage_plan->passages().size(), 2u);
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
+  const int side = s.passage_plan->passages()[0].sides[0];
+  for (const ZonePassage& p : s.passage_plan->passages()) {
+    EXPECT_EQ(p.sides, std::vector<int>(3, side));
+  }
+}
+
+TEST(PassagePlan, ZonesThatWantASlotOnBothSidesAtOnceAreWarnedAbout) {
+  // A zone on the middle track splits the line; 1.5 km on, a second one 1.1 km right of it
+  // wants the right-hand slot on its left while the first still holds it on the right.
+  const Scenario s = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 0.0), zone_at(16500.0, -1100.0)})));
+  ASSERT_FALSE(s.passage_plan->warnings().empty());
   EXPECT_LT(s.passage_plan->least_planned_clearance(), 0.0);
-  EXPECT_NE(s.passage_plan->warnings()[0].find("no lane"), std::string::npos);
+  EXPECT_NE(s.passage_plan->warnings().back().find("no lane"), std::string::npos);
 }
 
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
