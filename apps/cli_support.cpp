@@ -108,6 +108,11 @@ void print_run_summary(const mpc::RunResult& run, std::ostream& out) {
       clearance.push_back(c ? nlohmann::json(*c) : nullptr);
     out << "  least zone clearance per UAV (m): " << json_text(clearance) << '\n';
   }
+  if (s.least_separation) {
+    out << "  least separation " << number_text(s.least_separation->m) << " m (UAVs "
+        << s.least_separation->first << " and " << s.least_separation->second << " at "
+        << number_text(s.least_separation->t_s) << " s)\n";
+  }
   out << "  solver time " << number_text(s.solver_seconds) << " s, " << s.evaluations
       << " evaluations, " << s.messages << " messages\n";
 }

@@ -303,7 +303,9 @@ struct Group {
   int zone_entries = 0;
   std::int64_t failed_solves = 0;
   std::int64_t escape_turns = 0;
+  int escaping_runs = 0;  ///< runs in which the escape turn acted at least once
   double worst_chattering = 0.0;
+  double least_separation = std::numeric_limits<double>::infinity();
   double least_clearance = std::numeric_limits<double>::infinity();
   std::vector<double> settle, centroid, pairwise, fraction;
 };
@@ -332,7 +334,13 @@ void add_to(Group& g, const json& line) {
     g.zone_entries += clear < 0.0;
   }
   g.failed_solves += r.at("failed_solves").get<std::int64_t>();
-  g.escape_turns += r.at("escape_turns").get<std::int64_t>();
+  const std::int64_t escapes = r.at("escape_turns").get<std::int64_t>();
+  g.escape_turns += escapes;
+  g.escaping_runs += escapes > 0;
+  // Lines written before the separation was measured have none.
+  if (const auto sep = r.find("least_separation_m"); sep != r.end() && sep->is_number()) {
+    g.least_separation = std::min(g.least_separation, sep->get<double>());
+  }
 }
 
 /// [min, max] of the finite values (runs that never settled are left out), or null.
@@ -358,7 +366,9 @@ json group_json(const Group& g) {
           {"zone_entries", g.zone_entries},
           {"least_zone_clearance_m", number_or_null(g.least_clearance)},
           {"failed_solves", g.failed_solves},
-          {"escape_turns", g.escape_turns}};
+          {"escape_turns", g.escape_turns},
+          {"escaping_runs", g.escaping_runs},
+          {"least_separation_m", number_or_null(g.least_separation)}};
 }
 
 std::string fixed(const json& x, int digits) {
@@ -499,6 +509,8 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
       {"network", summary.at("network")},
       {"faults", summary.at("faults")},
       {"least_zone_clearance_m", optional_json(s.least_zone_clearance())},
+      {"least_separation_m",
+       s.least_separation ? json(s.least_separation->m) : json(nullptr)},
       {"chattering_index", optional_json(s.chattering_index)},
       {"failed_solves", s.failed_solves},
       {"escape_turns", escapes},
@@ -644,8 +656,8 @@ std::string format_suite_summary(const json& summary) {
   const auto table = [&](const json& rows) {
     out << "| configuration / controller | runs | settled | median settle s | steady centroid m "
            "| steady pairwise m | solve fraction | worst chattering | zone entries | least "
-           "clearance m | failed | escape turns "
-           "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "clearance m | failed | escape turns (runs) | least separation m "
+           "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const json& r : rows) {
       out << "| " << r.at("configuration").get<std::string>() << " | " << r.at("runs").get<int>()
           << " | " << fixed(r.at("settled_share").get<double>() * 100.0, 0) << " % | "
@@ -656,7 +668,8 @@ std::string format_suite_summary(const json& summary) {
           << fixed(r.at("worst_chattering_index"), 3) << " | " << r.at("zone_entries").get<int>()
           << " | " << fixed(r.at("least_zone_clearance_m"), 0) << " | "
           << r.at("failed_solves").get<std::int64_t>() << " | "
-          << r.at("escape_turns").get<std::int64_t>() << " |\n";
+          << r.at("escape_turns").get<std::int64_t>() << " (" << r.at("escaping_runs").get<int>()
+          << ") | " << fixed(r.at("least_separation_m"), 0) << " |\n";
     }
   };
   out << "Formation suite " << summary.at("name").get<std::string>()

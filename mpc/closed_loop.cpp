@@ -27,17 +27,22 @@ double seconds_since(Clock::time_point start) {
 
 /// The plant: exact dynamics (1) over one period under each agent's applied control, pushed by
 /// the wind (which moves the position only: exact over a sub-step of constant wind), sampled at
-/// the sub-steps for zone clearance. A lost agent no longer flies.
+/// the sub-steps for zone clearance and the separation between UAVs. A lost agent no longer
+/// flies. (Agents are independent within a sub-step: the order of the loops changes nothing.)
 void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRecord>& instant,
                     const std::vector<AgentStatus>& status, WindField& wind,
                     std::vector<problems::UnicycleState<double>>& states,
-                    std::vector<double>& clearance) {
+                    std::vector<double>& clearance, double t_c, SeparationMonitor& separation,
+                    std::vector<Eigen::Vector2d>& positions, std::vector<char>& flying) {
   const int substeps = scenario.timing.quadrature_substeps;
   const double h = scenario.timing.substep();
-  for (std::size_t i = 0; i < states.size(); ++i) {
-    if (status[i] == AgentStatus::kLost) continue;
-    auto& z = states[i];
-    for (int j = 0; j < substeps; ++j) {
+  positions.resize(states.size());
+  flying.resize(states.size());
+  for (std::size_t i = 0; i < states.size(); ++i) flying[i] = status[i] != AgentStatus::kLost;
+  for (int j = 0; j < substeps; ++j) {
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      if (!flying[i]) continue;
+      auto& z = states[i];
       z = problems::propagate(z, instant[i].control, h);
       if (wind.active()) {
         const Eigen::Vector2d w = wind.at(static_cast<int>(i));
@@ -48,7 +53,9 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
       for (const auto& zone : scenario.zones) {
         clearance[i] = std::min(clearance[i], problems::zone_clearance({z.px, z.py}, zone));
       }
+      positions[i] = {z.px, z.py};
     }
+    separation.observe(positions, flying, t_c + (j + 1) * h);
   }
 }
 
@@ -142,6 +149,13 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
           std::min(result_.min_zone_clearance[i], problems::zone_clearance({z.px, z.py}, zone));
     }
   }
+  {  // the separation at t_0
+    positions_.resize(static_cast<std::size_t>(n));
+    flying_.assign(static_cast<std::size_t>(n), 1);
+    for (int i = 0; i < n; ++i) positions_[i] = {flight_.states[i].px, flight_.states[i].py};
+    separation_.observe(positions_, flying_, 0.0);
+    result_.least_separation = separation_.least();
+  }
   instant_.resize(static_cast<std::size_t>(n));
   if (!done()) {
     begin_instant();
@@ -207,7 +221,9 @@ void ClosedLoop::step() {
   if (!centralized) {  // the centralized controller exchanges nothing
     flight_.information.publish(flight_.instant, flight_.states, flight_.plans, sending_);
   }
-  fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance);
+  fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance,
+                 t, separation_, positions_, flying_);
+  result_.least_separation = separation_.least();
   ++flight_.instant;
   if (!done()) {
     begin_instant();

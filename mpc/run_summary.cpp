@@ -255,6 +255,10 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   for (double c : run.min_zone_clearance) {
     s.min_zone_clearance_m.push_back(std::isfinite(c) ? std::optional<double>(c) : std::nullopt);
   }
+  if (const LeastSeparation& l = run.least_separation; std::isfinite(l.distance)) {
+    s.least_separation =
+        RunSummary::Separation{l.distance, scenario.agents[l.first].id, scenario.agents[l.second].id, l.t};
+  }
   s.wall_seconds = run.wall_seconds;
   return s;
 }
@@ -289,6 +293,11 @@ json RunSummary::to_json() const {
           {"centroid_error_m", error_json(centroid_error_m)},
           {"pairwise_error_m", error_json(pairwise_error_m)},
           {"min_zone_clearance_m", clearance},
+          {"least_separation",
+           least_separation ? json{{"m", least_separation->m},
+                                   {"agents", {least_separation->first, least_separation->second}},
+                                   {"t_s", least_separation->t_s}}
+                            : json(nullptr)},
           {"solver_seconds", solver_seconds},
           {"evaluations", evaluations},
           {"wall_seconds", wall_seconds},
@@ -340,6 +349,21 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
       s.min_zone_clearance_m.push_back(optional_number(array[k], index_path(p, k)));
     }
   }
+  // Records written before the separation was measured have none.
+  if (r.has("least_separation") && !r.value("least_separation").is_null()) {
+    const std::string p = join_path(path, "least_separation");
+    JsonObjectReader l(r.value("least_separation"), p);
+    RunSummary::Separation sep;
+    sep.m = l.number("m");
+    const std::vector<int> pair = int_list(l.value("agents"), join_path(p, "agents"));
+    if (pair.size() != 2) throw InputError(join_path(p, "agents"), "expected two UAV ids");
+    sep.first = pair[0];
+    sep.second = pair[1];
+    sep.t_s = l.number("t_s");
+    l.finish();
+    s.least_separation = sep;
+  }
+  r.allow("least_separation");
   s.solver_seconds = r.number("solver_seconds");
   s.evaluations = r.integer("evaluations");
   s.wall_seconds = r.number("wall_seconds");

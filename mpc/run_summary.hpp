@@ -74,6 +74,16 @@ struct RunSummary {
   ErrorSummary pairwise_error_m;
   /// Per agent, over every plant sub-step; empty for a scenario without zones.
   std::vector<std::optional<double>> min_zone_clearance_m;
+  /// The least distance between any two UAVs on the plant, over every sub-step: how far, which
+  /// two (their ids) and when. Empty with fewer than two UAVs (or in a record written before
+  /// it was measured).
+  struct Separation {
+    double m = 0.0;
+    int first = 0;  ///< id
+    int second = 0;
+    double t_s = 0.0;
+  };
+  std::optional<Separation> least_separation;
   double solver_seconds = 0.0;
   std::int64_t evaluations = 0;
   double wall_seconds = 0.0;
