@@ -32,7 +32,7 @@ double seconds_since(Clock::time_point start) {
 void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRecord>& instant,
                     const std::vector<AgentStatus>& status, WindField& wind,
                     std::vector<problems::UnicycleState<double>>& states,
-                    std::vector<double>& clearance, double t_c, SeparationMonitor& separation,
+                    std::vector<double>& clearance, double t_c, problems::SeparationMonitor& separation,
                     std::vector<Eigen::Vector2d>& positions, std::vector<char>& flying) {
   const int substeps = scenario.timing.quadrature_substeps;
   const double h = scenario.timing.substep();

@@ -23,7 +23,7 @@
 #include "mpc/controller.hpp"
 #include "mpc/disturbances.hpp"
 #include "mpc/flight_state.hpp"
-#include "mpc/separation.hpp"
+#include "problems/separation.hpp"
 #include "mpc/step_record.hpp"
 #include "mpc/thread_pool.hpp"
 #include "mpc/trigger.hpp"
@@ -58,7 +58,7 @@ ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario);
 struct ClosedLoopResult {
   std::vector<std::vector<StepRecord>> steps;  ///< [agent][instant]
   std::vector<double> min_zone_clearance;      ///< per agent, over every sub-step (inf: no zone)
-  LeastSeparation least_separation;            ///< between any two UAVs, over every sub-step
+  problems::LeastSeparation least_separation;            ///< between any two UAVs, over every sub-step
   std::int64_t messages = 0;
   NetworkCounts network;  ///< what the network did (zero for the centralized controller)
   double wall_seconds = 0.0;
@@ -124,7 +124,7 @@ class ClosedLoop {
   std::unique_ptr<Controller> controller_;
   ClosedLoopResult result_;
   std::vector<StepRecord> instant_;  ///< this instant's records, one per agent
-  SeparationMonitor separation_;
+  problems::SeparationMonitor separation_;
   std::vector<Eigen::Vector2d> positions_;  ///< the plant's positions at a sub-step
   std::vector<char> flying_;                ///< [agent]: not lost
 };

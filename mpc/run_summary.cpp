@@ -252,10 +252,11 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
   s.settle_time_s =
       settle_time(errors, scenario.metrics.centroid_threshold, scenario.metrics.pairwise_threshold);
   s.chattering_index = chattering_index(run, scenario.limits, s.steady_after_s);
+  s.passages = passage_metrics(scenario, run, errors);
   for (double c : run.min_zone_clearance) {
     s.min_zone_clearance_m.push_back(std::isfinite(c) ? std::optional<double>(c) : std::nullopt);
   }
-  if (const LeastSeparation& l = run.least_separation; std::isfinite(l.distance)) {
+  if (const problems::LeastSeparation& l = run.least_separation; std::isfinite(l.distance)) {
     s.least_separation =
         RunSummary::Separation{l.distance, scenario.agents[l.first].id, scenario.agents[l.second].id, l.t};
   }
@@ -298,6 +299,7 @@ json RunSummary::to_json() const {
                                    {"agents", {least_separation->first, least_separation->second}},
                                    {"t_s", least_separation->t_s}}
                             : json(nullptr)},
+          {"passages", mpc::to_json(passages)},
           {"solver_seconds", solver_seconds},
           {"evaluations", evaluations},
           {"wall_seconds", wall_seconds},
@@ -364,6 +366,10 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
     s.least_separation = sep;
   }
   r.allow("least_separation");
+  if (r.has("passages")) {
+    s.passages = passage_metrics_from_json(r.value("passages"), join_path(path, "passages"));
+  }
+  r.allow("passages");
   s.solver_seconds = r.number("solver_seconds");
   s.evaluations = r.integer("evaluations");
   s.wall_seconds = r.number("wall_seconds");

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mpc/closed_loop.hpp"
+#include "mpc/passage_metrics.hpp"
 #include "problems/scenario.hpp"
 
 namespace etdmpc::mpc {
@@ -84,6 +85,8 @@ struct RunSummary {
     double t_s = 0.0;
   };
   std::optional<Separation> least_separation;
+  /// How the flight went through each passage of the scenario's passage plan (empty without).
+  std::vector<PassageMetrics> passages;
   double solver_seconds = 0.0;
   std::int64_t evaluations = 0;
   double wall_seconds = 0.0;

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "problems/scenario.hpp"
+#include "problems/separation.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -132,7 +134,7 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds) {
     double to = bounds[k].to;
     while (end < bounds.size() && bounds[end].from <= to) to = std::max(to, bounds[end++].to);
     const Eigen::Vector2d direction = bounds[k].direction;
-    double hard_low = -inf, hard_high = inf, low = -inf, high = inf;
+    double hard_low = -inf, hard_high = inf, soft_low = -inf, soft_high = inf;
     SlotHold hold{bounds[k].from, to, Eigen::Vector2d::Zero(), inf, 0.0, bounds[k].passage};
     for (std::size_t j = k; j < end; ++j) {
       const SlotBound& bound = bounds[j];
@@ -141,21 +143,38 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds) {
       const double c = bound.direction.dot(direction);
       if (c < 0.1) continue;  // a zone across a turn of more than 84 degrees: not comparable
       const double x = bound.value / c;
+      double& low = bound.hard ? hard_low : soft_low;
+      double& high = bound.hard ? hard_high : soft_high;
       if (bound.sense > 0) {
         low = std::max(low, x);
-        if (bound.hard) hard_low = std::max(hard_low, x);
       } else {
         high = std::min(high, x);
-        if (bound.hard) hard_high = std::min(hard_high, x);
       }
     }
+    // Nearest zero within [low, high], or nothing when that is empty.
+    const auto nearest_zero = [](double low, double high) -> std::optional<double> {
+      if (low > high) return std::nullopt;
+      return std::clamp(0.0, low, high);
+    };
     double x = 0.0;
-    if (low <= high) {
-      x = std::clamp(0.0, low, high);
-    } else if (hard_low <= hard_high) {
-      x = std::clamp(0.0, hard_low, hard_high);
+    if (const auto all = nearest_zero(std::max(hard_low, soft_low), std::min(hard_high, soft_high))) {
+      x = *all;
     } else {
-      x = (hard_low + hard_high) / 2.0;
+      // The soft bounds of two sides disagree: keep the hard ones and those of one side, the
+      // side whose other bounds are then missed by less.
+      const auto lows = nearest_zero(std::max(hard_low, soft_low), hard_high);
+      const auto highs = nearest_zero(hard_low, std::min(hard_high, soft_high));
+      const double miss_lows = lows ? std::max(0.0, *lows - soft_high) : inf;
+      const double miss_highs = highs ? std::max(0.0, soft_low - *highs) : inf;
+      if (lows && miss_lows <= miss_highs) {
+        x = *lows;
+      } else if (highs) {
+        x = *highs;
+      } else if (const auto hard = nearest_zero(hard_low, hard_high)) {
+        x = *hard;
+      } else {
+        x = (hard_low + hard_high) / 2.0;  // not even the hard bounds can all be met
+      }
     }
     if (x != 0.0) {
       hold.push = x * direction;
@@ -218,6 +237,7 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
     : settings_(settings), agents_(scenario.num_agents()) {
   least_planned_clearance_ = std::numeric_limits<double>::infinity();
+  least_planned_separation_ = std::numeric_limits<double>::infinity();
   pieces_.assign(static_cast<std::size_t>(agents_), {});
   if (!settings_.enabled || scenario.zones.empty()) return;
   const ReferenceTrajectory& reference = scenario.reference;
@@ -440,6 +460,29 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
            "penalty and the escape turn must keep it out";
       warnings_.push_back(w.str());
     }
+  }
+  // Where the plan brings two slots closer than half the least distance between plain slots.
+  double plain = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < agents_; ++i) {
+    for (int j = i + 1; j < agents_; ++j) plain = std::min(plain, (scenario.slots[i] - scenario.slots[j]).norm());
+  }
+  SeparationMonitor separation;
+  std::vector<Eigen::Vector2d> slots(static_cast<std::size_t>(agents_));
+  const std::vector<char> all(static_cast<std::size_t>(agents_), 1);
+  for (int n = 0; n <= samples; ++n) {
+    const double t = n * step;
+    if (!active(t)) continue;
+    for (int i = 0; i < agents_; ++i) slots[i] = scenario.offset_at(scenario.slots[i], t) + displacement(i, t);
+    separation.observe(slots, all, t);
+  }
+  least_planned_separation_ = separation.least().distance;
+  if (least_planned_separation_ < plain / 2.0) {
+    const LeastSeparation& l = separation.least();
+    std::ostringstream w;
+    w << "the passage plan brings the slots of UAVs " << scenario.agents[l.first].id << " and "
+      << scenario.agents[l.second].id << " within " << l.distance << " m of each other at " << l.t
+      << " s (less than half the " << plain << " m between the nearest plain slots)";
+    warnings_.push_back(w.str());
   }
 }
 

@@ -109,6 +109,10 @@ class PassagePlan {
   /// The least distance of any slot's planned track to any zone's d_safe circle over the
   /// flight, m (negative inside; +infinity without zones), sampled every sub-step.
   double least_planned_clearance() const { return least_planned_clearance_; }
+  /// The least distance between two slots as planned, m, sampled every sub-step while the plan
+  /// moves any (+infinity when it moves none). Below half the least distance between two plain
+  /// slots, a warning says which two and when.
+  double least_planned_separation() const { return least_planned_separation_; }
 
   /// Whether any zone gets a passage (else every displacement is zero).
   bool empty() const { return passages_.empty(); }
@@ -128,6 +132,7 @@ class PassagePlan {
   std::vector<std::pair<double, double>> active_;       ///< where any slot moves, merged
   std::vector<std::string> warnings_;
   double least_planned_clearance_ = 0.0;
+  double least_planned_separation_ = 0.0;
   double grid_step_ = 0.0;                  ///< s: one sub-step
   std::vector<Eigen::Vector2d> mean_grid_;  ///< mean displacement at k * grid_step_
 

@@ -1,6 +1,6 @@
-// The least separation between UAVs (mpc/separation.hpp): the sweep against every pair on
+// The least separation between UAVs (problems/separation.hpp): the sweep against every pair on
 // random formations, and a flight's reading against its recorded states.
-#include "mpc/separation.hpp"
+#include "problems/separation.hpp"
 
 #include <cmath>
 #include <random>
@@ -17,7 +17,7 @@ namespace {
 TEST(SeparationMonitor, TheSweepFindsTheClosestPairThatEveryPairWouldFind) {
   std::mt19937_64 random(7);
   std::uniform_real_distribution<double> coordinate(-5000.0, 5000.0);
-  SeparationMonitor monitor;
+  problems::SeparationMonitor monitor;
   double brute = std::numeric_limits<double>::infinity();
   int first = -1, second = -1;
   for (int look = 0; look < 20; ++look) {
@@ -40,7 +40,7 @@ TEST(SeparationMonitor, TheSweepFindsTheClosestPairThatEveryPairWouldFind) {
 }
 
 TEST(SeparationMonitor, OneUavHasNoSeparation) {
-  SeparationMonitor monitor;
+  problems::SeparationMonitor monitor;
   monitor.observe({{0.0, 0.0}}, {1}, 0.0);
   EXPECT_TRUE(std::isinf(monitor.least().distance));
 }

@@ -1,7 +1,7 @@
 #pragma once
-// The least separation between any two UAVs on the plant, watched at every plant sub-step (as
-// the zone clearance is), so that two UAVs that pass close between update instants are seen.
-// Each look sorts the UAVs by x and sweeps, comparing only pairs whose x differ by less than the
+// The least separation between any two of a set of points looked at over time: the UAVs on the
+// plant at every sub-step (mpc/closed_loop.cpp, as the zone clearance is, so that two UAVs that
+// pass close between update instants are seen), the passage plan's slots. Each look sorts the UAVs by x and sweeps, comparing only pairs whose x differ by less than the
 // least distance seen so far: after the first look, O(N log N) per sub-step for a formation
 // whose UAVs keep apart. Allocation-free after the first look.
 #include <limits>
@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-namespace etdmpc::mpc {
+namespace etdmpc::problems {
 
 struct LeastSeparation {
   double distance = std::numeric_limits<double>::infinity();  ///< m (inf: fewer than 2 UAVs)
@@ -30,4 +30,4 @@ class SeparationMonitor {
   std::vector<int> order_;
 };
 
-}  // namespace etdmpc::mpc
+}  // namespace etdmpc::problems

@@ -1,9 +1,9 @@
-#include "mpc/separation.hpp"
+#include "problems/separation.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace etdmpc::mpc {
+namespace etdmpc::problems {
 
 void SeparationMonitor::observe(const std::vector<Eigen::Vector2d>& positions,
                                 const std::vector<char>& flying, double t) {
@@ -31,4 +31,4 @@ void SeparationMonitor::observe(const std::vector<Eigen::Vector2d>& positions,
   }
 }
 
-}  // namespace etdmpc::mpc
+}  // namespace etdmpc::problems
