@@ -304,6 +304,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       std::vector<double> pushes;
       double most = 0.0;  // the largest push
       int conflicts = 0;
+      std::vector<char> conflicting;  // [slot]: its hard bound contradicts an earlier zone's
     };
     // Each slot's bounds, inner slots first on each side: the hard one, what it needs to clear
     // b itself (negative: how far it may move towards the zone), and the soft one, at least the
@@ -314,6 +315,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       Option o;
       o.sides = std::move(sides);
       o.pushes.assign(agents_, 0.0);
+      o.conflicting.assign(agents_, 0);
       for (int side : {+1, -1}) {
         std::vector<int> members;
         for (int i = 0; i < agents_; ++i) {
@@ -346,6 +348,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
             const double high = side > 0 ? earlier.value / c : hard.value;
             if (low > high) {
               ++o.conflicts;
+              o.conflicting[i] = 1;
               break;
             }
           }
@@ -376,6 +379,20 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     Option* chosen = preference[0];
     for (Option* o : preference) {
       if (o->conflicts < chosen->conflicts) chosen = o;
+    }
+    // Slots that the chosen way would send to the other side of an earlier zone than it keeps
+    // them on at the same time (no lane between the two) go round this zone on the other side
+    // instead, as long as that leaves fewer contradictions.
+    Option flipped;
+    for (int round = 0; round < 4 && chosen->conflicts > 0; ++round) {
+      std::vector<int> sides = chosen->sides;
+      for (int i = 0; i < agents_; ++i) {
+        if (chosen->conflicting[i]) sides[i] = -sides[i];
+      }
+      Option next = bounds_for(std::move(sides));
+      if (next.conflicts >= chosen->conflicts) break;
+      flipped = std::move(next);
+      chosen = &flipped;
     }
     p.split = chosen == &split && std::count(split_side.begin(), split_side.end(), +1) > 0 &&
               std::count(split_side.begin(), split_side.end(), -1) > 0;

@@ -183,14 +183,20 @@ TEST(PassagePlan, AWallOfTwoZonesAcrossTheCorridorIsPassedOnOneSide) {
   }
 }
 
-TEST(PassagePlan, ZonesThatWantASlotOnBothSidesAtOnceAreWarnedAbout) {
+TEST(PassagePlan, ASlotWithNoLaneBetweenTwoZonesGoesRoundTheSecondOnItsFarSide) {
   // A zone on the middle track splits the line; 1.5 km on, a second one 1.1 km right of it
-  // wants the right-hand slot on its left while the first still holds it on the right.
+  // would want the right-hand slot on its left while the first still holds it on the right:
+  // there is no lane between them, so that slot goes round the second zone on its right too.
   const Scenario s = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 0.0), zone_at(16500.0, -1100.0)})));
-  ASSERT_FALSE(s.passage_plan->warnings().empty());
-  EXPECT_LT(s.passage_plan->least_planned_clearance(), 0.0);
-  EXPECT_NE(s.passage_plan->warnings().back().find("no lane"), std::string::npos);
+  ASSERT_EQ(s.passage_plan->passages().size(), 2u);
+  const ZonePassage& first = s.passage_plan->passages()[0];
+  const ZonePassage& second = s.passage_plan->passages()[1];
+  EXPECT_EQ(first.sides[0], -1);
+  EXPECT_EQ(second.sides[0], -1);  // its plain side of the second zone would be the left
+  EXPECT_EQ(second.sides[1], +1);
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 0.0);
 }
 
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
