@@ -306,6 +306,10 @@ struct Group {
   int escaping_runs = 0;  ///< runs in which the escape turn acted at least once
   double worst_chattering = 0.0;
   double least_separation = std::numeric_limits<double>::infinity();
+  int passage_runs = 0;      ///< runs with a zone passage planned
+  int passages_within = 0;   ///< ... whose errors stayed within the thresholds in every passage
+  int rejoined = 0;          ///< ... back within the thresholds after the last exit, for good
+  std::vector<double> rejoin_after_exit;  ///< s, per passage run (NaN: never)
   double least_clearance = std::numeric_limits<double>::infinity();
   std::vector<double> settle, centroid, pairwise, fraction;
 };
@@ -337,10 +341,41 @@ void add_to(Group& g, const json& line) {
   const std::int64_t escapes = r.at("escape_turns").get<std::int64_t>();
   g.escape_turns += escapes;
   g.escaping_runs += escapes > 0;
-  // Lines written before the separation was measured have none.
+  // Lines written before the separation and the passages were measured have neither.
   if (const auto sep = r.find("least_separation_m"); sep != r.end() && sep->is_number()) {
     g.least_separation = std::min(g.least_separation, sep->get<double>());
   }
+  if (const auto passages = r.find("passages");
+      passages != r.end() && passages->is_object() && passages->value("count", 0) > 0) {
+    ++g.passage_runs;
+    const double in_centroid = number_or_nan(passages->at("max_centroid_error_m"));
+    const double in_pairwise = number_or_nan(passages->at("max_pairwise_error_m"));
+    g.passages_within += in_centroid <= r.at("thresholds_m").at("centroid").get<double>() &&
+                         in_pairwise <= r.at("thresholds_m").at("pairwise").get<double>();
+    const double rejoin = number_or_nan(passages->at("rejoin_after_last_exit_s"));
+    g.rejoined += !std::isnan(rejoin);
+    g.rejoin_after_exit.push_back(rejoin);
+  }
+}
+
+/// A cell's passage readings: how many, the largest errors in any, the rejoin after the last.
+json passages_json(const std::vector<mpc::PassageMetrics>& passages) {
+  double centroid = 0.0, pairwise = 0.0;
+  int escapes = 0;
+  for (const mpc::PassageMetrics& m : passages) {
+    centroid = std::max(centroid, m.max_centroid_m);
+    pairwise = std::max(pairwise, m.max_pairwise_m);
+    escapes += m.escape_periods;
+  }
+  json rejoin = nullptr;
+  if (!passages.empty() && passages.back().rejoin_s) {
+    rejoin = *passages.back().rejoin_s - passages.back().exit_s;
+  }
+  return {{"count", passages.size()},
+          {"max_centroid_error_m", centroid},
+          {"max_pairwise_error_m", pairwise},
+          {"rejoin_after_last_exit_s", rejoin},
+          {"escape_periods", escapes}};
 }
 
 /// [min, max] of the finite values (runs that never settled are left out), or null.
@@ -368,7 +403,11 @@ json group_json(const Group& g) {
           {"failed_solves", g.failed_solves},
           {"escape_turns", g.escape_turns},
           {"escaping_runs", g.escaping_runs},
-          {"least_separation_m", number_or_null(g.least_separation)}};
+          {"least_separation_m", number_or_null(g.least_separation)},
+          {"passage_runs", g.passage_runs},
+          {"passages_within_thresholds", g.passages_within},
+          {"rejoined", g.rejoined},
+          {"median_rejoin_after_last_exit_s", number_or_null(median_never_last(g.rejoin_after_exit))}};
 }
 
 std::string fixed(const json& x, int digits) {
@@ -511,6 +550,7 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
       {"least_zone_clearance_m", optional_json(s.least_zone_clearance())},
       {"least_separation_m",
        s.least_separation ? json(s.least_separation->m) : json(nullptr)},
+      {"passages", passages_json(s.passages)},
       {"chattering_index", optional_json(s.chattering_index)},
       {"failed_solves", s.failed_solves},
       {"escape_turns", escapes},
@@ -656,8 +696,9 @@ std::string format_suite_summary(const json& summary) {
   const auto table = [&](const json& rows) {
     out << "| configuration / controller | runs | settled | median settle s | steady centroid m "
            "| steady pairwise m | solve fraction | worst chattering | zone entries | least "
-           "clearance m | failed | escape turns (runs) | least separation m "
-           "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+           "clearance m | failed | escape turns (runs) | least separation m | passages: within "
+           "thresholds / rejoined, of runs; median rejoin s after the last "
+           "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const json& r : rows) {
       out << "| " << r.at("configuration").get<std::string>() << " | " << r.at("runs").get<int>()
           << " | " << fixed(r.at("settled_share").get<double>() * 100.0, 0) << " % | "
@@ -669,7 +710,15 @@ std::string format_suite_summary(const json& summary) {
           << " | " << fixed(r.at("least_zone_clearance_m"), 0) << " | "
           << r.at("failed_solves").get<std::int64_t>() << " | "
           << r.at("escape_turns").get<std::int64_t>() << " (" << r.at("escaping_runs").get<int>()
-          << ") | " << fixed(r.at("least_separation_m"), 0) << " |\n";
+          << ") | " << fixed(r.at("least_separation_m"), 0) << " | ";
+      if (r.at("passage_runs").get<int>() > 0) {
+        out << r.at("passages_within_thresholds").get<int>() << " / " << r.at("rejoined").get<int>()
+            << ", of " << r.at("passage_runs").get<int>() << "; "
+            << fixed(r.at("median_rejoin_after_last_exit_s"), 1);
+      } else {
+        out << "-";
+      }
+      out << " |\n";
     }
   };
   out << "Formation suite " << summary.at("name").get<std::string>()

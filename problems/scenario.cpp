@@ -164,8 +164,11 @@ ZoneDetour read_zone_detour(JsonObjectReader& top) {
   fail("zone_detour", unknown_name("zone detour", name, {"none", "lateral"}));
 }
 
+// A file that does not say gets the slot term: (21) chatters on rings and leaves the centre of
+// larger formations hundreds of metres off (docs/design.md, "Controller options"); the paper's
+// scenario files say "paper".
 CentroidTerm read_centroid_term(JsonObjectReader& top) {
-  const std::string name = top.string_or("centroid_term", to_string(CentroidTerm::kPaper));
+  const std::string name = top.string_or("centroid_term", to_string(CentroidTerm::kSlot));
   for (CentroidTerm t : {CentroidTerm::kPaper, CentroidTerm::kSlot, CentroidTerm::kOwnShare}) {
     if (name == to_string(t)) return t;
   }

@@ -60,6 +60,26 @@ void expect_near(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double tole
 
 // --- the paper's scenario files --------------------------------------------------------------
 
+TEST(ScenarioPaper, ThePaperFilesPinTheirControllerAUserFileGetsTheSuitesChoice) {
+  // The paper's files say "paper" and "passage_plan": off, so they fly as the paper does; a
+  // file that says neither gets the slot term and the passage plan.
+  for (int example : {1, 2, 3}) {
+    const pr::Scenario s = pr::scenario_from_json(example_document(example));
+    EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kPaper) << example;
+    EXPECT_FALSE(s.passage.enabled) << example;
+    EXPECT_EQ(s.passage_plan, nullptr) << example;
+  }
+  json own = example_document(3);
+  own.erase("centroid_term");
+  own.erase("passage_plan");
+  const pr::Scenario s = pr::scenario_from_json(own);
+  EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kSlot);
+  EXPECT_TRUE(s.passage.enabled);
+  ASSERT_NE(s.passage_plan, nullptr);
+  EXPECT_FALSE(s.passage_plan->empty());  // UAV 1's track crosses the zone
+  EXPECT_EQ(pr::scenario_from_json(pr::to_json(s)).centroid_term, pr::CentroidTerm::kSlot);
+}
+
 TEST(ScenarioPaper, Example1MatchesSectionIVAndTable1) {
   const pr::Scenario s = pr::read_scenario_file(scenario_path(1));
   EXPECT_EQ(s.name, "paper-example-1");
