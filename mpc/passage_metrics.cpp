@@ -34,12 +34,22 @@ std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
   const double end = errors.t.empty() ? 0.0 : errors.t.back();
   const double centroid_limit = scenario.metrics.centroid_threshold;
   const double pairwise_limit = scenario.metrics.pairwise_threshold;
+  // When the formation first formed: the opening transient from scattered starts is not the
+  // passage's doing, and an entry ramp can begin before it ends.
+  double formed = end;
+  for (std::size_t c = 0; c < errors.t.size(); ++c) {
+    if (errors.centroid[c] <= centroid_limit && errors.pairwise[c] <= pairwise_limit) {
+      formed = errors.t[c];
+      break;
+    }
+  }
   for (const problems::ZonePassage& p : scenario.passage_plan->passages()) {
     if (!(p.entry_time <= end)) continue;  // begins after the flight (or moves no slot)
     PassageMetrics m;
     m.zone = p.zone;
     m.entry_s = p.entry_time;
     m.exit_s = p.exit_time;
+    m.errors_from_s = std::min(std::max(m.entry_s, formed), m.exit_s);
     const problems::NoFlyZone& zone = scenario.zones[static_cast<std::size_t>(p.zone)];
     problems::SeparationMonitor separation;
     std::vector<Eigen::Vector2d> positions(run.steps.size());
@@ -48,8 +58,10 @@ std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
     for (std::size_t c = 0; c < errors.t.size(); ++c) {
       const double t = errors.t[c];
       if (t < m.entry_s || t > m.exit_s) continue;
-      m.max_centroid_m = std::max(m.max_centroid_m, errors.centroid[c]);
-      m.max_pairwise_m = std::max(m.max_pairwise_m, errors.pairwise[c]);
+      if (t >= m.errors_from_s) {
+        m.max_centroid_m = std::max(m.max_centroid_m, errors.centroid[c]);
+        m.max_pairwise_m = std::max(m.max_pairwise_m, errors.pairwise[c]);
+      }
       for (std::size_t i = 0; i < run.steps.size(); ++i) {
         const StepRecord& step = run.steps[i][c];
         flying[i] = step.fault != "lost";
@@ -85,6 +97,7 @@ json to_json(const std::vector<PassageMetrics>& passages) {
     out.push_back({{"zone", m.zone},
                    {"entry_s", m.entry_s},
                    {"exit_s", m.exit_s},
+                   {"errors_from_s", m.errors_from_s},
                    {"max_centroid_error_m", m.max_centroid_m},
                    {"max_pairwise_error_m", m.max_pairwise_m},
                    {"rejoin_s", optional_number_json(m.rejoin_s)},
@@ -105,6 +118,7 @@ std::vector<PassageMetrics> passage_metrics_from_json(const json& value, const s
     m.zone = static_cast<int>(r.integer("zone"));
     m.entry_s = r.number("entry_s");
     m.exit_s = r.number("exit_s");
+    m.errors_from_s = r.number("errors_from_s");
     m.max_centroid_m = r.number("max_centroid_error_m");
     m.max_pairwise_m = r.number("max_pairwise_error_m");
     m.rejoin_s = optional_read(r.value("rejoin_s"), join_path(p, "rejoin_s"));

@@ -23,7 +23,11 @@ struct PassageMetrics {
   int zone = 0;          ///< index into the scenario's zones
   double entry_s = 0.0;  ///< the plan's: the first slot starts to move aside
   double exit_s = 0.0;   ///< the plan's: the last slot is back
-  /// The largest errors against the planned formation at the instants in [entry, exit], m.
+  /// From when the errors are read: the entry, or the first instant the formation was within
+  /// its thresholds if that is later (the opening transient from scattered starts is not the
+  /// passage's doing), at most the exit.
+  double errors_from_s = 0.0;
+  /// The largest errors against the planned formation at the instants in [errors_from, exit], m.
   double max_centroid_m = 0.0;
   double max_pairwise_m = 0.0;
   /// The first instant at or after the exit from which both errors stay within the scenario's

@@ -63,6 +63,7 @@ TEST(PassageMetrics, AFlightOnThePlanHasNoErrorAndRejoinsAtTheExit) {
   const problems::ZonePassage& p = s.passage_plan->passages()[0];
   EXPECT_EQ(m[0].entry_s, p.entry_time);
   EXPECT_EQ(m[0].exit_s, p.exit_time);
+  EXPECT_EQ(m[0].errors_from_s, p.entry_time);  // formed from the start: read from the entry
   EXPECT_LT(m[0].max_centroid_m, 1e-6);
   EXPECT_LT(m[0].max_pairwise_m, 1e-6);
   ASSERT_TRUE(m[0].rejoin_s.has_value());
