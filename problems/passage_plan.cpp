@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -64,25 +65,35 @@ double ramp_length(double height, double v, const UnicycleLimits& limits, double
   return std::max({turn, airspeed, speed_change});
 }
 
-/// The flight time at which the reference's progress through `p` first reaches `target` m (a
-/// scan at `step`, then bisection to 1e-9 s: the reference moves forward), or the closest end
-/// of [0, duration].
+/// The flight time in [0, duration] at which the reference's progress through `p` reaches
+/// `target` m, searched from `start` (the closest approach, where the progress is about 0)
+/// outwards in steps of `step`, then by bisection to 1e-9 s (the reference moves forward there),
+/// or the end of [0, duration] it runs into. The work is the distance to the target, not the
+/// flight's length.
 double time_at_progress(const ReferenceTrajectory& reference, const ZonePassage& p,
-                        double target, double duration, double step) {
+                        double target, double start, double duration, double step) {
   const auto reached = [&](double t) { return p.progress(reference.position(t)) >= target; };
-  if (reached(0.0)) return 0.0;
-  const int samples = static_cast<int>(std::ceil(duration / step));
-  for (int n = 1; n <= samples; ++n) {
-    const double t = std::min(duration, n * step);
-    if (!reached(t)) continue;
-    double lo = std::min(duration, (n - 1) * step), hi = t;
-    while (hi - lo > 1e-9) {
-      const double mid = (lo + hi) / 2.0;
-      (reached(mid) ? hi : lo) = mid;
+  double lo = start, hi = start;
+  if (reached(start)) {  // the target lies before: step back until it is not reached
+    while (true) {
+      if (lo <= 0.0) return 0.0;
+      lo = std::max(0.0, hi - step);
+      if (!reached(lo)) break;
+      hi = lo;
     }
-    return hi;
+  } else {
+    while (true) {
+      if (hi >= duration) return duration;
+      hi = std::min(duration, lo + step);
+      if (reached(hi)) break;
+      lo = hi;
+    }
   }
-  return duration;
+  while (hi - lo > 1e-9) {
+    const double mid = (lo + hi) / 2.0;
+    (reached(mid) ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 }  // namespace
@@ -185,6 +196,16 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds) {
   return holds;
 }
 
+/// Lane changes between two zones (by index) too quick for the limits: how many slots, the
+/// worst (its UAV id, the seconds it needed and had).
+struct LaneChangeShortfall {
+  int slots = 0;
+  int id = 0;
+  double needed = 0.0;
+  double gap = 0.0;
+};
+using ShortfallsByZones = std::map<std::pair<int, int>, LaneChangeShortfall>;
+
 /// Each slot's displacement from its holds: ramp up to its first hold, hold, then straight on
 /// to the next hold's push where the two are too close to go back to the plain slot in between,
 /// and ramp down after the last. `ramp_time(height, speed)` is the ramp of that height in seconds.
@@ -192,7 +213,7 @@ template <typename RampTime>
 std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
                                           const std::vector<int>& zone_of, int id,
                                           const RampTime& ramp_time,
-                                          std::vector<std::string>& warnings) {
+                                          ShortfallsByZones& shortfalls) {
   std::vector<DisplacementPiece> out;
   const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
   for (std::size_t k = 0; k < holds.size(); ++k) {
@@ -214,12 +235,9 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
     double across_time =
         ramp_time((next.push - hold.push).norm(), std::min(hold.speed, next.speed));
     if (across_time > gap) {
-      std::ostringstream w;
-      w << "zones[" << zone_of[hold.passage] << "] and zones[" << zone_of[next.passage]
-        << "] are too close along the route for UAV " << id
-        << "'s slot to change lanes within the limits less the margin (" << across_time
-        << " s needed, " << gap << " s between them)";
-      warnings.push_back(w.str());
+      LaneChangeShortfall& worst = shortfalls[{zone_of[hold.passage], zone_of[next.passage]}];
+      ++worst.slots;
+      if (across_time - gap > worst.needed - worst.gap) worst = {worst.slots, id, across_time, gap};
       across_time = gap;
     }
     const double begin = hold.to + (gap - across_time) / 2.0;
@@ -276,8 +294,8 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     bool meets = false;
     for (int i = 0; i < agents_; ++i) {
       along[i] = scenario.offset_at(scenario.slots[i], p.closest_time).dot(p.along);
-      hold_from[i] = time_at_progress(reference, p, -b - along[i], duration, step);
-      hold_to[i] = time_at_progress(reference, p, b - along[i], duration, step);
+      hold_from[i] = time_at_progress(reference, p, -b - along[i], p.closest_time, duration, scan);
+      hold_to[i] = time_at_progress(reference, p, b - along[i], p.closest_time, duration, scan);
       const auto across_at = [&](double t) {
         const Eigen::Vector2d slot = reference.position(t) + scenario.offset_at(scenario.slots[i], t);
         return (slot - zone.center).dot(p.across);
@@ -427,15 +445,25 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     p.exit_time = -std::numeric_limits<double>::infinity();
   }
   const std::vector<int> ids = scenario.agent_ids();
+  ShortfallsByZones shortfalls;
   for (int i = 0; i < agents_; ++i) {
     const std::vector<SlotHold> holds = holds_of(bounds[i]);
-    pieces_[i] = lay_pieces(holds, zone_of, ids[i], ramp_time, warnings_);
+    pieces_[i] = lay_pieces(holds, zone_of, ids[i], ramp_time, shortfalls);
     for (const DisplacementPiece& piece : pieces_[i]) active_.emplace_back(piece.t0, piece.t1);
     for (const SlotHold& hold : holds) {
       ZonePassage& p = passages_[hold.passage];
       p.entry_time = std::min(p.entry_time, hold.from - hold.ramp);
       p.exit_time = std::max(p.exit_time, hold.to + hold.ramp);
     }
+  }
+  for (const auto& [zones, worst] : shortfalls) {
+    std::ostringstream w;
+    w << "zones[" << zones.first << "] and zones[" << zones.second
+      << "] are too close along the route for " << worst.slots
+      << (worst.slots == 1 ? " slot" : " slots")
+      << " to change lanes within the limits less the margin (worst: UAV " << worst.id << ", "
+      << worst.needed << " s needed, " << worst.gap << " s between them)";
+    warnings_.push_back(w.str());
   }
   std::sort(active_.begin(), active_.end());
   std::vector<std::pair<double, double>> union_of;
@@ -447,24 +475,44 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     }
   }
   active_ = std::move(union_of);
-  // The planned centre's displacement at every sub-step of the flight and its last horizon.
-  const int grid = static_cast<int>(std::ceil((duration + scenario.timing.prediction_horizon) / step)) + 1;
-  mean_grid_.resize(static_cast<std::size_t>(grid));
-  for (int k = 0; k < grid; ++k) mean_grid_[k] = mean_of_slots(k * step);
-  // Where the composed plan still leaves a slot inside a d_safe circle.
-  const int samples = static_cast<int>(std::floor(duration / step));
+  // The planned centre's displacement at every sub-step where the plan moves slots (zero
+  // elsewhere), kept unless that would take more than kMeanGridLimit entries.
+  if (!active_.empty()) {
+    grid_from_ = std::floor(active_.front().first / step);
+    const double last = std::ceil(active_.back().second / step);
+    if (last - grid_from_ + 1 <= static_cast<double>(kMeanGridLimit)) {
+      mean_grid_.resize(static_cast<std::size_t>(last - grid_from_ + 1));
+      for (std::size_t k = 0; k < mean_grid_.size(); ++k) {
+        mean_grid_[k] = mean_of_slots((grid_from_ + static_cast<double>(k)) * step);
+      }
+    }
+  }
+  // Where the composed plan still leaves a slot inside a d_safe circle, and how close it brings
+  // two slots: sampled every sub-step while it moves any (every few sub-steps where that would
+  // take more than kCheckWork distances).
+  const double zones = static_cast<double>(scenario.zones.size());
+  double active_time = 0.0;
+  for (const auto& [from, to] : active_) active_time += to - from;
+  const double work = active_time / step * agents_ * (zones + 1.0);
+  const double check_step = step * std::max(1.0, std::ceil(work / kCheckWork));
   std::vector<double> worst(scenario.zones.size(), std::numeric_limits<double>::infinity());
   std::vector<int> worst_slot(scenario.zones.size(), 0);
-  for (int n = 0; n <= samples; ++n) {
-    const double t = n * step;
-    const Eigen::Vector2d ref = reference.position(t);
-    for (int i = 0; i < agents_; ++i) {
-      const Eigen::Vector2d planned = ref + scenario.offset_at(scenario.slots[i], t) + displacement(i, t);
-      for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
-        const double clearance =
-            (planned - scenario.zones[z].center).norm() - scenario.zones[z].d_safe;
-        if (clearance < worst[z]) worst[z] = clearance, worst_slot[z] = i;
+  SeparationMonitor separation;
+  std::vector<Eigen::Vector2d> slots(static_cast<std::size_t>(agents_));
+  const std::vector<char> all(static_cast<std::size_t>(agents_), 1);
+  for (const auto& [from, to] : active_) {
+    for (double t = std::max(0.0, from); t <= std::min(to, duration); t += check_step) {
+      const Eigen::Vector2d ref = reference.position(t);
+      for (int i = 0; i < agents_; ++i) {
+        slots[i] = scenario.offset_at(scenario.slots[i], t) + displacement(i, t);
+        const Eigen::Vector2d planned = ref + slots[i];
+        for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
+          const double clearance =
+              (planned - scenario.zones[z].center).norm() - scenario.zones[z].d_safe;
+          if (clearance < worst[z]) worst[z] = clearance, worst_slot[z] = i;
+        }
       }
+      separation.observe(slots, all, t);
     }
   }
   for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
@@ -479,19 +527,11 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     }
   }
   // Where the plan brings two slots closer than half the least distance between plain slots.
-  double plain = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < agents_; ++i) {
-    for (int j = i + 1; j < agents_; ++j) plain = std::min(plain, (scenario.slots[i] - scenario.slots[j]).norm());
-  }
-  SeparationMonitor separation;
-  std::vector<Eigen::Vector2d> slots(static_cast<std::size_t>(agents_));
-  const std::vector<char> all(static_cast<std::size_t>(agents_), 1);
-  for (int n = 0; n <= samples; ++n) {
-    const double t = n * step;
-    if (!active(t)) continue;
-    for (int i = 0; i < agents_; ++i) slots[i] = scenario.offset_at(scenario.slots[i], t) + displacement(i, t);
-    separation.observe(slots, all, t);
-  }
+  SeparationMonitor plain_slots;
+  std::vector<Eigen::Vector2d> plain_at_0(static_cast<std::size_t>(agents_));
+  for (int i = 0; i < agents_; ++i) plain_at_0[i] = scenario.slots[i];
+  plain_slots.observe(plain_at_0, all, 0.0);
+  const double plain = plain_slots.least().distance;
   least_planned_separation_ = separation.least().distance;
   if (least_planned_separation_ < plain / 2.0) {
     const LeastSeparation& l = separation.least();
@@ -529,9 +569,11 @@ Eigen::Vector2d PassagePlan::mean_of_slots(double t) const {
 }
 
 Eigen::Vector2d PassagePlan::mean_displacement(double t) const {
-  if (grid_step_ > 0.0 && t >= 0.0) {
-    const double k = std::round(t / grid_step_);
-    if (k < static_cast<double>(mean_grid_.size()) && std::abs(t - k * grid_step_) <= 1e-9 * std::max(1.0, t)) {
+  if (!active(t)) return Eigen::Vector2d::Zero();
+  if (!mean_grid_.empty()) {
+    const double k = std::round(t / grid_step_) - grid_from_;
+    if (k >= 0.0 && k < static_cast<double>(mean_grid_.size()) &&
+        std::abs(t - (k + grid_from_) * grid_step_) <= 1e-9 * std::max(1.0, std::abs(t))) {
       return mean_grid_[static_cast<std::size_t>(k)];
     }
   }

@@ -106,8 +106,8 @@ class PassagePlan {
   const std::vector<DisplacementPiece>& pieces(int agent) const { return pieces_[agent]; }
   /// What the scenario's zones leave the plan unable to do, one sentence each.
   const std::vector<std::string>& warnings() const { return warnings_; }
-  /// The least distance of any slot's planned track to any zone's d_safe circle over the
-  /// flight, m (negative inside; +infinity without zones), sampled every sub-step.
+  /// The least distance of any slot's planned track to any zone's d_safe circle while the plan
+  /// moves slots, m (negative inside; +infinity when it moves none), sampled every sub-step.
   double least_planned_clearance() const { return least_planned_clearance_; }
   /// The least distance between two slots as planned, m, sampled every sub-step while the plan
   /// moves any (+infinity when it moves none). Below half the least distance between two plain
@@ -121,7 +121,7 @@ class PassagePlan {
   /// Whether any slot is moved at t.
   bool active(double t) const;
   /// The mean of every slot's d_i(t): how far the formation's planned centre is moved (kept for
-  /// every sub-step of the flight and its last horizon, so that asking costs O(1) there).
+  /// every sub-step where the plan moves slots, so that asking costs O(1) there).
   Eigen::Vector2d mean_displacement(double t) const;
 
  private:
@@ -133,8 +133,12 @@ class PassagePlan {
   std::vector<std::string> warnings_;
   double least_planned_clearance_ = 0.0;
   double least_planned_separation_ = 0.0;
+  /// The most mean displacements kept (64 MB), and the most distances the plan's checks take.
+  static constexpr std::size_t kMeanGridLimit = 4'000'000;
+  static constexpr double kCheckWork = 5e7;
   double grid_step_ = 0.0;                  ///< s: one sub-step
-  std::vector<Eigen::Vector2d> mean_grid_;  ///< mean displacement at k * grid_step_
+  double grid_from_ = 0.0;                  ///< the first kept sub-step's index
+  std::vector<Eigen::Vector2d> mean_grid_;  ///< mean displacement at (grid_from_ + k) grid_step_
 
   Eigen::Vector2d mean_of_slots(double t) const;
 };

@@ -595,5 +595,27 @@ import json
 w = json.load(open('$work/failing.json'))['summary']['warnings']
 assert len(w) == 1 and 'solves failed' in w[0], w"
 
+# The passage plan: a bad setting is refused naming the field; Example 3 with the plan on moves the
+# formation aside (its errors after 40 s are measured against the planned formation), and the
+# record carries the passage's readings and the least separation.
+for bad in 'passage_plan.limit_margin=1' 'passage_plan.margin_m=-5' 'passage_plan.enabled="yes"' \
+           'passage_plan.lanes=2'; do
+  expect_bad_input "passage plan $bad" "$work/pp-bad.json" \
+    "$etdmpc" run "$ex3" --set "$bad" --out "$work/pp-bad.json"
+  check "passage plan $bad names the field" grep -q 'passage_plan\.' "$work/bad.err"
+done
+"$etdmpc" run "$ex3" --variant passage-plan --out "$work/pp.json" > "$work/pp.out" 2>&1
+check "Example 3 with the passage plan flies" test $? = 0
+check "its printout has the least separation" grep -q '^  least separation ' "$work/pp.out"
+/usr/bin/python3 -c "
+import json
+s = json.load(open('$work/pp.json'))['summary']
+p = s['passages']
+assert len(p) == 1 and p[0]['zone'] == 0 and p[0]['exit_s'] > p[0]['entry_s'] > 0, p
+assert p[0]['least_zone_clearance_m'] > 0 and p[0]['escape_periods'] == 0, p
+assert s['least_separation']['m'] > 0 and len(s['least_separation']['agents']) == 2, s
+" 2> "$work/pp.err"
+check "Example 3's record has its passage and separation" test ! -s "$work/pp.err"
+
 echo "$passes passed, $failures failed"
 test "$failures" = 0

@@ -104,7 +104,9 @@ TEST(PassagePlan, AZoneOnTheMiddleTrackSplitsTheLineWithPushesWorkedByHand) {
   EXPECT_NEAR(p.entry_time, 100.0 + (-b - p.ramp) / 150.0, 1e-6);
   EXPECT_NEAR(p.exit_time, 100.0 + (b + p.ramp) / 150.0, 1e-6);
   EXPECT_TRUE(s.passage_plan->warnings().empty());
-  EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
+  // 50 m at the closest approach; sampled every sub-step, so at most a few cm more.
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-9);
+  EXPECT_LT(s.passage_plan->least_planned_clearance(), 50.2);
 }
 
 TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheFormationAZoneBesideTheCorridorNone) {
@@ -176,7 +178,8 @@ TEST(PassagePlan, AWallOfTwoZonesAcrossTheCorridorIsPassedOnOneSide) {
       line_abreast(json::array({zone_at(15000.0, 900.0), zone_at(15000.0, -900.0)})));
   ASSERT_EQ(s.passage_plan->passages().size(), 2u);
   EXPECT_TRUE(s.passage_plan->warnings().empty());
-  EXPECT_NEAR(s.passage_plan->least_planned_clearance(), 50.0, 1e-6);
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-9);
+  EXPECT_LT(s.passage_plan->least_planned_clearance(), 50.2);
   const int side = s.passage_plan->passages()[0].sides[0];
   for (const ZonePassage& p : s.passage_plan->passages()) {
     EXPECT_EQ(p.sides, std::vector<int>(3, side));
@@ -205,8 +208,9 @@ TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   document["agents"][0]["state"]["v"] = 230.0;
   const Scenario s = scenario_from_json(document);
   EXPECT_FALSE(s.plans_passages());
-  ASSERT_EQ(s.passage_plan->warnings().size(), 2u);  // no passage, and so a slot inside
+  ASSERT_EQ(s.passage_plan->warnings().size(), 1u);
   EXPECT_NE(s.passage_plan->warnings()[0].find("no airspeed"), std::string::npos);
+  EXPECT_TRUE(std::isinf(s.passage_plan->least_planned_clearance()));  // nothing moved
 }
 
 TEST(PassagePlan, TheLocalProblemTracksThePlannedSlotsAndOffsets) {
