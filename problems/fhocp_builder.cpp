@@ -170,7 +170,11 @@ CentralFhocpData central_fhocp_data(const Scenario& scenario, double t_c,
   d.zones = scenario.zones;
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
-  d.reference = reference_nodes(scenario, t_c);
+  // Problem 1 flies the plain formation: its edges keep their offsets, so its centre keeps the
+  // reference too (the passage plan moves per-agent slots, which Problem 1 does not have).
+  const int nodes = d.intervals * d.substeps + 1;
+  d.reference.resize(static_cast<std::size_t>(nodes));
+  for (int n = 0; n < nodes; ++n) d.reference[n] = scenario.reference.position(t_c + n * timing.substep());
   d.offset_rotation = offset_rotation_nodes(scenario, t_c);
   for (const auto& [i, j] : scenario.edges()) {
     const AgentSpec& a = scenario.agents[i];

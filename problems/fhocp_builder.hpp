@@ -23,7 +23,8 @@ struct AgentEstimate {
 /// Algorithm 1, line 4: at t_0 everyone's initial state and zero controls.
 std::vector<AgentEstimate> initial_estimates(const Scenario& scenario);
 
-/// p_O^d at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps.
+/// p_O^d at the FHOCP's nodes t_c + n delta / substeps, n = 0..K substeps: the formation's
+/// planned centre (Scenario::formation_center; p_O^d itself without a passage plan).
 std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_c);
 
 /// What the optional cost terms need of the agent itself: the predicted track of the plan it
