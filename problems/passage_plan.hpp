@@ -8,42 +8,43 @@
 // all measured against it. With no zone ahead every d_i is zero: the plain formation.
 //
 // Zones are taken in the order the reference passes them (its closest approach to each centre).
-// For each zone whose d_safe circle, widened by the plan's margin to b = d_safe + margin, the
-// formation's swept corridor meets, in the zone's frame (the reference's direction `along` at its
-// closest approach, and the left normal `across`), with l_i the slots' along-track offsets and
-// a_i - a_c their across-track places relative to the centre as the earlier passages leave them
-// (their side decided at the closest approach, their push by their worst place over the hold):
-// - split: slot i goes left if a_i - a_c >= 0 (ties, within 1 m, go left), right otherwise, and
-//   the innermost slot of each side is pushed across by the least that clears it:
-//   H_left = b - min_{left} (a_i - a_c), H_right = b - min_{right} (a_c - a_i) (0 for a side
-//   already clear), so its lane is tangent to b;
-// - shift: the whole formation goes to one side, the innermost slot pushed by
-//   H = b - min_i (a_i - a_c) (left) or b - min_i (a_c - a_i) (right), the smaller; chosen when it
-//   moves no slot further than the split would (H <= max(H_left, H_right)), so that a zone
-//   clipping the edge of the formation moves the formation aside instead of splitting it;
-// - every other slot of a side, taken from the inside out, is pushed by what it needs to clear b
-//   itself, and at least by the push of the slot inside it less half their across-track gap: gaps
-//   across the track shrink to no less than half their width (the formation shrinks, within that
-//   bound, instead of moving rigidly: a rigid side of a wide formation would sweep its outer slots
-//   into the next zone), and slots one behind the other (no gap) move together;
-// - the push is held while any slot is alongside the circle (reference progress S, the
-//   reference's along-track position relative to the centre, in [-b - max l_i, b - min l_i])
-//   and reached and left on half-cosine ramps of length L before and after: the rejoin is the
-//   exit ramp, and since each slot keeps its along-track place no slot falls behind (the speed
-//   schedule of the reference is 1: the lanes are flown at the reference's speed, see below);
-// - L is the shortest ramp that a slot can follow within (1 - m) of the limits (m the plan's
-//   limit margin) at the reference's speed v: a ramp of height H over L has largest slope
-//   s = pi H / (2 L) and largest second derivative k = pi^2 H / (2 L^2), so
+// A zone whose d_safe circle, widened by the plan's margin to b = d_safe + margin, the formation's
+// swept corridor meets gets a passage, worked out in the zone's frame (the reference's direction
+// `along` at its closest approach and the left normal `across`; l_i the slots' along-track
+// offsets, a_i - a_c their across-track places relative to the centre):
+// - Three ways past: shift everyone left, shift everyone right, or split (slot i left if
+//   a_i - a_c >= 0, ties within 1 m left). The innermost slot of a side is pushed across by the
+//   least that clears b (its lane is tangent to b); every other slot of the side, from the inside
+//   out, by what it needs itself and at least the push of the slot inside it less half their
+//   across-track gap, so gaps shrink to no less than half their width (the formation shrinks
+//   within that bound instead of moving rigidly: a rigid side of a wide formation sweeps its
+//   outer slots into the next zone), and slots one behind the other move together. The nearer
+//   shift is taken when it moves no slot further than the split would, else the split; but
+//   first the way that leaves fewest slots bound to opposite sides of two zones at once wins,
+//   and slots still so bound go round this zone on the far side if that leaves fewer.
+// - Each slot is held while it is alongside the circle (S + l_i within +-b, S the reference's
+//   progress past the centre), under a hard bound (its displacement along `across` at least, or
+//   at most, what clears b itself) and the gap rule's soft one. Bounds of zones whose holds
+//   overlap in time are met together (holds_of in the .cpp): the displacement nearest zero
+//   within all of them, or the hard ones and one side's soft ones, or, where not even the hard
+//   ones can be met (no lane between two zones), half way.
+// - A slot reaches and leaves its push on a half-cosine ramp of length L, the same for every
+//   slot of the passage (so gaps hold through it), the shortest a slot can follow within (1 - m)
+//   of the limits (m the plan's limit margin) at the reference's speed v: a ramp of height H over
+//   L has largest slope s = pi H / (2 L) and largest second derivative k = pi^2 H / (2 L^2), so
 //     turn rate  v k <= (1 - m) omega_max          L >= pi sqrt(H v / (2 (1 - m) omega_max)),
 //     airspeed   v sqrt(1 + s^2) <= (1 - m) v_max   L >= pi H / (2 sqrt(r^2 - 1)), r = (1 - m) v_max / v,
-//     speed change v^2 s k <= (1 - m) a_max         L >= (pi^3 H^2 v^2 / (4 (1 - m) a_max))^(1/3);
-//   L is also the look-ahead: the formation starts to move aside L before the first slot
-//   reaches the circle, derived from v, omega_max, a_max and the zone's size (through H).
-// Passages compose by adding their pushes. Afterwards every slot's planned track is sampled
-// against every zone; a track that still enters a d_safe circle (zones that leave no lane between
-// them) is reported as a warning, and where the reference leaves no airspeed to move sideways
-// (r <= 1) the zone gets no passage and a warning: slowing the reference there (a speed schedule)
-// is not built.
+//     speed change v^2 s k <= (1 - m) a_max         L >= (pi^3 H^2 v^2 / (4 (1 - m) a_max))^(1/3),
+//   H the passage's largest push. L is the look-ahead: the formation starts to move aside L
+//   before the first slot reaches the circle, derived from v, omega_max, a_max and the zone's
+//   size (through H). Between two holds a slot goes back to its plain place when both ramps fit
+//   in between, else straight from one lane to the next as fast as the limits allow. The rejoin
+//   is the exit ramp: each slot keeps its along-track place, so no slot falls behind (the
+//   reference keeps its speed: no speed schedule is built; where it flies too close to v_max to
+//   move sideways at all, r <= 1, the zone gets no passage and a warning).
+// Afterwards the plan is sampled every sub-step while it moves slots: a slot left inside a
+// d_safe circle, two slots brought within half the least distance between plain slots, and lane
+// changes too quick for the limits are reported as warnings (validate and run print them).
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,7 +55,7 @@ namespace etdmpc::problems {
 
 struct Scenario;
 
-/// The plan's two settings (scenario field "passage_plan").
+/// The plan's settings (scenario field "passage_plan").
 struct PassagePlanSettings {
   bool enabled = true;
   double margin = 50.0;        ///< m beyond d_safe: lanes keep off the penalty's switch
