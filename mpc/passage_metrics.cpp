@@ -4,28 +4,12 @@
 #include <cmath>
 #include <limits>
 
-#include "common/input_error.hpp"
-#include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
 #include "mpc/run_summary.hpp"
 #include "problems/separation.hpp"
 #include "problems/no_fly_zone.hpp"
 
 namespace etdmpc::mpc {
-namespace {
-
-using json = nlohmann::json;
-
-json optional_number_json(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
-
-std::optional<double> optional_read(const json& value, const std::string& path) {
-  if (value.is_null()) return std::nullopt;
-  if (!value.is_number()) throw InputError(path, "expected a number or null");
-  return value.get<double>();
-}
-
-}  // namespace
-
 std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
                                             const ClosedLoopResult& run,
                                             const FormationErrors& errors) {
@@ -86,48 +70,6 @@ std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
     if (m.exit_s <= end && within_from < errors.t.size()) {
       m.rejoin_s = std::max(errors.t[within_from], m.exit_s);
     }
-    out.push_back(m);
-  }
-  return out;
-}
-
-json to_json(const std::vector<PassageMetrics>& passages) {
-  json out = json::array();
-  for (const PassageMetrics& m : passages) {
-    out.push_back({{"zone", m.zone},
-                   {"entry_s", m.entry_s},
-                   {"exit_s", m.exit_s},
-                   {"errors_from_s", m.errors_from_s},
-                   {"max_centroid_error_m", m.max_centroid_m},
-                   {"max_pairwise_error_m", m.max_pairwise_m},
-                   {"rejoin_s", optional_number_json(m.rejoin_s)},
-                   {"least_zone_clearance_m", optional_number_json(m.least_clearance_m)},
-                   {"least_separation_m", optional_number_json(m.least_separation_m)},
-                   {"escape_periods", m.escape_periods}});
-  }
-  return out;
-}
-
-std::vector<PassageMetrics> passage_metrics_from_json(const json& value, const std::string& path) {
-  const json& array = expect_array(value, path);
-  std::vector<PassageMetrics> out;
-  for (std::size_t k = 0; k < array.size(); ++k) {
-    const std::string p = index_path(path, k);
-    JsonObjectReader r(array[k], p);
-    PassageMetrics m;
-    m.zone = static_cast<int>(r.integer("zone"));
-    m.entry_s = r.number("entry_s");
-    m.exit_s = r.number("exit_s");
-    m.errors_from_s = r.number("errors_from_s");
-    m.max_centroid_m = r.number("max_centroid_error_m");
-    m.max_pairwise_m = r.number("max_pairwise_error_m");
-    m.rejoin_s = optional_read(r.value("rejoin_s"), join_path(p, "rejoin_s"));
-    m.least_clearance_m =
-        optional_read(r.value("least_zone_clearance_m"), join_path(p, "least_zone_clearance_m"));
-    m.least_separation_m =
-        optional_read(r.value("least_separation_m"), join_path(p, "least_separation_m"));
-    m.escape_periods = static_cast<int>(r.integer("escape_periods"));
-    r.finish();
     out.push_back(m);
   }
   return out;

@@ -5,10 +5,7 @@
 // readings of the passage (least clearance to the zone and least separation between UAVs at the
 // update instants inside it, periods flown on the escape turn).
 #include <optional>
-#include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace etdmpc::problems {
 struct Scenario;
@@ -44,10 +41,5 @@ struct PassageMetrics {
 std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
                                             const ClosedLoopResult& run,
                                             const FormationErrors& errors);
-
-nlohmann::json to_json(const std::vector<PassageMetrics>& passages);
-/// Reads what to_json wrote; throws InputError naming the field.
-std::vector<PassageMetrics> passage_metrics_from_json(const nlohmann::json& value,
-                                                      const std::string& path);
 
 }  // namespace etdmpc::mpc

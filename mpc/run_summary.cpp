@@ -182,6 +182,48 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
   return f;
 }
 
+json to_json(const std::vector<PassageMetrics>& passages) {
+  json out = json::array();
+  for (const PassageMetrics& m : passages) {
+    out.push_back({{"zone", m.zone},
+                   {"entry_s", m.entry_s},
+                   {"exit_s", m.exit_s},
+                   {"errors_from_s", m.errors_from_s},
+                   {"max_centroid_error_m", m.max_centroid_m},
+                   {"max_pairwise_error_m", m.max_pairwise_m},
+                   {"rejoin_s", optional_json(m.rejoin_s)},
+                   {"least_zone_clearance_m", optional_json(m.least_clearance_m)},
+                   {"least_separation_m", optional_json(m.least_separation_m)},
+                   {"escape_periods", m.escape_periods}});
+  }
+  return out;
+}
+
+std::vector<PassageMetrics> passage_metrics_from_json(const json& value, const std::string& path) {
+  const json& array = expect_array(value, path);
+  std::vector<PassageMetrics> out;
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string p = index_path(path, k);
+    JsonObjectReader r(array[k], p);
+    PassageMetrics m;
+    m.zone = static_cast<int>(r.integer("zone"));
+    m.entry_s = r.number("entry_s");
+    m.exit_s = r.number("exit_s");
+    m.errors_from_s = r.number("errors_from_s");
+    m.max_centroid_m = r.number("max_centroid_error_m");
+    m.max_pairwise_m = r.number("max_pairwise_error_m");
+    m.rejoin_s = optional_number(r.value("rejoin_s"), join_path(p, "rejoin_s"));
+    m.least_clearance_m =
+        optional_number(r.value("least_zone_clearance_m"), join_path(p, "least_zone_clearance_m"));
+    m.least_separation_m =
+        optional_number(r.value("least_separation_m"), join_path(p, "least_separation_m"));
+    m.escape_periods = static_cast<int>(r.integer("escape_periods"));
+    r.finish();
+    out.push_back(m);
+  }
+  return out;
+}
+
 std::int64_t RunSummary::total_solves() const {
   std::int64_t total = 0;
   for (int s : solves) total += s;

@@ -106,4 +106,10 @@ struct RunSummary {
 
 RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult& run);
 
+/// The summary's "passages" (run-record-format.md), written and read with the summary's own
+/// number rules; the reader throws InputError naming the field.
+nlohmann::json to_json(const std::vector<PassageMetrics>& passages);
+std::vector<PassageMetrics> passage_metrics_from_json(const nlohmann::json& value,
+                                                      const std::string& path);
+
 }  // namespace etdmpc::mpc

@@ -96,10 +96,6 @@ double time_at_progress(const ReferenceTrajectory& reference, const ZonePassage&
   return hi;
 }
 
-}  // namespace
-
-namespace {
-
 /// A bound on one slot's displacement d while it is alongside one zone, from `from` to `to`
 /// (s): d.direction >= value (sense +1: the slot passes on the zone's left) or <= value (sense
 /// -1). A hard bound keeps the slot itself b from the centre; a soft one keeps half its gap to
