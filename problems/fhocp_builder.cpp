@@ -119,6 +119,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.zones = scenario.zones;
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
+  d.zone_barrier = scenario.zone_barrier;
   d.centroid_term = scenario.centroid_term;
   d.zone_detour = scenario.zone_detour;
   if (d.centroid_term == CentroidTerm::kSlot) d.slot = scenario.slots[agent];

@@ -145,6 +145,11 @@ json to_json(const LocalFhocpData& d) {
   out["zones"] = zones;
   out["zone_model"] = to_string(d.zone_model);
   out["zone_margin"] = d.zone_margin;
+  if (d.zone_barrier.enabled) {
+    out["zone_barrier"] = {{"gamma", d.zone_barrier.gamma},
+                           {"weight", d.zone_barrier.weight},
+                           {"margin_m", d.zone_barrier.margin}};
+  }
   if (d.centroid_term != CentroidTerm::kPaper) out["centroid_term"] = to_string(d.centroid_term);
   if (d.centroid_term == CentroidTerm::kSlot) out["slot"] = vec_json(d.slot);
   if (d.zone_detour != ZoneDetour::kNone) out["zone_detour"] = to_string(d.zone_detour);
@@ -237,6 +242,19 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
         "expected \"paper-penalty\" or \"clearance-constraint\", got \"" + model + "\"");
   }
   d.zone_margin = read_non_negative(r, "zone_margin");
+  if (r.has("zone_barrier")) {  // the zone barrier (zone_barrier.hpp), written only when on
+    const std::string p = join_path(path, "zone_barrier");
+    JsonObjectReader b(r.value("zone_barrier"), p);
+    d.zone_barrier.enabled = true;
+    d.zone_barrier.gamma = read_positive(b, "gamma");
+    if (d.zone_barrier.gamma > 1.0) {
+      throw InputError(join_path(p, "gamma"), "is more than 1; expected a fraction in (0, 1]");
+    }
+    d.zone_barrier.weight = read_positive(b, "weight");
+    d.zone_barrier.margin = read_non_negative(b, "margin_m");
+    b.finish();
+  }
+  r.allow("zone_barrier");
   if (r.has("centroid_term")) {
     const std::string term = r.string("centroid_term");
     bool known = false;

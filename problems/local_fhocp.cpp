@@ -34,6 +34,24 @@ AdjointBuffers& adjoint_buffers(int nodes) {
   return buffers;
 }
 
+/// Per-thread h_{n-1} of each barrier zone while a rollout is evaluated (grown, never shrunk).
+std::vector<double>& barrier_before(std::size_t zones) {
+  thread_local std::vector<double> before;
+  before.resize(zones);
+  return before;
+}
+std::vector<TurnClearance>& barrier_gradient_before(std::size_t zones) {
+  thread_local std::vector<TurnClearance> before;
+  before.resize(zones);
+  return before;
+}
+template <int L>
+std::vector<Lanes<L>>& lane_barrier_before(std::size_t zones) {
+  thread_local std::vector<Lanes<L>> before;
+  before.resize(zones);
+  return before;
+}
+
 void check_size(std::size_t actual, std::size_t expected, const char* what) {
   if (actual != expected) {
     throw std::invalid_argument(std::string("LocalFhocpData: ") + what + " has " +
@@ -177,6 +195,29 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   }
   // Node 0 is the measured state: its running cost does not depend on the controls.
   constant_cost_ += quadrature_[0] * node_weight_ * (p0 - targets_[0]).squaredNorm();
+
+  // The zone barrier (zone_barrier.hpp): h_0 from the measured state; for the penalty only the
+  // zones some plan within the control bounds could bring into play.
+  const ZoneBarrier& barrier = data_.zone_barrier;
+  if (barrier.enabled && !data_.zones.empty()) {
+    turn_radius_ = std::abs(data_.state.v) / data_.limits.omega_max;
+    const double gamma_s = barrier_substep_gamma(barrier.gamma, data_.substeps);
+    barrier_keep_ = 1.0 - gamma_s;
+    const double horizon = data_.delta * data_.intervals;
+    const double step = (std::abs(data_.state.v) + data_.limits.a_max * horizon +
+                         turn_radius_ * data_.limits.omega_max) * h;
+    const double c0 = std::cos(data_.state.theta), s0 = std::sin(data_.state.theta);
+    const bool all = data_.zone_model == ZoneModel::kClearanceConstraint;
+    for (const NoFlyZone& zone : data_.zones) {
+      const BarrierZone b{zone.center.x(), zone.center.y(),
+                          turn_radius_ + zone.radius + barrier.margin};
+      const double h0 = turn_clearance(data_.state.px, data_.state.py, c0, s0, b, turn_radius_);
+      if (all || barrier_can_act(h0, gamma_s, step, data_.num_nodes())) {
+        barrier_zones_.push_back(b);
+        barrier_h0_.push_back(h0);
+      }
+    }
+  }
 }
 
 template <bool kSplit>
@@ -198,6 +239,10 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
     terms.formation = constant_cost_;
   }
   const bool has_zones = uses_penalty();
+  const bool has_barrier = uses_barrier_penalty();
+  const double barrier_weight = data_.zone_barrier.weight;
+  std::vector<double>& before = barrier_before(barrier_zones_.size());
+  std::copy(barrier_h0_.begin(), barrier_h0_.end(), before.begin());
   rollout_nodes(
       data_.state, x, data_.intervals, data_.delta, data_.substeps,
       [&](int node, const NodeState& s) {
@@ -218,6 +263,14 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
                 zone_penalty(s.px, s.py, s.cos_theta, s.sin_theta, zone, data_.weights.mu);
           }
         }
+        if (has_barrier) {
+          for (std::size_t b = 0; b < barrier_zones_.size(); ++b) {
+            const double h = turn_clearance(s.px, s.py, s.cos_theta, s.sin_theta,
+                                            barrier_zones_[b], turn_radius_);
+            terms.barrier += barrier_weight * barrier_violation(barrier_keep_, before[b], h);
+            before[b] = h;
+          }
+        }
       });
   terms.control =
       control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
@@ -230,13 +283,17 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
 double LocalFhocp::cost(const ConstVectorRef& x) const { return evaluate<false>(x.data()).total(); }
 
 // evaluate<false> for L candidates: the same sums in the same order per lane (formation from
-// constant_cost_ over nodes 1.., penalty from 0 over nodes and zones, then the control term and
-// LocalCostTerms::total()), so each cost equals cost() of its column bit for bit.
+// constant_cost_ over nodes 1.., penalty and barrier from 0 over nodes and zones, then the
+// control term and LocalCostTerms::total()), so each cost equals cost() of its column bit for bit.
 template <int L>
 void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* costs) const {
   Lanes<L> formation = Lanes<L>::Constant(constant_cost_), penalty = Lanes<L>::Zero();
+  Lanes<L> barrier = Lanes<L>::Zero();
   const bool has_zones = uses_penalty();
-  const double mu = data_.weights.mu;
+  const bool has_barrier = uses_barrier_penalty();
+  const double mu = data_.weights.mu, barrier_weight = data_.zone_barrier.weight;
+  std::vector<Lanes<L>>& before = lane_barrier_before<L>(barrier_zones_.size());
+  for (std::size_t b = 0; b < barrier_zones_.size(); ++b) before[b].setConstant(barrier_h0_[b]);
   rollout_lanes<L>(data_.state, columns, stride, data_.intervals, data_.delta, data_.substeps,
                    [&](int node, const LaneNodes<L>& s) {
                      const Eigen::Vector2d& target = targets_[node];
@@ -247,6 +304,15 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
                          add_lane_zone_penalty(s, zone, mu, penalty);
                        }
                      }
+                     if (has_barrier) {
+                       for (std::size_t b = 0; b < barrier_zones_.size(); ++b) {
+                         const Lanes<L> h =
+                             lane_turn_clearance<L>(s, barrier_zones_[b], turn_radius_);
+                         barrier += barrier_weight *
+                                    lane_barrier_violation<L>(barrier_keep_, before[b], h);
+                         before[b] = h;
+                       }
+                     }
                    });
   const Lanes<L> control = lane_control_effort<L>(columns, stride, data_.intervals, data_.delta,
                                                   data_.weights.gamma, data_.limits);
@@ -254,7 +320,8 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
       lane_control_rate<L>(columns, stride, data_.intervals, data_.delta,
                            data_.weights.control_rate, data_.previous_control, data_.limits);
   for (int l = 0; l < L; ++l) {
-    costs[l] = LocalCostTerms{formation[l], 0.0, control[l], penalty[l], 0.0, rate[l]}.total();
+    costs[l] =
+        LocalCostTerms{formation[l], 0.0, control[l], penalty[l], 0.0, rate[l], barrier[l]}.total();
   }
 }
 
@@ -281,8 +348,12 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
   rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
   // Same terms in the same order as evaluate<false>, so the value equals cost(x).
   double formation = constant_cost_;
-  double penalty = 0.0;
+  double penalty = 0.0, barrier = 0.0;
   const bool has_zones = uses_penalty();
+  const bool has_barrier = uses_barrier_penalty();
+  const double barrier_weight = data_.zone_barrier.weight;
+  std::vector<TurnClearance>& before = barrier_gradient_before(barrier_zones_.size());
+  for (std::size_t z = 0; z < barrier_zones_.size(); ++z) before[z] = {barrier_h0_[z], 0, 0, 0};
   for (int n = 1; n < nodes; ++n) {
     const NodeState& s = b.tape[n];
     const Eigen::Vector2d p(s.px, s.py);
@@ -300,6 +371,29 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
         g.theta += z.d_theta;
       }
     }
+    if (has_barrier) {
+      // weight * max(0, keep h_{n-1} - h_n): where active, -weight dh_n here and
+      // +weight keep dh_{n-1} at node n-1 (node 0 is measured: nothing there).
+      for (std::size_t z = 0; z < barrier_zones_.size(); ++z) {
+        const TurnClearance hz = turn_clearance_and_gradient(s.px, s.py, s.cos_theta, s.sin_theta,
+                                                             barrier_zones_[z], turn_radius_);
+        const double violation = barrier_violation(barrier_keep_, before[z].value, hz.value);
+        barrier += barrier_weight * violation;
+        if (violation > 0.0) {
+          g.px -= barrier_weight * hz.d_px;
+          g.py -= barrier_weight * hz.d_py;
+          g.theta -= barrier_weight * hz.d_theta;
+          if (n > 1) {
+            NodeSensitivity& earlier = b.sensitivity[n - 1];
+            const double weighted_keep = barrier_weight * barrier_keep_;
+            earlier.px += weighted_keep * before[z].d_px;
+            earlier.py += weighted_keep * before[z].d_py;
+            earlier.theta += weighted_keep * before[z].d_theta;
+          }
+        }
+        before[z] = hz;
+      }
+    }
     b.sensitivity[n] = g;
   }
   gradient.setZero();
@@ -314,7 +408,7 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
   const double rate =
       control_rate_cost(x.data(), data_.intervals, data_.delta, data_.weights.control_rate,
                         data_.previous_control, data_.limits);
-  return LocalCostTerms{formation, 0.0, control, penalty, 0.0, rate}.total();
+  return LocalCostTerms{formation, 0.0, control, penalty, 0.0, rate, barrier}.total();
 }
 
 void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {
@@ -323,6 +417,11 @@ void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {
   if (num_inequalities() == 2 * data_.intervals) return;
   AdjointBuffers& b = adjoint_buffers(data_.num_nodes());
   rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
+  if (uses_barrier_constraints()) {
+    barrier_constraints(b.tape.data(), data_.num_nodes() - 1, barrier_zones_, turn_radius_,
+                        barrier_keep_, c.data() + 2 * data_.intervals);
+    return;
+  }
   clearance_constraints(b.tape.data(), data_.num_nodes() - 1, data_.zones, data_.zone_margin,
                         c.data() + 2 * data_.intervals);
 }
@@ -333,8 +432,14 @@ void LocalFhocp::inequality_jacobian(const ConstVectorRef& x, MatrixRef jacobian
   if (num_inequalities() == 2 * data_.intervals) return;
   AdjointBuffers& b = adjoint_buffers(data_.num_nodes());
   rollout_tape(data_.state, x.data(), data_.intervals, data_.delta, data_.substeps, b.tape.data());
+  auto rows = jacobian.bottomRows(num_inequalities() - 2 * data_.intervals);
+  if (uses_barrier_constraints()) {
+    barrier_jacobian(b.tape.data(), x.data(), data_.intervals, data_.delta, data_.substeps,
+                     barrier_zones_, turn_radius_, barrier_keep_, rows);
+    return;
+  }
   clearance_jacobian(b.tape.data(), x.data(), data_.intervals, data_.delta, data_.substeps,
-                     data_.zones, jacobian.bottomRows(num_inequalities() - 2 * data_.intervals));
+                     data_.zones, rows);
 }
 
 std::vector<UnicycleState<double>> LocalFhocp::predicted_states(const ConstVectorRef& x) const {

@@ -29,6 +29,7 @@
 
 #include "problems/scenario.hpp"
 #include "problems/unicycle.hpp"
+#include "problems/zone_barrier.hpp"
 #include "solvers/problem.hpp"
 
 namespace etdmpc::problems {
@@ -53,6 +54,9 @@ struct LocalFhocpData {
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, for ZoneModel::kClearanceConstraint
+  /// The turn-clearance barrier (zone_barrier.hpp): a penalty with kPaperPenalty, the zone
+  /// constraints with kClearanceConstraint (replacing the plain clearance rows).
+  ZoneBarrier zone_barrier;
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   ZoneDetour zone_detour = ZoneDetour::kNone;  ///< targets moved round the zones (zone_detour.hpp)
   Eigen::Vector2d slot{0.0, 0.0};              ///< s_i, this agent's slot about the centre (kSlot)
@@ -83,8 +87,9 @@ struct LocalCostTerms {
   double penalty = 0.0;       ///< (28) summed over nodes and zones
   double consistency = 0.0;   ///< integral of rho * ||p_i - p^_i||^2
   double control_rate = 0.0;  ///< the control-rate term
+  double barrier = 0.0;       ///< the zone barrier's exact penalty (zone_barrier.hpp)
   double total() const {
-    return formation + centroid + control + penalty + consistency + control_rate;
+    return formation + centroid + control + penalty + consistency + control_rate + barrier;
   }
 };
 
@@ -117,6 +122,13 @@ class LocalFhocp final : public solvers::Problem {
   bool uses_penalty() const {
     return data_.zone_model == ZoneModel::kPaperPenalty && !data_.zones.empty();
   }
+  /// Whether the barrier's penalty form is in the cost (some zone within its reach).
+  bool uses_barrier_penalty() const {
+    return data_.zone_model == ZoneModel::kPaperPenalty && !barrier_zones_.empty();
+  }
+  bool uses_barrier_constraints() const {
+    return data_.zone_model == ZoneModel::kClearanceConstraint && data_.zone_barrier.enabled;
+  }
 
   template <bool kSplit>
   LocalCostTerms evaluate(const double* x) const;
@@ -135,6 +147,12 @@ class LocalFhocp final : public solvers::Problem {
   std::vector<Eigen::Vector2d> neighbor_mean_;    ///< [node] mean of p^_j + p_ij^d
   std::vector<double> neighbor_spread_;           ///< [node] sum_j ||q_j - mean||^2
   std::vector<Eigen::Vector2d> centroid_target_;  ///< [node] g: F's centroid part is A2 ||p - g||^2
+  // The zone barrier: the zones it acts on (all of them for its constraints; for its penalty
+  // those within reach, barrier_can_act), h at node 0 for each, the turn radius and 1 - gamma_s.
+  std::vector<BarrierZone> barrier_zones_;
+  std::vector<double> barrier_h0_;
+  double turn_radius_ = 0.0;
+  double barrier_keep_ = 1.0;
 };
 
 /// The interleaved zero plan [0, 0, ..., 0] of K intervals (Algorithm 1, line 4).

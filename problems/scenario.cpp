@@ -461,6 +461,21 @@ PassagePlanSettings read_passage_plan(const json* value) {
   return p;
 }
 
+ZoneBarrier read_zone_barrier(const json* value) {
+  ZoneBarrier b;
+  if (value == nullptr) return b;
+  auto r = open_object(*value, "zone_barrier", {"enabled", "gamma", "weight", "margin_m"});
+  b.enabled = r.boolean_or("enabled", b.enabled);
+  b.gamma = bounded(r, "gamma", false, b.gamma);
+  if (b.gamma > 1.0) {
+    fail("zone_barrier.gamma", b.gamma,
+         " is more than the whole clearance per period; expected a fraction in (0, 1], e.g. 0.2");
+  }
+  b.weight = bounded(r, "weight", false, b.weight);
+  b.margin = bounded(r, "margin_m", true, b.margin);
+  return b;
+}
+
 Metrics read_metrics(const json* value) {
   Metrics m;
   if (value == nullptr) return m;
@@ -544,6 +559,7 @@ Scenario scenario_from_json(const json& document) {
                           "zones",
                           "zone_model",
                           "zone_margin",
+                          "zone_barrier",
                           "centroid_term",
                           "offsets_frame",
                           "zone_detour",
@@ -576,6 +592,7 @@ Scenario scenario_from_json(const json& document) {
   s.zone_model = read_zone_model(top);
   s.zone_margin = top.number_or("zone_margin", 0.0);
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
+  s.zone_barrier = read_zone_barrier(top.optional("zone_barrier"));
   s.centroid_term = read_centroid_term(top);
   s.offsets_frame = read_offsets_frame(top);
   s.zone_detour = read_zone_detour(top);
@@ -718,6 +735,10 @@ json to_json(const Scenario& s) {
   }
   out["zone_model"] = to_string(s.zone_model);
   out["zone_margin"] = s.zone_margin;
+  out["zone_barrier"] = {{"enabled", s.zone_barrier.enabled},
+                         {"gamma", s.zone_barrier.gamma},
+                         {"weight", s.zone_barrier.weight},
+                         {"margin_m", s.zone_barrier.margin}};
   const FormationWeights& w = s.weights;
   out["centroid_term"] = to_string(s.centroid_term);
   out["offsets_frame"] = to_string(s.offsets_frame);

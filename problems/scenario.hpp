@@ -50,6 +50,18 @@ enum class ZoneModel {
 /// "paper-penalty" / "clearance-constraint".
 std::string to_string(ZoneModel model);
 
+/// The zone barrier of Problem 2 (problems/zone_barrier.hpp): a discrete-time control-barrier
+/// condition h_{n+1} >= (1 - gamma) h_n on each zone's turn clearance h, so that the FHOCP itself
+/// keeps a turn away from every zone open and the escape turn is left as the last resort. An
+/// exact penalty (weight per metre of violation) with the paper's penalty model, constraints
+/// with the clearance-constraint model.
+struct ZoneBarrier {
+  bool enabled = false;
+  double gamma = 0.2;      ///< the clearance may shrink by at most this fraction per update period
+  double weight = 1.0e5;   ///< exact-penalty weight per metre of violation at a node
+  double margin = 0.0;     ///< m beyond R that the turn clearance keeps
+};
+
 /// Weights of the running cost (21)/(16), the penalty (28) and our terms (docs/design.md).
 struct FormationWeights {
   double alpha = 1.0;  ///< relative-position term
@@ -164,6 +176,7 @@ struct Scenario {
   std::vector<NoFlyZone> zones;
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
+  ZoneBarrier zone_barrier;
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
   ZoneDetour zone_detour = ZoneDetour::kNone;

@@ -28,7 +28,7 @@ etdmpc_test(problems_test
           problems/local_fhocp_batch_test.cpp problems/cost_options_test.cpp problems/path_frame_test.cpp
           problems/zone_detour_test.cpp problems/passage_plan_test.cpp
           problems/zone_escape_test.cpp problems/fhocp_slsqp_start_test.cpp
-          problems/fhocp_gap_test.cpp
+          problems/fhocp_gap_test.cpp problems/zone_barrier_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp
