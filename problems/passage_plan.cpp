@@ -10,6 +10,7 @@
 
 #include "problems/scenario.hpp"
 #include "problems/separation.hpp"
+#include "problems/zone_escape.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -282,6 +283,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     p.across = {-p.along.y(), p.along.x()};
     p.speed = reference_speed(reference, p.closest_time, scan);
     const double b = p.lane_radius;
+    const double escape_width =
+        escape_lateral_extent(p.speed, scenario.limits, scan, scenario.timing.quadrature_substeps) +
+        2.0 * scenario.safety.margin;
     // Each slot's place in the zone's frame: along-track l_i at the closest approach, and
     // across, a_i - a_c, then (which decides its side) and at its worst over the time it is
     // alongside the circle (S + l_i within +-b), which decides its push.
@@ -360,7 +364,13 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
             if (c < 0.1) continue;
             const double low = side > 0 ? hard.value : earlier.value / c;
             const double high = side > 0 ? earlier.value / c : hard.value;
-            if (low > high) {
+            // Between the two zones: no lane at all, or one too narrow for the escape turn
+            // (zone_escape.hpp) of a UAV on a lane, which keeps b - R from the nearer edge.
+            const NoFlyZone& other = scenario.zones[zone_of[earlier.passage]];
+            const double gap = (other.center - zone.center).norm() - other.radius - zone.radius;
+            const double lane_clearance = std::min(
+                b - zone.radius, passages_[earlier.passage].lane_radius - other.radius);
+            if (low > high || gap < escape_width + lane_clearance) {
               ++o.conflicts;
               o.conflicting[i] = 1;
               break;

@@ -44,6 +44,24 @@ double escape_reach(double v, const UnicycleLimits& limits) {
   return slowing + 2.0 * std::max(limits.v_min, 1e-9) / limits.omega_max + v * 1e-3;
 }
 
+double escape_lateral_extent(double v, const UnicycleLimits& limits, double delta, int substeps) {
+  UnicycleState<double> z{0.0, 0.0, 0.0, v};
+  double extent = 0.0;
+  const double h = delta / substeps;
+  const auto fly_period = [&] {
+    const UnicycleControl<double> u = escape_control(z, TurnDirection::kLeft, limits, delta);
+    for (int j = 0; j < substeps; ++j) {
+      z = propagate(z, u, h);
+      extent = std::max(extent, z.py);
+    }
+  };
+  for (int periods = 0; z.v > limits.v_min + 1e-9 && periods < 100000; ++periods) fly_period();
+  const int circle_periods =
+      static_cast<int>(std::ceil(2.0 * std::numbers::pi / limits.omega_max / delta));
+  for (int k = 0; k < circle_periods; ++k) fly_period();
+  return extent;
+}
+
 double head_on_escape_distance(double radius, double v, const UnicycleLimits& limits, double delta,
                                int substeps) {
   const std::vector<NoFlyZone> zone{NoFlyZone{{0.0, 0.0}, radius, radius}};

@@ -49,6 +49,11 @@ double head_on_escape_distance(double radius, double v, const UnicycleLimits& li
 double required_safe_distance(double radius, const UnicycleLimits& limits, double horizon,
                               double delta, int substeps);
 
+/// How far (m) the escape turn from airspeed v reaches to the side it turns to, measured across
+/// the heading it starts on (the slowing turn and its v_min circle, sampled every sub-step): a
+/// lane between two zones narrower than this, edge to edge, leaves the UAV in it no escape.
+double escape_lateral_extent(double v, const UnicycleLimits& limits, double delta, int substeps);
+
 /// How far (m) from its start any point of the escape can be: the slowing turn's path length
 /// plus the v_min circle's diameter. Zones whose edge is farther than this do not matter.
 double escape_reach(double v, const UnicycleLimits& limits);
