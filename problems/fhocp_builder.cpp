@@ -60,7 +60,8 @@ std::vector<AgentEstimate> initial_estimates(const Scenario& scenario) {
 }
 
 bool needs_held_track(const Scenario& scenario) {
-  return scenario.centroid_term == CentroidTerm::kOwnShare || scenario.weights.consistency > 0.0;
+  return scenario.centroid_term == CentroidTerm::kOwnShare || scenario.weights.consistency > 0.0 ||
+         scenario.separation.enabled;
 }
 
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
@@ -120,6 +121,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.zone_model = scenario.zone_model;
   d.zone_margin = scenario.zone_margin;
   d.zone_barrier = scenario.zone_barrier;
+  d.separation = scenario.separation;
   d.centroid_term = scenario.centroid_term;
   d.zone_detour = scenario.zone_detour;
   if (d.centroid_term == CentroidTerm::kSlot) d.slot = scenario.slots[agent];
@@ -127,11 +129,22 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   d.reference = reference_nodes(scenario, t_c);
   d.offset_rotation = offset_rotation_nodes(scenario, t_c);
   const int nodes = d.num_nodes();
-  if (d.needs_own_track()) {
+  if (d.needs_own_track() || scenario.separation.enabled) {
     if (own.held_track == nullptr || static_cast<int>(own.held_track->size()) != nodes) {
       throw std::invalid_argument("local_fhocp_data: the cost needs the agent's held track");
     }
-    d.own_track = *own.held_track;
+    if (d.needs_own_track()) d.own_track = *own.held_track;
+  }
+  if (scenario.separation.enabled) {
+    // The UAVs whose tracks, as this agent knows them, come within min + buffer of its own held
+    // plan (separation_barrier.hpp); each could fly at most `reach` over the horizon.
+    const double horizon = timing.prediction_horizon;
+    const double reach = (scenario.limits.v_max + scenario.limits.a_max * horizon) * horizon;
+    for (const int j : conflicting_agents(agent, n_agents, *own.held_track, track_of,
+                                          scenario.separation.min + scenario.separation.buffer,
+                                          reach)) {
+      d.separation_tracks.push_back(track_of(j));
+    }
   }
   d.others_sum.assign(static_cast<std::size_t>(nodes), Eigen::Vector2d::Zero());
   // The centroid term's sum over all others, in index order (the order fixes the rounding).

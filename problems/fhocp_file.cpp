@@ -150,6 +150,14 @@ json to_json(const LocalFhocpData& d) {
                            {"weight", d.zone_barrier.weight},
                            {"margin_m", d.zone_barrier.margin}};
   }
+  if (!d.separation_tracks.empty()) {
+    out["separation"] = {{"min_m", d.separation.min},
+                         {"gamma", d.separation.gamma},
+                         {"weight", d.separation.weight}};
+    json tracks = json::array();
+    for (const auto& track : d.separation_tracks) tracks.push_back(track_json(track));
+    out["separation_tracks"] = tracks;
+  }
   if (d.centroid_term != CentroidTerm::kPaper) out["centroid_term"] = to_string(d.centroid_term);
   if (d.centroid_term == CentroidTerm::kSlot) out["slot"] = vec_json(d.slot);
   if (d.zone_detour != ZoneDetour::kNone) out["zone_detour"] = to_string(d.zone_detour);
@@ -255,6 +263,28 @@ LocalFhocpData local_fhocp_data_from_json(const json& value, const std::string& 
     b.finish();
   }
   r.allow("zone_barrier");
+  if (r.has("separation")) {  // the separation barrier, written only where it acts
+    const std::string p = join_path(path, "separation");
+    JsonObjectReader b(r.value("separation"), p);
+    d.separation.enabled = true;
+    d.separation.min = read_positive(b, "min_m");
+    d.separation.gamma = read_positive(b, "gamma");
+    if (d.separation.gamma > 1.0) {
+      throw InputError(join_path(p, "gamma"), "is more than 1; expected a fraction in (0, 1]");
+    }
+    d.separation.weight = read_positive(b, "weight");
+    b.finish();
+    const std::string tp = join_path(path, "separation_tracks");
+    const json& tracks = expect_array(r.value("separation_tracks"), tp);
+    if (tracks.empty()) throw InputError(tp, "is empty; give at least one track or no separation");
+    for (std::size_t c = 0; c < tracks.size(); ++c) {
+      d.separation_tracks.push_back(read_track(tracks[c], index_path(tp, c), nodes));
+    }
+  } else if (r.has("separation_tracks")) {
+    throw InputError(join_path(path, "separation_tracks"),
+                     "given without separation; give both or neither");
+  }
+  r.allow("separation_tracks");
   if (r.has("centroid_term")) {
     const std::string term = r.string("centroid_term");
     bool known = false;

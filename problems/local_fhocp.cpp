@@ -91,6 +91,9 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   } else if (!data_.neighbor_slot_shifts.empty()) {
     throw std::invalid_argument("LocalFhocpData: neighbor_slot_shifts without slot_shift");
   }
+  for (const auto& track : data_.separation_tracks) {
+    check_size(track.size(), nodes, "a separation track");
+  }
   if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
     throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
   }
@@ -218,6 +221,12 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
       }
     }
   }
+  // The separation barrier (separation_barrier.hpp): h_0 from the measured position.
+  separation_keep_ = 1.0 - barrier_substep_gamma(data_.separation.gamma, data_.substeps);
+  for (const auto& track : data_.separation_tracks) {
+    separation_h0_.push_back(
+        separation_distance(data_.state.px, data_.state.py, track[0], data_.separation.min));
+  }
 }
 
 template <bool kSplit>
@@ -241,8 +250,11 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
   const bool has_zones = uses_penalty();
   const bool has_barrier = uses_barrier_penalty();
   const double barrier_weight = data_.zone_barrier.weight;
-  std::vector<double>& before = barrier_before(barrier_zones_.size());
+  std::vector<double>& before = barrier_before(barrier_zones_.size() + separation_h0_.size());
   std::copy(barrier_h0_.begin(), barrier_h0_.end(), before.begin());
+  std::copy(separation_h0_.begin(), separation_h0_.end(), before.begin() + barrier_zones_.size());
+  const bool has_separation = uses_separation();
+  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
   rollout_nodes(
       data_.state, x, data_.intervals, data_.delta, data_.substeps,
       [&](int node, const NodeState& s) {
@@ -271,6 +283,16 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
             before[b] = h;
           }
         }
+        if (has_separation) {
+          const std::size_t first = barrier_zones_.size();
+          for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
+            const double h =
+                separation_distance(s.px, s.py, data_.separation_tracks[c][node], min_separation);
+            terms.separation +=
+                separation_weight * barrier_violation(separation_keep_, before[first + c], h);
+            before[first + c] = h;
+          }
+        }
       });
   terms.control =
       control_effort(x, data_.intervals, data_.delta, data_.weights.gamma, data_.limits);
@@ -292,8 +314,15 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
   const bool has_zones = uses_penalty();
   const bool has_barrier = uses_barrier_penalty();
   const double mu = data_.weights.mu, barrier_weight = data_.zone_barrier.weight;
-  std::vector<Lanes<L>>& before = lane_barrier_before<L>(barrier_zones_.size());
-  for (std::size_t b = 0; b < barrier_zones_.size(); ++b) before[b].setConstant(barrier_h0_[b]);
+  Lanes<L> separation = Lanes<L>::Zero();
+  const bool has_separation = uses_separation();
+  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
+  const std::size_t first = barrier_zones_.size();
+  std::vector<Lanes<L>>& before = lane_barrier_before<L>(first + separation_h0_.size());
+  for (std::size_t b = 0; b < first; ++b) before[b].setConstant(barrier_h0_[b]);
+  for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
+    before[first + c].setConstant(separation_h0_[c]);
+  }
   rollout_lanes<L>(data_.state, columns, stride, data_.intervals, data_.delta, data_.substeps,
                    [&](int node, const LaneNodes<L>& s) {
                      const Eigen::Vector2d& target = targets_[node];
@@ -313,6 +342,15 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
                          before[b] = h;
                        }
                      }
+                     if (has_separation) {
+                       for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
+                         const Lanes<L> h = lane_separation_distance<L>(
+                             s, data_.separation_tracks[c][node], min_separation);
+                         separation += separation_weight * lane_barrier_violation<L>(
+                                                               separation_keep_, before[first + c], h);
+                         before[first + c] = h;
+                       }
+                     }
                    });
   const Lanes<L> control = lane_control_effort<L>(columns, stride, data_.intervals, data_.delta,
                                                   data_.weights.gamma, data_.limits);
@@ -321,7 +359,9 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
                            data_.weights.control_rate, data_.previous_control, data_.limits);
   for (int l = 0; l < L; ++l) {
     costs[l] =
-        LocalCostTerms{formation[l], 0.0, control[l], penalty[l], 0.0, rate[l], barrier[l]}.total();
+        LocalCostTerms{formation[l], 0.0,     control[l], penalty[l],
+                       0.0,          rate[l], barrier[l], separation[l]}
+            .total();
   }
 }
 
@@ -352,8 +392,15 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
   const bool has_zones = uses_penalty();
   const bool has_barrier = uses_barrier_penalty();
   const double barrier_weight = data_.zone_barrier.weight;
-  std::vector<TurnClearance>& before = barrier_gradient_before(barrier_zones_.size());
-  for (std::size_t z = 0; z < barrier_zones_.size(); ++z) before[z] = {barrier_h0_[z], 0, 0, 0};
+  const std::size_t first = barrier_zones_.size();
+  std::vector<TurnClearance>& before = barrier_gradient_before(first + separation_h0_.size());
+  for (std::size_t z = 0; z < first; ++z) before[z] = {barrier_h0_[z], 0, 0, 0};
+  for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
+    before[first + c] = {separation_h0_[c], 0, 0, 0};
+  }
+  double separation = 0.0;
+  const bool has_separation = uses_separation();
+  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
   for (int n = 1; n < nodes; ++n) {
     const NodeState& s = b.tape[n];
     const Eigen::Vector2d p(s.px, s.py);
@@ -394,6 +441,30 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
         before[z] = hz;
       }
     }
+    if (has_separation) {
+      // The same for each separation track, with dh/dp = (p - q) / ||p - q||.
+      for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
+        const Eigen::Vector2d& q = data_.separation_tracks[c][n];
+        const double dx = s.px - q.x(), dy = s.py - q.y();
+        const double distance = std::sqrt(dx * dx + dy * dy);
+        TurnClearance hc{distance - min_separation, 0.0, 0.0, 0.0};
+        if (distance > 0.0) hc.d_px = dx / distance, hc.d_py = dy / distance;
+        TurnClearance& earlier_h = before[first + c];
+        const double violation = barrier_violation(separation_keep_, earlier_h.value, hc.value);
+        separation += separation_weight * violation;
+        if (violation > 0.0) {
+          g.px -= separation_weight * hc.d_px;
+          g.py -= separation_weight * hc.d_py;
+          if (n > 1) {
+            NodeSensitivity& earlier = b.sensitivity[n - 1];
+            const double weighted_keep = separation_weight * separation_keep_;
+            earlier.px += weighted_keep * earlier_h.d_px;
+            earlier.py += weighted_keep * earlier_h.d_py;
+          }
+        }
+        earlier_h = hc;
+      }
+    }
     b.sensitivity[n] = g;
   }
   gradient.setZero();
@@ -408,7 +479,7 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
   const double rate =
       control_rate_cost(x.data(), data_.intervals, data_.delta, data_.weights.control_rate,
                         data_.previous_control, data_.limits);
-  return LocalCostTerms{formation, 0.0, control, penalty, 0.0, rate, barrier}.total();
+  return LocalCostTerms{formation, 0.0, control, penalty, 0.0, rate, barrier, separation}.total();
 }
 
 void LocalFhocp::inequalities(const ConstVectorRef& x, VectorRef c) const {

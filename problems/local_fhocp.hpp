@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "problems/scenario.hpp"
+#include "problems/separation_barrier.hpp"
 #include "problems/unicycle.hpp"
 #include "problems/zone_barrier.hpp"
 #include "solvers/problem.hpp"
@@ -57,6 +58,10 @@ struct LocalFhocpData {
   /// The turn-clearance barrier (zone_barrier.hpp): a penalty with kPaperPenalty, the zone
   /// constraints with kClearanceConstraint (replacing the plain clearance rows).
   ZoneBarrier zone_barrier;
+  /// The separation barrier (separation_barrier.hpp): its settings, and [c][node] the tracks of
+  /// the UAVs it keeps clear of (those a conflict is predicted with). No tracks: no term.
+  SeparationBarrier separation;
+  std::vector<std::vector<Eigen::Vector2d>> separation_tracks;
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   ZoneDetour zone_detour = ZoneDetour::kNone;  ///< targets moved round the zones (zone_detour.hpp)
   Eigen::Vector2d slot{0.0, 0.0};              ///< s_i, this agent's slot about the centre (kSlot)
@@ -88,8 +93,10 @@ struct LocalCostTerms {
   double consistency = 0.0;   ///< integral of rho * ||p_i - p^_i||^2
   double control_rate = 0.0;  ///< the control-rate term
   double barrier = 0.0;       ///< the zone barrier's exact penalty (zone_barrier.hpp)
+  double separation = 0.0;    ///< the separation barrier's (separation_barrier.hpp)
   double total() const {
-    return formation + centroid + control + penalty + consistency + control_rate + barrier;
+    return formation + centroid + control + penalty + consistency + control_rate + barrier +
+           separation;
   }
 };
 
@@ -126,6 +133,7 @@ class LocalFhocp final : public solvers::Problem {
   bool uses_barrier_penalty() const {
     return data_.zone_model == ZoneModel::kPaperPenalty && !barrier_zones_.empty();
   }
+  bool uses_separation() const { return !data_.separation_tracks.empty(); }
   bool uses_barrier_constraints() const {
     return data_.zone_model == ZoneModel::kClearanceConstraint && data_.zone_barrier.enabled;
   }
@@ -153,6 +161,9 @@ class LocalFhocp final : public solvers::Problem {
   std::vector<double> barrier_h0_;
   double turn_radius_ = 0.0;
   double barrier_keep_ = 1.0;
+  // The separation barrier: h at node 0 for each track, and its 1 - gamma_s.
+  std::vector<double> separation_h0_;
+  double separation_keep_ = 1.0;
 };
 
 /// The interleaved zero plan [0, 0, ..., 0] of K intervals (Algorithm 1, line 4).

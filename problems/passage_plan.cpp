@@ -126,69 +126,113 @@ struct SlotHold {
 
 double half_cosine(double fraction) { return (1.0 - std::cos(kPi * fraction)) / 2.0; }
 
+/// The displacement (along `direction`) nearest zero that meets bounds[k .. end), or all the
+/// hard ones where the soft ones cannot be met too, or half way between the hard ones where not
+/// even those can (two zones that want the slot on opposite sides at once: the clearance check
+/// says what that leaves); `met` says whether the hard bounds were met.
+struct GroupPush {
+  double x = 0.0;
+  bool met = true;
+};
+GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::size_t end,
+                     const Eigen::Vector2d& direction) {
+  const double inf = std::numeric_limits<double>::infinity();
+  double hard_low = -inf, hard_high = inf, soft_low = -inf, soft_high = inf;
+  for (std::size_t j = k; j < end; ++j) {
+    const SlotBound& bound = bounds[j];
+    const double c = bound.direction.dot(direction);
+    if (c < 0.1) continue;  // a zone across a turn of more than 84 degrees: not comparable
+    const double x = bound.value / c;
+    double& low = bound.hard ? hard_low : soft_low;
+    double& high = bound.hard ? hard_high : soft_high;
+    if (bound.sense > 0) {
+      low = std::max(low, x);
+    } else {
+      high = std::min(high, x);
+    }
+  }
+  // Nearest zero within [low, high], or nothing when that is empty.
+  const auto nearest_zero = [](double low, double high) -> std::optional<double> {
+    if (low > high) return std::nullopt;
+    return std::clamp(0.0, low, high);
+  };
+  if (const auto all = nearest_zero(std::max(hard_low, soft_low), std::min(hard_high, soft_high))) {
+    return {*all, true};
+  }
+  // The soft bounds of two sides disagree: keep the hard ones and those of one side, the side
+  // whose other bounds are then missed by less.
+  const auto lows = nearest_zero(std::max(hard_low, soft_low), hard_high);
+  const auto highs = nearest_zero(hard_low, std::min(hard_high, soft_high));
+  const double miss_lows = lows ? std::max(0.0, *lows - soft_high) : inf;
+  const double miss_highs = highs ? std::max(0.0, soft_low - *highs) : inf;
+  if (lows && miss_lows <= miss_highs) return {*lows, true};
+  if (highs) return {*highs, true};
+  if (const auto hard = nearest_zero(hard_low, hard_high)) return {*hard, true};
+  return {(hard_low + hard_high) / 2.0, false};  // not even the hard bounds can all be met
+}
+
 /// The holds of one slot from its bounds: bounds whose times overlap form one hold, moved by
-/// the displacement nearest zero that meets all of them (along the first bound's direction; the
-/// others' directions are projected onto it), or all the hard ones where the soft ones cannot be
-/// met too, or half way between the hard ones where not even those can (two zones that want the
-/// slot on opposite sides at once: the clearance check says what that leaves). A hold that
-/// moves nothing is dropped.
-std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds) {
+/// group_push (along the first bound's direction; the others' directions are projected onto
+/// it). Two holds too close in time to change between them within the limits
+/// (`ramp_time(height, speed)`, s) become one where one push can meet both (the slot takes the
+/// lane that passes both zones before the first: the lanes of neighbouring zones composed). A
+/// hold that moves nothing is dropped.
+template <typename RampTime>
+std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ramp_time) {
   std::stable_sort(bounds.begin(), bounds.end(),
                    [](const SlotBound& u, const SlotBound& v) { return u.from < v.from; });
+  struct Group {
+    std::size_t k = 0, end = 0;
+    double from = 0.0, to = 0.0;
+    Eigen::Vector2d push{0.0, 0.0};
+    bool met = true;
+  };
+  const auto solve = [&](Group& g) {
+    const Eigen::Vector2d direction = bounds[g.k].direction;
+    const GroupPush p = group_push(bounds, g.k, g.end, direction);
+    g.push = p.x * direction;
+    g.met = p.met;
+  };
+  std::vector<Group> groups;
+  for (std::size_t k = 0; k < bounds.size();) {
+    Group g{k, k + 1, bounds[k].from, bounds[k].to};
+    while (g.end < bounds.size() && bounds[g.end].from <= g.to) {
+      g.to = std::max(g.to, bounds[g.end++].to);
+    }
+    solve(g);
+    groups.push_back(g);
+    k = g.end;
+  }
+  for (std::size_t m = 0; m + 1 < groups.size();) {
+    const Group& a = groups[m];
+    const Group& b = groups[m + 1];
+    double speed = std::numeric_limits<double>::infinity();
+    for (std::size_t j = a.k; j < b.end; ++j) speed = std::min(speed, bounds[j].speed);
+    const double change = (b.push - a.push).norm();
+    if (change == 0.0 || b.from - a.to >= ramp_time(change, speed)) {
+      ++m;
+      continue;
+    }
+    Group joined{a.k, b.end, a.from, std::max(a.to, b.to)};
+    solve(joined);
+    if (!joined.met && (a.met && b.met)) {  // one push cannot pass both: keep the lane change
+      ++m;
+      continue;
+    }
+    groups[m] = joined;
+    groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(m) + 1);
+    if (m > 0) --m;  // the joined hold may now be too close to the one before
+  }
   std::vector<SlotHold> holds;
   const double inf = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < bounds.size();) {
-    std::size_t end = k + 1;
-    double to = bounds[k].to;
-    while (end < bounds.size() && bounds[end].from <= to) to = std::max(to, bounds[end++].to);
-    const Eigen::Vector2d direction = bounds[k].direction;
-    double hard_low = -inf, hard_high = inf, soft_low = -inf, soft_high = inf;
-    SlotHold hold{bounds[k].from, to, Eigen::Vector2d::Zero(), inf, 0.0, bounds[k].passage};
-    for (std::size_t j = k; j < end; ++j) {
-      const SlotBound& bound = bounds[j];
-      hold.speed = std::min(hold.speed, bound.speed);
-      hold.ramp = std::max(hold.ramp, bound.ramp);
-      const double c = bound.direction.dot(direction);
-      if (c < 0.1) continue;  // a zone across a turn of more than 84 degrees: not comparable
-      const double x = bound.value / c;
-      double& low = bound.hard ? hard_low : soft_low;
-      double& high = bound.hard ? hard_high : soft_high;
-      if (bound.sense > 0) {
-        low = std::max(low, x);
-      } else {
-        high = std::min(high, x);
-      }
+  for (const Group& g : groups) {
+    if (g.push.isZero(0.0)) continue;
+    SlotHold hold{g.from, g.to, g.push, inf, 0.0, bounds[g.k].passage};
+    for (std::size_t j = g.k; j < g.end; ++j) {
+      hold.speed = std::min(hold.speed, bounds[j].speed);
+      hold.ramp = std::max(hold.ramp, bounds[j].ramp);
     }
-    // Nearest zero within [low, high], or nothing when that is empty.
-    const auto nearest_zero = [](double low, double high) -> std::optional<double> {
-      if (low > high) return std::nullopt;
-      return std::clamp(0.0, low, high);
-    };
-    double x = 0.0;
-    if (const auto all = nearest_zero(std::max(hard_low, soft_low), std::min(hard_high, soft_high))) {
-      x = *all;
-    } else {
-      // The soft bounds of two sides disagree: keep the hard ones and those of one side, the
-      // side whose other bounds are then missed by less.
-      const auto lows = nearest_zero(std::max(hard_low, soft_low), hard_high);
-      const auto highs = nearest_zero(hard_low, std::min(hard_high, soft_high));
-      const double miss_lows = lows ? std::max(0.0, *lows - soft_high) : inf;
-      const double miss_highs = highs ? std::max(0.0, soft_low - *highs) : inf;
-      if (lows && miss_lows <= miss_highs) {
-        x = *lows;
-      } else if (highs) {
-        x = *highs;
-      } else if (const auto hard = nearest_zero(hard_low, hard_high)) {
-        x = *hard;
-      } else {
-        x = (hard_low + hard_high) / 2.0;  // not even the hard bounds can all be met
-      }
-    }
-    if (x != 0.0) {
-      hold.push = x * direction;
-      holds.push_back(hold);
-    }
-    k = end;
+    holds.push_back(hold);
   }
   return holds;
 }
@@ -354,23 +398,28 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
                                p.speed, 0.0, passage};
           o.bounds.push_back(hard);
           o.owner.push_back(static_cast<std::size_t>(i));
-          // A hard bound that contradicts one of an earlier zone at the same time.
+          // A hard bound that contradicts one of an earlier zone's on the other side: at the
+          // same time, with no lane between the two zones or one too narrow for the escape
+          // turn (zone_escape.hpp) of a UAV on it, which keeps b - R from the nearer edge; or
+          // later, too soon after it to change lanes within the limits less the margin.
           for (const SlotBound& earlier : bounds[i]) {
-            if (!earlier.hard || earlier.sense == side || earlier.to < hard.from ||
-                hard.to < earlier.from) {
-              continue;
-            }
+            if (!earlier.hard || earlier.sense == side) continue;
             const double c = earlier.direction.dot(p.across);
             if (c < 0.1) continue;
             const double low = side > 0 ? hard.value : earlier.value / c;
             const double high = side > 0 ? earlier.value / c : hard.value;
-            // Between the two zones: no lane at all, or one too narrow for the escape turn
-            // (zone_escape.hpp) of a UAV on a lane, which keeps b - R from the nearer edge.
-            const NoFlyZone& other = scenario.zones[zone_of[earlier.passage]];
-            const double gap = (other.center - zone.center).norm() - other.radius - zone.radius;
-            const double lane_clearance = std::min(
-                b - zone.radius, passages_[earlier.passage].lane_radius - other.radius);
-            if (low > high || gap < escape_width + lane_clearance) {
+            bool conflict = false;
+            if (earlier.to < hard.from || hard.to < earlier.from) {
+              const double between = std::max(hard.from - earlier.to, earlier.from - hard.to);
+              conflict = low > high && between < ramp_time(low - high, p.speed);
+            } else {
+              const NoFlyZone& other = scenario.zones[zone_of[earlier.passage]];
+              const double gap = (other.center - zone.center).norm() - other.radius - zone.radius;
+              const double lane_clearance = std::min(
+                  b - zone.radius, passages_[earlier.passage].lane_radius - other.radius);
+              conflict = low > high || gap < escape_width + lane_clearance;
+            }
+            if (conflict) {
               ++o.conflicts;
               o.conflicting[i] = 1;
               break;
@@ -453,7 +502,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const std::vector<int> ids = scenario.agent_ids();
   ShortfallsByZones shortfalls;
   for (int i = 0; i < agents_; ++i) {
-    const std::vector<SlotHold> holds = holds_of(bounds[i]);
+    const std::vector<SlotHold> holds = holds_of(bounds[i], ramp_time);
     pieces_[i] = lay_pieces(holds, zone_of, ids[i], ramp_time, shortfalls);
     for (const DisplacementPiece& piece : pieces_[i]) active_.emplace_back(piece.t0, piece.t1);
     for (const SlotHold& hold : holds) {

@@ -476,6 +476,22 @@ ZoneBarrier read_zone_barrier(const json* value) {
   return b;
 }
 
+SeparationBarrier read_separation(const json* value) {
+  SeparationBarrier b;
+  if (value == nullptr) return b;
+  auto r = open_object(*value, "separation", {"enabled", "min_m", "buffer_m", "gamma", "weight"});
+  b.enabled = r.boolean_or("enabled", b.enabled);
+  b.min = bounded(r, "min_m", false, b.min);
+  b.buffer = bounded(r, "buffer_m", true, b.buffer);
+  b.gamma = bounded(r, "gamma", false, b.gamma);
+  if (b.gamma > 1.0) {
+    fail("separation.gamma", b.gamma,
+         " is more than the whole distance per period; expected a fraction in (0, 1], e.g. 0.2");
+  }
+  b.weight = bounded(r, "weight", false, b.weight);
+  return b;
+}
+
 Metrics read_metrics(const json* value) {
   Metrics m;
   if (value == nullptr) return m;
@@ -560,6 +576,7 @@ Scenario scenario_from_json(const json& document) {
                           "zone_model",
                           "zone_margin",
                           "zone_barrier",
+                          "separation",
                           "centroid_term",
                           "offsets_frame",
                           "zone_detour",
@@ -593,6 +610,7 @@ Scenario scenario_from_json(const json& document) {
   s.zone_margin = top.number_or("zone_margin", 0.0);
   if (s.zone_margin < 0.0) fail("zone_margin", s.zone_margin, " is negative; expected >= 0 m");
   s.zone_barrier = read_zone_barrier(top.optional("zone_barrier"));
+  s.separation = read_separation(top.optional("separation"));
   s.centroid_term = read_centroid_term(top);
   s.offsets_frame = read_offsets_frame(top);
   s.zone_detour = read_zone_detour(top);
@@ -739,6 +757,11 @@ json to_json(const Scenario& s) {
                          {"gamma", s.zone_barrier.gamma},
                          {"weight", s.zone_barrier.weight},
                          {"margin_m", s.zone_barrier.margin}};
+  out["separation"] = {{"enabled", s.separation.enabled},
+                       {"min_m", s.separation.min},
+                       {"buffer_m", s.separation.buffer},
+                       {"gamma", s.separation.gamma},
+                       {"weight", s.separation.weight}};
   const FormationWeights& w = s.weights;
   out["centroid_term"] = to_string(s.centroid_term);
   out["offsets_frame"] = to_string(s.offsets_frame);

@@ -42,6 +42,20 @@ struct NoFlyZone {
   double d_safe = 0.0;               ///< safe distance from the centre, m (>= R)
 };
 
+/// Keeping UAVs apart inside Problem 2 (problems/separation_barrier.hpp), on demand: another
+/// UAV j enters agent i's problem only when the plans both hold (i's own, and what i knows of
+/// j's) bring them within min + buffer over the horizon (after Luis & Schoellig's on-demand
+/// collision avoidance). Then the distance h = ||p_i - p^_j|| - min must satisfy the same
+/// discrete-time barrier condition as the zones', h_n >= (1 - gamma_s) h_{n-1}, as an exact
+/// penalty (weight per metre of violation at a node).
+struct SeparationBarrier {
+  bool enabled = false;
+  double min = 100.0;     ///< m: the least separation the controller keeps
+  double buffer = 300.0;  ///< m beyond min at which a predicted conflict brings j in
+  double gamma = 0.2;     ///< the distance may shrink by at most this fraction per update period
+  double weight = 1.0e5;  ///< exact-penalty weight per metre of violation at a node
+};
+
 /// How the local and central FHOCPs keep UAVs out of the zones.
 enum class ZoneModel {
   kPaperPenalty,         ///< the penalty (28)-(29) in the cost (discontinuous where D switches)
@@ -177,6 +191,7 @@ struct Scenario {
   ZoneModel zone_model = ZoneModel::kPaperPenalty;
   double zone_margin = 0.0;  ///< m, beyond R, for ZoneModel::kClearanceConstraint
   ZoneBarrier zone_barrier;
+  SeparationBarrier separation;
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   OffsetsFrame offsets_frame = OffsetsFrame::kWorld;
   ZoneDetour zone_detour = ZoneDetour::kNone;
