@@ -15,6 +15,7 @@
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/scenario.hpp"
+#include "problems/zone_escape.hpp"
 
 namespace etdmpc::problems {
 namespace {
@@ -200,6 +201,51 @@ TEST(PassagePlan, ASlotWithNoLaneBetweenTwoZonesGoesRoundTheSecondOnItsFarSide) 
   EXPECT_EQ(second.sides[1], +1);
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_GE(s.passage_plan->least_planned_clearance(), 0.0);
+}
+
+TEST(PassagePlan, NoLaneBetweenTwoZonesNarrowerThanTheEscapeTurnNeeds) {
+  // The escape turn from 150 m/s (slowing at 10 m/s^2 while turning at 0.15 rad/s, then a
+  // 400 m circle at v_min) reaches about 967 m to its side; from a lane 250 m off one edge a UAV
+  // between two zones needs an edge-to-edge gap of about 1217 m.
+  const double extent = escape_lateral_extent(150.0, {10.0, 0.15, 60.0, 250.0}, 0.5, 5);
+  EXPECT_NEAR(extent, 967.0, 5.0);
+  // Side by side, 1100 m apart edge to edge: a lane of 600 m would fit between the d_safe + 50
+  // circles, but the escape would not; the whole line goes round both on one side.
+  const Scenario narrow = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 1350.0), zone_at(15000.0, -1350.0)})));
+  ASSERT_EQ(narrow.passage_plan->passages().size(), 2u);
+  const int side = narrow.passage_plan->passages()[0].sides[0];
+  for (const ZonePassage& p : narrow.passage_plan->passages()) {
+    EXPECT_EQ(p.sides, std::vector<int>(3, side));
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(std::abs(planned_slot(narrow, i, 100.0).y()), 1350.0 + 1050.0 - 1e-6);
+  }
+  // 2000 m apart, the line flies between them as it is: the plan moves nothing.
+  const Scenario wide = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 1800.0), zone_at(15000.0, -1800.0)})));
+  EXPECT_FALSE(wide.plans_passages());
+}
+
+TEST(PassagePlan, HoldsTooCloseToChangeLanesBetweenAreJoined) {
+  // Zone A (y = 1000) sends the line right, the slot at +500 to y <= -50 (a push of -550) while
+  // x is within 1050 m of 15000 (93-107 s); zone B (y = 400) 2.5 km on wants it at y <= -650
+  // (-1150) from 109.7 s. 600 m of lane change in 2.7 s is beyond the limits (a ramp of about
+  // 12 s), so the slot takes -1150 from A's hold to B's. Splitting at B would need the slot to
+  // cross 1500 m in those 2.7 s: the plan counts that as a contradiction and shifts right.
+  const Scenario s = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(17500.0, 400.0)})));
+  ASSERT_EQ(s.passage_plan->passages().size(), 2u);
+  EXPECT_EQ(s.passage_plan->passages()[1].sides, std::vector<int>(3, -1));
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_NEAR(s.passage_plan->displacement(2, 94.0).y(), -1150.0, 1e-6);
+  EXPECT_NEAR(s.passage_plan->displacement(2, 108.0).y(), -1150.0, 1e-6);
+  EXPECT_NEAR(s.passage_plan->displacement(2, 123.0).y(), -1150.0, 1e-6);
+  // 10 km on instead, there is time to go back between them: two holds.
+  const Scenario apart = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(25000.0, 400.0)})));
+  EXPECT_NEAR(apart.passage_plan->displacement(2, 100.0).y(), -550.0, 1e-6);
+  EXPECT_NEAR(apart.passage_plan->displacement(2, 140.0).y(), 0.0, 1e-6);
 }
 
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
