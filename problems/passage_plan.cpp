@@ -173,10 +173,10 @@ GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::s
 
 /// The holds of one slot from its bounds: bounds whose times overlap form one hold, moved by
 /// group_push (along the first bound's direction; the others' directions are projected onto
-/// it). Two holds too close in time to change between them within the limits
-/// (`ramp_time(height, speed)`, s) become one where one push can meet both (the slot takes the
-/// lane that passes both zones before the first: the lanes of neighbouring zones composed). A
-/// hold that moves nothing is dropped.
+/// it). Two holds that both move the slot, too close in time to change between them within the
+/// limits (`ramp_time(height, speed)`, s), become one where one push can meet both (the slot
+/// takes the lane that passes both zones before the first: the lanes of neighbouring zones
+/// composed). A hold that moves nothing is dropped.
 template <typename RampTime>
 std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ramp_time) {
   std::stable_sort(bounds.begin(), bounds.end(),
@@ -208,8 +208,11 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     const Group& b = groups[m + 1];
     double speed = std::numeric_limits<double>::infinity();
     for (std::size_t j = a.k; j < b.end; ++j) speed = std::min(speed, bounds[j].speed);
+    // A hold that moves nothing asks for no lane: the slot ramps back to its plain place, as its
+    // neighbours do, rather than hold the other's push through it.
     const double change = (b.push - a.push).norm();
-    if (change == 0.0 || b.from - a.to >= ramp_time(change, speed)) {
+    if (a.push.isZero(0.0) || b.push.isZero(0.0) || change == 0.0 ||
+        b.from - a.to >= ramp_time(change, speed)) {
       ++m;
       continue;
     }
