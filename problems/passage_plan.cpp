@@ -129,10 +129,10 @@ double half_cosine(double fraction) { return (1.0 - std::cos(kPi * fraction)) / 
 /// The displacement (along `direction`) nearest zero that meets bounds[k .. end), or all the
 /// hard ones where the soft ones cannot be met too, or half way between the hard ones where not
 /// even those can (two zones that want the slot on opposite sides at once: the clearance check
-/// says what that leaves); `met` says whether the hard bounds were met.
+/// says what that leaves); `all_met` says whether every bound, soft ones included, was met.
 struct GroupPush {
   double x = 0.0;
-  bool met = true;
+  bool all_met = true;
 };
 GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::size_t end,
                      const Eigen::Vector2d& direction) {
@@ -165,9 +165,9 @@ GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::s
   const auto highs = nearest_zero(hard_low, std::min(hard_high, soft_high));
   const double miss_lows = lows ? std::max(0.0, *lows - soft_high) : inf;
   const double miss_highs = highs ? std::max(0.0, soft_low - *highs) : inf;
-  if (lows && miss_lows <= miss_highs) return {*lows, true};
-  if (highs) return {*highs, true};
-  if (const auto hard = nearest_zero(hard_low, hard_high)) return {*hard, true};
+  if (lows && miss_lows <= miss_highs) return {*lows, false};
+  if (highs) return {*highs, false};
+  if (const auto hard = nearest_zero(hard_low, hard_high)) return {*hard, false};
   return {(hard_low + hard_high) / 2.0, false};  // not even the hard bounds can all be met
 }
 
@@ -185,13 +185,13 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     std::size_t k = 0, end = 0;
     double from = 0.0, to = 0.0;
     Eigen::Vector2d push{0.0, 0.0};
-    bool met = true;
+    bool all_met = true;
   };
   const auto solve = [&](Group& g) {
     const Eigen::Vector2d direction = bounds[g.k].direction;
     const GroupPush p = group_push(bounds, g.k, g.end, direction);
     g.push = p.x * direction;
-    g.met = p.met;
+    g.all_met = p.all_met;
   };
   std::vector<Group> groups;
   for (std::size_t k = 0; k < bounds.size();) {
@@ -218,7 +218,7 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     }
     Group joined{a.k, b.end, a.from, std::max(a.to, b.to)};
     solve(joined);
-    if (!joined.met && (a.met && b.met)) {  // one push cannot pass both: keep the lane change
+    if (!joined.all_met) {  // one push cannot meet both holds' bounds: keep the lane change
       ++m;
       continue;
     }
