@@ -102,7 +102,9 @@ void run_solve(const SolveOptions& o) {
     out["cost_terms"] = {{"formation", terms.formation},
                          {"centroid", terms.centroid},
                          {"control", terms.control},
-                         {"penalty", terms.penalty}};
+                         {"penalty", terms.penalty},
+                         {"barrier", terms.barrier},
+                         {"separation", terms.separation}};
     out["max_violation"] = problem.max_violation(result.x);
     out["controls"] = controls_json(result.x);
   }

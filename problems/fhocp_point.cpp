@@ -76,7 +76,8 @@ std::vector<NamedPoint> points_from_json(const json& value, const LocalFhocp& pr
 json cost_terms_json(const LocalCostTerms& terms) {
   return {{"formation", terms.formation},     {"centroid", terms.centroid},
           {"control", terms.control},         {"penalty", terms.penalty},
-          {"consistency", terms.consistency}, {"control_rate", terms.control_rate}};
+          {"consistency", terms.consistency}, {"control_rate", terms.control_rate},
+          {"barrier", terms.barrier},         {"separation", terms.separation}};
 }
 
 double gap_to_best_known(double cost, double best_known_cost) {
@@ -98,7 +99,8 @@ json point_evaluation_json(const FhocpFile& file, const LocalFhocp& problem,
   problem.cost_and_gradient(point.x, gradient);
   Eigen::VectorXd c(problem.num_inequalities());
   problem.inequalities(point.x, c);
-  // c(x) is the 2K airspeed rows (26), then the clearance rows of zone_clearance.hpp if any.
+  // c(x) is the 2K airspeed rows (26), then the clearance rows of zone_clearance.hpp if any (the
+  // zone barrier's rows of zone_barrier.hpp when it is on).
   const Eigen::Index airspeed_rows = 2 * file.data.intervals;
   json out;
   out["point"] = point.source;
@@ -108,7 +110,8 @@ json point_evaluation_json(const FhocpFile& file, const LocalFhocp& problem,
   out["gradient"] = vector_json(gradient);
   out["gradient_method"] = LocalFhocp::kGradientMethod;
   out["inequalities"] = {{"airspeed", vector_json(c.head(airspeed_rows))},
-                         {"clearance", vector_json(c.tail(c.size() - airspeed_rows))}};
+                         {file.data.zone_barrier.enabled ? "barrier" : "clearance",
+                          vector_json(c.tail(c.size() - airspeed_rows))}};
   out["max_violation"] = problem.max_violation(point.x);
   out["best_known_cost"] = file.best_known.cost;
   out["gap"] = gap_to_best_known(problem.cost(point.x), file.best_known.cost);

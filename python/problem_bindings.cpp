@@ -209,6 +209,8 @@ data/fhocp/ (see data_path('data/fhocp')). The decision vector is the K controls
             d["penalty"] = t.penalty;
             d["consistency"] = t.consistency;
             d["control_rate"] = t.control_rate;
+            d["barrier"] = t.barrier;
+            d["separation"] = t.separation;
             d["total"] = t.total();
             return d;
           },
