@@ -461,8 +461,13 @@ PassagePlanSettings read_passage_plan(const json* value) {
   return p;
 }
 
+// The barriers are on for every scenario file that does not say (the paper's three say off);
+// their structs default to off, so that code building problems by hand gets the plain problem.
+constexpr bool kBarriersOnByDefault = true;
+
 ZoneBarrier read_zone_barrier(const json* value) {
   ZoneBarrier b;
+  b.enabled = kBarriersOnByDefault;
   if (value == nullptr) return b;
   auto r = open_object(*value, "zone_barrier", {"enabled", "gamma", "weight", "margin_m"});
   b.enabled = r.boolean_or("enabled", b.enabled);
@@ -478,6 +483,7 @@ ZoneBarrier read_zone_barrier(const json* value) {
 
 SeparationBarrier read_separation(const json* value) {
   SeparationBarrier b;
+  b.enabled = kBarriersOnByDefault;
   if (value == nullptr) return b;
   auto r = open_object(*value, "separation", {"enabled", "min_m", "buffer_m", "gamma", "weight"});
   b.enabled = r.boolean_or("enabled", b.enabled);

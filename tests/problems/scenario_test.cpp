@@ -61,18 +61,25 @@ void expect_near(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double tole
 // --- the paper's scenario files --------------------------------------------------------------
 
 TEST(ScenarioPaper, ThePaperFilesPinTheirControllerAUserFileGetsTheSuitesChoice) {
-  // The paper's files say "paper" and "passage_plan": off, so they fly as the paper does; a
-  // file that says neither gets the slot term and the passage plan.
+  // The paper's files say "paper" and turn the passage plan and both barriers off, so they fly
+  // as the paper does; a file that says none of it gets the slot term, the plan and the barriers.
   for (int example : {1, 2, 3}) {
     const pr::Scenario s = pr::scenario_from_json(example_document(example));
     EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kPaper) << example;
     EXPECT_FALSE(s.passage.enabled) << example;
     EXPECT_EQ(s.passage_plan, nullptr) << example;
+    EXPECT_FALSE(s.zone_barrier.enabled) << example;
+    EXPECT_FALSE(s.separation.enabled) << example;
   }
   json own = example_document(3);
   own.erase("centroid_term");
   own.erase("passage_plan");
+  own.erase("zone_barrier");
+  own.erase("separation");
   const pr::Scenario s = pr::scenario_from_json(own);
+  EXPECT_TRUE(s.zone_barrier.enabled);
+  EXPECT_TRUE(s.separation.enabled);
+  EXPECT_EQ(s.separation.min, 100.0);
   EXPECT_EQ(s.centroid_term, pr::CentroidTerm::kSlot);
   EXPECT_TRUE(s.passage.enabled);
   ASSERT_NE(s.passage_plan, nullptr);
