@@ -11,9 +11,13 @@
 // rate term gamma_rate * delta * sum_k ||(u_k - u_{k-1}) / u_max||^2 (u_{-1}: the control applied
 // over the last period), and the zone detour (zone_detour.hpp: the slot and the neighbours'
 // mean moved round the zones before the cost is formed),
+// and, where the scenario turns them on, the exact penalties of the zone barrier (zone_barrier.hpp:
+// each zone's turn clearance shrinks by at most a fraction gamma per period) and of the separation
+// barrier (separation_barrier.hpp: the same on the distance to UAVs a conflict is predicted with),
 // subject to the airspeed bounds v_min <= v <= v_max at the end of every interval (v is linear
 // within an interval), written as c(x) <= 0. With ZoneModel::kClearanceConstraint the penalty is
-// replaced by the constraints of zone_clearance.hpp, after the 2K airspeed rows.
+// replaced by the constraints of zone_clearance.hpp, after the 2K airspeed rows (by the zone
+// barrier's own rows when it is on).
 //
 // The gradient and the constraint Jacobian are exact: a discrete adjoint (reverse sweep) of the
 // closed-form propagation, see rollout_adjoint in prediction.hpp.

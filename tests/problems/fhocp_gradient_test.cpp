@@ -18,32 +18,12 @@ namespace {
 
 using Vector = Eigen::VectorXd;
 using testing::central_difference_gradient;
+using testing::central_difference_jacobian;
+using testing::random_point;
 
 Scenario example(int number) {
   return read_scenario_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-" +
                             std::to_string(number) + ".json");
-}
-
-Vector random_point(const solvers::Problem& p, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Vector x(p.dimension());
-  for (int i = 0; i < x.size(); ++i) x[i] = p.lower()[i] + u(rng) * (p.upper()[i] - p.lower()[i]);
-  return x;
-}
-
-Eigen::MatrixXd central_difference_jacobian(const solvers::Problem& p, const Vector& x) {
-  Eigen::MatrixXd j(p.num_inequalities(), x.size());
-  Vector cp(p.num_inequalities()), cm(p.num_inequalities());
-  for (int i = 0; i < x.size(); ++i) {
-    const double h = 1e-6 * (p.upper()[i] - p.lower()[i]);
-    Vector xp = x, xm = x;
-    xp[i] += h;
-    xm[i] -= h;
-    p.inequalities(xp, cp);
-    p.inequalities(xm, cm);
-    j.col(i) = (cp - cm) / (2 * h);
-  }
-  return j;
 }
 
 double relative_error(const Eigen::MatrixXd& exact, const Eigen::MatrixXd& approx) {

@@ -55,6 +55,31 @@ inline Eigen::VectorXd central_difference_gradient(const solvers::Problem& p,
   return g;
 }
 
+/// A point uniform within the problem's bounds.
+inline Eigen::VectorXd random_point(const solvers::Problem& p, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd x(p.dimension());
+  for (int i = 0; i < x.size(); ++i) x[i] = p.lower()[i] + u(rng) * (p.upper()[i] - p.lower()[i]);
+  return x;
+}
+
+/// Central differences of the inequality constraints, steps as central_difference_gradient's.
+inline Eigen::MatrixXd central_difference_jacobian(const solvers::Problem& p,
+                                                   const Eigen::VectorXd& x) {
+  Eigen::MatrixXd j(p.num_inequalities(), x.size());
+  Eigen::VectorXd cp(p.num_inequalities()), cm(p.num_inequalities());
+  for (int i = 0; i < x.size(); ++i) {
+    const double h = 1e-6 * (p.upper()[i] - p.lower()[i]);
+    Eigen::VectorXd xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    p.inequalities(xp, cp);
+    p.inequalities(xm, cm);
+    j.col(i) = (cp - cm) / (2 * h);
+  }
+  return j;
+}
+
 /// Trapezoid weight of node n of `nodes` with step h.
 inline double trapezoid(int n, int nodes, double h) {
   return (n == 0 || n == nodes - 1) ? h / 2 : h;

@@ -20,6 +20,7 @@ namespace etdmpc::problems {
 namespace {
 
 using Vector = Eigen::VectorXd;
+using testing::random_point;
 using Track = std::vector<Eigen::Vector2d>;
 
 Track straight(Eigen::Vector2d start, Eigen::Vector2d step, int nodes) {
@@ -76,13 +77,6 @@ double literal_separation(const LocalFhocpData& d, const Vector& x) {
     }
   }
   return total;
-}
-
-Vector random_point(const solvers::Problem& p, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Vector x(p.dimension());
-  for (int i = 0; i < x.size(); ++i) x[i] = p.lower()[i] + u(rng) * (p.upper()[i] - p.lower()[i]);
-  return x;
 }
 
 TEST(SeparationBarrier, EqualsItsLiteralFormAndItsGradientTheCentralDifferences) {

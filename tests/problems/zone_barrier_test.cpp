@@ -21,6 +21,7 @@ namespace etdmpc::problems {
 namespace {
 
 using Vector = Eigen::VectorXd;
+using testing::random_point;
 using testing::central_difference_gradient;
 
 constexpr double kRadius = 800.0, kMargin = 30.0, kTurn = 1000.0;
@@ -120,13 +121,6 @@ double literal_barrier(const LocalFhocpData& d, const Vector& x) {
     }
   }
   return total;
-}
-
-Vector random_point(const solvers::Problem& p, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Vector x(p.dimension());
-  for (int i = 0; i < x.size(); ++i) x[i] = p.lower()[i] + u(rng) * (p.upper()[i] - p.lower()[i]);
-  return x;
 }
 
 TEST(ZoneBarrierPenalty, EqualsItsLiteralFormAndItsGradientTheCentralDifferences) {
@@ -247,17 +241,7 @@ TEST(ZoneBarrierConstraints, RowsAreTheConditionAndTheJacobianTheCentralDifferen
     }
     Eigen::MatrixXd jacobian(p.num_inequalities(), p.dimension());
     p.inequality_jacobian(x, jacobian);
-    Eigen::MatrixXd fd(p.num_inequalities(), p.dimension());
-    Vector cp(p.num_inequalities()), cm(p.num_inequalities());
-    for (int i = 0; i < p.dimension(); ++i) {
-      const double step = 1e-6 * (p.upper()[i] - p.lower()[i]);
-      Vector xp = x, xm = x;
-      xp[i] += step;
-      xm[i] -= step;
-      p.inequalities(xp, cp);
-      p.inequalities(xm, cm);
-      fd.col(i) = (cp - cm) / (2 * step);
-    }
+    const Eigen::MatrixXd fd = testing::central_difference_jacobian(p, x);
     EXPECT_LE((jacobian - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff(), 1e-5);
   }
 }
