@@ -176,9 +176,13 @@ GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::s
 /// it). Two holds that both move the slot, too close in time to change between them within the
 /// limits (`ramp_time(height, speed)`, s), become one where one push can meet both (the slot
 /// takes the lane that passes both zones before the first: the lanes of neighbouring zones
-/// composed). A hold that moves nothing is dropped.
+/// composed). A hold that moves nothing is dropped. `leads` and `trails` (when given) get, per
+/// passage, the most any joined hold made its push start before its own bounds do, or end after
+/// them, s.
 template <typename RampTime>
-std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ramp_time) {
+std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ramp_time,
+                               std::map<int, double>* leads = nullptr,
+                               std::map<int, double>* trails = nullptr) {
   std::stable_sort(bounds.begin(), bounds.end(),
                    [](const SlotBound& u, const SlotBound& v) { return u.from < v.from; });
   struct Group {
@@ -221,6 +225,14 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     if (!joined.all_met) {  // one push cannot meet both holds' bounds: keep the lane change
       ++m;
       continue;
+    }
+    if (leads != nullptr) {
+      double& lead = (*leads)[bounds[b.k].passage];
+      lead = std::max(lead, b.from - a.from);
+    }
+    if (trails != nullptr) {
+      double& trail = (*trails)[bounds[a.k].passage];
+      trail = std::max(trail, joined.to - a.to);
     }
     groups[m] = joined;
     groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(m) + 1);
@@ -501,6 +513,22 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   for (ZonePassage& p : passages_) {
     p.entry_time = std::numeric_limits<double>::infinity();
     p.exit_time = -std::numeric_limits<double>::infinity();
+  }
+  // A hold joined across two passages starts the later passage's push early for that slot, and
+  // keeps the earlier one's until the later ends. So that its neighbours do not cross it, every
+  // slot starts and ends those passages' bounds as early and as late (by the same lead and trail:
+  // a passage's ramps keep their along-track pattern, and its gaps hold).
+  std::map<int, double> leads, trails;
+  for (int i = 0; i < agents_; ++i) holds_of(bounds[i], ramp_time, &leads, &trails);
+  for (std::vector<SlotBound>& slot_bounds : bounds) {
+    for (SlotBound& bound : slot_bounds) {
+      if (const auto lead = leads.find(bound.passage); lead != leads.end()) {
+        bound.from -= lead->second;
+      }
+      if (const auto trail = trails.find(bound.passage); trail != trails.end()) {
+        bound.to += trail->second;
+      }
+    }
   }
   const std::vector<int> ids = scenario.agent_ids();
   ShortfallsByZones shortfalls;

@@ -15,6 +15,7 @@
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/scenario.hpp"
+#include "problems/scenario_generator.hpp"
 #include "problems/zone_escape.hpp"
 
 namespace etdmpc::problems {
@@ -241,11 +242,30 @@ TEST(PassagePlan, HoldsTooCloseToChangeLanesBetweenAreJoined) {
   EXPECT_NEAR(s.passage_plan->displacement(2, 94.0).y(), -1150.0, 1e-6);
   EXPECT_NEAR(s.passage_plan->displacement(2, 108.0).y(), -1150.0, 1e-6);
   EXPECT_NEAR(s.passage_plan->displacement(2, 123.0).y(), -1150.0, 1e-6);
+  EXPECT_GE(s.passage_plan->least_planned_separation(), 250.0 - 1e-6);  // half the 500 m gaps
   // 10 km on instead, there is time to go back between them: two holds.
   const Scenario apart = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(25000.0, 400.0)})));
   EXPECT_NEAR(apart.passage_plan->displacement(2, 100.0).y(), -550.0, 1e-6);
   EXPECT_NEAR(apart.passage_plan->displacement(2, 140.0).y(), 0.0, 1e-6);
+}
+
+TEST(PassagePlan, SlotsWhoseHoldsAreJoinedDoNotCrossTheirNeighbours) {
+  // The generator's 10-UAV grid of seed 2 (zones on the tracks, straight): the whole grid passes
+  // both zones on one side, and some slots' holds of the two passages are joined, so their second
+  // push starts long before that passage's own bounds. Every slot starts it as early (the
+  // passage's lead), so no two slots come closer than half the 1000 m spacing; with each slot's
+  // own start, two crossed within 1 m.
+  GeneratorOptions o;
+  o.agents = 10;
+  o.formation = "grid";
+  o.topology = "knn:3";
+  o.zones = 2;
+  o.seed = 2;
+  const Scenario s = scenario_from_json(generate_scenario(o));
+  ASSERT_TRUE(s.plans_passages());
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_GE(s.passage_plan->least_planned_separation(), 500.0 - 1e-6);
 }
 
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
