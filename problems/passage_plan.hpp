@@ -20,14 +20,20 @@
 //   within that bound instead of moving rigidly: a rigid side of a wide formation sweeps its
 //   outer slots into the next zone), and slots one behind the other move together. The nearer
 //   shift is taken when it moves no slot further than the split would, else the split; but
-//   first the way that leaves fewest slots bound to opposite sides of two zones at once wins,
-//   and slots still so bound go round this zone on the far side if that leaves fewer.
+//   first the way that leaves fewest slots bound to opposite sides of two zones wins, and slots
+//   still so bound go round this zone on the far side if that leaves fewer. Bound to opposite
+//   sides means: at the same time with no lane between the two zones, or one narrower, edge to
+//   edge, than a UAV's escape turn needs from a lane (escape_lateral_extent + b - R); or one
+//   after the other, too soon to cross from one side to the other within the limits.
 // - Each slot is held while it is alongside the circle (S + l_i within +-b, S the reference's
 //   progress past the centre), under a hard bound (its displacement along `across` at least, or
 //   at most, what clears b itself) and the gap rule's soft one. Bounds of zones whose holds
 //   overlap in time are met together (holds_of in the .cpp): the displacement nearest zero
 //   within all of them, or the hard ones and one side's soft ones, or, where not even the hard
-//   ones can be met (no lane between two zones), half way.
+//   ones can be met (no lane between two zones), half way. Two holds of a slot that both move
+//   it, too close in time to change lanes between within the limits, become one hold where one
+//   push meets every bound of both; the passage whose push that starts early (or ends late)
+//   then starts (ends) as early (late) for every slot, so that no slot crosses a neighbour.
 // - A slot reaches and leaves its push on a half-cosine ramp of length L, the same for every
 //   slot of the passage (so gaps hold through it), the shortest a slot can follow within (1 - m)
 //   of the limits (m the plan's limit margin) at the reference's speed v: a ramp of height H over
