@@ -113,7 +113,9 @@ void add_generate_command(CLI::App& app) {
       "Number of no-fly zones on UAVs' tracks, 5-12 km ahead of the formation (default 0)");
   cmd->add_option("--zone-placement", arguments.zone_placement,
                   "on-track (centred on a UAV's nominal track; the formation must split or detour) "
-                  "| beside (beside its outermost track, edge 150-400 m out; default on-track)");
+                  "| on-route (centre anywhere within +-(R + W/2) of the middle of the formation's "
+                  "width W) | beside (beside its outermost track, edge 150-400 m out; default "
+                  "on-track)");
   cmd->add_option(
       "--reference", arguments.reference,
       "straight (along +x at 150 m/s; default) | turning (the same, then from 45 s a "

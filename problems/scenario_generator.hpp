@@ -69,7 +69,8 @@
 // - With a turning reference the zones are placed along the path: the point of the reference
 //   the same 5-12 km ahead of the front (arc length), plus the across distance along the
 //   path's left normal there (on-track: a UAV's slot projected on that normal; beside: past
-//   the outermost projection).
+//   the outermost projection; on-route: uniform within +-(R + W/2) of the middle of the
+//   projections, W their spread).
 //   Variants "time-triggered" (distributed, always) and "centralized", as in the examples.
 // Bad options throw InputError whose path is the command-line flag ("--agents", ...).
 #include <cstdint>
@@ -143,6 +144,8 @@ struct GeneratorOptions {
   double spacing = generator_defaults::kSpacing;  ///< m, > 0
   double scatter = generator_defaults::kScatter;  ///< m, >= 0
   /// "on-track": centred on a UAV's nominal track (the formation must split or detour);
+  /// "on-route": its centre uniform within +-(R + W/2) of the middle of the formation's width W
+  /// across the route (from the edge touching one outermost track to touching the other);
   /// "beside": beside the formation's outermost track, its edge 150 to 400 m (uniform) out from
   /// it, on a uniformly drawn side (the formation can pass it in formation).
   std::string zone_placement = "on-track";

@@ -246,6 +246,44 @@ TEST(GeneratorZones, OnTracksApartAndClearOfEveryStart) {
   EXPECT_EQ(checked, 5 * (3 + 2 + 3 + 3));
 }
 
+TEST(GeneratorZones, OnTheRouteTheyCoverTheWholeCorridorAndNoMore) {
+  // "on-route": each centre within +-(R + W/2) of the middle of the formation's width W, so the
+  // zone meets at least one slot's track; over many seeds the draws reach both ends and the
+  // middle, and on-track placements are left as they were.
+  double lowest = 1.0, highest = -1.0;
+  for (const std::string& formation : kFormations) {
+    for (std::int64_t seed = 1; seed <= 10; ++seed) {
+      auto o = options(10, formation, "knn:3", 2, seed);
+      o.zone_placement = "on-route";
+      const pr::Scenario s = pr::scenario_from_json(pr::generate_scenario(o));
+      SCOPED_TRACE(s.name + " seed " + std::to_string(seed));
+      double left = -1e300, right = 1e300;
+      for (const auto& slot : s.slots) left = std::max(left, slot.y()), right = std::min(right, slot.y());
+      const double half = 800.0 + (left - right) / 2.0;
+      for (const pr::NoFlyZone& zone : s.zones) {
+        const double u = (zone.center.y() - (left + right) / 2.0) / half;
+        EXPECT_LE(std::abs(u), 1.0);
+        lowest = std::min(lowest, u);
+        highest = std::max(highest, u);
+        for (const auto& a : s.agents) {
+          EXPECT_GT((Eigen::Vector2d(a.initial_state.px, a.initial_state.py) - zone.center).norm(),
+                    zone.d_safe);
+        }
+      }
+    }
+  }
+  EXPECT_LT(lowest, -0.7);
+  EXPECT_GT(highest, 0.7);
+  auto on_track = options(10, "wedge", "knn:3", 2, 3);
+  const json before = pr::generate_scenario(on_track);
+  on_track.zone_placement = "on-track";
+  EXPECT_EQ(pr::generate_scenario(on_track), before);
+  auto turning = options(10, "wedge", "knn:3", 2, 3);
+  turning.zone_placement = "on-route";
+  turning.reference = "turning";
+  EXPECT_EQ(pr::scenario_from_json(pr::generate_scenario(turning)).zones.size(), 2u);
+}
+
 TEST(GeneratorZones, DeepFormationsGetZonesAheadOfThem) {
   // A 20 x 20 grid is 19 km deep: zones are placed ahead of its front row, never on top of it.
   const pr::Scenario s =
