@@ -12,6 +12,7 @@
 // transitions via distributed model predictive control", RA-L 2019): j enters i's problem only
 // when the plans both hold bring them within min + buffer at some node (conflicting_agents), so a
 // formation flying apart solves the plain problem.
+#include <cmath>
 #include <functional>
 #include <vector>
 

@@ -28,6 +28,7 @@
 // condition over the horizon (barrier_can_act) contributes exactly nothing and is skipped.
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Core>
 
