@@ -1,7 +1,8 @@
 #include "problems/zone_barrier.hpp"
 
-#include <algorithm>
 #include <vector>
+
+#include "problems/zone_clearance.hpp"
 
 namespace etdmpc::problems {
 
@@ -23,34 +24,21 @@ void barrier_constraints(const NodeState* tape, int last_node, const std::vector
 void barrier_jacobian(const NodeState* tape, const double* controls, int intervals, double delta,
                       int substeps, const std::vector<BarrierZone>& zones, double r, double keep,
                       Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  const int nodes = intervals * substeps + 1;
-  // Per-thread buffers that only ever grow: two non-zero sensitivities and one row.
-  thread_local std::vector<NodeSensitivity> sensitivity;
-  thread_local std::vector<double> row;
-  sensitivity.assign(static_cast<std::size_t>(nodes), NodeSensitivity{});
-  row.resize(static_cast<std::size_t>(2 * intervals));
-  const std::size_t num_zones = zones.size();
-  for (int n = 1; n < nodes; ++n) {
-    for (std::size_t z = 0; z < num_zones; ++z) {
-      const NodeState& s = tape[n];
-      const TurnClearance h =
-          turn_clearance_and_gradient(s.px, s.py, s.cos_theta, s.sin_theta, zones[z], r);
-      sensitivity[n] = {-h.d_px, -h.d_py, -h.d_theta};
-      if (n > 1) {  // node 0 is measured: its h is a constant
-        const NodeState& b = tape[n - 1];
-        const TurnClearance hb =
-            turn_clearance_and_gradient(b.px, b.py, b.cos_theta, b.sin_theta, zones[z], r);
-        sensitivity[n - 1] = {keep * hb.d_px, keep * hb.d_py, keep * hb.d_theta};
-      }
-      std::fill(row.begin(), row.end(), 0.0);
-      rollout_adjoint(tape, sensitivity.data(), n, controls, intervals, delta, substeps,
-                      row.data());
-      const Eigen::Index r_index = static_cast<Eigen::Index>((n - 1) * num_zones + z);
-      for (int k = 0; k < 2 * intervals; ++k) jacobian(r_index, k) = row[k];
-      sensitivity[n] = NodeSensitivity{};
-      sensitivity[n - 1] = NodeSensitivity{};
-    }
-  }
+  node_constraint_jacobian(
+      tape, controls, intervals, delta, substeps, zones.size(),
+      [&](int n, std::size_t z, NodeSensitivity* sensitivity) {
+        const NodeState& s = tape[n];
+        const TurnClearance h =
+            turn_clearance_and_gradient(s.px, s.py, s.cos_theta, s.sin_theta, zones[z], r);
+        sensitivity[n] = {-h.d_px, -h.d_py, -h.d_theta};
+        if (n > 1) {  // node 0 is measured: its h is a constant
+          const NodeState& b = tape[n - 1];
+          const TurnClearance hb =
+              turn_clearance_and_gradient(b.px, b.py, b.cos_theta, b.sin_theta, zones[z], r);
+          sensitivity[n - 1] = {keep * hb.d_px, keep * hb.d_py, keep * hb.d_theta};
+        }
+      },
+      jacobian);
 }
 
 }  // namespace etdmpc::problems

@@ -18,29 +18,17 @@ void clearance_constraints(const NodeState* tape, int last_node,
 void clearance_jacobian(const NodeState* tape, const double* controls, int intervals, double delta,
                         int substeps, const std::vector<NoFlyZone>& zones,
                         Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  const int nodes = intervals * substeps + 1;
-  // Per-thread buffers that only ever grow: a single non-zero sensitivity and one row.
-  thread_local std::vector<NodeSensitivity> sensitivity;
-  thread_local std::vector<double> row;
-  sensitivity.assign(static_cast<std::size_t>(nodes), NodeSensitivity{});
-  row.resize(static_cast<std::size_t>(2 * intervals));
-  const std::size_t num_zones = zones.size();
-  for (int n = 1; n < nodes; ++n) {
-    for (std::size_t z = 0; z < num_zones; ++z) {
-      const Eigen::Vector2d away = Eigen::Vector2d(tape[n].px, tape[n].py) - zones[z].center;
-      const double d = away.norm();
-      // d/dp of R + margin - ||p - centre||; at the centre itself any unit vector is a
-      // subgradient: take zero rather than divide by zero.
-      sensitivity[n] =
-          d > 0.0 ? NodeSensitivity{-away.x() / d, -away.y() / d, 0.0} : NodeSensitivity{};
-      std::fill(row.begin(), row.end(), 0.0);
-      rollout_adjoint(tape, sensitivity.data(), n, controls, intervals, delta, substeps,
-                      row.data());
-      const Eigen::Index r = static_cast<Eigen::Index>((n - 1) * num_zones + z);
-      for (int k = 0; k < 2 * intervals; ++k) jacobian(r, k) = row[k];
-      sensitivity[n] = NodeSensitivity{};
-    }
-  }
+  node_constraint_jacobian(
+      tape, controls, intervals, delta, substeps, zones.size(),
+      [&](int n, std::size_t z, NodeSensitivity* sensitivity) {
+        const Eigen::Vector2d away = Eigen::Vector2d(tape[n].px, tape[n].py) - zones[z].center;
+        const double d = away.norm();
+        // d/dp of R + margin - ||p - centre||; at the centre itself any unit vector is a
+        // subgradient: take zero rather than divide by zero.
+        sensitivity[n] =
+            d > 0.0 ? NodeSensitivity{-away.x() / d, -away.y() / d, 0.0} : NodeSensitivity{};
+      },
+      jacobian);
 }
 
 }  // namespace etdmpc::problems
