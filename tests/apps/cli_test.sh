@@ -606,16 +606,13 @@ for bad in 'passage_plan.limit_margin=1' 'passage_plan.margin_m=-5' 'passage_pla
 done
 # The zone barrier and the separation barrier: bad settings refused naming the field.
 for bad in 'zone_barrier.gamma=0' 'zone_barrier.gamma=1.5' 'zone_barrier.weight=-1' \
-           'zone_barrier.margin_m=-1' 'zone_barrier.enabled=1' 'zone_barrier.rate=2'; do
-  expect_bad_input "zone barrier $bad" "$work/zb-bad.json" \
-    "$etdmpc" run "$ex3" --set "$bad" --out "$work/zb-bad.json"
-  check "zone barrier $bad names the field" grep -q 'zone_barrier\.' "$work/bad.err"
-done
-for bad in 'separation.min_m=0' 'separation.buffer_m=-1' 'separation.gamma=2' \
+           'zone_barrier.margin_m=-1' 'zone_barrier.enabled=1' 'zone_barrier.rate=2' \
+           'separation.min_m=0' 'separation.buffer_m=-1' 'separation.gamma=2' \
            'separation.weight=0' 'separation.enabled="on"' 'separation.radius=5'; do
-  expect_bad_input "separation $bad" "$work/sep-bad.json" \
-    "$etdmpc" run "$ex3" --set "$bad" --out "$work/sep-bad.json"
-  check "separation $bad names the field" grep -q 'separation\.' "$work/bad.err"
+  field=${bad%%.*}
+  expect_bad_input "$field $bad" "$work/barrier-bad.json" \
+    "$etdmpc" run "$ex3" --set "$bad" --out "$work/barrier-bad.json"
+  check "$field $bad names the field" grep -q "$field\\." "$work/bad.err"
 done
 "$etdmpc" run "$ex3" --variant passage-plan --out "$work/pp.json" > "$work/pp.out" 2>&1
 check "Example 3 with the passage plan flies" test $? = 0
