@@ -38,11 +38,6 @@ problems::Scenario scenario_from_document(const nlohmann::json& document, const 
   }
 }
 
-problems::Scenario load_scenario(const std::string& file,
-                                 const std::vector<std::string>& overrides) {
-  return scenario_from_document(load_scenario_document(file, overrides), file);
-}
-
 namespace {
 
 /// "max after 40 s 12.3 m, final 4.5 m", or what stands in for a window the flight never reached.
@@ -59,27 +54,63 @@ void print_error(const char* what, const mpc::ErrorSummary& e, double steady_aft
 
 }  // namespace
 
-mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario,
-                                              const std::string& file) {
+CheckedScenario checked_scenario(const nlohmann::json& document, const std::string& file) {
+  CheckedScenario checked{scenario_from_document(document, file), {}};
   try {
-    return mpc::closed_loop_options(scenario);
+    checked.options = mpc::closed_loop_options(checked.scenario);
   } catch (const InputError& e) {
     throw InputError(file + ": " + e.path(), e.reason());
   }
+  warn_about_unsafe_zones(checked.scenario, file);
+  return checked;
 }
+
+CheckedScenario load_checked_scenario(const std::string& file,
+                                      const std::vector<std::string>& overrides) {
+  return checked_scenario(load_scenario_document(file, overrides), file);
+}
+
+namespace {
+std::vector<std::string>& pending_warnings() {
+  static std::vector<std::string> lines;
+  return lines;
+}
+}  // namespace
+
+std::string output_file(const std::string& out, const std::string& default_path) {
+  if (out.empty()) return default_path;
+  std::error_code error;
+  if (out.back() == '/' || std::filesystem::is_directory(out, error)) {
+    return (std::filesystem::path(out) / std::filesystem::path(default_path).filename()).string();
+  }
+  return out;
+}
+
+void warn(const std::string& text) {
+  // The same warning twice (a scenario checked once per seed) is said once.
+  const std::string line = "warning: " + text;
+  auto& lines = pending_warnings();
+  if (std::find(lines.begin(), lines.end(), line) == lines.end()) lines.push_back(line);
+}
+
+void print_warnings() {
+  for (const std::string& line : pending_warnings()) std::cerr << printable(line) << '\n';
+  pending_warnings().clear();
+}
+
+void drop_warnings() { pending_warnings().clear(); }
 
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file) {
   // What the passage plan cannot do (zones that leave no lane, a reference too fast to move
   // sideways): the flight goes ahead, kept out by the penalty and the escape turn.
   if (scenario.passage_plan != nullptr) {
     for (const std::string& w : scenario.passage_plan->warnings()) {
-      std::cerr << "warning: " << printable(file) << ": passage_plan: " << w << '\n';
+      warn(file + ": passage_plan: " + w);
     }
   }
   if (!scenario.safety.warn_unsafe_zones) return;
   for (const mpc::UnsafeZoneSetting& u : mpc::unsafe_zone_settings(scenario)) {
-    std::cerr << "warning: " << printable(file) << ": zones[" << u.zone << "].d_safe: " << u.reason
-              << '\n';
+    warn(file + ": " + index_path("zones", u.zone) + ".d_safe: " + u.reason);
   }
 }
 
@@ -137,7 +168,7 @@ void check_threads(int threads) {
 }
 
 void warn_no_effect(const std::string& option, const std::string& why) {
-  std::cerr << "warning: " << option << " has no effect " << why << '\n';
+  warn(option + " has no effect " + why);
 }
 
 void ProgressLine::update(const std::string& text) {

@@ -18,30 +18,48 @@ namespace etdmpc::apps {
 /// `option` (e.g. "--solver") when it does not parse.
 nlohmann::json json_argument(const std::string& text, const std::string& option);
 
-/// Reads a scenario file, applying --set overrides (in order) before validation. A bare name that
-/// is no file here ("paper-example-1") is a shipped scenario (common/resources.hpp).
-problems::Scenario load_scenario(const std::string& file,
-                                 const std::vector<std::string>& overrides);
-/// The raw document with overrides applied (for commands that transform it further).
+/// A scenario file's document with --set overrides applied (in order), for checked_scenario or
+/// for commands that transform it further. A bare name that is no file here ("paper-example-1")
+/// is a shipped scenario (common/resources.hpp).
 nlohmann::json load_scenario_document(const std::string& file,
                                       const std::vector<std::string>& overrides);
 
-/// Reads a scenario from a document, prefixing error paths with the file name.
+/// Reads a scenario from a document, prefixing error paths with the file name (the reader's
+/// checks only: a scenario to be flown or reported on goes through checked_scenario).
 problems::Scenario scenario_from_document(const nlohmann::json& document, const std::string& file);
-/// mpc::closed_loop_options(scenario) (the checks a flight makes before it starts, its size
-/// among them), its errors prefixed with the file name as the reader's are: `validate` and
-/// `run` refuse a scenario in the same words.
-mpc::ClosedLoopOptions closed_loop_options_of(const problems::Scenario& scenario,
-                                              const std::string& file);
-/// Prints "warning: <file>: passage_plan: ..." to stderr for whatever the passage plan could not
-/// plan (problems/passage_plan.hpp), and "warning: <file>: zones[k].d_safe: ..." for every zone
+
+/// A scenario that passed the one validation path, and the options it flies with.
+struct CheckedScenario {
+  problems::Scenario scenario;
+  mpc::ClosedLoopOptions options;
+};
+/// The one validation path of every command that takes a scenario: the reader, then
+/// mpc::closed_loop_options (the flight's own checks and the rules across fields), errors
+/// prefixed with the file name; then the scenario's warnings are queued (warn). `validate`,
+/// `run`, `solve` and the rest refuse a scenario in the same words; `validate` also checks every
+/// variant (mpc::check_variants).
+CheckedScenario checked_scenario(const nlohmann::json& document, const std::string& file);
+/// checked_scenario of a file with --set overrides (load_scenario_document).
+CheckedScenario load_checked_scenario(const std::string& file,
+                                      const std::vector<std::string>& overrides);
+/// Queues "warning: <file>: passage_plan: ..." for whatever the passage plan could not plan
+/// (problems/passage_plan.hpp), and "warning: <file>: zones[k].d_safe: ..." for every zone
 /// setting the FHOCP alone cannot make safe (mpc::unsafe_zone_settings), when the scenario asked
 /// to be warned (safety.unsafe_zones = "warn"; otherwise closed_loop_options refuses them).
 void warn_about_unsafe_zones(const problems::Scenario& scenario, const std::string& file);
+
+/// Warnings wait until a command's checks are done, so that bad input ends in exactly one line
+/// (an error after a warning would be two): warn() queues "warning: <text>", print_warnings()
+/// prints the queue on stderr, in order, when the checks are through and before the work (a
+/// banner, a progress line) starts. main() prints what is still queued after a command succeeds
+/// and drops it after an error.
+void warn(const std::string& text);
+void print_warnings();
+void drop_warnings();
 /// A few lines about a run's summary, for the terminal.
 void print_run_summary(const mpc::RunResult& run, std::ostream& out);
 
-/// Prints "warning: <option> has no effect <why>" on stderr (one line) and carries on: an option
+/// Queues "warning: <option> has no effect <why>" (warn) and carries on: an option
 /// was given whose value cannot change what this invocation does, e.g.
 /// warn_no_effect("--capture-every", "without --capture").
 void warn_no_effect(const std::string& option, const std::string& why);
@@ -105,6 +123,11 @@ void add_set_option(CLI::App& command, std::vector<std::string>& overrides);
 /// bare name (e.g. "backends" for data/studies/backends.json, common/resources.hpp); refuses a
 /// name that is neither, as CLI::ExistingFile does.
 CLI::Validator study_spec_file();
+
+/// The one --out rule of every command that writes a file: no --out gives `default_path` (under
+/// results/); an --out that is a folder (one exists there, or it ends in '/') means the default
+/// file name inside it; anything else is the file itself.
+std::string output_file(const std::string& out, const std::string& default_path);
 
 /// Prints JSON to stdout, indented.
 void print_json(const nlohmann::json& value);

@@ -58,7 +58,7 @@ void compare(const CompareCommandOptions& o, const CLI::App& command) {
   if (command.count("--threads") > 0 && o.threads > 1 && !closed_loop) {
     warn_no_effect("--threads", "without a closed-loop part (it parallelises only that part)");
   }
-  const std::string out = o.out.empty() ? "results/compare-" + spec.name + ".json" : o.out;
+  const std::string out = output_file(o.out, "results/compare-" + spec.name + ".json");
   // A result is this comparison's when it was made with the same name, budget, seeds and
   // targets: the fields of the spec that decide what the numbers mean.
   check_overwrite(out, "--out", o.force, [&](const nlohmann::json& existing) {
@@ -81,6 +81,7 @@ void compare(const CompareCommandOptions& o, const CLI::App& command) {
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
   std::vector<bench::IohAlgorithm> ioh;
   options.ioh = &ioh;
+  print_warnings();
   std::cerr << "etdmpc compare " << spec.name << ": " << spec.backends.size() << " backends on "
             << spec.problems_dir << " x " << spec.seeds.size() << " seeds"
             << (options.closed_loop ? ", then " + std::to_string(spec.closed_loop_runs.size()) +

@@ -80,13 +80,14 @@ void generate(const GenerateArguments& a, const CLI::App& command) {
   // The default names the file after the scenario, so formations or topologies never overwrite
   // each other's files.
   const std::string out =
-      a.out.empty() ? "results/" + document.at("name").get<std::string>() + ".json" : a.out;
+      output_file(a.out, "results/" + document.at("name").get<std::string>() + ".json");
   // The name does not hold every option (the seed, the spacing, ...): another scenario in its
   // place is refused rather than replaced. The generator is deterministic, so the same options
   // give the same file and rewriting it is harmless.
   check_overwrite(out, "--out", a.force, [&](const nlohmann::json& existing) {
     return json_difference("its scenario", existing, document);
   });
+  print_warnings();
   write_file_atomically(out, document.dump(1) + "\n");
   std::cout << out << '\n';
 }

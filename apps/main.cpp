@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   etdmpc::apps::add_export_command(app);
   try {
     app.parse(argc, argv);
+    etdmpc::apps::print_warnings();  // what a command queued and did not print itself
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -37,11 +38,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    etdmpc::apps::drop_warnings();
     return etdmpc::apps::report_parse_error(app, e);
   } catch (const etdmpc::InputError& e) {
+    etdmpc::apps::drop_warnings();  // bad input ends in one line: the error
     std::cerr << "error: " << etdmpc::printable(e.what()) << '\n';
     return 2;
   } catch (const std::exception& e) {
+    etdmpc::apps::print_warnings();  // a failure of ours: keep everything that was said
     std::cerr << "error: " << etdmpc::printable(e.what()) << '\n';
     return 1;
   }

@@ -47,8 +47,8 @@ nlohmann::json argument_identity(const RunOptions& o) {
   return id.empty() ? nlohmann::json() : id;
 }
 
-/// The scenario as the arguments make it; `seed` (>= 0) replaces the scenario's.
-problems::Scenario scenario_from_arguments(const RunOptions& o, std::int64_t seed) {
+/// The scenario as the arguments make it, checked; `seed` (>= 0) replaces the scenario's.
+CheckedScenario scenario_from_arguments(const RunOptions& o, std::int64_t seed) {
   nlohmann::json document = load_scenario_document(o.file, {});
   if (!o.variant.empty()) {
     try {
@@ -64,18 +64,18 @@ problems::Scenario scenario_from_arguments(const RunOptions& o, std::int64_t see
   if (!o.trigger.empty()) document["trigger"] = json_argument(o.trigger, "--trigger");
   if (!o.solver.empty()) document["solver"] = json_argument(o.solver, "--solver");
   if (seed >= 0) document["seed"] = seed;
-  return scenario_from_document(document, o.file);
+  return checked_scenario(document, o.file);
 }
 
-/// One flight to fly: its scenario and where its record goes.
+/// One flight to fly: its scenario, its options and where its record goes.
 struct Flight {
-  problems::Scenario scenario;
+  CheckedScenario checked;
   std::string out;
 };
 
 /// Refuses (unless --force) an output that holds another run's record, before anything flies.
 void check_record_file(const Flight& f, bool force) {
-  const nlohmann::json flown = problems::to_json(f.scenario);
+  const nlohmann::json flown = problems::to_json(f.checked.scenario);
   check_overwrite(f.out, "--out", force, [&](const nlohmann::json& existing) {
     if (existing.value("schema", "").rfind("etdmpc.run/", 0) != 0)
       return std::string("not a run record");
@@ -128,16 +128,16 @@ void print_spread(const std::vector<mpc::RunSummary>& runs, std::ostream& out) {
 void run(const RunOptions& o, const CLI::App& command) {
   check_threads(o.threads);
   std::vector<std::uint64_t> seeds;
-  if (!o.seeds.empty()) {
+  if (command.count("--seeds") > 0) {  // an empty list is refused, as an empty --seed is
     if (o.seed >= 0) throw InputError("--seeds", "give --seed or --seeds, not both");
     if (!o.capture.empty()) {
       throw InputError("--seeds", "--capture saves one flight's problems; capture one seed");
     }
     seeds = bench::parse_seed_list(o.seeds, "--seeds");
   }
-  const problems::Scenario scenario = scenario_from_arguments(o, o.seed);
-  mpc::ClosedLoopOptions options = closed_loop_options_of(scenario, o.file);
-  warn_about_unsafe_zones(scenario, o.file);
+  CheckedScenario checked = scenario_from_arguments(o, o.seed);
+  const problems::Scenario& scenario = checked.scenario;
+  mpc::ClosedLoopOptions& options = checked.options;
   const std::string controller = mpc::to_string(options.controller);
   if (command.count("--trigger") > 0 && options.controller != mpc::ControllerKind::kEvent) {
     warn_no_effect("--trigger", "with the " + controller +
@@ -158,13 +158,12 @@ void run(const RunOptions& o, const CLI::App& command) {
   std::string stem = scenario.name;  // a variant is named "<scenario>/<variant>"
   std::replace(stem.begin(), stem.end(), '/', '-');
   const nlohmann::json identity = argument_identity(o);
-  const std::string out = o.out.empty()
-                              ? "results/" + stem + "-" + controller +
-                                    (identity.is_null() ? "" : "-" + short_hash(identity)) + ".json"
-                              : o.out;
+  const std::string out = output_file(
+      o.out, "results/" + stem + "-" + controller +
+                 (identity.is_null() ? "" : "-" + short_hash(identity)) + ".json");
   std::vector<Flight> flights;
   if (seeds.empty()) {
-    flights.push_back({scenario, out});
+    flights.push_back({checked, out});
   } else {
     const std::string base = out.size() > 5 && out.substr(out.size() - 5) == ".json"
                                  ? out.substr(0, out.size() - 5)
@@ -175,13 +174,6 @@ void run(const RunOptions& o, const CLI::App& command) {
     }
   }
   for (const Flight& f : flights) check_record_file(f, o.force);
-  options.threads = o.threads;
-  if (isatty(STDERR_FILENO)) {
-    options.on_instant = [](int done, int total) {
-      std::fprintf(stderr, "\r  instant %d/%d", done, total);
-      if (done == total) std::fprintf(stderr, "\r%*s\r", 24, "");
-    };
-  }
   if (o.capture_every < 1) throw InputError("--capture-every", "expected a whole number >= 1");
   if (!o.capture.empty()) {
     check_output_folder(o.capture, "--capture");
@@ -190,17 +182,27 @@ void run(const RunOptions& o, const CLI::App& command) {
                        "captures local FHOCPs (Problem 2); the centralized "
                        "controller solves none (use distributed or event)");
     }
+  }
+  print_warnings();  // every check is through
+  options.threads = o.threads;
+  if (isatty(STDERR_FILENO)) {
+    options.on_instant = [](int done, int total) {
+      std::fprintf(stderr, "\r  instant %d/%d", done, total);
+      if (done == total) std::fprintf(stderr, "\r%*s\r", 24, "");
+    };
+  }
+  if (!o.capture.empty()) {
     options.on_local_solve =
         mpc::capture_callback(scenario, options.controller, options.make_solver()->settings(),
                               scenario.seed, o.capture, o.capture_every);
   }
   std::vector<mpc::RunSummary> summaries;
   for (const Flight& f : flights) {
-    mpc::ClosedLoopOptions flight_options = closed_loop_options_of(f.scenario, o.file);
+    mpc::ClosedLoopOptions flight_options = f.checked.options;
     flight_options.threads = options.threads;
     flight_options.on_instant = options.on_instant;
     flight_options.on_local_solve = options.on_local_solve;
-    const mpc::RunResult result = mpc::fly(f.scenario, flight_options);
+    const mpc::RunResult result = mpc::fly(f.checked.scenario, flight_options);
     write_file_atomically(f.out, mpc::run_record(result).dump(1) + "\n");
     for (const std::string& warning : result.summary.warnings()) {
       std::cerr << "warning: " << f.out << ": " << warning << '\n';
@@ -212,7 +214,7 @@ void run(const RunOptions& o, const CLI::App& command) {
       const mpc::RunSummary& s = result.summary;
       int total = 0;
       for (int n : s.solves) total += n;
-      std::cout << "seed " << f.scenario.seed << ": " << total << " solves, centroid "
+      std::cout << "seed " << f.checked.scenario.seed << ": " << total << " solves, centroid "
                 << steady_text(s.centroid_error_m) << " m, pairwise "
                 << steady_text(s.pairwise_error_m) << " m after " << number_text(s.steady_after_s)
                 << " s; record " << f.out << '\n';

@@ -59,6 +59,12 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   }
   if (!o.figure.empty()) check_figure_tools(o);
   const bench::ScaleSpec spec = bench::read_scale_spec(o.spec);
+  if (o.max_agents > 0 && o.max_agents < spec.agents.front()) {
+    throw InputError("--max-agents", std::to_string(o.max_agents) +
+                                         " is below the smallest N of the spec (" +
+                                         std::to_string(spec.agents.front()) +
+                                         "): nothing would be flown");
+  }
   if (o.max_agents >= spec.agents.back()) {
     warn_no_effect("--max-agents", "(every N of " + o.spec + " is at most " +
                                        std::to_string(spec.agents.back()) + ")");
@@ -75,10 +81,9 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   nlohmann::json identity = nlohmann::json::object();
   if (o.threads > 0) identity["threads"] = o.threads;
   if (o.max_agents > 0) identity["max_agents"] = o.max_agents;
-  const std::string out = o.out.empty()
-                              ? "results/scale-" + spec.name +
-                                    (identity.empty() ? "" : "-" + short_hash(identity)) + ".json"
-                              : o.out;
+  const std::string out = output_file(
+      o.out, "results/scale-" + spec.name +
+                 (identity.empty() ? "" : "-" + short_hash(identity)) + ".json");
   check_overwrite(out, "--out", o.force, [&](const nlohmann::json& existing) {
     if (existing.value("schema", "").rfind("etdmpc.scale-result/", 0) != 0) {
       return std::string("not a scale result");
@@ -96,6 +101,7 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   options.records = o.records;
   if (!o.records.empty()) check_output_folder(o.records, "--records");
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  print_warnings();
   std::cerr << "etdmpc scale " << spec.name << ": N in " << nlohmann::json(spec.agents).dump()
             << ", " << spec.controllers.size() << " controller(s), "
             << (o.threads > 0 ? o.threads : spec.threads) << " thread(s); result goes to " << out

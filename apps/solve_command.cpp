@@ -61,7 +61,9 @@ nlohmann::json displayed_settings(nlohmann::json settings) {
 }
 
 void run_solve(const SolveOptions& o) {
-  const problems::Scenario scenario = load_scenario(o.file, o.overrides);
+  // Checked as `run` checks it (the trigger and controller too, though one solve uses neither):
+  // a scenario this command accepts is one the loop flies.
+  const problems::Scenario scenario = load_checked_scenario(o.file, o.overrides).scenario;
   const int agent = scenario.index_of(o.agent_id);
   if (agent < 0) {
     std::string ids;
@@ -73,6 +75,7 @@ void run_solve(const SolveOptions& o) {
       o.solver.empty() ? scenario.solver : json_argument(o.solver, "--solver");
   auto solver = solvers::make_solver(spec, o.solver.empty() ? o.file + ": solver" : "--solver");
   const std::uint64_t seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : scenario.seed;
+  print_warnings();
 
   const problems::LocalFhocp problem(
       problems::local_fhocp_data(scenario, agent, 0.0, problems::initial_estimates(scenario)));

@@ -37,12 +37,11 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
   options.shard = bench::parse_shard(o.shard);
   options.threads = o.threads;
   options.stop_after = o.stop_after;
-  const std::string out =
-      o.out.empty() ? "results/suite-" + spec.name +
-                          (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
-                                                   : std::string()) +
-                          ".jsonl"
-                    : o.out;
+  const std::string out = output_file(
+      o.out, "results/suite-" + spec.name +
+                 (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
+                                          : std::string()) +
+                 ".jsonl");
   check_output_file(out, "--out");
   if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
   const auto start = std::chrono::steady_clock::now();
@@ -55,15 +54,17 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
                   std::to_string(static_cast<long>(elapsed + 0.5)) + " s");
     }
   };
-  options.starting = [&](int done, int todo, int total) {
-    print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
-  };
   std::size_t flights = 0;  // configuration x controller pairs (a configuration may name its own)
   for (const auto& c : spec.configurations) flights += bench::controllers_of(spec, c).size();
-  std::cerr << "etdmpc suite " << spec.name << ": " << spec.scenarios.size() << " scenarios x "
-            << flights << " configuration/controller pairs x " << spec.seeds.size()
-            << " seeds = " << spec.cells.size() << " cells (shard " << o.shard << "); appending to "
-            << out << '\n';
+  // The banner waits until the cells file is read (a malformed one is an error of one line).
+  options.starting = [&](int done, int todo, int total) {
+    print_warnings();
+    std::cerr << "etdmpc suite " << spec.name << ": " << spec.scenarios.size() << " scenarios x "
+              << flights << " configuration/controller pairs x " << spec.seeds.size()
+              << " seeds = " << spec.cells.size() << " cells (shard " << o.shard
+              << "); appending to " << out << '\n';
+    print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
+  };
   const auto lines = bench::run_suite(spec, out, options);
   line.end();
   if (options.shard.count > 1) {

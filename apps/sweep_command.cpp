@@ -52,12 +52,11 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
   options.shard = bench::parse_shard(o.shard);
   options.threads = o.threads;
   options.stop_after = o.stop_after;
-  const std::string out =
-      o.out.empty() ? "results/sweep-" + spec.name +
-                          (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
-                                                   : std::string()) +
-                          ".jsonl"
-                    : o.out;
+  const std::string out = output_file(
+      o.out, "results/sweep-" + spec.name +
+                 (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
+                                          : std::string()) +
+                 ".jsonl");
   check_output_file(out, "--out");
   if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
   const bool terminal = isatty(STDERR_FILENO);
@@ -77,11 +76,13 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
                   duration_text(elapsed) + ", remaining ~" + duration_text(remaining));
     }
   };
+  // The banner waits until the cells file is read (a malformed one is an error of one line).
   options.starting = [&](int done, int todo, int total) {
+    print_warnings();
+    std::cerr << "etdmpc sweep " << spec.name << ": " << spec.cells.size() << " cells (shard "
+              << o.shard << "), " << spec.seeds.size() << " seeds; appending to " << out << '\n';
     print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
-  std::cerr << "etdmpc sweep " << spec.name << ": " << spec.cells.size() << " cells (shard "
-            << o.shard << "), " << spec.seeds.size() << " seeds; appending to " << out << '\n';
   const auto lines = bench::run_sweep(spec, out, options);
   line.end();
   const nlohmann::json summary = bench::sweep_summary(spec, lines);
@@ -97,8 +98,9 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
 }
 
 void merge(const MergeCommandOptions& o) {
-  const std::string summary_file = summary_path(o.out);
-  check_output_file(o.out, "--out");
+  const std::string out = output_file(o.out, "merged.jsonl");
+  const std::string summary_file = summary_path(out);
+  check_output_file(out, "--out");
   check_output_file(summary_file, "--out");
   const auto lines = bench::merge_sweep_files(o.files);
   std::string text;
@@ -106,9 +108,9 @@ void merge(const MergeCommandOptions& o) {
   // Everything is worked out before the first file is written: a failure leaves neither.
   const nlohmann::json summary = bench::sweep_summary_from_lines(lines);
   const std::string table = bench::format_sweep_summary(summary);
-  write_file_atomically(o.out, text);
+  write_file_atomically(out, text);
   write_file_atomically(summary_file, summary.dump(1) + "\n");
-  std::cout << table << "\ncells: " << o.out << "\nsummary: " << summary_file << '\n';
+  std::cout << table << "\ncells: " << out << "\nsummary: " << summary_file << '\n';
 }
 
 }  // namespace

@@ -42,21 +42,14 @@ void add_validate_command(CLI::App& app) {
       validate_fhocp(document, file);
       return;
     }
-    const problems::Scenario scenario = scenario_from_document(document, file);
-    // The controller, trigger and solver must build too, for the scenario and every variant.
-    closed_loop_options_of(scenario, file);
-    warn_about_unsafe_zones(scenario, file);
-    std::string where;
+    // The controller, trigger and solver build, for the scenario and for every variant.
+    const CheckedScenario checked = checked_scenario(document, file);
     try {
-      for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
-        where = "variants[" + std::to_string(k) + "] (" +
-                scenario.variants[k]["name"].get<std::string>() + "): ";
-        mpc::closed_loop_options(
-            problems::scenario_variant(scenario, scenario.variants[k]["name"].get<std::string>()));
-      }
+      mpc::check_variants(checked.scenario);
     } catch (const InputError& e) {
-      throw InputError(file + ": " + where + e.path(), e.reason());
+      throw InputError(file + ": " + e.path(), e.reason());
     }
+    print_warnings();
     std::cout << "ok\n";
   });
 }

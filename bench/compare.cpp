@@ -78,9 +78,16 @@ void read_closed_loop(const json& value, const std::string& path, const std::fil
     s.label = run.string_or("label", std::filesystem::path(s.scenario).stem().string() +
                                          (s.variant.empty() ? "" : "/" + s.variant));
     run.finish();
-    // Read now, so a bad file or variant fails before anything is flown.
-    const problems::Scenario scenario = problems::read_scenario_file(s.scenario);
-    if (!s.variant.empty()) problems::scenario_variant(scenario, s.variant);
+    // Read and checked now (the one validation path), so a bad file or variant fails before
+    // anything is flown.
+    try {
+      const problems::Scenario scenario = problems::read_scenario_file(s.scenario);
+      mpc::closed_loop_options(
+          s.variant.empty() ? scenario : problems::scenario_variant(scenario, s.variant));
+    } catch (const InputError& e) {
+      if (e.path().rfind(s.scenario, 0) == 0) throw;  // the file's reader named it
+      throw InputError(join_path(p, "scenario"), s.scenario + ": " + e.what());
+    }
     spec.closed_loop_runs.push_back(std::move(s));
   }
   if (const json* labels = r.optional("backends")) {
@@ -412,6 +419,8 @@ CompareSpec compare_spec_from_json(const json& document, const std::string& file
     spec.problems_dir =
         problems.is_string() ? resolve_path(base, problems.get<std::string>()) : problems.dump();
   }
+  // Every library file read now, so a bad one fails before anything is printed or measured.
+  for (const std::string& problem : spec.problem_files) problems::read_fhocp_file(problem);
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   spec.budget = solvers::read_budget(r);
   if (spec.budget.max_evaluations == 0 && spec.budget.max_seconds == 0.0) {

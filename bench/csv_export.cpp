@@ -31,13 +31,23 @@ std::string schema_of(const json& document) {
   return it != document.end() && it->is_string() ? it->get<std::string>() : "";
 }
 
+// The readers take any fields they do not flatten by name (the formats grow), but every field
+// they do use is looked up through the strict reader: a wrong type or a missing field is an
+// InputError naming the file and the JSON path, e.g. "run.json: agents[0].id: missing ...".
+
 std::vector<CsvRow> run_record_rows(const json& record, const std::string& file) {
-  if (!record.contains("agents") || !record.at("agents").is_array()) {
-    throw InputError(join_path(file, "agents"), "expected the run record's list of agents");
-  }
-  const json& agents = record.at("agents");
+  const std::string agents_path = join_path(file, "agents");
+  const json& agents = expect_array(expect_member(record, "agents", file), agents_path);
   std::size_t instants = 0;
-  for (const json& agent : agents) instants = std::max(instants, agent.at("steps").size());
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    const std::string path = index_path(agents_path, a);
+    expect_member(agents[a], "id", path);
+    const json& steps = expect_array(expect_member(agents[a], "steps", path), path + ".steps");
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      expect_object(steps[k], index_path(path + ".steps", k));
+    }
+    instants = std::max(instants, steps.size());
+  }
   std::vector<CsvRow> rows;
   for (std::size_t k = 0; k < instants; ++k) {
     for (const json& agent : agents) {
@@ -55,28 +65,51 @@ std::vector<CsvRow> run_record_rows(const json& record, const std::string& file)
   return rows;
 }
 
-std::vector<CsvRow> compare_rows(const json& result) {
+std::vector<CsvRow> compare_rows(const json& result, const std::string& file) {
   std::map<std::string, std::string> function_ids;
-  for (const json& p : result.at("problems")) {
-    function_ids[p.at("name").get<std::string>()] = scalar_text(p.value("function_id", json()));
+  const std::string problems_path = join_path(file, "problems");
+  const json& problems = expect_array(expect_member(result, "problems", file), problems_path);
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const std::string path = index_path(problems_path, k);
+    const json& p = expect_object(problems[k], path);
+    function_ids[expect_string(expect_member(p, "name", path), path + ".name")] =
+        scalar_text(p.value("function_id", json()));
   }
   std::vector<std::string> targets, tolerances;
-  for (const json& t : result.at("targets")) targets.push_back(t.dump());
-  for (const json& t : result.value("data_profile_tolerances", json::array())) {
-    tolerances.push_back(t.dump());
+  for (const json& t : expect_array(expect_member(result, "targets", file), file + ".targets")) {
+    targets.push_back(t.dump());
+  }
+  if (const auto it = result.find("data_profile_tolerances"); it != result.end()) {
+    for (const json& t : expect_array(*it, file + ".data_profile_tolerances")) {
+      tolerances.push_back(t.dump());
+    }
   }
   std::vector<CsvRow> rows;
-  for (const json& b : result.at("backends")) {
-    for (const json& p : b.at("problems")) {
-      const std::string name = p.at("problem").get<std::string>();
-      for (const json& run : p.at("runs")) {
-        CsvRow row{{"backend", b.at("label").get<std::string>()},
+  const std::string backends_path = join_path(file, "backends");
+  const json& backends = expect_array(expect_member(result, "backends", file), backends_path);
+  for (std::size_t bi = 0; bi < backends.size(); ++bi) {
+    const std::string b_path = index_path(backends_path, bi);
+    const json& b = backends[bi];
+    const std::string label = expect_string(expect_member(b, "label", b_path), b_path + ".label");
+    const json& b_problems =
+        expect_array(expect_member(b, "problems", b_path), b_path + ".problems");
+    for (std::size_t pi = 0; pi < b_problems.size(); ++pi) {
+      const std::string p_path = index_path(b_path + ".problems", pi);
+      const json& p = b_problems[pi];
+      const std::string name =
+          expect_string(expect_member(p, "problem", p_path), p_path + ".problem");
+      const std::string reference_cost = scalar_text(expect_member(p, "reference_cost", p_path));
+      const json& runs = expect_array(expect_member(p, "runs", p_path), p_path + ".runs");
+      for (std::size_t ri = 0; ri < runs.size(); ++ri) {
+        const std::string r_path = index_path(p_path + ".runs", ri);
+        const json& run = expect_object(runs[ri], r_path);
+        CsvRow row{{"backend", label},
                    {"problem", name},
                    {"function_id", function_ids[name]},
                    {"seed", scalar_text(run.value("seed", json()))},
                    {"status", scalar_text(run.value("status", json()))},
                    {"claim", scalar_text(run.value("claim", json()))},
-                   {"reference_cost", scalar_text(p.at("reference_cost"))}};
+                   {"reference_cost", reference_cost}};
         for (const auto& [key, value] : run.items()) {
           if (key != "seed" && key != "status" && key != "claim" && key != "to_target" &&
               key != "to_convergence") {
@@ -84,13 +117,19 @@ std::vector<CsvRow> compare_rows(const json& result) {
           }
         }
         const json hits = run.value("to_target", json::array());
+        expect_array(hits, r_path + ".to_target");
         for (std::size_t k = 0; k < targets.size() && k < hits.size(); ++k) {
+          const std::string h_path = index_path(r_path + ".to_target", k);
           row.emplace_back("evaluations_to_" + targets[k],
-                           hits[k].is_null() ? "" : scalar_text(hits[k].at("evaluations")));
-          row.emplace_back("seconds_to_" + targets[k],
-                           hits[k].is_null() ? "" : scalar_text(hits[k].at("seconds")));
+                           hits[k].is_null()
+                               ? ""
+                               : scalar_text(expect_member(hits[k], "evaluations", h_path)));
+          row.emplace_back(
+              "seconds_to_" + targets[k],
+              hits[k].is_null() ? "" : scalar_text(expect_member(hits[k], "seconds", h_path)));
         }
         const json converged = run.value("to_convergence", json::array());
+        expect_array(converged, r_path + ".to_convergence");
         for (std::size_t k = 0; k < tolerances.size() && k < converged.size(); ++k) {
           row.emplace_back("evaluations_to_tau_" + tolerances[k], scalar_text(converged[k]));
         }
@@ -103,11 +142,13 @@ std::vector<CsvRow> compare_rows(const json& result) {
 
 std::vector<CsvRow> cell_rows(const std::string& file, const json& first) {
   const std::string schema = schema_of(first);
-  if (schema.empty() || !first.contains("spec") || !first.at("spec").contains("digest")) {
+  if (schema.empty() || !first.contains("spec") || !first.at("spec").is_object() ||
+      !first.at("spec").contains("digest")) {
     throw InputError(file + ":1", "expected a cells line with \"schema\" and \"spec\".\"digest\"");
   }
+  const std::string digest = expect_string(first.at("spec").at("digest"), file + ":1: spec.digest");
   std::vector<json> lines =
-      CellStore(file, schema, first.at("spec").at("digest").get<std::string>(),
+      CellStore(file, schema, digest,
                 std::numeric_limits<int>::max())  // the export flattens any fields it finds
           .read(false);
   std::sort(lines.begin(), lines.end(),
@@ -188,7 +229,7 @@ CsvExport export_csv(const std::string& file) {
     const json document = parse_json_text(text, file);
     const std::string schema = schema_of(document);
     if (schema.rfind("etdmpc.run/", 0) == 0) return {"run", run_record_rows(document, file)};
-    if (schema == "etdmpc.compare/1") return {"compare", compare_rows(document)};
+    if (schema == "etdmpc.compare/1") return {"compare", compare_rows(document, file)};
     if (document.is_object() && document.contains("spec") && document.contains("cell")) {
       return {"cells " + schema, cell_rows(file, document)};  // a cells file of one line
     }

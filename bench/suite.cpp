@@ -489,7 +489,8 @@ SuiteSpec read_suite_spec(const std::string& file) {
     }
   }
   // Everything must fly before anything does: each scenario under each configuration and
-  // controller is read and its loop options built (the seeds change nothing of that).
+  // controller goes through the one validation path (mpc::closed_loop_options) as its cells fly
+  // it (the seeds change nothing of that; a cell flies no variant of its scenario).
   for (const SuiteCell& cell : spec.cells) {
     if (cell.seed != spec.seeds.front()) continue;
     const std::string where =

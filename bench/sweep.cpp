@@ -159,8 +159,12 @@ SweepSpec read_sweep_spec(const std::string& file) {
   if (const json* problems_dir = r.optional("problems")) {
     spec.problems_dir =
         resolve_path(base, expect_string(*problems_dir, join_path(file, "problems")));
-    read_spec_path(join_path(file, "problems"), spec.problems_dir,
-                   [&] { problems::fhocp_files_in(spec.problems_dir); });
+    // Every library file read now, so a bad one fails before anything is printed or measured.
+    read_spec_path(join_path(file, "problems"), spec.problems_dir, [&] {
+      for (const std::string& f : problems::fhocp_files_in(spec.problems_dir)) {
+        problems::read_fhocp_file(f);
+      }
+    });
   }
   {
     JsonObjectReader grid(r.value("grid"), join_path(file, "grid"));
@@ -206,6 +210,11 @@ SweepSpec read_sweep_spec(const std::string& file) {
     read_spec_path(join_path(path, "scenario"), spec.scenario,
                    [&] { read_json_file(spec.scenario); });
     const problems::Scenario s = closed_loop_scenario(spec);
+    try {
+      mpc::closed_loop_options(s);  // the one validation path, before anything flies
+    } catch (const InputError& e) {
+      throw InputError(join_path(path, "scenario"), spec.scenario + ": " + e.what());
+    }
     const double last_instant = (s.timing.instants() - 1) * s.timing.update_period;
     if (last_instant < s.metrics.steady_after - 1e-9) {
       throw InputError(join_path(path, "scenario"),

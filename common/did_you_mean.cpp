@@ -1,6 +1,7 @@
 #include "common/did_you_mean.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <numeric>
 
 namespace etdmpc {
@@ -20,11 +21,21 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
+namespace {
+std::string lower(std::string_view text) {
+  std::string out(text);
+  for (char& ch : out) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return out;
+}
+}  // namespace
+
 std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates) {
+  // Case does not count: "st" means "ST" (distance 0), not "E1" (distance 2).
+  const std::string wanted = lower(name);
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(3, name.size() / 2) + 1;
   for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(name, c);
+    const std::size_t d = edit_distance(wanted, lower(c));
     if (d < best_distance) {
       best_distance = d;
       best = c;

@@ -157,6 +157,17 @@ const json& expect_array(const json& value, const std::string& path) {
   return value;
 }
 
+const json& expect_object(const json& value, const std::string& path) {
+  if (!value.is_object()) throw InputError(path, "expected an object, got " + describe_type(value));
+  return value;
+}
+
+const json& expect_member(const json& object, std::string_view key, const std::string& path) {
+  const auto it = expect_object(object, path).find(key);
+  if (it == object.end()) throw InputError(join_path(path, key), "missing required field");
+  return *it;
+}
+
 JsonObjectReader::JsonObjectReader(const json& value, std::string path)
     : value_(value), path_(std::move(path)) {
   if (!value_.is_object()) {

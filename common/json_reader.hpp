@@ -75,6 +75,11 @@ double expect_finite_number(const nlohmann::json& value, const std::string& path
 std::int64_t expect_integer(const nlohmann::json& value, const std::string& path);
 std::string expect_string(const nlohmann::json& value, const std::string& path);
 const nlohmann::json& expect_array(const nlohmann::json& value, const std::string& path);
+const nlohmann::json& expect_object(const nlohmann::json& value, const std::string& path);
+/// `object`'s field `key`, for readers of outputs (which take any further fields): throws
+/// InputError at `path` unless `object` is an object, and at path.key when the field is missing.
+const nlohmann::json& expect_member(const nlohmann::json& object, std::string_view key,
+                                    const std::string& path);
 /// "a number" / "a string" / ... : the JSON type of a value, as a phrase for messages.
 std::string describe_type(const nlohmann::json& value);
 

@@ -59,7 +59,46 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
   }
 }
 
+/// The faults against the controller and the flight (rules across fields: each field alone reads).
+void check_faults(const problems::Scenario& scenario, ControllerKind controller) {
+  if (scenario.faults.empty()) return;
+  if (controller == ControllerKind::kCentralized) {
+    throw InputError("faults",
+                     "the centralized controller solves for every UAV at once and has no failing "
+                     "agents; use controller \"event\" or \"distributed\"");
+  }
+  // A flight in which nobody is left flying has no formation to judge: its errors over no UAV
+  // would read 0 m and count as settled.
+  const double end = scenario.timing.duration;
+  std::size_t lost = 0;
+  double last = 0.0;
+  for (const problems::Fault& f : scenario.faults) {
+    if (f.kind == problems::FaultKind::kLost && f.at_s < end) {
+      ++lost;
+      last = std::max(last, f.at_s);
+    }
+  }
+  if (lost == scenario.agents.size()) {
+    std::ostringstream what;
+    what << "every UAV is lost during the flight (the last at " << last
+         << " s), so no formation is left to judge; keep at least one UAV out of the \"lost\" "
+            "faults";
+    throw InputError("faults", what.str());
+  }
+}
+
 }  // namespace
+
+void check_variants(const problems::Scenario& scenario) {
+  for (std::size_t k = 0; k < scenario.variants.size(); ++k) {
+    const std::string name = scenario.variants[k]["name"].get<std::string>();
+    try {
+      closed_loop_options(problems::scenario_variant(scenario, name));
+    } catch (const InputError& e) {
+      throw InputError(index_path("variants", k) + " (" + name + "): " + e.path(), e.reason());
+    }
+  }
+}
 
 ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
   check_flight_size(scenario);  // what the flight would allocate, before any of it is
@@ -92,6 +131,7 @@ ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
   }
   ClosedLoopOptions options;
   options.controller = controller_from_string(scenario.controller, "controller");
+  check_faults(scenario, options.controller);
   options.trigger = TriggerPolicy::from_json(scenario.trigger, "trigger");
   solvers::make_solver(scenario.solver, "solver");  // reject a bad spec before flying
   options.make_solver = [spec = scenario.solver] { return solvers::make_solver(spec, "solver"); };
@@ -108,11 +148,7 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
       wind_(scenario_.wind, options_.seed, scenario_.num_agents(), scenario_.timing.substep()),
       sending_(static_cast<std::size_t>(scenario_.num_agents()), 1) {
   if (!options_.make_solver) throw std::invalid_argument("ClosedLoop: no solver factory");
-  if (options_.controller == ControllerKind::kCentralized && !scenario_.faults.empty()) {
-    throw InputError("faults",
-                     "the centralized controller solves for every UAV at once and has no failing "
-                     "agents; use controller \"event\" or \"distributed\"");
-  }
+  check_faults(scenario_, options_.controller);  // options built by hand skip closed_loop_options
   const auto started = Clock::now();
   const int n = scenario_.num_agents();
   switch (options_.controller) {

@@ -51,8 +51,17 @@ struct ClosedLoopOptions {
 };
 
 /// The options a scenario asks for: its controller, trigger policy, solver (one per agent, made by
-/// solvers::make_solver) and seed. Throws InputError naming the bad field.
+/// solvers::make_solver) and seed. Throws InputError naming the bad field. This is every check a
+/// flight makes before it starts, the rules across fields among them (the controller against the
+/// faults, the faults against the flight); nothing later refuses what it accepts.
 ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario);
+
+/// closed_loop_options of each of the scenario's variants (problems::scenario_variant), errors
+/// prefixed "variants[k] (<name>): ": what `etdmpc validate` adds to the one validation path, as
+/// it checks everything a file can fly. Other commands fly one scenario (the file's own, or the
+/// variant asked for) and check that one: a variant is a scenario of its own, and an override
+/// (--set faults=...) may rightly leave a variant unflyable (a centralized one) that nobody flies.
+void check_variants(const problems::Scenario& scenario);
 
 /// What a flight produced, instant by instant.
 struct ClosedLoopResult {

@@ -260,12 +260,11 @@ double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view
 
 std::int64_t read_lookahead_periods(JsonObjectReader& policy_fields) {
   const std::int64_t periods = policy_fields.integer("lookahead_periods");
-  if (periods < 0 || periods > 10000) {
+  if (periods < 0) {
     throw InputError(join_path(policy_fields.path(), "lookahead_periods"),
                      std::to_string(periods) +
-                         " is out of range; expected a whole number of periods in [0, K] "
-                         "(0 is the condition at t_c alone; larger than K looks over the whole "
-                         "horizon)");
+                         " is negative; expected a whole number of periods >= 0 (0 is the "
+                         "condition at t_c alone; K or more looks over the whole horizon)");
   }
   return periods;
 }

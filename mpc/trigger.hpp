@@ -166,12 +166,18 @@ double predicted_centroid_error(const TriggerContext& ctx, std::size_t node);
 /// For factories: a required threshold that must be finite and > 0 (E3's eps_p, E4's eps_o);
 /// the InputError names the field, e.g. "trigger.eps_p: -1 is not positive ...".
 double read_positive_threshold(JsonObjectReader& policy_fields, std::string_view key);
-/// For the predictive conditions (E3-ahead, E4-ahead): "lookahead_periods", a whole number of
-/// periods in [0, 10000] (0: the condition at t_c alone; more than K: the whole horizon).
+/// For the predictive conditions (E3-ahead, E4-ahead): "lookahead_periods", any whole number of
+/// periods >= 0 (0: the condition at t_c alone; K or more: the whole horizon). One rule for every
+/// scenario: the horizon's K is not known where the trigger is read, and a look-ahead past it is
+/// well defined.
 std::int64_t read_lookahead_periods(JsonObjectReader& policy_fields);
-/// The last node index a look-ahead of `periods` reaches on a horizon of `nodes` nodes.
+/// The last node index a look-ahead of `periods` reaches on a horizon of `nodes` nodes (no
+/// overflow for any periods >= 0: past the horizon it is the last node).
 inline std::size_t lookahead_last_node(std::int64_t periods, int substeps, std::size_t nodes) {
-  return std::min<std::size_t>(static_cast<std::size_t>(periods * substeps), nodes - 1);
+  const auto whole = static_cast<std::uint64_t>(nodes - 1);
+  const auto s = static_cast<std::uint64_t>(substeps);
+  const auto m = static_cast<std::uint64_t>(periods);
+  return m >= whole ? nodes - 1 : static_cast<std::size_t>(std::min(m * s, whole));
 }
 
 }  // namespace etdmpc::mpc

@@ -122,7 +122,7 @@ Eigen::Vector2d arc_chord(double speed, double theta, double omega, double tau) 
 ReferenceTrajectory ReferenceTrajectory::arcs(const Eigen::Vector2d& start,
                                               const Eigen::Vector2d& velocity,
                                               std::vector<Turn> turns) {
-  const double speed = velocity.norm();
+  const double speed = std::hypot(velocity.x(), velocity.y());  // no overflow, no underflow
   if (!(speed > 0.0) || !std::isfinite(speed)) {
     throw std::invalid_argument("ReferenceTrajectory::arcs: the velocity must be non-zero");
   }
@@ -254,9 +254,13 @@ ReferenceTrajectory reference_from_json(const json& value, const std::string& pa
     reader.finish();
     const Eigen::Vector2d start = read_vector(reader, "start");
     const Eigen::Vector2d velocity = read_vector(reader, "velocity");
-    if (velocity.isZero()) {
+    if (velocity.x() == 0.0 && velocity.y() == 0.0) {
       throw InputError(join_path(path, "velocity"),
                        "is [0, 0]; an arcs reference needs a non-zero velocity (its heading)");
+    }
+    if (!std::isfinite(std::hypot(velocity.x(), velocity.y()))) {
+      throw InputError(join_path(path, "velocity"),
+                       "has a speed past the largest number; expected a speed in m/s");
     }
     return ReferenceTrajectory::arcs(start, velocity, read_turns(reader));
   }

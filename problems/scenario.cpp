@@ -108,6 +108,24 @@ Timing read_timing(const json& value) {
   return t;
 }
 
+/// The reference against the limits: one no UAV can keep up with (faster than v_max on some
+/// stretch) is refused, not flown into costs that overflow. Its speed is the fastest chord
+/// between consecutive waypoints (a line's and arcs' first second: their speed).
+void check_reference_speed(const ReferenceTrajectory& reference, const UnicycleLimits& limits) {
+  const auto& w = reference.waypoints();
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const Eigen::Vector2d chord = w[k].position - w[k - 1].position;
+    const double speed = std::hypot(chord.x(), chord.y()) / (w[k].t - w[k - 1].t);
+    if (!(speed <= limits.v_max)) {
+      const bool polyline = reference.to_json().at("type") == "polyline";
+      fail(polyline ? index_path("reference.waypoints", k) : std::string("reference.velocity"),
+           "its speed ", speed, " m/s", polyline ? " (from the waypoint before)" : "",
+           " is past limits.v_max = ", limits.v_max,
+           " m/s: no UAV could keep up; slow the reference or raise limits.v_max");
+    }
+  }
+}
+
 UnicycleLimits read_limits(const json& value) {
   auto r = open_object(value, "limits", {"a_max", "omega_max", "v_min", "v_max"});
   UnicycleLimits l;
@@ -631,6 +649,7 @@ Scenario scenario_from_json(const json& document) {
   s.weights = read_weights(top.value("weights"),
                            !s.zones.empty() && s.zone_model == ZoneModel::kPaperPenalty);
   s.reference = reference_from_json(top.value("reference"), "reference");
+  check_reference_speed(s.reference, s.limits);
   IdIndex ids;
   const auto neighbor_ids = read_agents(top.value("agents"), s, ids);
   resolve_neighbors(s, ids, neighbor_ids);

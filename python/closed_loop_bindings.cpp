@@ -37,7 +37,9 @@ problems::Scenario load_scenario(const std::string& path, const std::string& var
           problems::scenario_variant(problems::scenario_from_json(document), variant));
     }
     for (const auto& assignment : overrides) apply_override(document, assignment);
-    return problems::scenario_from_json(document);
+    problems::Scenario scenario = problems::scenario_from_json(document);
+    mpc::closed_loop_options(scenario);  // the one validation path, as the commands'
+    return scenario;
   } catch (const InputError& e) {
     throw InputError(file + ": " + e.path(), e.reason());
   }
@@ -136,7 +138,10 @@ Reads a scenario file as `etdmpc run PATH --variant V --set ...` does: a bare na
       .def_static(
           "from_dict",
           [](const py::object& document) {
-            return problems::scenario_from_json(from_python(document, "scenario"));
+            problems::Scenario scenario =
+                problems::scenario_from_json(from_python(document, "scenario"));
+            mpc::closed_loop_options(scenario);  // the one validation path
+            return scenario;
           },
           py::arg("document"))
       .def("to_dict", [](const problems::Scenario& s) { return to_python(problems::to_json(s)); })

@@ -47,6 +47,12 @@ etdmpc_test(bench_test
 # The program end to end (exit codes, one-line errors, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>
                           ${PROJECT_SOURCE_DIR})
+# The one validation path: what `validate` refuses, every command refuses in the same words.
+if(TARGET etdmpc_python)
+  set(ETDMPC_PYTHON_MODULE_DIR ${PROJECT_BINARY_DIR}/python)
+endif()
+add_test(NAME one_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/one_path_test.sh
+                               $<TARGET_FILE:etdmpc> ${PROJECT_SOURCE_DIR} ${ETDMPC_PYTHON_MODULE_DIR})
 # The figure scripts on a small record, sweep summary and compare result.
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
                             ${PROJECT_SOURCE_DIR})

@@ -7,7 +7,7 @@
 // only once the error has grown past eps_p; this one fires as soon as the plans the agents hold
 // are predicted to let it grow, e.g. before a turn the held plans did not see coming. m = 0 is E3.
 // Parameters "eps_p" > 0 (m, shared with E3), required, and "lookahead_periods" m, a whole
-// number in [0, K], required.
+// number >= 0 (K or more: the whole horizon), required.
 #include <stdexcept>
 
 #include "mpc/triggers/conditions.hpp"

@@ -7,7 +7,8 @@
 // the centre error has grown past eps_o; this one fires as soon as the held plans are predicted
 // to let it grow (before a turn they did not see coming, or as held plans run out into their
 // hold). m = 0 is E4. Parameters "eps_o" > 0 (m, shared with E4), required, and
-// "lookahead_periods" m, a whole number in [0, K], required (shared with E3-ahead).
+// "lookahead_periods" m, a whole number >= 0 (K or more: the whole horizon), required (shared
+// with E3-ahead).
 #include <stdexcept>
 
 #include "mpc/triggers/conditions.hpp"

@@ -291,8 +291,8 @@ check "suite bad spec exit code" test "$rc" = 2
 check "suite bad spec names the field" \
   grep -q 'suite-bad.json.controllers\[1\]: unknown controller "evnt"; did you mean "event"?' "$work/err"
 check "suite bad spec writes nothing" test ! -e "$work/suite-bad.jsonl"
-"$etdmpc" scale "$work/scale.json" --out "$work/scale-out.json" --threads 2 > "$work/stdout" \
-  2>/dev/null; rc=$?
+"$etdmpc" scale "$work/scale.json" --out "$work/scale-out.json" --threads 2 \
+  --python /usr/bin/python3 > "$work/stdout" 2>"$work/scale-err"; rc=$?
 check "scale exit code" test "$rc" = 0
 check "scale table" grep -q '^| 4 | event | knn:3 | ' "$work/stdout"
 check "scale result" py "
@@ -366,12 +366,15 @@ check "--threads with centralized warns" \
   --out "$work/g0.json" >/dev/null 2>"$work/err"; rc=$?
 check "--zone-placement without zones warns" test "$rc" = 0 -a \
   "$(cat "$work/err")" = 'warning: --zone-placement has no effect without zones (--zones 0)'
+check "--python without --figure warns" \
+  grep -qx 'warning: --python has no effect without --figure' "$work/scale-err"
+# Bad input ends in one line, the error: a warning queued before it is not printed.
 "$etdmpc" scale "$work/scale-bad.json" --python /usr/bin/python3 >/dev/null 2>"$work/err"
-check "--python without --figure warns" grep -qx 'warning: --python has no effect without --figure' \
-  "$work/err"
+check "scale: a warning before the error is dropped" \
+  test "$(wc -l < "$work/err")" = 1 -a "$(grep -c '^error: ' "$work/err")" = 1
 "$etdmpc" reproduce --python /usr/bin/python3 --data /nonexistent >/dev/null 2>"$work/err"
-check "reproduce --python without --figures warns" \
-  grep -qx 'warning: --python has no effect without --figures' "$work/err"
+check "reproduce: a warning before the error is dropped" \
+  test "$(wc -l < "$work/err")" = 1 -a "$(grep -c '^error: ' "$work/err")" = 1
 
 # Default names: the plain name when nothing is overridden, a hash of the arguments otherwise (the
 # same arguments, the same name); a record of another run is never replaced without --force.

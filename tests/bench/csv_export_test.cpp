@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
+#include "tests/input_error_support.hpp"
 #include "tests/scratch_folder_support.hpp"
 
 namespace etdmpc::bench {
@@ -98,6 +99,60 @@ TEST_F(CsvFiles, OtherSchemasAreRefusedNamingTheField) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.path(), file + ".schema");
   }
+}
+
+// Valid JSON of the wrong shape: every field the export reads by name, removed or of the wrong
+// type, is an InputError naming the file and the JSON path (never the JSON library's own text).
+TEST_F(CsvFiles, WrongShapesAreRefusedAtTheirJsonPath) {
+  const json run = {{"schema", "etdmpc.run/2"},
+                    {"agents", {{{"id", 1}, {"steps", {{{"t", 0.0}}}}}}}};
+  const json compare = json::parse(R"({"schema": "etdmpc.compare/1", "targets": [0.01],
+    "problems": [{"name": "p"}],
+    "backends": [{"label": "b", "problems": [{"problem": "p", "reference_cost": 1,
+      "runs": [{"seed": 1, "to_target": [{"evaluations": 4, "seconds": 1}]}]}]}]})");
+  const auto path_of_error = [&](const json& document) {
+    const std::string f = write("shape.json", document.dump());
+    return test_support::error_of([&] { export_csv(f); }).path().substr(f.size());
+  };
+  struct Case {
+    const json* document;
+    json::json_pointer field;
+    bool remove;  ///< else replaced by a number
+    std::string path;
+  };
+  const std::vector<Case> cases = {
+      {&run, json::json_pointer("/agents"), true, ".agents"},
+      {&run, json::json_pointer("/agents"), false, ".agents"},
+      {&run, json::json_pointer("/agents/0"), false, ".agents[0]"},
+      {&run, json::json_pointer("/agents/0/id"), true, ".agents[0].id"},
+      {&run, json::json_pointer("/agents/0/steps"), true, ".agents[0].steps"},
+      {&run, json::json_pointer("/agents/0/steps/0"), false, ".agents[0].steps[0]"},
+      {&compare, json::json_pointer("/problems"), true, ".problems"},
+      {&compare, json::json_pointer("/problems/0/name"), false, ".problems[0].name"},
+      {&compare, json::json_pointer("/targets"), true, ".targets"},
+      {&compare, json::json_pointer("/backends"), true, ".backends"},
+      {&compare, json::json_pointer("/backends/0/label"), true, ".backends[0].label"},
+      {&compare, json::json_pointer("/backends/0/problems/0/reference_cost"), true,
+       ".backends[0].problems[0].reference_cost"},
+      {&compare, json::json_pointer("/backends/0/problems/0/runs"), false,
+       ".backends[0].problems[0].runs"},
+      {&compare, json::json_pointer("/backends/0/problems/0/runs/0/to_target/0"), false,
+       ".backends[0].problems[0].runs[0].to_target[0]"},
+      {&compare, json::json_pointer("/backends/0/problems/0/runs/0/to_target/0/seconds"), true,
+       ".backends[0].problems[0].runs[0].to_target[0].seconds"},
+  };
+  for (const Case& c : cases) {
+    json document = *c.document;
+    if (c.remove) {
+      document[c.field.parent_pointer()].erase(c.field.back());
+    } else {
+      document[c.field] = 5;
+    }
+    EXPECT_EQ(path_of_error(document), c.path) << c.field.to_string();
+  }
+  // and the documents as they are export
+  EXPECT_EQ(export_csv(write("run-ok.json", run.dump())).rows.size(), 1u);
+  EXPECT_EQ(export_csv(write("compare-ok.json", compare.dump())).rows.size(), 1u);
 }
 
 }  // namespace

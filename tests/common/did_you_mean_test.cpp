@@ -19,6 +19,9 @@ TEST(DidYouMean, NearestName) {
   EXPECT_EQ(etdmpc::nearest_name("gama", fields), "gamma");
   EXPECT_EQ(etdmpc::nearest_name("completely_unrelated", fields), "");
   EXPECT_EQ(etdmpc::nearest_name("alpha", {}), "");
+  // Case does not count: "st" is "ST" (0 edits apart), not "E1" (2 edits, as "st" is written).
+  EXPECT_EQ(etdmpc::nearest_name("st", {"E1", "E2", "ST"}), "ST");
+  EXPECT_EQ(etdmpc::nearest_name("e4-AHEAD", {"E4", "E4-ahead"}), "E4-ahead");
 }
 
 TEST(DidYouMean, SuggestionAndUnknownNameWording) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
+#include "tests/input_error_support.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/closed_loop.hpp"
@@ -131,10 +132,35 @@ TEST(ClosedLoopNetwork, ALostUavLeavesTheFormationAndItsErrors) {
   EXPECT_NEAR(run.summary.pairwise_error_m.final, pair.norm(), 1e-9);
 }
 
+// Rules across fields are part of closed_loop_options (the one check before a flight), not
+// found only when the loop is built: `validate` then refuses what `run` would.
 TEST(ClosedLoopNetwork, TheCentralizedControllerRefusesFaults) {
   const auto scenario =
       example1({"controller=centralized", R"(faults=[{"agent": 3, "at_s": 4, "kind": "lost"}])"});
-  EXPECT_THROW(ClosedLoop(scenario, closed_loop_options(scenario)), InputError);
+  const InputError e = etdmpc::test_support::error_of([&] { closed_loop_options(scenario); });
+  EXPECT_EQ(e.path(), "faults");
+  // options made by hand are checked by the loop itself
+  ClosedLoopOptions by_hand = closed_loop_options(example1({}));
+  by_hand.controller = ControllerKind::kCentralized;
+  EXPECT_THROW(ClosedLoop(scenario, by_hand), InputError);
+}
+
+// A flight that loses every UAV has nothing left to judge (its errors over nobody would read 0 m,
+// settled): refused. Losing all but one, or losing the last after the flight ends, is a flight.
+TEST(ClosedLoopNetwork, AFlightThatLosesEveryUavIsRefused) {
+  const auto lost = [](int agent, double at_s) {
+    return json{{"agent", agent}, {"at_s", at_s}, {"kind", "lost"}};
+  };
+  const json all = {lost(1, 0.0), lost(2, 30.0), lost(3, 50.0)};
+  const auto scenario = example1({"faults=" + all.dump()});
+  const InputError e = etdmpc::test_support::error_of([&] { closed_loop_options(scenario); });
+  EXPECT_EQ(e.path(), "faults");
+  EXPECT_NE(e.reason().find("the last at 50 s"), std::string::npos) << e.reason();
+  EXPECT_NO_THROW(closed_loop_options(example1({"faults=" + json{lost(1, 0), lost(2, 0)}.dump()})));
+  EXPECT_NO_THROW(closed_loop_options(
+      example1({"faults=" + json{lost(1, 0), lost(2, 0), lost(3, 500)}.dump()})));  // after 108 s
+  const json silent = {lost(1, 0.0), lost(2, 0.0), {{"agent", 3}, {"at_s", 0}, {"kind", "silent"}}};
+  EXPECT_NO_THROW(closed_loop_options(example1({"faults=" + silent.dump()})));
 }
 
 // Straight flight at constant speed under a constant wind of 10 m/s towards +y: the plant moves

@@ -297,8 +297,16 @@ TEST(TriggerE3Ahead, FiresWhenThePredictedErrorReachesEpsPWithinTheLookAhead) {
   EXPECT_FALSE(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 1}}));
   EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 15.0}, {"lookahead_periods", 1}}));
   EXPECT_FALSE(fires("E3", ctx, {{"eps_p", 15.0}}));  // at t_c the formation is exact
-  // A look-ahead beyond the tracks is the whole horizon.
+  // A look-ahead beyond the tracks is the whole horizon, however far beyond (one rule: any whole
+  // number >= 0; the largest one must not overflow the node index).
   EXPECT_TRUE(fires("E3-ahead", ctx, {{"eps_p", 30.0}, {"lookahead_periods", 40}}));
+  EXPECT_TRUE(fires("E3-ahead", ctx,
+                    {{"eps_p", 30.0},
+                     {"lookahead_periods", std::numeric_limits<std::int64_t>::max()}}));
+  EXPECT_EQ(lookahead_last_node(std::numeric_limits<std::int64_t>::max(), 10, 81), 80u);
+  EXPECT_EQ(lookahead_last_node(3, 10, 81), 30u);
+  EXPECT_EQ(lookahead_last_node(8, 10, 81), 80u);
+  EXPECT_EQ(lookahead_last_node(0, 10, 81), 0u);
 }
 
 TEST(TriggerE3Ahead, ZeroLookAheadIsE3) {
@@ -389,9 +397,15 @@ TEST(TriggerE4Ahead, ParametersAreCheckedAndOnlyItAsksForTheCentresHorizon) {
             "trigger.lookahead_periods");
   EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"lookahead_periods", 2}})).path(),
             "trigger.eps_o");
-  EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"eps_o", 20.0}, {"lookahead_periods", 10001}}))
+  EXPECT_EQ(policy_error(event_spec({"E4-ahead"}, {{"eps_o", 20.0}, {"lookahead_periods", -1}}))
                 .path(),
             "trigger.lookahead_periods");
+  // One rule, any whole number >= 0: past the horizon is the whole horizon (no cap at 10000).
+  EXPECT_EQ(TriggerPolicy::from_json(
+                event_spec({"E4-ahead"}, {{"eps_o", 20.0}, {"lookahead_periods", 10001}}))
+                .spec()
+                .at("lookahead_periods"),
+            10001);
   const TriggerPolicy p = TriggerPolicy::from_json(
       event_spec({"E3", "E4-ahead"}, {{"eps_p", 30.0}, {"eps_o", 20.0}, {"lookahead_periods", 3}}));
   EXPECT_EQ(p.spec().at("lookahead_periods"), 3);

@@ -466,6 +466,27 @@ TEST(ScenarioValidation, ReferenceZonesWeightsLimits) {
   expect_error(with(base, "limits.v_max=60"), "limits.v_max", {"greater than limits.v_min = 60"});
 }
 
+// A reference no UAV can keep up with is refused at its field, whatever its speed (1e200 m/s
+// once overflowed the arcs' speed to inf and failed inside the trajectory); a slow one is a
+// reference like any other (its speed is not rounded to 0).
+TEST(ScenarioValidation, TheReferenceSpeedIsAtMostVMax) {
+  const json base = example_document(1);  // limits.v_max = 250 m/s
+  const auto arcs = [&](const std::string& velocity) {
+    return with(base, R"(reference={"type":"arcs","start":[0,0],"velocity":)" + velocity +
+                          R"(,"turns":[]})");
+  };
+  expect_error(arcs("[1e200, 0]"), "reference.velocity", {"1e+200 m/s", "limits.v_max = 250"});
+  expect_error(arcs("[200, 200]"), "reference.velocity", {"282.8", "limits.v_max = 250"});
+  EXPECT_NO_THROW(pr::scenario_from_json(arcs("[250, 0]")));
+  EXPECT_NO_THROW(pr::scenario_from_json(arcs("[1e-200, 0]")));
+  expect_error(arcs("[0, 0]"), "reference.velocity", {"is [0, 0]"});
+  expect_error(with(base, R"(reference={"type":"line","start":[0,0],"velocity":[0,-300]})"),
+               "reference.velocity", {"300 m/s"});
+  expect_error(with(base, R"(reference={"type":"polyline","waypoints":[{"t":0,"p":[0,0]},)"
+                          R"({"t":10,"p":[1000,0]},{"t":11,"p":[1300,0]}]})"),
+               "reference.waypoints[2]", {"300 m/s"});
+}
+
 TEST(ScenarioValidation, MetricsWindowIsReadCheckedAndWrittenOut) {
   const json base = example_document(1);
   EXPECT_EQ(pr::scenario_from_json(base).metrics.steady_after, 40.0);  // the paper's examples
