@@ -119,7 +119,8 @@ void add_compare_command(CLI::App& app) {
       ->required()
       ->transform(study_spec_file());
   cmd->add_option("--out", options.out,
-                  "Result file (default results/compare-<name>.json); a result of another "
+                  "Result file (default results/compare-<name>.json; a folder: that name inside "
+                  "it); a result of another "
                   "comparison (name, budget, seeds, targets) is refused unless --force");
   cmd->add_flag("--force", options.force, "Replace --out even when it holds another result");
   cmd->add_option("--threads", options.threads,

@@ -133,7 +133,8 @@ void add_generate_command(CLI::App& app) {
       "Initial positions: slot + uniform noise within +-scatter m per axis (default 300)");
   cmd->add_option("--out", arguments.out,
                   "Scenario file (default results/<scenario name>.json, e.g. "
-                  "results/generated-wedge-10-knn3.json); another scenario there is refused "
+                  "results/generated-wedge-10-knn3.json; a folder: that name inside it); another "
+                  "scenario there is refused "
                   "unless --force");
   cmd->add_flag("--force", arguments.force, "Replace --out even when it holds another scenario");
   cmd->callback([cmd] { generate(arguments, *cmd); });

@@ -146,7 +146,8 @@ void add_scale_command(CLI::App& app) {
       ->transform(study_spec_file());
   cmd->add_option("--out", options.out,
                   "Result file, etdmpc.scale-result/2 (default results/scale-<name>[-<hash>].json, "
-                  "the hash of --threads and --max-agents when given); another study's result is "
+                  "the hash of --threads and --max-agents when given; a folder: that name inside "
+                  "it); another study's result is "
                   "refused unless --force");
   cmd->add_flag("--force", options.force, "Replace --out even when it holds another result");
   cmd->add_option("--threads", options.threads,

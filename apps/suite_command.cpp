@@ -93,7 +93,8 @@ void add_suite_command(CLI::App& app) {
       ->transform(study_spec_file());
   cmd->add_option("--out", options.out,
                   "Cells file, appended to and resumed (default results/suite-<name>[-shard<i>]"
-                  ".jsonl; the summary goes beside it as .summary.json)");
+                  ".jsonl; a folder: that name inside it; the summary goes beside it as "
+                  ".summary.json)");
   cmd->add_option("--shard", options.shard, "i/K: only the cells with index % K == i")
       ->capture_default_str();
   cmd->add_option("--threads", options.threads, "Cells flown at once (default 1)");

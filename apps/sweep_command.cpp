@@ -126,7 +126,8 @@ void add_sweep_commands(CLI::App& app) {
       ->transform(study_spec_file());
   cmd->add_option("--out", sweep_options.out,
                   "Cells file, appended to and resumed (default results/sweep-<name>[-shard<i>]"
-                  ".jsonl; the summary goes beside it as .summary.json)");
+                  ".jsonl; a folder: that name inside it; the summary goes beside it as "
+                  ".summary.json)");
   cmd->add_option("--shard", sweep_options.shard,
                   "i/K: run only the cells with index % K == i (e.g. a Slurm array task)")
       ->capture_default_str();
@@ -143,7 +144,10 @@ void add_sweep_commands(CLI::App& app) {
   auto* merge_cmd = app.add_subcommand(
       "merge", "Join the shard files of one sweep into one cells file and its summary");
   merge_cmd->add_option("SHARDS", merge_options.files, "Shard cells files (.jsonl)")->required();
-  merge_cmd->add_option("--out", merge_options.out, "Merged cells file")->required();
+  merge_cmd->add_option("--out", merge_options.out,
+                        "Merged cells file (a folder: merged.jsonl inside it; the summary goes "
+                        "beside it as .summary.json)")
+      ->required();
   merge_cmd->callback([] { merge(merge_options); });
 }
 

@@ -9,49 +9,32 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 #include "bench/cell_store.hpp"
 #include "bench/sweep.hpp"
 #include "bench/sweep_summary.hpp"
 #include "common/input_error.hpp"
-
-namespace fs = std::filesystem;
+#include "fuzz/scratch_file.hpp"
 
 namespace {
 
 /// The digest the seed corpus's lines carry (fuzz/corpus/cell_store/).
 constexpr const char* kDigest = "0123456789abcdef";
 constexpr const char* kSchema = "etdmpc.sweep/1";
-fs::path scratch;  // $TMPDIR/etdmpc-fuzz-cells-<pid>.jsonl
-
-void remove_scratch() {
-  std::error_code ignored;
-  fs::remove(scratch, ignored);
-}
 
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  scratch =
-      fs::temp_directory_path() / ("etdmpc-fuzz-cells-" + std::to_string(::getpid()) + ".jsonl");
-  std::atexit(remove_scratch);
+  etdmpc::fuzz::init_scratch_file("cells", ".jsonl");
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace etdmpc;
-  {
-    std::ofstream out(scratch, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-    if (!out) std::abort();  // the scratch folder is gone or full: not a finding in the readers
-  }
+  const std::string scratch = fuzz::write_scratch_file(data, size);
   try {
-    bench::CellStore(scratch.string(), kSchema, kDigest, 100, bench::sweep_line_shape())
+    bench::CellStore(scratch, kSchema, kDigest, 100, bench::sweep_line_shape())
         .read(false);
   } catch (const InputError& e) {
     // the expected outcome for bad input; anything else propagates and libFuzzer reports it
@@ -61,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     // Summarised and written out again as `etdmpc merge` does (apps/sweep_command.cpp): dump()
     // recurses, and the summary reads the lines' fields.
-    const auto lines = bench::merge_sweep_files({scratch.string()});
+    const auto lines = bench::merge_sweep_files({scratch});
     std::string text;
     for (const auto& line : lines) text += line.dump() + "\n";
     text += bench::format_sweep_summary(bench::sweep_summary_from_lines(lines));

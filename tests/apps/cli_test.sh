@@ -589,6 +589,48 @@ one_error "merge refuses a line without a cell" '^error: .*nocell.jsonl:1: not a
 one_error "merge refuses a folder as a shard" '^error: .*: is a folder; expected a cells file' \
   merge "$work" --out "$work/never.jsonl"
 check "a failed merge writes neither file" test ! -e "$work/never.jsonl" -a ! -e "$work/never.summary.json"
+# Nothing before the error: a command checks everything (its spec's library files, the cells file
+# it resumes, every option) before it prints a banner or a warning.
+mkdir -p "$work/badlib"
+cp "$src/data/fhocp/paper-example-1-distributed-a1-k000.json" "$work/badlib/"
+echo '{"schema": "etdmpc.fhocp/1"}' > "$work/badlib/zz-broken.json"
+printf '{"schema": "etdmpc.sweep/1", "name": "badlib", "problems": "%s",
+ "grid": {"particles": [5], "iterations": [5]}, "seeds": 1}' "$work/badlib" > "$work/badlib-sweep.json"
+printf '{"schema": "etdmpc.compare/1", "name": "badlib", "problems": "%s", "seeds": 1,
+ "budget": {"evaluations": 50}, "backends": [{"label": "pso", "solver": {"backend": "pso"}}]}' \
+  "$work/badlib" > "$work/badlib-compare.json"
+one_error "sweep with a bad library file: no banner" '^error: .*zz-broken.json' \
+  sweep "$work/badlib-sweep.json" --out "$work/badlib.jsonl"
+one_error "compare with a bad library file: no banner" '^error: .*zz-broken.json' \
+  compare "$work/badlib-compare.json" --out "$work/badlib.json"
+check "neither wrote anything" test ! -e "$work/badlib.jsonl" -a ! -e "$work/badlib.json"
+one_error "scale --max-agents below the spec: no banner" '^error: --max-agents: 2 is below' \
+  scale "$work/scale.json" --max-agents 2 --out "$work/scale-never.json"
+echo '{"schema": "etdmpc.suite/1", "spec": 7}' > "$work/malformed-cells.jsonl"
+one_error "suite resumed onto a malformed cells file: no banner" '^error: .*malformed-cells.jsonl' \
+  suite "$work/suite.json" --out "$work/malformed-cells.jsonl"
+one_error "generate: a warning, then an error, is the error alone" '^error: --zone-placement: ' \
+  generate --agents 6 --formation ring --topology knn:2 --zone-placement side \
+  --out "$work/g-never.json"
+# --seeds: an empty list is an error, as an empty --seed is.
+one_error "run --seeds ''" '^error: --seeds: "": expected seeds' run "$ex1" --seeds '' \
+  --out "$work/seeds-never.json"
+check "run --seeds '' flies nothing" test ! -e "$work/seeds-never.json"
+# One --out rule for every command: a folder (existing, or ending in /) means the default file
+# name inside it.
+mkdir -p "$work/outdir"
+"$etdmpc" run "$ex1" --set timing.duration_s=2 --seeds 1-2 --out "$work/outdir" >/dev/null 2>&1
+check "run --seeds --out FOLDER writes inside it" \
+  test -s "$work/outdir/paper-example-1-event-"*"-s1.json" -a ! -e "$work/outdir-s1.json"
+"$etdmpc" run "$ex1" --set timing.duration_s=2 --out "$work/outdir2/" >/dev/null 2>&1
+check "run --out FOLDER/ writes inside it" test -s "$work/outdir2/paper-example-1-event-"*".json"
+"$etdmpc" generate --agents 3 --formation line --topology line --out "$work/outdir" >/dev/null 2>&1
+check "generate --out FOLDER writes inside it" test -s "$work/outdir/generated-line-3-line.json"
+"$etdmpc" suite "$work/suite.json" --out "$work/outdir" >/dev/null 2>&1
+check "suite --out FOLDER writes inside it" \
+  test -s "$work/outdir/suite-mini.jsonl" -a -s "$work/outdir/suite-mini.summary.json"
+"$etdmpc" merge "$work/shard0.jsonl" "$work/shard1.jsonl" --out "$work/outdir" >/dev/null 2>&1
+check "merge --out FOLDER writes inside it" test -s "$work/outdir/merged.jsonl"
 # A flight whose solves mostly fail says so, on stderr and in its record.
 "$etdmpc" run "$ex1" --set weights.alpha=1e305 --set timing.duration_s=2 --out "$work/failing.json" \
   >/dev/null 2>"$work/err"
