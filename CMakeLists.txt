@@ -15,6 +15,8 @@ option(ETDMPC_WERROR "Treat warnings as errors (on by default when the CI enviro
 option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ETDMPC_BUILD_PYTHON "Build the Python module etdmpc (on when pybind11 is found)" ON)
 option(ETDMPC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; instruments every library)" OFF)
+option(ETDMPC_UNITY_APPS "Compile the command files of apps/ a few per unit (faster: CLI11 is header-only)" ON)
+option(ETDMPC_PRECOMPILED_HEADERS "Precompile the heavy third-party headers once per target (docs/benchmarks.md, \"Build time\")" ON)
 if(ETDMPC_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ETDMPC_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
                       "configure with -DCMAKE_CXX_COMPILER=clang++-14, or use the preset: cmake --preset fuzz")
@@ -66,6 +68,18 @@ foreach(folder common solvers problems mpc bench)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/etdmpc)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${PROJECT_BINARY_DIR}/include/etdmpc/${folder} SYMBOLIC)
 endforeach()
+
+# etdmpc_precompile(TARGET HEADER...): the third-party headers most of TARGET's files include
+# (nlohmann/json, Eigen, CLI11, pybind11), parsed once for the target instead of once per file.
+# Not for the tests: it gained nothing measurable there, and with it GCC 12 reports false
+# -Warray-bounds in std::string's operator+ inlined into them.
+# CLI11 2.1 is header-only and costs about 6 s per file that includes it; json about 2 s, Eigen 1 s.
+# Only third-party headers go in, so a file of ours that forgets an include of ours still fails.
+function(etdmpc_precompile target)
+  if(ETDMPC_PRECOMPILED_HEADERS)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
 
 # etdmpc_library(NAME SOURCES... DEPS...): one library target per folder, etdmpc::NAME, installed
 # and exported under the same name. Inside the tree headers are included from the repository root

@@ -1,8 +1,16 @@
-add_library(etdmpc_cli STATIC cli_support.cpp parse_error.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
+add_library(etdmpc_cli STATIC cli_main.cpp cli_support.cpp parse_error.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
             scale_command.cpp suite_command.cpp export_command.cpp)
 target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11
                       PRIVATE etdmpc_warnings)
+etdmpc_precompile(etdmpc_cli <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
+# The command files are compiled together, a few per unit: each unit that calls CLI11 (header-only
+# 2.1) generates its code again, about 8 s a file even with the precompiled header
+# (docs/benchmarks.md, "Build time"). So a name local to one command file must not be reused in
+# another: what two of them need goes into cli_support.
+if(ETDMPC_UNITY_APPS)
+  set_target_properties(etdmpc_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 # The program and its tests find data/ and tools/ through common/resources.hpp.
 add_executable(etdmpc main.cpp)
 target_link_libraries(etdmpc PRIVATE etdmpc_cli etdmpc_warnings)

@@ -86,6 +86,14 @@ std::string output_file(const std::string& out, const std::string& default_path)
   return out;
 }
 
+std::string summary_path(const std::string& cells_file) {
+  const std::string suffix = ".jsonl";
+  const bool has = cells_file.size() > suffix.size() &&
+                   cells_file.compare(cells_file.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return (has ? cells_file.substr(0, cells_file.size() - suffix.size()) : cells_file) +
+         ".summary.json";
+}
+
 void warn(const std::string& text) {
   // The same warning twice (a scenario checked once per seed) is said once.
   const std::string line = "warning: " + text;

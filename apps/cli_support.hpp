@@ -129,6 +129,10 @@ CLI::Validator study_spec_file();
 /// file name inside it; anything else is the file itself.
 std::string output_file(const std::string& out, const std::string& default_path);
 
+/// Where a study's summary goes beside its cells file: results/x.jsonl -> results/x.summary.json
+/// (a name without .jsonl gets .summary.json appended).
+std::string summary_path(const std::string& cells_file);
+
 /// Prints JSON to stdout, indented.
 void print_json(const nlohmann::json& value);
 

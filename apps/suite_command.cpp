@@ -22,13 +22,6 @@ struct SuiteCommandOptions {
   int stop_after = 0;
 };
 
-std::string summary_path(const std::string& jsonl) {
-  const std::string suffix = ".jsonl";
-  const bool has = jsonl.size() > suffix.size() &&
-                   jsonl.compare(jsonl.size() - suffix.size(), suffix.size(), suffix) == 0;
-  return (has ? jsonl.substr(0, jsonl.size() - suffix.size()) : jsonl) + ".summary.json";
-}
-
 void suite(const SuiteCommandOptions& o, const CLI::App& command) {
   check_threads(o.threads);
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");

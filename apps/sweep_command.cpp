@@ -29,13 +29,6 @@ struct MergeCommandOptions {
   std::string out;
 };
 
-std::string summary_path(const std::string& jsonl) {
-  const std::string suffix = ".jsonl";
-  const bool has = jsonl.size() > suffix.size() &&
-                   jsonl.compare(jsonl.size() - suffix.size(), suffix.size(), suffix) == 0;
-  return (has ? jsonl.substr(0, jsonl.size() - suffix.size()) : jsonl) + ".summary.json";
-}
-
 std::string duration_text(double seconds) {
   char text[32];
   const int s = static_cast<int>(seconds + 0.5);

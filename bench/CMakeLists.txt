@@ -3,6 +3,7 @@ etdmpc_library(studies
           study_spec.cpp statistics.cpp machine_info.cpp
           ioh_export.cpp csv_export.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
+etdmpc_precompile(etdmpc_studies <nlohmann/json.hpp> <Eigen/Core>)
 
 # Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write
 # JSON and compare two builds).
@@ -15,4 +16,5 @@ foreach(suite kernels solvers closed_loop)
   target_link_libraries(bench_${suite} PRIVATE etdmpc::studies benchmark::benchmark etdmpc_warnings)
   target_compile_definitions(bench_${suite} PRIVATE ETDMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(bench_${suite} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+  etdmpc_precompile(bench_${suite} <benchmark/benchmark.h> <nlohmann/json.hpp> <Eigen/Core>)
 endforeach()

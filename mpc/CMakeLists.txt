@@ -9,3 +9,4 @@ etdmpc_library(mpc
           solve_cap.cpp step_record.cpp flight_size.cpp flight_state.cpp controller.cpp agent_controller.cpp
           centralized_controller.cpp avoidance.cpp closed_loop.cpp run_summary.cpp run_result.cpp fhocp_capture.cpp
   DEPS etdmpc::problems etdmpc::solvers etdmpc::common Threads::Threads)
+etdmpc_precompile(etdmpc_mpc <nlohmann/json.hpp> <Eigen/Core>)

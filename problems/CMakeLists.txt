@@ -3,3 +3,4 @@ etdmpc_library(problems
           fhocp_builder.cpp fhocp_file.cpp fhocp_point.cpp scenario_generator.cpp zone_escape.cpp zone_detour.cpp passage_plan.cpp separation.cpp
           zone_barrier.cpp separation_barrier.cpp
   DEPS etdmpc::common etdmpc::solvers Eigen3::Eigen nlohmann_json::nlohmann_json)
+etdmpc_precompile(etdmpc_problems <nlohmann/json.hpp> <Eigen/Core>)

@@ -24,6 +24,8 @@ pybind11_add_module(etdmpc_python MODULE NO_EXTRAS
   closed_loop_bindings.cpp)
 target_link_libraries(etdmpc_python PRIVATE etdmpc::studies etdmpc::mpc etdmpc::problems
                       etdmpc::solvers etdmpc::common etdmpc_warnings)
+etdmpc_precompile(etdmpc_python <pybind11/pybind11.h> <pybind11/eigen.h> <pybind11/numpy.h>
+                  <pybind11/stl.h> <nlohmann/json.hpp>)
 set(package_dir ${PROJECT_BINARY_DIR}/python/etdmpc)
 set_target_properties(etdmpc_python PROPERTIES OUTPUT_NAME _etdmpc
                       LIBRARY_OUTPUT_DIRECTORY ${package_dir})

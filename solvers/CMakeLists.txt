@@ -22,3 +22,4 @@ etdmpc_library(solvers
 if(ETDMPC_WITH_PAGMO)
   target_compile_definitions(etdmpc_solvers PUBLIC ETDMPC_WITH_PAGMO=1)
 endif()
+etdmpc_precompile(etdmpc_solvers <nlohmann/json.hpp> <Eigen/Core>)
