@@ -88,10 +88,9 @@ std::string output_file(const std::string& out, const std::string& default_path)
 
 std::string summary_path(const std::string& cells_file) {
   const std::string suffix = ".jsonl";
-  const bool has = cells_file.size() > suffix.size() &&
-                   cells_file.compare(cells_file.size() - suffix.size(), suffix.size(), suffix) == 0;
-  return (has ? cells_file.substr(0, cells_file.size() - suffix.size()) : cells_file) +
-         ".summary.json";
+  const std::size_t n = cells_file.size(), k = suffix.size();
+  const bool has = n > k && cells_file.compare(n - k, k, suffix) == 0;
+  return (has ? cells_file.substr(0, n - k) : cells_file) + ".summary.json";
 }
 
 void warn(const std::string& text) {

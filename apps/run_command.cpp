@@ -252,9 +252,9 @@ void add_run_command(CLI::App& app) {
                   "Agents solved in parallel per instant (default 1)");
   cmd->add_option("--out", options.out,
                   "Record file (default results/<scenario>[-<variant>]-<controller>[-<hash>].json, "
-                  "the hash of --set, --trigger, --solver and --seed when any is given; a folder: that "
-                  "name inside it); a file "
-                  "holding another run's record is refused unless --force");
+                  "the hash of --set, --trigger, --solver and --seed when any is given; a "
+                  "folder: that name inside it); a file holding another run's record is refused "
+                  "unless --force");
   cmd->add_flag("--force", options.force, "Replace --out even when it holds another run's record");
   cmd->add_option("--capture", options.capture,
                   "Save the local FHOCPs the loop solves into this folder (etdmpc.fhocp/1 JSON, "

@@ -2,8 +2,9 @@
 // parse_json_text -> problems::scenario_from_json, then mpc::closed_loop_options (the
 // controller, trigger and solver must build; the rules across fields, such as the centralized
 // controller against faults or a flight that loses every UAV) and the unsafe-zone check, for the
-// scenario and for every variant (problems::scenario_variant, as mpc::check_variants does). An input whose first line is "--set PATH=VALUE"
-// applies that override to the document first, as the apps' --set does (common/json_path.hpp).
+// scenario and for every variant (problems::scenario_variant, as mpc::check_variants does). An
+// input whose first line is "--set PATH=VALUE" applies that override to the document first, as
+// the apps' --set does (common/json_path.hpp).
 // Bad input must end in etdmpc::InputError (caught here); any other exception, a crash, a hang,
 // a leak or a sanitizer report is a finding. Nothing is flown.
 #include <algorithm>
