@@ -59,12 +59,6 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   }
   if (!o.figure.empty()) check_figure_tools(o);
   const bench::ScaleSpec spec = bench::read_scale_spec(o.spec);
-  if (o.max_agents > 0 && o.max_agents < spec.agents.front()) {
-    throw InputError("--max-agents", std::to_string(o.max_agents) +
-                                         " is below the smallest N of the spec (" +
-                                         std::to_string(spec.agents.front()) +
-                                         "): nothing would be flown");
-  }
   if (o.max_agents >= spec.agents.back()) {
     warn_no_effect("--max-agents", "(every N of " + o.spec + " is at most " +
                                        std::to_string(spec.agents.back()) + ")");
@@ -101,6 +95,7 @@ void scale(const ScaleCommandOptions& o, const CLI::App& command) {
   options.records = o.records;
   if (!o.records.empty()) check_output_folder(o.records, "--records");
   options.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  bench::check_scale_options(spec, options);  // bad options end in one line, before the banner
   print_warnings();
   std::cerr << "etdmpc scale " << spec.name << ": N in " << nlohmann::json(spec.agents).dump()
             << ", " << spec.controllers.size() << " controller(s), "

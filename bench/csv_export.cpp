@@ -76,11 +76,11 @@ std::vector<CsvRow> compare_rows(const json& result, const std::string& file) {
         scalar_text(p.value("function_id", json()));
   }
   std::vector<std::string> targets, tolerances;
-  for (const json& t : expect_array(expect_member(result, "targets", file), file + ".targets")) {
+  for (const json& t : expect_array(expect_member(result, "targets", file), join_path(file, "targets"))) {
     targets.push_back(t.dump());
   }
   if (const auto it = result.find("data_profile_tolerances"); it != result.end()) {
-    for (const json& t : expect_array(*it, file + ".data_profile_tolerances")) {
+    for (const json& t : expect_array(*it, join_path(file, "data_profile_tolerances"))) {
       tolerances.push_back(t.dump());
     }
   }

@@ -376,7 +376,7 @@ ScaleSpec read_scale_spec(const std::string& file) {
   return spec;
 }
 
-json run_scale(const ScaleSpec& spec, const ScaleOptions& options) {
+void check_scale_options(const ScaleSpec& spec, const ScaleOptions& options) {
   if (options.threads < 0 || options.threads > kMaxThreads) {
     throw InputError("--threads",
                      "expected a whole number in [1, " + std::to_string(kMaxThreads) + "]");
@@ -384,9 +384,7 @@ json run_scale(const ScaleSpec& spec, const ScaleOptions& options) {
   if (options.max_agents < 0) {
     throw InputError("--max-agents", "expected a whole number >= 2 (0: no limit)");
   }
-  const int threads = options.threads > 0 ? options.threads : spec.threads;
-  const bool limited = options.max_agents > 0;
-  if (limited && options.max_agents < spec.agents.front()) {
+  if (options.max_agents > 0 && options.max_agents < spec.agents.front()) {
     throw InputError("--max-agents",
                      std::to_string(options.max_agents) + " is below the smallest N of the spec (" +
                          std::to_string(spec.agents.front()) + "): nothing would be flown");
@@ -395,6 +393,12 @@ json run_scale(const ScaleSpec& spec, const ScaleOptions& options) {
       !std::filesystem::is_directory(options.records)) {
     throw InputError("--records", options.records + " exists and is not a folder");
   }
+}
+
+json run_scale(const ScaleSpec& spec, const ScaleOptions& options) {
+  check_scale_options(spec, options);
+  const int threads = options.threads > 0 ? options.threads : spec.threads;
+  const bool limited = options.max_agents > 0;
   const auto start = Clock::now();
   json rows = json::array();
   json skipped = json::array();

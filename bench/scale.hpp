@@ -90,8 +90,13 @@ inline constexpr const char* kTimingFields[] = {"wall_seconds",
                                                 "solver_seconds",
                                                 "threads_used"};
 
+/// Throws InputError for options that cannot run `spec` (threads, --max-agents below the smallest
+/// N, --records not a folder): run_scale checks them first, and a command may call it earlier
+/// (before its banner) to end bad input in one line.
+void check_scale_options(const ScaleSpec& spec, const ScaleOptions& options);
+
 /// Runs the study; the result (schema etdmpc.scale-result/1). Throws InputError for bad options
-/// before anything is flown.
+/// (check_scale_options) before anything is flown.
 nlohmann::json run_scale(const ScaleSpec& spec, const ScaleOptions& options);
 
 /// The rows as a markdown table (agents, controller, topology, max hops, wall s, x real time,
