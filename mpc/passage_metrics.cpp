@@ -18,12 +18,21 @@ std::vector<PassageMetrics> passage_metrics(const problems::Scenario& scenario,
   const double end = errors.t.empty() ? 0.0 : errors.t.back();
   const double centroid_limit = scenario.metrics.centroid_threshold;
   const double pairwise_limit = scenario.metrics.pairwise_threshold;
-  // When the formation first formed: the opening transient from scattered starts is not the
-  // passage's doing, and an entry ramp can begin before it ends.
+  // When the formation first formed (within both thresholds at every instant of one prediction
+  // horizon): the opening transient from scattered starts is not the passage's doing, and an
+  // entry ramp can begin before it ends.
+  const auto within = [&](std::size_t c) {
+    return errors.centroid[c] <= centroid_limit && errors.pairwise[c] <= pairwise_limit;
+  };
+  const double dwell = scenario.timing.prediction_horizon;
   double formed = end;
-  for (std::size_t c = 0; c < errors.t.size(); ++c) {
-    if (errors.centroid[c] <= centroid_limit && errors.pairwise[c] <= pairwise_limit) {
-      formed = errors.t[c];
+  for (std::size_t c = 0, run_from = 0; c < errors.t.size(); ++c) {
+    if (!within(c)) {
+      run_from = c + 1;
+      continue;
+    }
+    if (errors.t[c] - errors.t[run_from] >= dwell) {
+      formed = errors.t[run_from];
       break;
     }
   }

@@ -20,9 +20,11 @@ struct PassageMetrics {
   int zone = 0;          ///< index into the scenario's zones
   double entry_s = 0.0;  ///< the plan's: the first slot starts to move aside
   double exit_s = 0.0;   ///< the plan's: the last slot is back
-  /// From when the errors are read: the entry, or the first instant the formation was within
-  /// its thresholds if that is later (the opening transient from scattered starts is not the
-  /// passage's doing), at most the exit.
+  /// From when the errors are read: the entry, or when the formation first formed if that is
+  /// later (the opening transient from scattered starts is not the passage's doing), at most
+  /// the exit. It has formed at the first instant from which both errors stay within their
+  /// thresholds for one prediction horizon: a UAV that catches up from a scattered start can
+  /// overshoot its slot, crossing the thresholds for an instant on the way.
   double errors_from_s = 0.0;
   /// The largest errors against the planned formation at the instants in [errors_from, exit], m.
   double max_centroid_m = 0.0;

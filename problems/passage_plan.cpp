@@ -7,6 +7,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "problems/scenario.hpp"
 #include "problems/separation.hpp"
@@ -51,19 +52,91 @@ double closest_time(const ReferenceTrajectory& reference, const Eigen::Vector2d&
   return distance(refined) < best_distance ? refined : best;
 }
 
+/// How the path turns under a passage's push while the passage is flown: `sine`, the largest
+/// |e . tau(t)| (e the push's direction, the zone's `across`; tau(t) the path's direction: the
+/// sine of the angle the path has turned from the zone's frame), and `rate`, the path's fastest
+/// turn rate, rad/s. Both are zero on a straight path.
+struct PathTurn {
+  double sine = 0.0;
+  double rate = 0.0;
+};
+
+PathTurn worse(const PathTurn& a, const PathTurn& b) {
+  return {std::max(a.sine, b.sine), std::max(a.rate, b.rate)};
+}
+
 /// L: the shortest half-cosine ramp of height H that a slot at speed v can follow within the
 /// limits less their margin (the header's three bounds), or NaN when v leaves no airspeed for a
-/// sideways move.
-double ramp_length(double height, double v, const UnicycleLimits& limits, double margin) {
+/// sideways move. Where the path turns under the push (`turn`), the push has a part along the
+/// path and the path's own turn adds to the ramp's: with the push x(l) = H (1 - cos(pi l / L)) / 2
+/// along e, its slope s_f = s sin(pi f) and curvature k_f = k cos(pi f) at the ramp's phase f
+/// (s, k as in the header), phi the angle between e and the path's normal and omega the path's
+/// turn rate, the slot's velocity V = v tau + x' e gives exactly
+///   |V|^2 / v^2 = 1 + s_f^2 + 2 s_f sin(phi),
+///   turn rate    (V x V') / |V|^2 = (v k_f cos(phi) + omega (1 + s_f sin(phi))) v^2 / |V|^2,
+///   speed change (V . V') / |V|   = (v^2 k_f (sin(phi) + s_f) + v omega s_f cos(phi)) v / |V|,
+/// each kept within (1 - m) of its limit (and |V| >= v_min / (1 - m)) at 33 phases of the ramp,
+/// both ramp senses, sin(phi) in {0, +-sigma / 2, +-sigma} (sigma = turn.sine) and a turn of
+/// -omega, 0 or omega (omega = turn.rate); the least such L is found by bisection. On a straight
+/// path (sigma = omega = 0) these are the header's closed forms, which are used then.
+double ramp_length(double height, double v, const UnicycleLimits& limits, double margin,
+                   const PathTurn& turn = {}) {
   if (height <= 0.0) return 0.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   const double keep = 1.0 - margin;
   const double r = keep * limits.v_max / v;
-  if (r <= 1.0) return std::numeric_limits<double>::quiet_NaN();
-  const double turn = kPi * std::sqrt(height * v / (2.0 * keep * limits.omega_max));
+  if (r <= 1.0) return nan;
+  const double turn_bound = kPi * std::sqrt(height * v / (2.0 * keep * limits.omega_max));
   const double airspeed = kPi * height / (2.0 * std::sqrt(r * r - 1.0));
   const double speed_change =
       std::cbrt(kPi * kPi * kPi * height * height * v * v / (4.0 * keep * limits.a_max));
-  return std::max({turn, airspeed, speed_change});
+  const double straight = std::max({turn_bound, airspeed, speed_change});
+  if (turn.sine == 0.0 && turn.rate == 0.0) return straight;
+  const double sigma = std::min(turn.sine, 1.0), omega = turn.rate;
+  // A ramp as long as one likes still needs the path's own turn and speed within the limits.
+  if (omega >= keep * limits.omega_max || keep * v < limits.v_min) return nan;
+  const double fastest = keep * limits.v_max, slowest = limits.v_min / keep;
+  const auto fits = [&](double length) {
+    const double s = kPi * height / (2.0 * length);
+    const double k = kPi * kPi * height / (2.0 * length * length);
+    constexpr int kPhases = 32;
+    for (int n = 0; n <= kPhases; ++n) {
+      const double f = static_cast<double>(n) / kPhases;
+      for (const double sense : {1.0, -1.0}) {
+        const double slope = sense * s * std::sin(kPi * f);
+        const double curvature = sense * k * std::cos(kPi * f);
+        for (const double share : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+          const double sin_phi = share * sigma, cos_phi = std::sqrt(1.0 - sin_phi * sin_phi);
+          const double speed2 = 1.0 + slope * slope + 2.0 * slope * sin_phi;  // (|V| / v)^2
+          if (v * v * speed2 > fastest * fastest || v * v * speed2 < slowest * slowest) {
+            return false;
+          }
+          for (const double w : {-omega, 0.0, omega}) {
+            const double rate = (v * curvature * cos_phi + w * (1.0 + slope * sin_phi)) / speed2;
+            const double change =
+                (v * v * curvature * (sin_phi + slope) + v * w * slope * cos_phi) /
+                std::sqrt(speed2);
+            if (std::abs(rate) > keep * limits.omega_max ||
+                std::abs(change) > keep * limits.a_max) {
+              return false;
+            }
+          }
+        }
+      }
+    }
+    return true;
+  };
+  double lo = straight, hi = straight;
+  for (int doubling = 0; !fits(hi); ++doubling) {
+    if (doubling == 40) return nan;
+    lo = hi;
+    hi *= 2.0;
+  }
+  while (hi - lo > 1e-9 * hi) {
+    const double mid = (lo + hi) / 2.0;
+    (fits(mid) ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 /// The flight time in [0, duration] at which the reference's progress through `p` reaches
@@ -109,8 +182,11 @@ struct SlotBound {
   int sense = +1;
   bool hard = true;
   double speed = 0.0;  ///< the reference's speed there, m/s
-  double ramp = 0.0;   ///< s: the passage's ramp, the same for all its slots (so gaps hold)
-  int passage = 0;     ///< index into passages_
+  double ramp_in = 0.0;   ///< s: the passage's entry ramp, the same for all its slots (so gaps
+                          ///< hold)
+  double ramp_out = 0.0;  ///< s: its exit ramp (longer where the path turns meanwhile)
+  int passage = 0;        ///< index into passages_
+  PathTurn turn;          ///< how the path turns under the passage's push
 };
 
 /// What one slot does while it is alongside one or more zones at a time: moved by `push` from
@@ -120,8 +196,11 @@ struct SlotHold {
   double to = 0.0;
   Eigen::Vector2d push{0.0, 0.0};
   double speed = 0.0;
-  double ramp = 0.0;
-  int passage = 0;  ///< the passage of its first bound, for messages
+  double ramp_in = 0.0;
+  double ramp_out = 0.0;
+  int passage = 0;       ///< the passage of its first bound (the one it starts with)
+  int exit_passage = 0;  ///< the passage of the bound it ends with
+  PathTurn turn;         ///< the worst of its bounds'
 };
 
 double half_cosine(double fraction) { return (1.0 - std::cos(kPi * fraction)) / 2.0; }
@@ -174,7 +253,7 @@ GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::s
 /// The holds of one slot from its bounds: bounds whose times overlap form one hold, moved by
 /// group_push (along the first bound's direction; the others' directions are projected onto
 /// it). Two holds that both move the slot, too close in time to change between them within the
-/// limits (`ramp_time(height, speed)`, s), become one where one push can meet both (the slot
+/// limits (`ramp_time(height, speed, turn)`, s), become one where one push can meet both (the slot
 /// takes the lane that passes both zones before the first: the lanes of neighbouring zones
 /// composed). A hold that moves nothing is dropped. `leads` and `trails` (when given) get, per
 /// passage, the most any joined hold made its push start before its own bounds do, or end after
@@ -211,12 +290,16 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     const Group& a = groups[m];
     const Group& b = groups[m + 1];
     double speed = std::numeric_limits<double>::infinity();
-    for (std::size_t j = a.k; j < b.end; ++j) speed = std::min(speed, bounds[j].speed);
+    PathTurn turn;
+    for (std::size_t j = a.k; j < b.end; ++j) {
+      speed = std::min(speed, bounds[j].speed);
+      turn = worse(turn, bounds[j].turn);
+    }
     // A hold that moves nothing asks for no lane: the slot ramps back to its plain place, as its
     // neighbours do, rather than hold the other's push through it.
     const double change = (b.push - a.push).norm();
     if (a.push.isZero(0.0) || b.push.isZero(0.0) || change == 0.0 ||
-        b.from - a.to >= ramp_time(change, speed)) {
+        b.from - a.to >= ramp_time(change, speed, turn)) {
       ++m;
       continue;
     }
@@ -242,10 +325,15 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
   const double inf = std::numeric_limits<double>::infinity();
   for (const Group& g : groups) {
     if (g.push.isZero(0.0)) continue;
-    SlotHold hold{g.from, g.to, g.push, inf, 0.0, bounds[g.k].passage};
+    SlotHold hold{g.from, g.to, g.push, inf, 0.0, 0.0, bounds[g.k].passage, bounds[g.k].passage,
+                  PathTurn{}};
+    double latest = -inf;
     for (std::size_t j = g.k; j < g.end; ++j) {
+      if (bounds[j].to > latest) latest = bounds[j].to, hold.exit_passage = bounds[j].passage;
       hold.speed = std::min(hold.speed, bounds[j].speed);
-      hold.ramp = std::max(hold.ramp, bounds[j].ramp);
+      hold.ramp_in = std::max(hold.ramp_in, bounds[j].ramp_in);
+      hold.ramp_out = std::max(hold.ramp_out, bounds[j].ramp_out);
+      hold.turn = worse(hold.turn, bounds[j].turn);
     }
     holds.push_back(hold);
   }
@@ -264,7 +352,8 @@ using ShortfallsByZones = std::map<std::pair<int, int>, LaneChangeShortfall>;
 
 /// Each slot's displacement from its holds: ramp up to its first hold, hold, then straight on
 /// to the next hold's push where the two are too close to go back to the plain slot in between,
-/// and ramp down after the last. `ramp_time(height, speed)` is the ramp of that height in seconds.
+/// and ramp down after the last. `ramp_time(height, speed, turn)` is the ramp of that height in
+/// seconds.
 template <typename RampTime>
 std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
                                           const std::vector<int>& zone_of, int id,
@@ -274,22 +363,23 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
   const Eigen::Vector2d zero = Eigen::Vector2d::Zero();
   for (std::size_t k = 0; k < holds.size(); ++k) {
     const SlotHold& hold = holds[k];
-    if (k == 0) out.push_back({hold.from - hold.ramp, hold.from, zero, hold.push});
+    if (k == 0) out.push_back({hold.from - hold.ramp_in, hold.from, zero, hold.push});
     out.push_back({hold.from, hold.to, hold.push, hold.push});
     if (k + 1 == holds.size()) {
-      out.push_back({hold.to, hold.to + hold.ramp, hold.push, zero});
+      out.push_back({hold.to, hold.to + hold.ramp_out, hold.push, zero});
       continue;
     }
     const SlotHold& next = holds[k + 1];
     const double gap = next.from - hold.to;
-    if (hold.ramp + next.ramp <= gap) {  // back to the plain slot in between
-      out.push_back({hold.to, hold.to + hold.ramp, hold.push, zero});
-      out.push_back({next.from - next.ramp, next.from, zero, next.push});
+    if (hold.ramp_out + next.ramp_in <= gap) {  // back to the plain slot in between
+      out.push_back({hold.to, hold.to + hold.ramp_out, hold.push, zero});
+      out.push_back({next.from - next.ramp_in, next.from, zero, next.push});
       continue;
     }
     // Straight from one lane to the next, centred in the gap, as fast as the limits allow.
     double across_time =
-        ramp_time((next.push - hold.push).norm(), std::min(hold.speed, next.speed));
+        ramp_time((next.push - hold.push).norm(), std::min(hold.speed, next.speed),
+                  worse(hold.turn, next.turn));
     if (across_time > gap) {
       LaneChangeShortfall& worst = shortfalls[{zone_of[hold.passage], zone_of[next.passage]}];
       ++worst.slots;
@@ -309,6 +399,18 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
 }  // namespace
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
+    : PassagePlan(scenario, settings, ShiftRule::kLargestPush) {
+  if (warnings_.empty()) return;
+  PassagePlan other(scenario, settings, ShiftRule::kTotalPush);
+  if (other.problems() < problems()) *this = std::move(other);
+}
+
+std::tuple<int, int, std::size_t> PassagePlan::problems() const {
+  return {least_planned_clearance_ < 0.0 ? 1 : 0, slots_too_close_ ? 1 : 0, warnings_.size()};
+}
+
+PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings,
+                         ShiftRule rule)
     : settings_(settings), agents_(scenario.num_agents()) {
   least_planned_clearance_ = std::numeric_limits<double>::infinity();
   least_planned_separation_ = std::numeric_limits<double>::infinity();
@@ -319,8 +421,37 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const double scan = scenario.timing.update_period;
   const double step = scenario.timing.substep();
   grid_step_ = step;
-  const auto ramp_time = [&](double height, double speed) {
-    return ramp_length(height, speed, scenario.limits, settings_.limit_margin) / speed;
+  const auto ramp_time = [&](double height, double speed, const PathTurn& turn) {
+    return ramp_length(height, speed, scenario.limits, settings_.limit_margin, turn) / speed;
+  };
+  // How the path turns under a push along `e` over [from, to] (s): sampled every update period,
+  // with the turns of an arcs reference that overlap it (a polyline's corners are the
+  // reference's own, and the plan adds nothing to them).
+  const auto path_turn = [&](const Eigen::Vector2d& e, double from, double to) {
+    PathTurn turn;
+    const double begin = std::max(0.0, from), end = std::min(duration, to);
+    for (double t = begin; t <= end + scan; t += scan) {
+      const double h = reference.heading(std::min(t, end));
+      turn.sine = std::max(turn.sine, std::abs(e.x() * std::cos(h) + e.y() * std::sin(h)));
+    }
+    for (const Turn& arc : reference.turns()) {
+      if (arc.t < to && arc.t + arc.duration > from) turn.rate = std::max(turn.rate, std::abs(arc.rate));
+    }
+    return turn;
+  };
+  // The ramp (m) of a push of `height` at `speed`, with how the path turns under it while its
+  // slots ramp (`turn_over(lead)`, for ramps of `lead` s; set in `turn`): a longer ramp widens
+  // that window, so the two are worked out in turn until the ramp stops growing (it only
+  // grows; a few rounds suffice).
+  const auto ramp_over = [&](double height, double speed, PathTurn& turn, const auto& turn_over) {
+    double ramp = ramp_length(height, speed, scenario.limits, settings_.limit_margin);
+    for (int round = 0; round < 8 && std::isfinite(ramp); ++round) {
+      const PathTurn wider = turn_over(ramp / speed);
+      if (wider.sine == turn.sine && wider.rate == turn.rate) break;
+      turn = wider;
+      ramp = ramp_length(height, speed, scenario.limits, settings_.limit_margin, turn);
+    }
+    return ramp;
   };
   // Zones in the order the reference passes them.
   std::vector<std::pair<double, std::size_t>> order;
@@ -371,15 +502,23 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     // gives every slot its bounds (bounds_for); the one that leaves fewest slots wanting both
     // sides of the zones before it at once wins, and among equals, the nearer shift when it
     // moves no slot further than the split would, else the split, else the farther shift.
-    std::vector<int> split_side(agents_);
-    for (int i = 0; i < agents_; ++i) split_side[i] = across[i] > -kSideTie ? +1 : -1;
+    // Slots within kSideTie of the centre's line are on a tie: they go left, or (under the
+    // total-push rule) all of them left or all right, whichever leaves fewer contradictions
+    // with earlier zones, then moves the formation less in all (the sum of the pushes), then
+    // left.
+    std::vector<int> split_side(agents_), ties_right(agents_);
+    for (int i = 0; i < agents_; ++i) {
+      split_side[i] = across[i] > -kSideTie ? +1 : -1;
+      ties_right[i] = across[i] >= kSideTie ? +1 : -1;
+    }
     const int passage = static_cast<int>(passages_.size());
     struct Option {
       std::vector<int> sides;
       std::vector<SlotBound> bounds;  // hard and soft, all slots
       std::vector<std::size_t> owner;  // [bound]: its slot
       std::vector<double> pushes;
-      double most = 0.0;  // the largest push
+      double most = 0.0;   // the largest push
+      double total = 0.0;  // the sum of the pushes' sizes
       int conflicts = 0;
       std::vector<char> conflicting;  // [slot]: its hard bound contradicts an earlier zone's
     };
@@ -409,8 +548,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
           if (k > 0) need = std::max(need, inner_need - side * (across[i] - inner_across) / 2.0);
           o.pushes[i] = side * std::max(0.0, need);
           o.most = std::max(o.most, std::max(0.0, need));
+          o.total += std::max(0.0, need);
           const SlotBound hard{hold_from[i], hold_to[i], p.across, side * own, side, true,
-                               p.speed, 0.0, passage};
+                               p.speed, 0.0, 0.0, passage, PathTurn{}};
           o.bounds.push_back(hard);
           o.owner.push_back(static_cast<std::size_t>(i));
           // A hard bound that contradicts one of an earlier zone's on the other side: at the
@@ -426,7 +566,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
             bool conflict = false;
             if (earlier.to < hard.from || hard.to < earlier.from) {
               const double between = std::max(hard.from - earlier.to, earlier.from - hard.to);
-              conflict = low > high && between < ramp_time(low - high, p.speed);
+              conflict = low > high && between < ramp_time(low - high, p.speed, PathTurn{});
             } else {
               const NoFlyZone& other = scenario.zones[zone_of[earlier.passage]];
               const double gap = (other.center - zone.center).norm() - other.radius - zone.radius;
@@ -456,10 +596,19 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     Option left = bounds_for(std::vector<int>(agents_, +1));
     Option right = bounds_for(std::vector<int>(agents_, -1));
     Option split = bounds_for(split_side);
+    if (rule == ShiftRule::kTotalPush && ties_right != split_side) {
+      Option other = bounds_for(ties_right);
+      if (other.conflicts < split.conflicts ||
+          (other.conflicts == split.conflicts && other.total < split.total)) {
+        split = std::move(other);
+        split_side = ties_right;
+      }
+    }
     Option& nearer = left.most <= right.most ? left : right;
     Option& farther = left.most <= right.most ? right : left;
     std::vector<Option*> preference;
-    if (nearer.most <= split.most) {
+    if (rule == ShiftRule::kLargestPush ? nearer.most <= split.most
+                                        : nearer.total <= split.total) {
       preference = {&nearer, &split, &farther};
     } else {
       preference = {&split, &nearer, &farther};
@@ -493,18 +642,44 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
         p.push_right = std::max(p.push_right, -p.pushes[i]);
       }
     }
-    p.ramp = ramp_length(chosen->most, p.speed, scenario.limits, settings_.limit_margin);
-    if (!std::isfinite(p.ramp)) {
+    // The entry and exit ramps, each with how the path turns under the push while slots ramp
+    // (into their holds, or out of them: a slot held moves with the reference).
+    const auto ramp_with_turn = [&](bool entry, PathTurn& turn) {
+      return ramp_over(chosen->most, p.speed, turn, [&](double lead) {
+        PathTurn wider;
+        for (std::size_t k = 0; k < chosen->bounds.size(); ++k) {
+          const SlotBound& bound = chosen->bounds[k];
+          if (!bound.hard || p.pushes[chosen->owner[k]] == 0.0) continue;
+          wider = worse(wider, entry ? path_turn(p.across, bound.from - lead, bound.from)
+                                     : path_turn(p.across, bound.to, bound.to + lead));
+        }
+        return wider;
+      });
+    };
+    PathTurn turn_in, turn_out;
+    p.ramp_in = ramp_with_turn(true, turn_in);
+    p.ramp_out = ramp_with_turn(false, turn_out);
+    p.ramp = std::max(p.ramp_in, p.ramp_out);
+    const PathTurn turn = worse(turn_in, turn_out);
+    p.path_sine = turn.sine;
+    p.path_turn_rate = turn.rate;
+    if (!std::isfinite(p.ramp_in) || !std::isfinite(p.ramp_out)) {
       std::ostringstream w;
-      w << "zones[" << z << "]: the reference flies at " << p.speed
-        << " m/s, which leaves no airspeed below v_max less the plan's limit margin to move "
+      w << "zones[" << z << "]: the reference flies at " << p.speed << " m/s";
+      if (turn.rate > 0.0 || turn.sine > 0.0) {
+        w << " and turns at up to " << turn.rate << " rad/s (by up to "
+          << std::asin(std::min(1.0, turn.sine)) * 180.0 / kPi << " degrees from the zone's frame)";
+      }
+      w << ", which leaves no room within the limits less the plan's limit margin to move "
            "sideways; no passage is planned round this zone";
       warnings_.push_back(w.str());
       continue;
     }
     for (std::size_t k = 0; k < chosen->bounds.size(); ++k) {
       SlotBound bound = chosen->bounds[k];
-      bound.ramp = p.ramp / p.speed;
+      bound.ramp_in = p.ramp_in / p.speed;
+      bound.ramp_out = p.ramp_out / p.speed;
+      bound.turn = turn;
       bounds[chosen->owner[k]].push_back(bound);
     }
     zone_of.push_back(p.zone);
@@ -530,16 +705,58 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       }
     }
   }
+  // A hold may move its slot further than its passages' ramps were worked out for, or along
+  // another zone's direction (holds joined across passages, bounds of zones alongside at once
+  // met together): each passage's entry (exit) ramp is lengthened, for every slot of the
+  // passage, to what the holds that start (end) with it need, and the holds are formed again.
+  std::vector<std::vector<SlotHold>> holds(static_cast<std::size_t>(agents_));
+  for (int i = 0; i < agents_; ++i) holds[i] = holds_of(bounds[i], ramp_time);
+  std::vector<double> need_in(passages_.size(), 0.0), need_out(passages_.size(), 0.0);  // s
+  for (const std::vector<SlotHold>& slot_holds : holds) {
+    for (const SlotHold& hold : slot_holds) {
+      const double height = hold.push.norm();
+      const Eigen::Vector2d e = hold.push / height;
+      PathTurn turn_in, turn_out;
+      const double in = ramp_over(height, hold.speed, turn_in, [&](double lead) {
+        return path_turn(e, hold.from - lead, hold.from);
+      });
+      const double out = ramp_over(height, hold.speed, turn_out, [&](double lead) {
+        return path_turn(e, hold.to, hold.to + lead);
+      });
+      // Where no ramp fits at all, keep the passage's (the clearance check reports the rest).
+      if (std::isfinite(in)) need_in[hold.passage] = std::max(need_in[hold.passage], in / hold.speed);
+      if (std::isfinite(out)) {
+        need_out[hold.exit_passage] = std::max(need_out[hold.exit_passage], out / hold.speed);
+      }
+    }
+  }
+  bool lengthened = false;
+  for (std::vector<SlotBound>& slot_bounds : bounds) {
+    for (SlotBound& bound : slot_bounds) {
+      if (need_in[bound.passage] > bound.ramp_in) bound.ramp_in = need_in[bound.passage], lengthened = true;
+      if (need_out[bound.passage] > bound.ramp_out) {
+        bound.ramp_out = need_out[bound.passage], lengthened = true;
+      }
+    }
+  }
+  if (lengthened) {
+    for (ZonePassage& p : passages_) {
+      const std::size_t k = static_cast<std::size_t>(&p - passages_.data());
+      p.ramp_in = std::max(p.ramp_in, need_in[k] * p.speed);
+      p.ramp_out = std::max(p.ramp_out, need_out[k] * p.speed);
+      p.ramp = std::max(p.ramp_in, p.ramp_out);
+    }
+    for (int i = 0; i < agents_; ++i) holds[i] = holds_of(bounds[i], ramp_time);
+  }
   const std::vector<int> ids = scenario.agent_ids();
   ShortfallsByZones shortfalls;
   for (int i = 0; i < agents_; ++i) {
-    const std::vector<SlotHold> holds = holds_of(bounds[i], ramp_time);
-    pieces_[i] = lay_pieces(holds, zone_of, ids[i], ramp_time, shortfalls);
+    pieces_[i] = lay_pieces(holds[i], zone_of, ids[i], ramp_time, shortfalls);
     for (const DisplacementPiece& piece : pieces_[i]) active_.emplace_back(piece.t0, piece.t1);
-    for (const SlotHold& hold : holds) {
+    for (const SlotHold& hold : holds[i]) {
       ZonePassage& p = passages_[hold.passage];
-      p.entry_time = std::min(p.entry_time, hold.from - hold.ramp);
-      p.exit_time = std::max(p.exit_time, hold.to + hold.ramp);
+      p.entry_time = std::min(p.entry_time, hold.from - hold.ramp_in);
+      p.exit_time = std::max(p.exit_time, hold.to + hold.ramp_out);
     }
   }
   for (const auto& [zones, worst] : shortfalls) {
@@ -619,7 +836,8 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   plain_slots.observe(plain_at_0, all, 0.0);
   const double plain = plain_slots.least().distance;
   least_planned_separation_ = separation.least().distance;
-  if (least_planned_separation_ < plain / 2.0) {
+  slots_too_close_ = least_planned_separation_ < plain / 2.0;
+  if (slots_too_close_) {
     const LeastSeparation& l = separation.least();
     std::ostringstream w;
     w << "the passage plan brings the slots of UAVs " << scenario.agents[l.first].id << " and "

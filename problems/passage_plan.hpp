@@ -13,13 +13,15 @@
 // `along` at its closest approach and the left normal `across`; l_i the slots' along-track
 // offsets, a_i - a_c their across-track places relative to the centre):
 // - Three ways past: shift everyone left, shift everyone right, or split (slot i left if
-//   a_i - a_c >= 0, ties within 1 m left). The innermost slot of a side is pushed across by the
+//   a_i - a_c >= 1 m, right if it is <= -1 m; the slots in between are on a tie and go left,
+//   or, in the second try below, all to the side that leaves fewer slots bound to opposite
+//   sides of two zones, then the one whose pushes sum to less, then left). The innermost slot of a side is pushed across by the
 //   least that clears b (its lane is tangent to b); every other slot of the side, from the inside
 //   out, by what it needs itself and at least the push of the slot inside it less half their
 //   across-track gap, so gaps shrink to no less than half their width (the formation shrinks
 //   within that bound instead of moving rigidly: a rigid side of a wide formation sweeps its
 //   outer slots into the next zone), and slots one behind the other move together. The nearer
-//   shift is taken when it moves no slot further than the split would, else the split; but
+//   shift is taken when its largest push is no larger than the split's, else the split; but
 //   first the way that leaves fewest slots bound to opposite sides of two zones wins, and slots
 //   still so bound go round this zone on the far side if that leaves fewer. Bound to opposite
 //   sides means: at the same time with no lane between the two zones, or one narrower, edge to
@@ -43,16 +45,31 @@
 //     speed change v^2 s k <= (1 - m) a_max         L >= (pi^3 H^2 v^2 / (4 (1 - m) a_max))^(1/3),
 //   H the passage's largest push. L is the look-ahead: the formation starts to move aside L
 //   before the first slot reaches the circle, derived from v, omega_max, a_max and the zone's
-//   size (through H). Between two holds a slot goes back to its plain place when both ramps fit
-//   in between, else straight from one lane to the next as fast as the limits allow. The rejoin
-//   is the exit ramp: each slot keeps its along-track place, so no slot falls behind (the
-//   reference keeps its speed: no speed schedule is built; where it flies too close to v_max to
-//   move sideways at all, r <= 1, the zone gets no passage and a warning).
+//   size (through H). Where the path turns while slots ramp (an arcs or polyline reference),
+//   the push, fixed in the zone's frame, has a part along the path, and the path's own turn
+//   adds to the ramp's: the entry and the exit ramp are each sized separately for how far the
+//   path has turned from the zone's frame (the sine sigma of that angle) and how fast it turns
+//   (omega) over their own windows, with the exact airspeed, turn rate and speed change of a
+//   slot whose velocity is v tau + x' e (ramp_length in the .cpp). A hold that moves its slot
+//   further than its passage's ramps were sized for, or along another zone's direction (holds
+//   joined across passages), lengthens them for every slot of the passage. Between two holds a
+//   slot goes back to its plain place when both ramps fit in between, else straight from one
+//   lane to the next as fast as the limits allow. The rejoin is the exit ramp: each slot keeps
+//   its along-track place, so no slot falls behind (the reference keeps its speed: no speed
+//   schedule is built; where it flies too close to v_max to move sideways at all, r <= 1, or
+//   turns too fast to leave the ramp any turn rate, the zone gets no passage and a warning).
 // Afterwards the plan is sampled every sub-step while it moves slots: a slot left inside a
 // d_safe circle, two slots brought within half the least distance between plain slots, and lane
 // changes too quick for the limits are reported as warnings (validate and run print them).
+// Where the plan has any, it is worked out a second time with the shift weighed against the
+// split by the sum of their pushes instead of the largest (and ties sent to either side, as
+// above), and the plan with fewer problems is
+// kept (first no slot inside d_safe, then no two slots too close, then fewer warnings; the
+// first on a tie): the largest-push rule sends a formation round a zone on one side when a
+// split would move it less in all, which, with a second zone close by, can leave no lane.
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -81,7 +98,11 @@ struct ZonePassage {
   double push_left = 0.0;            ///< H of the left side's innermost slot, m (>= 0)
   double push_right = 0.0;           ///< H of the right side's innermost slot, m (>= 0)
   std::vector<double> pushes;        ///< per agent: its full push, m, signed along `across`
-  double ramp = 0.0;                 ///< L of the largest push, m
+  double ramp = 0.0;                 ///< L of the largest push, m: the longer of these two
+  double ramp_in = 0.0;              ///< L into the passage, m
+  double ramp_out = 0.0;             ///< L out of it, m
+  double path_sine = 0.0;            ///< sine of the most the path turns from `along` meanwhile
+  double path_turn_rate = 0.0;       ///< the path's fastest turn meanwhile, rad/s
   double speed = 0.0;                ///< v, the reference's speed at closest_time, m/s
   double entry_time = 0.0;           ///< s: when the first slot starts to move for this zone
   double exit_time = 0.0;            ///< s: when the last slot is back (or on its next lane)
@@ -147,6 +168,14 @@ class PassagePlan {
   double grid_from_ = 0.0;                  ///< the first kept sub-step's index
   std::vector<Eigen::Vector2d> mean_grid_;  ///< mean displacement at (grid_from_ + k) grid_step_
 
+  bool slots_too_close_ = false;  ///< the plan brings two slots within half the plain distance
+
+  /// How a zone's shift is weighed against its split (see the header comment).
+  enum class ShiftRule { kLargestPush, kTotalPush };
+  PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings, ShiftRule rule);
+  /// What is wrong with the plan, worst first, for comparing two: a slot left inside a d_safe
+  /// circle, two slots brought within half the least plain distance, the number of warnings.
+  std::tuple<int, int, std::size_t> problems() const;
   Eigen::Vector2d mean_of_slots(double t) const;
 };
 

@@ -1,9 +1,11 @@
 // Passage metrics (mpc/passage_metrics.hpp) on a flight made by hand: three UAVs that fly their
 // planned slots exactly round one zone (errors zero, clearance and separation worked out from the
-// plan), then one that lags behind after the exit (the rejoin is when it is back within 30 m).
+// plan), then one that lags behind after the exit (the rejoin is when it is back within 30 m),
+// and one that overshoots its slot while the formation forms (not the passage's error).
 #include "mpc/passage_metrics.hpp"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -36,8 +38,12 @@ problems::Scenario line_abreast_round_one_zone() {
        {"timing", {{"prediction_horizon_s", 4.0}, {"update_period_s", 0.5}, {"duration_s", 200.0}}}});
 }
 
-// Every UAV exactly on its planned slot at every instant, UAV 1 `lag` m behind it from `from` s.
-ClosedLoopResult flown(const problems::Scenario& s, double lag_from, double lag_to, double lag) {
+// Every UAV exactly on its planned slot at every instant, UAV 1 `lag` m behind it in each
+// window [from, to).
+struct Lag {
+  double from = 0.0, to = 0.0, lag = 0.0;
+};
+ClosedLoopResult flown(const problems::Scenario& s, const std::vector<Lag>& lags) {
   ClosedLoopResult run;
   run.steps.assign(3, {});
   for (int c = 0; c < s.timing.instants(); ++c) {
@@ -46,7 +52,9 @@ ClosedLoopResult flown(const problems::Scenario& s, double lag_from, double lag_
       StepRecord r;
       r.t = t;
       Eigen::Vector2d p = s.formation_center(t) + s.offset_at(s.slots[i], t) + s.slot_shift(i, t);
-      if (i == 0 && t >= lag_from && t < lag_to) p.x() -= lag;
+      for (const Lag& l : lags) {
+        if (i == 0 && t >= l.from && t < l.to) p.x() -= l.lag;
+      }
       r.state = {p.x(), p.y(), 0.0, 150.0};
       run.steps[i].push_back(r);
     }
@@ -57,7 +65,7 @@ ClosedLoopResult flown(const problems::Scenario& s, double lag_from, double lag_
 
 TEST(PassageMetrics, AFlightOnThePlanHasNoErrorAndRejoinsAtTheExit) {
   const problems::Scenario s = line_abreast_round_one_zone();
-  const ClosedLoopResult run = flown(s, 0.0, 0.0, 0.0);
+  const ClosedLoopResult run = flown(s, {});
   const std::vector<PassageMetrics> m = passage_metrics(s, run, formation_errors(s, run));
   ASSERT_EQ(m.size(), 1u);
   const problems::ZonePassage& p = s.passage_plan->passages()[0];
@@ -82,14 +90,14 @@ TEST(PassageMetrics, ALagAfterTheExitDelaysTheRejoinToWhenItEnds) {
   const problems::Scenario s = line_abreast_round_one_zone();
   const double exit = s.passage_plan->passages()[0].exit_time;
   // 40 m behind (over the 30 m thresholds) from 10 s before the exit to 20 s after it.
-  const ClosedLoopResult run = flown(s, exit - 10.0, exit + 20.0, 40.0);
+  const ClosedLoopResult run = flown(s, {{exit - 10.0, exit + 20.0, 40.0}});
   const std::vector<PassageMetrics> m = passage_metrics(s, run, formation_errors(s, run));
   ASSERT_EQ(m.size(), 1u);
   EXPECT_NEAR(m[0].max_pairwise_m, 40.0, 1e-6);
   ASSERT_TRUE(m[0].rejoin_s.has_value());
   EXPECT_NEAR(*m[0].rejoin_s, std::ceil((exit + 20.0) / 0.5) * 0.5, 1e-9);  // the first instant back
   // A lag to the end of the flight never rejoins.
-  const ClosedLoopResult never = flown(s, exit - 10.0, 1e9, 40.0);
+  const ClosedLoopResult never = flown(s, {{exit - 10.0, 1e9, 40.0}});
   EXPECT_FALSE(passage_metrics(s, never, formation_errors(s, never))[0].rejoin_s.has_value());
   // The record writes and reads them back.
   const json written = to_json(m);
@@ -97,6 +105,26 @@ TEST(PassageMetrics, ALagAfterTheExitDelaysTheRejoinToWhenItEnds) {
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].rejoin_s, m[0].rejoin_s);
   EXPECT_EQ(back[0].max_pairwise_m, m[0].max_pairwise_m);
+}
+
+TEST(PassageMetrics, AnOvershootWhileFormingIsNotReadAsThePassages) {
+  // UAV 1 starts 200 m behind and catches up past the entry: within for one instant (entry +
+  // 5 s), then 60 m past its slot for 2 s, as a UAV overshoots when it catches up from a
+  // scattered start, then on its slot. The formation has formed when it holds within the
+  // thresholds for one prediction horizon (4 s): from entry + 8 s, after the overshoot.
+  const problems::Scenario s = line_abreast_round_one_zone();
+  const double entry = s.passage_plan->passages()[0].entry_time;
+  const double first = std::ceil((entry + 5.0) / 0.5) * 0.5;  // the first instant within
+  const ClosedLoopResult run = flown(s, {{0.0, first, 200.0}, {first + 0.5, first + 2.5, -60.0}});
+  const std::vector<PassageMetrics> m = passage_metrics(s, run, formation_errors(s, run));
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].errors_from_s, first + 2.5);
+  EXPECT_LT(m[0].max_pairwise_m, 1e-6);
+  // An excursion after the formation has held for a horizon is read: 40 m at entry + 20 s.
+  const ClosedLoopResult later =
+      flown(s, {{0.0, first, 200.0}, {first + 0.5, first + 2.5, -60.0},
+                {entry + 20.0, entry + 21.0, 40.0}});
+  EXPECT_NEAR(passage_metrics(s, later, formation_errors(s, later))[0].max_pairwise_m, 40.0, 1e-6);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -135,24 +136,68 @@ TEST(PassagePlan, AZoneBeyondTheEdgeShiftsTheFormationAZoneBesideTheCorridorNone
   EXPECT_EQ(clear.formation_center(100.0), clear.reference.position(100.0));
 }
 
+// The most airspeed, turn rate and speed change, and the least airspeed, of slot i's planned
+// track over [from, to], by finite differences of its positions.
+struct TrackExtremes {
+  double top_speed = 0.0, least_speed = 1e300, top_turn = 0.0, top_change = 0.0;
+};
+TrackExtremes track_extremes(const Scenario& s, int i, double from, double to) {
+  const double h = 0.01;
+  TrackExtremes x;
+  for (double t = from; t < to; t += 0.05) {
+    const Eigen::Vector2d v0 = (planned_slot(s, i, t) - planned_slot(s, i, t - h)) / h;
+    const Eigen::Vector2d v1 = (planned_slot(s, i, t + h) - planned_slot(s, i, t)) / h;
+    const double turn = std::abs(std::atan2(v0.x() * v1.y() - v0.y() * v1.x(), v0.dot(v1))) / h;
+    x.top_speed = std::max(x.top_speed, v1.norm());
+    x.least_speed = std::min(x.least_speed, v1.norm());
+    x.top_turn = std::max(x.top_turn, turn);
+    x.top_change = std::max(x.top_change, std::abs(v1.norm() - v0.norm()) / h);
+  }
+  return x;
+}
+
 TEST(PassagePlan, PlannedTracksStayWithinTheLimitsLessTheMargin) {
   // Finite differences of every slot's planned track: airspeed, turn rate and speed change.
   const Scenario s = scenario_from_json(line_abreast(json::array({zone_at(15000.0, 0.0)})));
-  const double h = 0.01;
   for (int i = 0; i < 3; ++i) {
-    double top_speed = 0.0, top_turn = 0.0, top_change = 0.0;
-    for (double t = 60.0; t < 140.0; t += 0.05) {
-      const Eigen::Vector2d v0 = (planned_slot(s, i, t) - planned_slot(s, i, t - h)) / h;
-      const Eigen::Vector2d v1 = (planned_slot(s, i, t + h) - planned_slot(s, i, t)) / h;
-      const double turn = std::abs(std::atan2(v0.x() * v1.y() - v0.y() * v1.x(), v0.dot(v1))) / h;
-      top_speed = std::max(top_speed, v1.norm());
-      top_turn = std::max(top_turn, turn);
-      top_change = std::max(top_change, std::abs(v1.norm() - v0.norm()) / h);
+    const TrackExtremes x = track_extremes(s, i, 60.0, 140.0);
+    EXPECT_LE(x.top_speed, 0.9 * 250.0 + 0.01) << i;
+    EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << i;
+    EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << i;
+    EXPECT_GT(x.top_turn, 0.01) << i;  // and it does turn
+  }
+}
+
+TEST(PassagePlan, PlannedTracksStayWithinTheLimitsWhereThePathTurnsUnderThePush) {
+  // The generator's turning references (60 degrees at 0.035 rad/s from 45 s) with two zones on
+  // the tracks, whose pushes are ramped while the path turns and whose holds are joined across
+  // the two passages. A push fixed in the zone's frame then has a part along the path, which a
+  // ramp sized for a straight path does not allow for: the 6-grid of seed 1 was planned at
+  // 15 m/s^2 of speed change and the 6-ring at v_max. Every slot, over the whole flight.
+  for (const auto& [formation, agents, seed] :
+       {std::tuple{"grid", 6, 1}, std::tuple{"ring", 6, 1}, std::tuple{"wedge", 10, 1},
+        std::tuple{"line", 6, 2}}) {
+    GeneratorOptions o;
+    o.agents = agents;
+    o.formation = formation;
+    o.topology = "knn:3";
+    o.zones = 2;
+    o.seed = seed;
+    o.reference = "turning";
+    json document = generate_scenario(o);
+    document["timing"]["duration_s"] = 160.0;
+    const Scenario s = scenario_from_json(document);
+    ASSERT_TRUE(s.plans_passages()) << formation;
+    double turned = 0.0;
+    for (const ZonePassage& p : s.passage_plan->passages()) turned = std::max(turned, p.path_sine);
+    EXPECT_GT(turned, 0.5) << formation;  // the path turns by more than 30 degrees under a push
+    for (int i = 0; i < agents; ++i) {
+      const TrackExtremes x = track_extremes(s, i, 0.0, 160.0);
+      EXPECT_LE(x.top_speed, 0.9 * 250.0 + 0.01) << formation << " " << i;
+      EXPECT_GE(x.least_speed, 60.0 / 0.9 - 0.01) << formation << " " << i;
+      EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << formation << " " << i;
+      EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << formation << " " << i;
     }
-    EXPECT_LE(top_speed, 0.9 * 250.0 + 0.01) << i;
-    EXPECT_LE(top_turn, 0.9 * 0.15 + 1e-3) << i;
-    EXPECT_LE(top_change, 0.9 * 10.0 + 0.05) << i;
-    EXPECT_GT(top_turn, 0.01) << i;  // and it does turn
   }
 }
 
@@ -268,6 +313,32 @@ TEST(PassagePlan, SlotsWhoseHoldsAreJoinedDoNotCrossTheirNeighbours) {
   EXPECT_GE(s.passage_plan->least_planned_separation(), 500.0 - 1e-6);
 }
 
+TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSumOfPushes) {
+  // The generator's 6-ring of seed 1 (straight, zones on the tracks): zone A at y = +866 m, 45 s
+  // in, zone B at y = -866 m, 25 s later, on UAVs 5 and 6's track. Passing A, the ring splits
+  // (2 and 3 left by 1050 m, 1 and 4 right by 184 m). For B, the largest-push rule shifts it all
+  // left (5 and 6 by 1050 m, 1 and 4 by 617 m: the same largest push as the split with the tie
+  // on the left), and 1 and 4 then have no time to cross from right of A to 617 m left of B:
+  // the plan leaves their slots 134 m inside d_safe. By the sum of the pushes the split with 5
+  // and 6 on the right wins (2468 m against 3702 m): 1 and 4 cross 368 m between the zones.
+  GeneratorOptions o;
+  o.agents = 6;
+  o.formation = "ring";
+  o.topology = "knn:3";
+  o.zones = 2;
+  o.seed = 1;
+  const Scenario s = scenario_from_json(generate_scenario(o));
+  ASSERT_TRUE(s.plans_passages());
+  EXPECT_TRUE(s.passage_plan->warnings().empty());
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-6);  // the plan's margin
+  EXPECT_GE(s.passage_plan->least_planned_separation(), 500.0 - 1e-6);
+  ASSERT_EQ(s.passage_plan->passages().size(), 2u);
+  const ZonePassage& b = s.passage_plan->passages()[1];
+  EXPECT_TRUE(b.split);
+  const std::vector<double> expected = {184.0, 0.0, 0.0, 184.0, -1050.0, -1050.0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(b.pushes[i], expected[i], 1.0) << i;
+}
+
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
   document["reference"]["velocity"] = {230.0, 0.0};  // above 0.9 v_max = 225 m/s
@@ -275,7 +346,7 @@ TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   const Scenario s = scenario_from_json(document);
   EXPECT_FALSE(s.plans_passages());
   ASSERT_EQ(s.passage_plan->warnings().size(), 1u);
-  EXPECT_NE(s.passage_plan->warnings()[0].find("no airspeed"), std::string::npos);
+  EXPECT_NE(s.passage_plan->warnings()[0].find("no room within the limits"), std::string::npos);
   EXPECT_TRUE(std::isinf(s.passage_plan->least_planned_clearance()));  // nothing moved
 }
 
