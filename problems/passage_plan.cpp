@@ -1,6 +1,7 @@
 #include "problems/passage_plan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -96,22 +97,33 @@ double ramp_length(double height, double v, const UnicycleLimits& limits, double
   // A ramp as long as one likes still needs the path's own turn and speed within the limits.
   if (omega >= keep * limits.omega_max || keep * v < limits.v_min) return nan;
   const double fastest = keep * limits.v_max, slowest = limits.v_min / keep;
+  // The ramp's phases, and the angles and turns to check at (each value once).
+  constexpr int kPhases = 32;
+  static const auto phases = [] {
+    std::array<std::pair<double, double>, kPhases + 1> out{};  // sin(pi f), cos(pi f)
+    for (int n = 0; n <= kPhases; ++n) {
+      const double f = static_cast<double>(n) / kPhases;
+      out[static_cast<std::size_t>(n)] = {std::sin(kPi * f), std::cos(kPi * f)};
+    }
+    return out;
+  }();
+  std::vector<double> sines = {0.0}, turns = {0.0};
+  if (sigma > 0.0) sines = {-sigma, -0.5 * sigma, 0.0, 0.5 * sigma, sigma};
+  if (omega > 0.0) turns = {-omega, 0.0, omega};
   const auto fits = [&](double length) {
     const double s = kPi * height / (2.0 * length);
     const double k = kPi * kPi * height / (2.0 * length * length);
-    constexpr int kPhases = 32;
-    for (int n = 0; n <= kPhases; ++n) {
-      const double f = static_cast<double>(n) / kPhases;
+    for (const auto& [sin_f, cos_f] : phases) {
       for (const double sense : {1.0, -1.0}) {
-        const double slope = sense * s * std::sin(kPi * f);
-        const double curvature = sense * k * std::cos(kPi * f);
-        for (const double share : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
-          const double sin_phi = share * sigma, cos_phi = std::sqrt(1.0 - sin_phi * sin_phi);
+        const double slope = sense * s * sin_f;
+        const double curvature = sense * k * cos_f;
+        for (const double sin_phi : sines) {
+          const double cos_phi = std::sqrt(1.0 - sin_phi * sin_phi);
           const double speed2 = 1.0 + slope * slope + 2.0 * slope * sin_phi;  // (|V| / v)^2
           if (v * v * speed2 > fastest * fastest || v * v * speed2 < slowest * slowest) {
             return false;
           }
-          for (const double w : {-omega, 0.0, omega}) {
+          for (const double w : turns) {
             const double rate = (v * curvature * cos_phi + w * (1.0 + slope * sin_phi)) / speed2;
             const double change =
                 (v * v * curvature * (sin_phi + slope) + v * w * slope * cos_phi) /
@@ -800,10 +812,43 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const double check_step = step * std::max(1.0, std::ceil(work / kCheckWork));
   std::vector<double> worst(scenario.zones.size(), std::numeric_limits<double>::infinity());
   std::vector<int> worst_slot(scenario.zones.size(), 0);
+  // Pairs of zones whose edges are closer than a UAV's escape turn needs from a lane between
+  // them (the gap rule of the side choice, at the reference's speed when it is nearer the
+  // first of the two): a planned track that crosses the segment between their edges is a lane
+  // the escape turn could not back up.
+  struct NarrowGap {
+    std::size_t a = 0, b = 0;
+    double gap = 0.0, needed = 0.0;
+    int slot = -1;  ///< the first slot planned through it, and when
+    double t = 0.0;
+  };
+  std::vector<NarrowGap> narrow;
+  std::vector<double> closest_of(scenario.zones.size(), 0.0);
+  for (const auto& [closest, z] : order) closest_of[z] = closest;
+  for (std::size_t a = 0; a < scenario.zones.size(); ++a) {
+    for (std::size_t b = a + 1; b < scenario.zones.size(); ++b) {
+      const NoFlyZone& za = scenario.zones[a];
+      const NoFlyZone& zb = scenario.zones[b];
+      const double gap = (zb.center - za.center).norm() - za.radius - zb.radius;
+      const double v = reference_speed(reference, std::min(closest_of[a], closest_of[b]), scan);
+      const double lane = std::min(za.d_safe - za.radius, zb.d_safe - zb.radius) + settings_.margin;
+      const double needed = escape_lateral_extent(v, scenario.limits, scan,
+                                                  scenario.timing.quadrature_substeps) +
+                            2.0 * scenario.safety.margin + lane;
+      if (gap < needed) narrow.push_back({a, b, gap, needed});
+    }
+  }
+  const auto side_of = [&](const NarrowGap& g, const Eigen::Vector2d& x) {
+    const Eigen::Vector2d d = scenario.zones[g.b].center - scenario.zones[g.a].center;
+    const Eigen::Vector2d r = x - scenario.zones[g.a].center;
+    return d.x() * r.y() - d.y() * r.x();
+  };
   SeparationMonitor separation;
   std::vector<Eigen::Vector2d> slots(static_cast<std::size_t>(agents_));
+  std::vector<Eigen::Vector2d> previous(static_cast<std::size_t>(agents_));
   const std::vector<char> all(static_cast<std::size_t>(agents_), 1);
   for (const auto& [from, to] : active_) {
+    bool first_sample = true;
     for (double t = std::max(0.0, from); t <= std::min(to, duration); t += check_step) {
       const Eigen::Vector2d ref = reference.position(t);
       for (int i = 0; i < agents_; ++i) {
@@ -814,9 +859,34 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
               (planned - scenario.zones[z].center).norm() - scenario.zones[z].d_safe;
           if (clearance < worst[z]) worst[z] = clearance, worst_slot[z] = i;
         }
+        for (NarrowGap& g : narrow) {
+          if (first_sample || g.slot >= 0) continue;
+          const double s0 = side_of(g, previous[i]), s1 = side_of(g, planned);
+          if ((s0 < 0.0) == (s1 < 0.0)) continue;
+          // Where the track crosses the line through the centres: between the two edges?
+          const Eigen::Vector2d x = previous[i] + (planned - previous[i]) * (s0 / (s0 - s1));
+          const Eigen::Vector2d d = scenario.zones[g.b].center - scenario.zones[g.a].center;
+          const double along = (x - scenario.zones[g.a].center).dot(d) / d.norm();
+          if (along > scenario.zones[g.a].radius && d.norm() - along > scenario.zones[g.b].radius) {
+            g.slot = i;
+            g.t = t;
+          }
+        }
+        previous[i] = planned;
       }
+      first_sample = false;
       separation.observe(slots, all, t);
     }
+  }
+  for (const NarrowGap& g : narrow) {
+    if (g.slot < 0) continue;
+    std::ostringstream w;
+    w << "zones[" << g.a << "] and zones[" << g.b << "] are " << g.gap
+      << " m apart edge to edge, less than the " << g.needed
+      << " m a UAV's escape turn needs from a lane between them, and the passage plan sends UAV "
+      << scenario.agents[g.slot].id << "'s slot between them at " << g.t
+      << " s; the formation has no way through there that the escape turn can back up";
+    warnings_.push_back(w.str());
   }
   for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
     least_planned_clearance_ = std::min(least_planned_clearance_, worst[z]);

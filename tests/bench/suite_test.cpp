@@ -188,10 +188,11 @@ TEST_F(Suite, EveryShippedSuiteSpecReads) {
   const std::map<std::string, std::size_t> cells = {
       {"zone-detour", 576},     {"trigger-study", 840}, {"trigger-scale", 40},
       {"trigger-family", 1056}, {"robustness", 1260},   {"robustness-family", 144},
-      {"communication", 510}};
+      {"communication", 510},   {"on-route-held-out", 434}};
   int suites = 0;
   for (const auto& entry :
        fs::directory_iterator(std::string(ETDMPC_SOURCE_DIR) + "/data/studies")) {
+    if (!entry.is_regular_file()) continue;  // large/: checked below
     if (read_json_file(entry.path().string()).value("schema", "") != "etdmpc.suite/1") continue;
     SCOPED_TRACE(entry.path().string());
     const SuiteSpec spec = read_suite_spec(entry.path().string());
@@ -202,6 +203,26 @@ TEST_F(Suite, EveryShippedSuiteSpecReads) {
     ++suites;
   }
   EXPECT_GE(suites, 6);
+}
+
+TEST_F(Suite, TheFullOnRouteSuiteIsTheHeldOutSliceWithMoreSizesAndSeeds) {
+  // data/studies/large/on-route-full.json expands to 2882 cells, which takes a minute to read
+  // (every scenario generated and its passage plan worked out): too long for this test suite.
+  // It is the held-out slice, read in full above, with N = 100 and seeds 1-10 added: checked
+  // here field by field, so that what the slice's read proves holds for it.
+  const std::string studies = std::string(ETDMPC_SOURCE_DIR) + "/data/studies/";
+  const json held_out = read_json_file(studies + "on-route-held-out.json");
+  json full = read_json_file(studies + "large/on-route-full.json");
+  json& generate = full["scenarios"][0]["generate"];
+  EXPECT_EQ(generate["agents"], json({6, 10, 30, 100}));
+  EXPECT_EQ(generate["seed"], json({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  generate["agents"] = {6, 10, 30};
+  generate["seed"] = {3, 4};
+  full["scenarios"][1]["file"] = "../scenarios/paper-example-3.json";
+  for (const char* key : {"scenarios", "set", "controllers", "seeds", "settle_by_s"}) {
+    EXPECT_EQ(full[key], held_out[key]) << key;
+  }
+  EXPECT_EQ(full["schema"], held_out["schema"]);
 }
 
 TEST_F(Suite, SpecErrorsNameTheField) {

@@ -339,6 +339,37 @@ TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSum
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(b.pushes[i], expected[i], 1.0) << i;
 }
 
+TEST(PassagePlan, ASlotPlannedThroughAGapTooNarrowForTheEscapeTurnIsWarnedAbout) {
+  // The generator's 10-wedge of seed 3 with three zones anywhere across the route: nearly
+  // abreast at y = -842, 1204 and 3750 m, 492 m and 946 m apart edge to edge, where a UAV's
+  // escape turn needs 1216 m from a lane between two zones (967 m for the turn at 150 m/s, the
+  // escape margins, and the lane's 250 m from each edge). Taken zone by zone, the first zone's
+  // split sends slots into both gaps; the plan says so before the flight.
+  GeneratorOptions o;
+  o.agents = 10;
+  o.formation = "wedge";
+  o.topology = "knn:3";
+  o.zones = 3;
+  o.zone_placement = "on-route";
+  o.seed = 3;
+  json document = generate_scenario(o);
+  document["timing"]["duration_s"] = 160.0;
+  const Scenario s = scenario_from_json(document);
+  ASSERT_TRUE(s.plans_passages());
+  int narrow = 0;
+  for (const std::string& w : s.passage_plan->warnings()) {
+    narrow += w.find("escape turn needs from a lane between them") != std::string::npos;
+  }
+  EXPECT_EQ(narrow, 2);
+  // Two zones 1100 m apart edge to edge that the line goes round on one side: no slot between
+  // them, no such warning.
+  const Scenario round = scenario_from_json(
+      line_abreast(json::array({zone_at(15000.0, 1350.0), zone_at(15000.0, -1350.0)})));
+  for (const std::string& w : round.passage_plan->warnings()) {
+    EXPECT_EQ(w.find("escape turn needs from a lane between them"), std::string::npos) << w;
+  }
+}
+
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
   document["reference"]["velocity"] = {230.0, 0.0};  // above 0.9 v_max = 225 m/s
