@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <tuple>
 
 #include <gtest/gtest.h>
@@ -55,6 +56,23 @@ json zone_at(double x, double y) {
 Eigen::Vector2d planned_slot(const Scenario& s, int i, double t) {
   return s.reference.position(t) + s.offset_at(s.slots[i], t) +
          s.passage_plan->displacement(i, t);
+}
+
+// The generator's scenario (knn:3 topology, zones placed as said) flown for `duration` s.
+Scenario generated(const std::string& formation, int agents, int zones, std::int64_t seed,
+                   const std::string& placement = "on-track",
+                   const std::string& reference = "straight", double duration = 108.0) {
+  GeneratorOptions o;
+  o.agents = agents;
+  o.formation = formation;
+  o.topology = "knn:3";
+  o.zones = zones;
+  o.zone_placement = placement;
+  o.reference = reference;
+  o.seed = seed;
+  json document = generate_scenario(o);
+  document["timing"]["duration_s"] = duration;
+  return scenario_from_json(document);
 }
 
 // The ramp length of the header's three bounds, worked independently: turn rate, airspeed and
@@ -177,16 +195,7 @@ TEST(PassagePlan, PlannedTracksStayWithinTheLimitsWhereThePathTurnsUnderThePush)
   for (const auto& [formation, agents, seed] :
        {std::tuple{"grid", 6, 1}, std::tuple{"ring", 6, 1}, std::tuple{"wedge", 10, 1},
         std::tuple{"line", 6, 2}}) {
-    GeneratorOptions o;
-    o.agents = agents;
-    o.formation = formation;
-    o.topology = "knn:3";
-    o.zones = 2;
-    o.seed = seed;
-    o.reference = "turning";
-    json document = generate_scenario(o);
-    document["timing"]["duration_s"] = 160.0;
-    const Scenario s = scenario_from_json(document);
+    const Scenario s = generated(formation, agents, 2, seed, "on-track", "turning", 160.0);
     ASSERT_TRUE(s.plans_passages()) << formation;
     double turned = 0.0;
     for (const ZonePassage& p : s.passage_plan->passages()) turned = std::max(turned, p.path_sine);
@@ -301,13 +310,7 @@ TEST(PassagePlan, SlotsWhoseHoldsAreJoinedDoNotCrossTheirNeighbours) {
   // push starts long before that passage's own bounds. Every slot starts it as early (the
   // passage's lead), so no two slots come closer than half the 1000 m spacing; with each slot's
   // own start, two crossed within 1 m.
-  GeneratorOptions o;
-  o.agents = 10;
-  o.formation = "grid";
-  o.topology = "knn:3";
-  o.zones = 2;
-  o.seed = 2;
-  const Scenario s = scenario_from_json(generate_scenario(o));
+  const Scenario s = generated("grid", 10, 2, 2);
   ASSERT_TRUE(s.plans_passages());
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_GE(s.passage_plan->least_planned_separation(), 500.0 - 1e-6);
@@ -321,13 +324,7 @@ TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSum
   // on the left), and 1 and 4 then have no time to cross from right of A to 617 m left of B:
   // the plan leaves their slots 134 m inside d_safe. By the sum of the pushes the split with 5
   // and 6 on the right wins (2468 m against 3702 m): 1 and 4 cross 368 m between the zones.
-  GeneratorOptions o;
-  o.agents = 6;
-  o.formation = "ring";
-  o.topology = "knn:3";
-  o.zones = 2;
-  o.seed = 1;
-  const Scenario s = scenario_from_json(generate_scenario(o));
+  const Scenario s = generated("ring", 6, 2, 1);
   ASSERT_TRUE(s.plans_passages());
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-6);  // the plan's margin
@@ -345,16 +342,7 @@ TEST(PassagePlan, ASlotPlannedThroughAGapTooNarrowForTheEscapeTurnIsWarnedAbout)
   // escape turn needs 1216 m from a lane between two zones (967 m for the turn at 150 m/s, the
   // escape margins, and the lane's 250 m from each edge). Taken zone by zone, the first zone's
   // split sends slots into both gaps; the plan says so before the flight.
-  GeneratorOptions o;
-  o.agents = 10;
-  o.formation = "wedge";
-  o.topology = "knn:3";
-  o.zones = 3;
-  o.zone_placement = "on-route";
-  o.seed = 3;
-  json document = generate_scenario(o);
-  document["timing"]["duration_s"] = 160.0;
-  const Scenario s = scenario_from_json(document);
+  const Scenario s = generated("wedge", 10, 3, 3, "on-route", "straight", 160.0);
   ASSERT_TRUE(s.plans_passages());
   int narrow = 0;
   for (const std::string& w : s.passage_plan->warnings()) {
