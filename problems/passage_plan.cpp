@@ -447,7 +447,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       turn.sine = std::max(turn.sine, std::abs(e.x() * std::cos(h) + e.y() * std::sin(h)));
     }
     for (const Turn& arc : reference.turns()) {
-      if (arc.t < to && arc.t + arc.duration > from) turn.rate = std::max(turn.rate, std::abs(arc.rate));
+      if (arc.t < to && arc.t + arc.duration > from) {
+        turn.rate = std::max(turn.rate, std::abs(arc.rate));
+      }
     }
     return turn;
   };
@@ -513,7 +515,8 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     // Three ways past: shift everyone left, shift everyone right, or split by side. Each
     // gives every slot its bounds (bounds_for); the one that leaves fewest slots wanting both
     // sides of the zones before it at once wins, and among equals, the nearer shift when it
-    // moves no slot further than the split would, else the split, else the farther shift.
+    // moves no slot further than the split would (its largest push is no larger; under the
+    // total-push rule, its pushes sum to no more), else the split, else the farther shift.
     // Slots within kSideTie of the centre's line are on a tie: they go left, or (under the
     // total-push rule) all of them left or all right, whichever leaves fewer contradictions
     // with earlier zones, then moves the formation less in all (the sum of the pushes), then
@@ -736,7 +739,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
         return path_turn(e, hold.to, hold.to + lead);
       });
       // Where no ramp fits at all, keep the passage's (the clearance check reports the rest).
-      if (std::isfinite(in)) need_in[hold.passage] = std::max(need_in[hold.passage], in / hold.speed);
+      if (std::isfinite(in)) {
+        need_in[hold.passage] = std::max(need_in[hold.passage], in / hold.speed);
+      }
       if (std::isfinite(out)) {
         need_out[hold.exit_passage] = std::max(need_out[hold.exit_passage], out / hold.speed);
       }
@@ -745,7 +750,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   bool lengthened = false;
   for (std::vector<SlotBound>& slot_bounds : bounds) {
     for (SlotBound& bound : slot_bounds) {
-      if (need_in[bound.passage] > bound.ramp_in) bound.ramp_in = need_in[bound.passage], lengthened = true;
+      if (need_in[bound.passage] > bound.ramp_in) {
+        bound.ramp_in = need_in[bound.passage], lengthened = true;
+      }
       if (need_out[bound.passage] > bound.ramp_out) {
         bound.ramp_out = need_out[bound.passage], lengthened = true;
       }

@@ -15,12 +15,13 @@
 // - Three ways past: shift everyone left, shift everyone right, or split (slot i left if
 //   a_i - a_c >= 1 m, right if it is <= -1 m; the slots in between are on a tie and go left,
 //   or, in the second try below, all to the side that leaves fewer slots bound to opposite
-//   sides of two zones, then the one whose pushes sum to less, then left). The innermost slot of a side is pushed across by the
-//   least that clears b (its lane is tangent to b); every other slot of the side, from the inside
-//   out, by what it needs itself and at least the push of the slot inside it less half their
-//   across-track gap, so gaps shrink to no less than half their width (the formation shrinks
-//   within that bound instead of moving rigidly: a rigid side of a wide formation sweeps its
-//   outer slots into the next zone), and slots one behind the other move together. The nearer
+//   sides of two zones, then the one whose pushes sum to less, then left). The innermost slot
+//   of a side is pushed across by the least that clears b (its lane is tangent to b); every
+//   other slot of the side, from the inside out, by what it needs itself and at least the push
+//   of the slot inside it less half their across-track gap, so gaps shrink to no less than half
+//   their width (the formation shrinks within that bound instead of moving rigidly: a rigid side
+//   of a wide formation sweeps its outer slots into the next zone), and slots one behind the
+//   other move together. The nearer
 //   shift is taken when its largest push is no larger than the split's, else the split; but
 //   first the way that leaves fewest slots bound to opposite sides of two zones wins, and slots
 //   still so bound go round this zone on the far side if that leaves fewer. Bound to opposite
