@@ -182,6 +182,19 @@ double time_at_progress(const ReferenceTrajectory& reference, const ZonePassage&
   return hi;
 }
 
+/// Two zones' edge-to-edge gap, and what a lane between them needs for a UAV on it to make its
+/// escape turn (`escape_width`: the turn's lateral reach and the escape margins) from a lane
+/// b - R off the nearer edge (b = d_safe + the plan's margin).
+struct ZoneGap {
+  double gap = 0.0;
+  double needed = 0.0;
+};
+ZoneGap zone_gap(const NoFlyZone& a, const NoFlyZone& b, double margin, double escape_width) {
+  const double gap = (b.center - a.center).norm() - b.radius - a.radius;
+  const double lane = std::min(a.d_safe + margin - a.radius, b.d_safe + margin - b.radius);
+  return {gap, escape_width + lane};
+}
+
 /// A bound on one slot's displacement d while it is alongside one zone, from `from` to `to`
 /// (s): d.direction >= value (sense +1: the slot passes on the zone's left) or <= value (sense
 /// -1). A hard bound keeps the slot itself b from the centre; a soft one keeps half its gap to
@@ -583,11 +596,10 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
               const double between = std::max(hard.from - earlier.to, earlier.from - hard.to);
               conflict = low > high && between < ramp_time(low - high, p.speed, PathTurn{});
             } else {
-              const NoFlyZone& other = scenario.zones[zone_of[earlier.passage]];
-              const double gap = (other.center - zone.center).norm() - other.radius - zone.radius;
-              const double lane_clearance = std::min(
-                  b - zone.radius, passages_[earlier.passage].lane_radius - other.radius);
-              conflict = low > high || gap < escape_width + lane_clearance;
+              const ZoneGap between_zones =
+                  zone_gap(zone, scenario.zones[zone_of[earlier.passage]], settings_.margin,
+                           escape_width);
+              conflict = low > high || between_zones.gap < between_zones.needed;
             }
             if (conflict) {
               ++o.conflicts;
@@ -834,15 +846,13 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   for (const auto& [closest, z] : order) closest_of[z] = closest;
   for (std::size_t a = 0; a < scenario.zones.size(); ++a) {
     for (std::size_t b = a + 1; b < scenario.zones.size(); ++b) {
-      const NoFlyZone& za = scenario.zones[a];
-      const NoFlyZone& zb = scenario.zones[b];
-      const double gap = (zb.center - za.center).norm() - za.radius - zb.radius;
       const double v = reference_speed(reference, std::min(closest_of[a], closest_of[b]), scan);
-      const double lane = std::min(za.d_safe - za.radius, zb.d_safe - zb.radius) + settings_.margin;
-      const double needed = escape_lateral_extent(v, scenario.limits, scan,
-                                                  scenario.timing.quadrature_substeps) +
-                            2.0 * scenario.safety.margin + lane;
-      if (gap < needed) narrow.push_back({a, b, gap, needed});
+      const double escape_width =
+          escape_lateral_extent(v, scenario.limits, scan, scenario.timing.quadrature_substeps) +
+          2.0 * scenario.safety.margin;
+      const ZoneGap g =
+          zone_gap(scenario.zones[a], scenario.zones[b], settings_.margin, escape_width);
+      if (g.gap < g.needed) narrow.push_back({a, b, g.gap, g.needed});
     }
   }
   const auto side_of = [&](const NarrowGap& g, const Eigen::Vector2d& x) {
