@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -12,6 +13,7 @@
 
 #include "problems/scenario.hpp"
 #include "problems/separation.hpp"
+#include "problems/zone_cluster.hpp"
 #include "problems/zone_escape.hpp"
 
 namespace etdmpc::problems {
@@ -20,6 +22,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 /// Slots closer than this to the centre's across-track line are taken as on it (they go left).
 constexpr double kSideTie = 1.0;  // m
+/// Planned slots closer than half the plain distance by less than this fraction of it are not
+/// warned about.
+constexpr double kHalfGapTolerance = 0.005;
 
 /// The reference's speed at t (central difference over one update period; the reference may
 /// be a polyline whose speed changes at its waypoints).
@@ -424,18 +429,26 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
 }  // namespace
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
-    : PassagePlan(scenario, settings, ShiftRule::kLargestPush) {
-  if (warnings_.empty()) return;
-  PassagePlan other(scenario, settings, ShiftRule::kTotalPush);
-  if (other.problems() < problems()) *this = std::move(other);
+    : PassagePlan(scenario, settings, ShiftRule::kLargestPush, settings.sides_together) {
+  // The tries after the first, each only while the plan kept so far has a warning; a later one
+  // is kept only with fewer problems.
+  const std::pair<ShiftRule, bool> others[] = {{ShiftRule::kLargestPush, false},
+                                               {ShiftRule::kTotalPush, false}};
+  for (const auto& [rule, joint] : others) {
+    if (warnings_.empty()) return;
+    if (rule == ShiftRule::kLargestPush && !settings.sides_together) continue;  // the first
+    PassagePlan other(scenario, settings, rule, joint);
+    if (other.problems() < problems()) *this = std::move(other);
+  }
 }
 
-std::tuple<int, int, std::size_t> PassagePlan::problems() const {
-  return {least_planned_clearance_ < 0.0 ? 1 : 0, slots_too_close_ ? 1 : 0, warnings_.size()};
+std::tuple<int, int, int, std::size_t> PassagePlan::problems() const {
+  return {least_planned_clearance_ < 0.0 ? 1 : 0, slots_unescapable_ ? 1 : 0,
+          slots_too_close_ ? 1 : 0, warnings_.size()};
 }
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings,
-                         ShiftRule rule)
+                         ShiftRule rule, bool joint)
     : settings_(settings), agents_(scenario.num_agents()) {
   least_planned_clearance_ = std::numeric_limits<double>::infinity();
   least_planned_separation_ = std::numeric_limits<double>::infinity();
@@ -486,6 +499,79 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     order.emplace_back(closest_time(reference, scenario.zones[z].center, duration, scan), z);
   }
   std::stable_sort(order.begin(), order.end());
+  // Zones passed together (zone_cluster.hpp): two zones whose circles b are closer along the
+  // route, edge to edge, than a slot needs to change lanes from one's side to the other's (the
+  // lesser of the two crossings between their lanes, on a straight path), or alongside each
+  // other. Each such cluster's sides are decided at once, across the track at each zone's
+  // closest approach; a slot's lateral place is its mean over the cluster's zones.
+  std::vector<std::vector<int>> cluster_sides(scenario.zones.size());
+  if (joint && order.size() > 1) {
+    const std::size_t count = order.size();
+    std::vector<double> lateral_of(count), speed_of(count);
+    std::vector<Eigen::Vector2d> normal_of(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      const double t = order[k].first;
+      const double h = reference.heading(t);
+      normal_of[k] = {-std::sin(h), std::cos(h)};
+      lateral_of[k] = (scenario.zones[order[k].second].center - reference.position(t))
+                          .dot(normal_of[k]);
+      speed_of[k] = reference_speed(reference, t, scan);
+    }
+    std::vector<std::size_t> cluster(count);
+    std::iota(cluster.begin(), cluster.end(), std::size_t{0});
+    for (std::size_t k = 0; k < count; ++k) {
+      for (std::size_t l = k + 1; l < count; ++l) {
+        const NoFlyZone& a = scenario.zones[order[k].second];
+        const NoFlyZone& c = scenario.zones[order[l].second];
+        const double ba = a.d_safe + settings_.margin, bc = c.d_safe + settings_.margin;
+        const double v = std::min(speed_of[k], speed_of[l]);
+        const double gap = (order[l].first - order[k].first) * v - ba - bc;
+        const double crossing = std::max(std::abs(lateral_of[k] + ba - (lateral_of[l] - bc)),
+                                         std::abs(lateral_of[l] + bc - (lateral_of[k] - ba)));
+        const double needed = ramp_length(crossing, v, scenario.limits, settings_.limit_margin);
+        if (!(gap >= needed)) {
+          const std::size_t from = cluster[l], to = cluster[k];
+          for (std::size_t& c2 : cluster) {
+            if (c2 == from) c2 = to;
+          }
+        }
+      }
+    }
+    for (std::size_t root = 0; root < count; ++root) {
+      std::vector<std::size_t> members;
+      for (std::size_t k = 0; k < count; ++k) {
+        if (cluster[k] == root) members.push_back(k);
+      }
+      if (members.size() < 2) continue;
+      std::vector<LateralZone> lateral_zones;
+      double v = std::numeric_limits<double>::infinity();
+      for (const std::size_t k : members) {
+        const NoFlyZone& zone = scenario.zones[order[k].second];
+        lateral_zones.push_back(
+            {lateral_of[k], zone.radius, zone.d_safe + settings_.margin, zone.center});
+        v = std::min(v, speed_of[k]);
+      }
+      const double escape_width =
+          escape_lateral_extent(v, scenario.limits, scan, scenario.timing.quadrature_substeps) +
+          2.0 * scenario.safety.margin;
+      const std::vector<LateralBlock> blocks = lateral_blocks(lateral_zones, escape_width);
+      std::vector<double> lateral(static_cast<std::size_t>(agents_), 0.0);
+      for (int i = 0; i < agents_; ++i) {
+        for (const std::size_t k : members) {
+          lateral[i] += scenario.offset_at(scenario.slots[i], order[k].first).dot(normal_of[k]);
+        }
+        lateral[i] /= static_cast<double>(members.size());
+      }
+      const ChannelChoice choice = choose_channels(lateral, blocks, kSideTie);
+      for (std::size_t j = 0; j < blocks.size(); ++j) {
+        for (const std::size_t member : blocks[j].zones) {
+          std::vector<int>& sides = cluster_sides[order[members[member]].second];
+          sides.resize(static_cast<std::size_t>(agents_));
+          for (int i = 0; i < agents_; ++i) sides[i] = side_of_block(choice.channel[i], j);
+        }
+      }
+    }
+  }
   std::vector<std::vector<SlotBound>> bounds(static_cast<std::size_t>(agents_));
   std::vector<int> zone_of;  // [passage]: its zone
   for (const auto& [closest, z] : order) {
@@ -640,6 +726,13 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     } else {
       preference = {&split, &nearer, &farther};
     }
+    // A zone passed together with others takes the sides decided for all of them at once,
+    // unless another way leaves fewer slots bound to opposite sides of earlier zones.
+    Option together;
+    if (!cluster_sides[z].empty()) {
+      together = bounds_for(cluster_sides[z]);
+      preference.insert(preference.begin(), &together);
+    }
     Option* chosen = preference[0];
     for (Option* o : preference) {
       if (o->conflicts < chosen->conflicts) chosen = o;
@@ -658,8 +751,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       flipped = std::move(next);
       chosen = &flipped;
     }
-    p.split = chosen == &split && std::count(split_side.begin(), split_side.end(), +1) > 0 &&
-              std::count(split_side.begin(), split_side.end(), -1) > 0;
+    p.split = (chosen == &split || chosen == &together) &&
+              std::count(chosen->sides.begin(), chosen->sides.end(), +1) > 0 &&
+              std::count(chosen->sides.begin(), chosen->sides.end(), -1) > 0;
     p.sides = chosen->sides;
     p.pushes = chosen->pushes;
     for (int i = 0; i < agents_; ++i) {
@@ -831,15 +925,15 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const double check_step = step * std::max(1.0, std::ceil(work / kCheckWork));
   std::vector<double> worst(scenario.zones.size(), std::numeric_limits<double>::infinity());
   std::vector<int> worst_slot(scenario.zones.size(), 0);
-  // Pairs of zones whose edges are closer than a UAV's escape turn needs from a lane between
-  // them (the gap rule of the side choice, at the reference's speed when it is nearer the
-  // first of the two): a planned track that crosses the segment between their edges is a lane
-  // the escape turn could not back up.
+  // Pairs of zones whose edges are closer than twice the escape turn's reach to its side (at
+  // the reference's speed when it is nearer the first of the two): a planned track that crosses
+  // the segment between their edges closer than that reach to both edges is a lane from which
+  // a UAV could turn away from neither zone, which the escape turn could not back up.
   struct NarrowGap {
     std::size_t a = 0, b = 0;
-    double gap = 0.0, needed = 0.0;
-    int slot = -1;  ///< the first slot planned through it, and when
-    double t = 0.0;
+    double gap = 0.0, reach = 0.0;
+    int slot = -1;  ///< the first slot planned through it, when, and how far from a's edge
+    double t = 0.0, from_a = 0.0;
   };
   std::vector<NarrowGap> narrow;
   std::vector<double> closest_of(scenario.zones.size(), 0.0);
@@ -852,7 +946,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
           2.0 * scenario.safety.margin;
       const ZoneGap g =
           zone_gap(scenario.zones[a], scenario.zones[b], settings_.margin, escape_width);
-      if (g.gap < g.needed) narrow.push_back({a, b, g.gap, g.needed});
+      if (g.gap < 2.0 * escape_width) narrow.push_back({a, b, g.gap, escape_width});
     }
   }
   const auto side_of = [&](const NarrowGap& g, const Eigen::Vector2d& x) {
@@ -883,10 +977,13 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
           // Where the track crosses the line through the centres: between the two edges?
           const Eigen::Vector2d x = previous[i] + (planned - previous[i]) * (s0 / (s0 - s1));
           const Eigen::Vector2d d = scenario.zones[g.b].center - scenario.zones[g.a].center;
-          const double along = (x - scenario.zones[g.a].center).dot(d) / d.norm();
-          if (along > scenario.zones[g.a].radius && d.norm() - along > scenario.zones[g.b].radius) {
+          const double from_a = (x - scenario.zones[g.a].center).dot(d) / d.norm() -
+                                scenario.zones[g.a].radius;
+          const double from_b = g.gap - from_a;
+          if (from_a > 0.0 && from_b > 0.0 && from_a < g.reach && from_b < g.reach) {
             g.slot = i;
             g.t = t;
+            g.from_a = from_a;
           }
         }
         previous[i] = planned;
@@ -897,12 +994,15 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   }
   for (const NarrowGap& g : narrow) {
     if (g.slot < 0) continue;
+    slots_unescapable_ = true;
     std::ostringstream w;
     w << "zones[" << g.a << "] and zones[" << g.b << "] are " << g.gap
-      << " m apart edge to edge, less than the " << g.needed
-      << " m a UAV's escape turn needs from a lane between them, and the passage plan sends UAV "
-      << scenario.agents[g.slot].id << "'s slot between them at " << g.t
-      << " s; the formation has no way through there that the escape turn can back up";
+      << " m apart edge to edge, and the passage plan sends UAV " << scenario.agents[g.slot].id
+      << "'s slot between them at " << g.t << " s, " << g.from_a << " m from zones[" << g.a
+      << "]'s edge and " << g.gap - g.from_a << " m from zones[" << g.b
+      << "]'s, where its escape turn reaches " << g.reach
+      << " m to its side and could turn it away from neither; the formation has no way "
+         "through there that the escape turn can back up";
     warnings_.push_back(w.str());
   }
   for (std::size_t z = 0; z < scenario.zones.size(); ++z) {
@@ -916,14 +1016,16 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       warnings_.push_back(w.str());
     }
   }
-  // Where the plan brings two slots closer than half the least distance between plain slots.
+  // Where the plan brings two slots closer than half the least distance between plain slots
+  // (less kHalfGapTolerance of it: the gap rule keeps exactly half, and the sampled tracks
+  // round off below it).
   SeparationMonitor plain_slots;
   std::vector<Eigen::Vector2d> plain_at_0(static_cast<std::size_t>(agents_));
   for (int i = 0; i < agents_; ++i) plain_at_0[i] = scenario.slots[i];
   plain_slots.observe(plain_at_0, all, 0.0);
   const double plain = plain_slots.least().distance;
   least_planned_separation_ = separation.least().distance;
-  slots_too_close_ = least_planned_separation_ < plain / 2.0;
+  slots_too_close_ = least_planned_separation_ < plain / 2.0 * (1.0 - kHalfGapTolerance);
   if (slots_too_close_) {
     const LeastSeparation& l = separation.least();
     std::ostringstream w;

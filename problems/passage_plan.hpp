@@ -7,7 +7,9 @@
 // s_j(t); Problem 2's slot, centroid and pairwise terms, E3/E4 and the run summary's errors are
 // all measured against it. With no zone ahead every d_i is zero: the plain formation.
 //
-// Zones are taken in the order the reference passes them (its closest approach to each centre).
+// Zones are taken in the order the reference passes them (its closest approach to each centre);
+// the sides of zones passed together (too close along the route to change lanes between) are
+// first decided for all of them at once (zone_cluster.hpp), and each such zone takes those.
 // A zone whose d_safe circle, widened by the plan's margin to b = d_safe + margin, the formation's
 // swept corridor meets gets a passage, worked out in the zone's frame (the reference's direction
 // `along` at its closest approach and the left normal `across`; l_i the slots' along-track
@@ -62,12 +64,13 @@
 // Afterwards the plan is sampled every sub-step while it moves slots: a slot left inside a
 // d_safe circle, two slots brought within half the least distance between plain slots, and lane
 // changes too quick for the limits are reported as warnings (validate and run print them).
-// Where the plan has any, it is worked out a second time with the shift weighed against the
-// split by the sum of their pushes instead of the largest (and ties sent to either side, as
-// above), and the plan with fewer problems is
-// kept (first no slot inside d_safe, then no two slots too close, then fewer warnings; the
-// first on a tie): the largest-push rule sends a formation round a zone on one side when a
-// split would move it less in all, which, with a second zone close by, can leave no lane.
+// Where the plan has any, it is worked out again zone by zone, and where that has any too, zone
+// by zone with the shift weighed against the split by the sum of their pushes instead of the
+// largest (and ties sent to either side, as above); a later try is kept only with fewer
+// problems (first no slot inside d_safe, then none where the escape turn clears neither of two
+// zones, then no two slots too close, then fewer warnings): the
+// largest-push rule sends a formation round a zone on one side when a split would move it less
+// in all, which, with a second zone close by, can leave no lane.
 #include <memory>
 #include <string>
 #include <tuple>
@@ -84,6 +87,9 @@ struct PassagePlanSettings {
   bool enabled = true;
   double margin = 50.0;        ///< m beyond d_safe: lanes keep off the penalty's switch
   double limit_margin = 0.10;  ///< fraction of v_max, omega_max and a_max left to the FHOCP
+  /// Whether the sides of zones passed together are decided for all of them at once
+  /// ("sides": "together", zone_cluster.hpp) or zone by zone ("zone-by-zone").
+  bool sides_together = true;
 };
 
 /// One zone's passage: which side each slot takes and how far it is pushed.
@@ -170,13 +176,19 @@ class PassagePlan {
   std::vector<Eigen::Vector2d> mean_grid_;  ///< mean displacement at (grid_from_ + k) grid_step_
 
   bool slots_too_close_ = false;  ///< the plan brings two slots within half the plain distance
+  /// The plan sends a slot between two zones where its escape turn clears neither.
+  bool slots_unescapable_ = false;
 
   /// How a zone's shift is weighed against its split (see the header comment).
   enum class ShiftRule { kLargestPush, kTotalPush };
-  PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings, ShiftRule rule);
+  /// `joint`: the sides of zones passed together are decided for all of them at once
+  /// (zone_cluster.hpp) rather than zone by zone.
+  PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings, ShiftRule rule,
+              bool joint);
   /// What is wrong with the plan, worst first, for comparing two: a slot left inside a d_safe
-  /// circle, two slots brought within half the least plain distance, the number of warnings.
-  std::tuple<int, int, std::size_t> problems() const;
+  /// circle, a slot sent between two zones where its escape turn clears neither, two slots
+  /// brought within half the least plain distance, the number of warnings.
+  std::tuple<int, int, int, std::size_t> problems() const;
   Eigen::Vector2d mean_of_slots(double t) const;
 };
 

@@ -468,8 +468,14 @@ Safety read_safety(const json* value) {
 PassagePlanSettings read_passage_plan(const json* value) {
   PassagePlanSettings p;
   if (value == nullptr) return p;
-  auto r = open_object(*value, "passage_plan", {"enabled", "margin_m", "limit_margin"});
+  auto r = open_object(*value, "passage_plan", {"enabled", "margin_m", "limit_margin", "sides"});
   p.enabled = r.boolean_or("enabled", p.enabled);
+  const std::string sides = r.string_or("sides", "together");
+  if (sides != "together" && sides != "zone-by-zone") {
+    fail("passage_plan.sides", unknown_name("way to decide sides", sides,
+                                            {"together", "zone-by-zone"}));
+  }
+  p.sides_together = sides == "together";
   p.margin = bounded(r, "margin_m", true, p.margin);
   p.limit_margin = bounded(r, "limit_margin", true, p.limit_margin);
   if (p.limit_margin >= 1.0) {
@@ -793,7 +799,8 @@ json to_json(const Scenario& s) {
   out["zone_detour"] = to_string(s.zone_detour);
   out["passage_plan"] = {{"enabled", s.passage.enabled},
                          {"margin_m", s.passage.margin},
-                         {"limit_margin", s.passage.limit_margin}};
+                         {"limit_margin", s.passage.limit_margin},
+                         {"sides", s.passage.sides_together ? "together" : "zone-by-zone"}};
   out["centralized_budget"] = s.scale_centralized_budget ? "scaled" : "same";
   out["weights"] = {{"alpha", w.alpha},
                     {"beta", w.beta},

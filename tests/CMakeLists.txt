@@ -27,7 +27,8 @@ etdmpc_test(problems_test
           problems/fhocp_gradient_test.cpp problems/scenario_generator_test.cpp
           problems/local_fhocp_batch_test.cpp problems/cost_options_test.cpp problems/path_frame_test.cpp
           problems/zone_detour_test.cpp problems/passage_plan_test.cpp
-          problems/zone_escape_test.cpp problems/fhocp_slsqp_start_test.cpp
+          problems/zone_escape_test.cpp problems/zone_cluster_test.cpp
+          problems/fhocp_slsqp_start_test.cpp
           problems/fhocp_gap_test.cpp problems/zone_barrier_test.cpp
           problems/separation_barrier_test.cpp
   LIBS etdmpc::problems)

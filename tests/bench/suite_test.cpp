@@ -216,6 +216,9 @@ TEST_F(Suite, TheFullOnRouteSuiteIsTheHeldOutSliceWithMoreSizesAndSeeds) {
   json& generate = full["scenarios"][0]["generate"];
   EXPECT_EQ(generate["agents"], json({6, 10, 30, 100}));
   EXPECT_EQ(generate["seed"], json({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  // Flown longer: the 100-ring's last slot leaves its last zone at up to 316 s.
+  EXPECT_EQ(full["set"]["timing.duration_s"], 360);
+  full["set"]["timing.duration_s"] = 200;
   generate["agents"] = {6, 10, 30};
   generate["seed"] = {3, 4};
   full["scenarios"][1]["file"] = "../scenarios/paper-example-3.json";

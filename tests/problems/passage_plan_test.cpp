@@ -58,10 +58,10 @@ Eigen::Vector2d planned_slot(const Scenario& s, int i, double t) {
          s.passage_plan->displacement(i, t);
 }
 
-// The generator's scenario (knn:3 topology, zones placed as said) flown for `duration` s.
-Scenario generated(const std::string& formation, int agents, int zones, std::int64_t seed,
-                   const std::string& placement = "on-track",
-                   const std::string& reference = "straight", double duration = 108.0) {
+// The generator's scenario file (knn:3 topology, zones placed as said) flown for `duration` s.
+json generated_document(const std::string& formation, int agents, int zones, std::int64_t seed,
+                        const std::string& placement = "on-track",
+                        const std::string& reference = "straight", double duration = 108.0) {
   GeneratorOptions o;
   o.agents = agents;
   o.formation = formation;
@@ -72,7 +72,14 @@ Scenario generated(const std::string& formation, int agents, int zones, std::int
   o.seed = seed;
   json document = generate_scenario(o);
   document["timing"]["duration_s"] = duration;
-  return scenario_from_json(document);
+  return document;
+}
+
+Scenario generated(const std::string& formation, int agents, int zones, std::int64_t seed,
+                   const std::string& placement = "on-track",
+                   const std::string& reference = "straight", double duration = 108.0) {
+  return scenario_from_json(
+      generated_document(formation, agents, zones, seed, placement, reference, duration));
 }
 
 // The ramp length of the header's three bounds, worked independently: turn rate, airspeed and
@@ -227,19 +234,30 @@ TEST(PassagePlan, EveryCopyOfTheScenarioWorksOutTheSamePlan) {
   }
 }
 
-TEST(PassagePlan, AWallOfTwoZonesAcrossTheCorridorIsPassedOnOneSide) {
-  // Two circles overlapping across the whole corridor: splitting would push slots into the
-  // other circle, so the formation goes round both on one side.
+// Whether every slot passes every zone of the plan on one side (no slot between two zones).
+void expect_each_slot_on_one_side(const Scenario& s) {
+  for (int i = 0; i < s.num_agents(); ++i) {
+    const int side = s.passage_plan->passages()[0].sides[i];
+    for (const ZonePassage& p : s.passage_plan->passages()) EXPECT_EQ(p.sides[i], side) << i;
+  }
+}
+
+TEST(PassagePlan, AWallOfTwoZonesAcrossTheCorridorIsPassedAsOne) {
+  // Two circles overlapping across the whole corridor (b from -1950 to 1950 m): splitting at
+  // either would push slots into the other, so no slot goes between them. Round the wall as
+  // one, the slot at -500 goes right (to -1950) and the others left (to 1950 and, keeping half
+  // their 500 m gap, 2200): 5100 m of moves, against 6600 m for all three to one side.
   const Scenario s = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 900.0), zone_at(15000.0, -900.0)})));
   ASSERT_EQ(s.passage_plan->passages().size(), 2u);
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-9);
   EXPECT_LT(s.passage_plan->least_planned_clearance(), 50.2);
-  const int side = s.passage_plan->passages()[0].sides[0];
-  for (const ZonePassage& p : s.passage_plan->passages()) {
-    EXPECT_EQ(p.sides, std::vector<int>(3, side));
-  }
+  expect_each_slot_on_one_side(s);
+  EXPECT_EQ(s.passage_plan->passages()[0].sides, (std::vector<int>{-1, +1, +1}));
+  EXPECT_NEAR(planned_slot(s, 0, 100.0).y(), -1950.0, 1e-6);
+  EXPECT_NEAR(planned_slot(s, 1, 100.0).y(), 1950.0, 1e-6);
+  EXPECT_NEAR(planned_slot(s, 2, 100.0).y(), 2200.0, 1e-6);
 }
 
 TEST(PassagePlan, ASlotWithNoLaneBetweenTwoZonesGoesRoundTheSecondOnItsFarSide) {
@@ -265,14 +283,11 @@ TEST(PassagePlan, NoLaneBetweenTwoZonesNarrowerThanTheEscapeTurnNeeds) {
   const double extent = escape_lateral_extent(150.0, {10.0, 0.15, 60.0, 250.0}, 0.5, 5);
   EXPECT_NEAR(extent, 967.0, 5.0);
   // Side by side, 1100 m apart edge to edge: a lane of 600 m would fit between the d_safe + 50
-  // circles, but the escape would not; the whole line goes round both on one side.
+  // circles, but the escape would not; no slot goes between them.
   const Scenario narrow = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 1350.0), zone_at(15000.0, -1350.0)})));
   ASSERT_EQ(narrow.passage_plan->passages().size(), 2u);
-  const int side = narrow.passage_plan->passages()[0].sides[0];
-  for (const ZonePassage& p : narrow.passage_plan->passages()) {
-    EXPECT_EQ(p.sides, std::vector<int>(3, side));
-  }
+  expect_each_slot_on_one_side(narrow);
   for (int i = 0; i < 3; ++i) {
     EXPECT_GE(std::abs(planned_slot(narrow, i, 100.0).y()), 1350.0 + 1050.0 - 1e-6);
   }
@@ -283,13 +298,16 @@ TEST(PassagePlan, NoLaneBetweenTwoZonesNarrowerThanTheEscapeTurnNeeds) {
 }
 
 TEST(PassagePlan, HoldsTooCloseToChangeLanesBetweenAreJoined) {
-  // Zone A (y = 1000) sends the line right, the slot at +500 to y <= -50 (a push of -550) while
-  // x is within 1050 m of 15000 (93-107 s); zone B (y = 400) 2.5 km on wants it at y <= -650
-  // (-1150) from 109.7 s. 600 m of lane change in 2.7 s is beyond the limits (a ramp of about
-  // 12 s), so the slot takes -1150 from A's hold to B's. Splitting at B would need the slot to
-  // cross 1500 m in those 2.7 s: the plan counts that as a contradiction and shifts right.
-  const Scenario s = scenario_from_json(
-      line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(17500.0, 400.0)})));
+  // Zone A (y = 1000, b from -50 to 2050 m across) and zone B (y = 400, from -650 to 1450) 2.5 km
+  // on: 400 m between their circles b along the route, where a lane change from one's side to
+  // the other's takes a ramp of about 12 s. Zone by zone, A sends the line right, the slot at
+  // +500 to y <= -50 (a push of -550) while x is within 1050 m of 15000 (93-107 s); B wants it
+  // at y <= -650 (-1150) from 109.7 s: 600 m of lane change in 2.7 s is beyond the limits, so the
+  // slot takes -1150 from A's hold to B's. Splitting at B would need the slot to cross 1500 m in
+  // those 2.7 s: the plan counts that as a contradiction and shifts right.
+  json line = line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(17500.0, 400.0)}));
+  line["passage_plan"] = {{"sides", "zone-by-zone"}};
+  const Scenario s = scenario_from_json(line);
   ASSERT_EQ(s.passage_plan->passages().size(), 2u);
   EXPECT_EQ(s.passage_plan->passages()[1].sides, std::vector<int>(3, -1));
   EXPECT_TRUE(s.passage_plan->warnings().empty());
@@ -297,6 +315,18 @@ TEST(PassagePlan, HoldsTooCloseToChangeLanesBetweenAreJoined) {
   EXPECT_NEAR(s.passage_plan->displacement(2, 108.0).y(), -1150.0, 1e-6);
   EXPECT_NEAR(s.passage_plan->displacement(2, 123.0).y(), -1150.0, 1e-6);
   EXPECT_GE(s.passage_plan->least_planned_separation(), 250.0 - 1e-6);  // half the 500 m gaps
+  // Together (the default), the two are one block from -650 to 2050: all three right of it
+  // (to -650, -900, -1150: 2700 m of moves) or the slot at +500 left (to 2050) and the others
+  // right (to -650 and -900): 2600 m. The second: that slot's holds for A (1550) and B (950)
+  // are joined at 1550, the middle slot's at -650 (B's; A asks only -50).
+  line["passage_plan"] = {{"sides", "together"}};
+  const Scenario together = scenario_from_json(line);
+  EXPECT_TRUE(together.passage_plan->warnings().empty());
+  expect_each_slot_on_one_side(together);
+  for (const double t : {94.0, 108.0, 123.0}) {
+    EXPECT_NEAR(together.passage_plan->displacement(2, t).y(), 1550.0, 1e-6) << t;
+    EXPECT_NEAR(together.passage_plan->displacement(1, t).y(), -650.0, 1e-6) << t;
+  }
   // 10 km on instead, there is time to go back between them: two holds.
   const Scenario apart = scenario_from_json(
       line_abreast(json::array({zone_at(15000.0, 1000.0), zone_at(25000.0, 400.0)})));
@@ -324,7 +354,10 @@ TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSum
   // on the left), and 1 and 4 then have no time to cross from right of A to 617 m left of B:
   // the plan leaves their slots 134 m inside d_safe. By the sum of the pushes the split with 5
   // and 6 on the right wins (2468 m against 3702 m): 1 and 4 cross 368 m between the zones.
-  const Scenario s = generated("ring", 6, 2, 1);
+  // (Zone by zone: deciding both zones' sides together is another way round this.)
+  json document = generated_document("ring", 6, 2, 1);
+  document["passage_plan"] = {{"sides", "zone-by-zone"}};
+  const Scenario s = scenario_from_json(document);
   ASSERT_TRUE(s.plans_passages());
   EXPECT_TRUE(s.passage_plan->warnings().empty());
   EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-6);  // the plan's margin
@@ -336,25 +369,46 @@ TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSum
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(b.pushes[i], expected[i], 1.0) << i;
 }
 
-TEST(PassagePlan, ASlotPlannedThroughAGapTooNarrowForTheEscapeTurnIsWarnedAbout) {
-  // The generator's 10-wedge of seed 3 with three zones anywhere across the route: nearly
-  // abreast at y = -842, 1204 and 3750 m, 492 m and 946 m apart edge to edge, where a UAV's
-  // escape turn needs 1216 m from a lane between two zones (967 m for the turn at 150 m/s, the
-  // escape margins, and the lane's 250 m from each edge). Taken zone by zone, the first zone's
-  // split sends slots into both gaps; the plan says so before the flight.
-  const Scenario s = generated("wedge", 10, 3, 3, "on-route", "straight", 160.0);
-  ASSERT_TRUE(s.plans_passages());
+int narrow_gap_warnings(const Scenario& s) {
   int narrow = 0;
   for (const std::string& w : s.passage_plan->warnings()) {
-    narrow += w.find("escape turn needs from a lane between them") != std::string::npos;
+    narrow += w.find("could turn it away from neither") != std::string::npos;
   }
-  EXPECT_EQ(narrow, 2);
+  return narrow;
+}
+
+TEST(PassagePlan, ZonesNearlyAbreastArePassedTogetherNotThroughTheirNarrowGaps) {
+  // The generator's 10-wedge of seed 3 with three zones anywhere across the route: nearly
+  // abreast at y = -842, 1204 and 3750 m (closest approaches 72-75 s), 492 m and 946 m apart
+  // edge to edge, where a UAV's escape turn needs 1216 m from a lane between two zones (967 m
+  // for the turn at 150 m/s, the escape margins, and the lane's 250 m from each edge).
+  json document = generated_document("wedge", 10, 3, 3, "on-route", "straight", 160.0);
+  // Zone by zone, the first zone's split sends slots into both gaps; the plan says so.
+  document["passage_plan"] = {{"sides", "zone-by-zone"}};
+  const Scenario by_zone = scenario_from_json(document);
+  ASSERT_TRUE(by_zone.plans_passages());
+  EXPECT_EQ(narrow_gap_warnings(by_zone), 2);
+  // Together (the default), the three are one block across the track: every slot passes all
+  // three on one side (left of all, or right of all), and the plan warns of nothing.
+  document["passage_plan"] = {{"sides", "together"}};
+  const Scenario together = scenario_from_json(document);
+  ASSERT_EQ(together.passage_plan->passages().size(), 3u);
+  EXPECT_TRUE(together.passage_plan->warnings().empty());
+  EXPECT_GE(together.passage_plan->least_planned_clearance(), 50.0 - 1e-6);
+  int left = 0;
+  for (int i = 0; i < 10; ++i) {
+    const int side = together.passage_plan->passages()[0].sides[i];
+    for (const ZonePassage& p : together.passage_plan->passages()) EXPECT_EQ(p.sides[i], side);
+    left += side > 0;
+  }
+  EXPECT_GT(left, 0);  // split round the block, not shifted
+  EXPECT_LT(left, 10);
   // Two zones 1100 m apart edge to edge that the line goes round on one side: no slot between
-  // them, no such warning.
-  const Scenario round = scenario_from_json(
-      line_abreast(json::array({zone_at(15000.0, 1350.0), zone_at(15000.0, -1350.0)})));
-  for (const std::string& w : round.passage_plan->warnings()) {
-    EXPECT_EQ(w.find("escape turn needs from a lane between them"), std::string::npos) << w;
+  // them, no such warning, either way.
+  for (const char* sides : {"together", "zone-by-zone"}) {
+    json line = line_abreast(json::array({zone_at(15000.0, 1350.0), zone_at(15000.0, -1350.0)}));
+    line["passage_plan"] = {{"sides", sides}};
+    EXPECT_EQ(narrow_gap_warnings(scenario_from_json(line)), 0) << sides;
   }
 }
 
@@ -430,6 +484,8 @@ TEST(PassagePlan, BadSettingsAreRefusedNamingTheField) {
   EXPECT_EQ(path_of({{"margin_m", -1.0}}), "passage_plan.margin_m");
   EXPECT_EQ(path_of({{"limit_margin", 1.0}}), "passage_plan.limit_margin");
   EXPECT_EQ(path_of({{"limit_margin", "a lot"}}), "passage_plan.limit_margin");
+  EXPECT_EQ(path_of({{"sides", "sometimes"}}), "passage_plan.sides");
+  EXPECT_EQ(path_of({{"sides", 1}}), "passage_plan.sides");
   EXPECT_EQ(path_of({{"margins", 1.0}}), "passage_plan.margins");
   EXPECT_EQ(path_of(json::array()), "passage_plan");
 }
