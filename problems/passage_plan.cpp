@@ -65,10 +65,15 @@ double closest_time(const ReferenceTrajectory& reference, const Eigen::Vector2d&
 struct PathTurn {
   double sine = 0.0;
   double rate = 0.0;
+  /// The fastest and slowest plain slot meanwhile, as a share of the reference's speed: slots of
+  /// a formation that turns with the path fly faster on the outside of a turn, slower inside.
+  double fastest = 1.0;
+  double slowest = 1.0;
 };
 
 PathTurn worse(const PathTurn& a, const PathTurn& b) {
-  return {std::max(a.sine, b.sine), std::max(a.rate, b.rate)};
+  return {std::max(a.sine, b.sine), std::max(a.rate, b.rate), std::max(a.fastest, b.fastest),
+          std::min(a.slowest, b.slowest)};
 }
 
 /// L: the shortest half-cosine ramp of height H that a slot at speed v can follow within the
@@ -85,8 +90,8 @@ PathTurn worse(const PathTurn& a, const PathTurn& b) {
 /// both ramp senses, sin(phi) in {0, +-sigma / 2, +-sigma} (sigma = turn.sine) and a turn of
 /// -omega, 0 or omega (omega = turn.rate); the least such L is found by bisection. On a straight
 /// path (sigma = omega = 0) these are the header's closed forms, which are used then.
-double ramp_length(double height, double v, const UnicycleLimits& limits, double margin,
-                   const PathTurn& turn = {}) {
+double ramp_length_at(double height, double v, const UnicycleLimits& limits, double margin,
+                      const PathTurn& turn) {
   if (height <= 0.0) return 0.0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double keep = 1.0 - margin;
@@ -154,6 +159,22 @@ double ramp_length(double height, double v, const UnicycleLimits& limits, double
     (fits(mid) ? hi : lo) = mid;
   }
   return hi;
+}
+
+/// The ramp (m, along the reference at its speed v) that every slot of the passage can follow:
+/// ramp_length_at for the reference's speed, and, where slots fly faster or slower than the
+/// reference (`turn.fastest`, `turn.slowest`), for theirs too, each as the time it takes.
+double ramp_length(double height, double v, const UnicycleLimits& limits, double margin,
+                   const PathTurn& turn = {}) {
+  const double at_v = ramp_length_at(height, v, limits, margin, turn);
+  if (turn.fastest == 1.0 && turn.slowest == 1.0) return at_v;
+  double time = at_v / v;
+  for (const double share : {turn.fastest, turn.slowest}) {
+    const double speed = v * share;
+    const double slot_time = ramp_length_at(height, speed, limits, margin, turn) / speed;
+    if (!(slot_time <= time)) time = slot_time;  // NaN (no ramp fits) is kept
+  }
+  return time * v;
 }
 
 /// The flight time in [0, duration] at which the reference's progress through `p` reaches
@@ -462,19 +483,30 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   const auto ramp_time = [&](double height, double speed, const PathTurn& turn) {
     return ramp_length(height, speed, scenario.limits, settings_.limit_margin, turn) / speed;
   };
-  // How the path turns under a push along `e` over [from, to] (s): sampled every update period,
-  // with the turns of an arcs reference that overlap it (a polyline's corners are the
-  // reference's own, and the plan adds nothing to them).
-  const auto path_turn = [&](const Eigen::Vector2d& e, double from, double to) {
+  // How the path turns under a push of `slot` along `e` over [from, to] (s): sampled every
+  // update period, with the turns of an arcs reference that overlap it (a polyline's corners are
+  // the reference's own, and the plan adds nothing to them). Where the offsets turn with the
+  // path, the slot at along-track l and across-track a flies at |(v - omega a, omega l)| while
+  // the path turns at omega.
+  const auto path_turn = [&](const Eigen::Vector2d& e, double from, double to, int slot) {
     PathTurn turn;
     const double begin = std::max(0.0, from), end = std::min(duration, to);
     for (double t = begin; t <= end + scan; t += scan) {
       const double h = reference.heading(std::min(t, end));
       turn.sine = std::max(turn.sine, std::abs(e.x() * std::cos(h) + e.y() * std::sin(h)));
     }
+    const double h0 = reference.heading(0.0);
+    const Eigen::Vector2d& offset = scenario.slots[static_cast<std::size_t>(slot)];
+    const double l = offset.x() * std::cos(h0) + offset.y() * std::sin(h0);
+    const double a = offset.y() * std::cos(h0) - offset.x() * std::sin(h0);
     for (const Turn& arc : reference.turns()) {
       if (arc.t < to && arc.t + arc.duration > from) {
         turn.rate = std::max(turn.rate, std::abs(arc.rate));
+        if (!scenario.offsets_turn()) continue;
+        const double v = reference_speed(reference, std::clamp(arc.t, begin, end), scan);
+        const double share = std::hypot(v - arc.rate * a, arc.rate * l) / v;
+        turn.fastest = std::max(turn.fastest, share);
+        turn.slowest = std::min(turn.slowest, share);
       }
     }
     return turn;
@@ -487,7 +519,10 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     double ramp = ramp_length(height, speed, scenario.limits, settings_.limit_margin);
     for (int round = 0; round < 8 && std::isfinite(ramp); ++round) {
       const PathTurn wider = turn_over(ramp / speed);
-      if (wider.sine == turn.sine && wider.rate == turn.rate) break;
+      if (wider.sine == turn.sine && wider.rate == turn.rate && wider.fastest == turn.fastest &&
+          wider.slowest == turn.slowest) {
+        break;
+      }
       turn = wider;
       ramp = ramp_length(height, speed, scenario.limits, settings_.limit_margin, turn);
     }
@@ -771,8 +806,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
         for (std::size_t k = 0; k < chosen->bounds.size(); ++k) {
           const SlotBound& bound = chosen->bounds[k];
           if (!bound.hard || p.pushes[chosen->owner[k]] == 0.0) continue;
-          wider = worse(wider, entry ? path_turn(p.across, bound.from - lead, bound.from)
-                                     : path_turn(p.across, bound.to, bound.to + lead));
+          const int slot = static_cast<int>(chosen->owner[k]);
+          wider = worse(wider, entry ? path_turn(p.across, bound.from - lead, bound.from, slot)
+                                     : path_turn(p.across, bound.to, bound.to + lead, slot));
         }
         return wider;
       });
@@ -833,16 +869,16 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   std::vector<std::vector<SlotHold>> holds(static_cast<std::size_t>(agents_));
   for (int i = 0; i < agents_; ++i) holds[i] = holds_of(bounds[i], ramp_time);
   std::vector<double> need_in(passages_.size(), 0.0), need_out(passages_.size(), 0.0);  // s
-  for (const std::vector<SlotHold>& slot_holds : holds) {
-    for (const SlotHold& hold : slot_holds) {
+  for (int i = 0; i < agents_; ++i) {
+    for (const SlotHold& hold : holds[i]) {
       const double height = hold.push.norm();
       const Eigen::Vector2d e = hold.push / height;
       PathTurn turn_in, turn_out;
       const double in = ramp_over(height, hold.speed, turn_in, [&](double lead) {
-        return path_turn(e, hold.from - lead, hold.from);
+        return path_turn(e, hold.from - lead, hold.from, i);
       });
       const double out = ramp_over(height, hold.speed, turn_out, [&](double lead) {
-        return path_turn(e, hold.to, hold.to + lead);
+        return path_turn(e, hold.to, hold.to + lead, i);
       });
       // Where no ramp fits at all, keep the passage's (the clearance check reports the rest).
       if (std::isfinite(in)) {

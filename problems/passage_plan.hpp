@@ -53,14 +53,16 @@
 //   adds to the ramp's: the entry and the exit ramp are each sized separately for how far the
 //   path has turned from the zone's frame (the sine sigma of that angle) and how fast it turns
 //   (omega) over their own windows, with the exact airspeed, turn rate and speed change of a
-//   slot whose velocity is v tau + x' e (ramp_length in the .cpp). A hold that moves its slot
-//   further than its passage's ramps were sized for, or along another zone's direction (holds
-//   joined across passages), lengthens them for every slot of the passage. Between two holds a
-//   slot goes back to its plain place when both ramps fit in between, else straight from one
-//   lane to the next as fast as the limits allow. The rejoin is the exit ramp: each slot keeps
-//   its along-track place, so no slot falls behind (the reference keeps its speed: no speed
-//   schedule is built; where it flies too close to v_max to move sideways at all, r <= 1, or
-//   turns too fast to leave the ramp any turn rate, the zone gets no passage and a warning).
+//   slot whose velocity is v tau + x' e (ramp_length in the .cpp), and, where the offsets turn
+//   with the path, for each slot's own speed (faster on the outside of a turn). A hold that
+//   moves its slot further than its passage's ramps were sized for, or along another zone's
+//   direction (holds joined across passages), lengthens them for every slot of the passage.
+//   Between two holds a slot goes back to its plain place when both ramps fit in between, else
+//   straight from one lane to the next as fast as the limits allow. The rejoin is the exit
+//   ramp: each slot keeps its along-track place, so no slot falls behind (the reference keeps
+//   its speed: no speed schedule is built; where it flies too close to v_max to move sideways
+//   at all, r <= 1, or turns too fast to leave the ramp any turn rate, the zone gets no
+//   passage and a warning).
 // Afterwards the plan is sampled every sub-step while it moves slots: a slot left inside a
 // d_safe circle, two slots brought within half the least distance between plain slots, and lane
 // changes too quick for the limits are reported as warnings (validate and run print them).

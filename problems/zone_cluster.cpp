@@ -35,8 +35,7 @@ std::vector<LateralBlock> lateral_blocks(const std::vector<LateralZone>& zones,
     const double low = zone.center - zone.lane_radius, high = zone.center + zone.lane_radius;
     if (!blocks.empty()) {
       const LateralZone& below = zones[top];
-      const double edge_gap =
-          (zone.position - below.position).norm() - zone.radius - below.radius;
+      const double edge_gap = (zone.position - below.position).norm() - zone.radius - below.radius;
       LateralBlock& last = blocks.back();
       if (low < last.high || edge_gap < 2.0 * escape_width) {
         last.high = std::max(last.high, high);
@@ -103,16 +102,16 @@ ChannelChoice choose_channels(const std::vector<double>& lateral,
       const int k = channel[q];
       const double wall_low = k > 0 ? blocks[static_cast<std::size_t>(k) - 1].high : -inf;
       const double wall_high = k < m ? blocks[static_cast<std::size_t>(k)].low : inf;
+      // Half the gap to the neighbour below (above) in the channel.
+      const auto half_gap_below = [&](std::size_t r) {
+        return (lateral[order[r]] - lateral[order[r - 1]]) / 2.0;
+      };
       for (std::size_t r = q; r < end; ++r) {
-        least[r] = r == q ? wall_low
-                          : std::max(wall_low, least[r - 1] +
-                                                   (lateral[order[r]] - lateral[order[r - 1]]) / 2.0);
+        least[r] = r == q ? wall_low : std::max(wall_low, least[r - 1] + half_gap_below(r));
       }
       for (std::size_t r = end; r-- > q;) {
-        most[r] = r + 1 == end
-                      ? wall_high
-                      : std::min(wall_high, most[r + 1] -
-                                                (lateral[order[r + 1]] - lateral[order[r]]) / 2.0);
+        most[r] =
+            r + 1 == end ? wall_high : std::min(wall_high, most[r + 1] - half_gap_below(r + 1));
       }
       for (std::size_t r = q; r < end; ++r) {
         const std::size_t i = order[r];

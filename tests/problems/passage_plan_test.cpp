@@ -61,8 +61,10 @@ Eigen::Vector2d planned_slot(const Scenario& s, int i, double t) {
 // The generator's scenario file (knn:3 topology, zones placed as said) flown for `duration` s.
 json generated_document(const std::string& formation, int agents, int zones, std::int64_t seed,
                         const std::string& placement = "on-track",
-                        const std::string& reference = "straight", double duration = 108.0) {
+                        const std::string& reference = "straight", double duration = 108.0,
+                        const std::string& offsets_frame = "world") {
   GeneratorOptions o;
+  o.offsets_frame = offsets_frame;
   o.agents = agents;
   o.formation = formation;
   o.topology = "knn:3";
@@ -213,6 +215,33 @@ TEST(PassagePlan, PlannedTracksStayWithinTheLimitsWhereThePathTurnsUnderThePush)
       EXPECT_GE(x.least_speed, 60.0 / 0.9 - 0.01) << formation << " " << i;
       EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << formation << " " << i;
       EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << formation << " " << i;
+    }
+  }
+}
+
+TEST(PassagePlan, SlotsOnTheOutsideOfATurnAreRampedForTheirOwnSpeed) {
+  // The generator's 6-grid of seed 4 with one zone on the route, turning with the path (from
+  // 45 s): while the path turns at omega, the slot l along and a across flies at
+  // |(v - omega a, omega l)|, 186 m/s for the outer corners, 116 m/s for the inner. Its passage
+  // ramps while the path turns; sized for the reference's 150 m/s, the outer slot's exit ramp
+  // reached 240 m/s (v_max 250, 225 with the plan's margin). Sized for every slot's own speed,
+  // the planned tracks keep within the margin; the turn rate and speed change too, except where
+  // the reference itself starts and stops turning (the path-frame offsets jump there).
+  const Scenario s = scenario_from_json(
+      generated_document("grid", 6, 1, 4, "on-route", "turning", 200.0, "path"));
+  ASSERT_TRUE(s.plans_passages());
+  ASSERT_EQ(s.reference.turns().size(), 1u);
+  const Turn& turn = s.reference.turns()[0];
+  for (int i = 0; i < 6; ++i) {
+    TrackExtremes whole = track_extremes(s, i, 0.0, 200.0);
+    EXPECT_LE(whole.top_speed, 0.9 * 250.0 + 0.01) << i;
+    EXPECT_GE(whole.least_speed, 60.0 / 0.9 - 0.01) << i;
+    for (const auto& [from, to] : {std::pair{0.0, turn.t - 0.1},
+                                   std::pair{turn.t + 0.1, turn.t + turn.duration - 0.1},
+                                   std::pair{turn.t + turn.duration + 0.1, 200.0}}) {
+      const TrackExtremes x = track_extremes(s, i, from, to);
+      EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << i << " from " << from;
+      EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << i << " from " << from;
     }
   }
 }
