@@ -29,23 +29,41 @@ std::vector<LateralBlock> lateral_blocks(const std::vector<LateralZone>& zones,
     return zones[u].center - zones[u].lane_radius < zones[v].center - zones[v].lane_radius;
   });
   std::vector<LateralBlock> blocks;
-  std::size_t top = 0;  // the zone of the last block whose edge reaches highest
   for (const std::size_t k : order) {
     const LateralZone& zone = zones[k];
     const double low = zone.center - zone.lane_radius, high = zone.center + zone.lane_radius;
-    if (!blocks.empty()) {
-      const LateralZone& below = zones[top];
-      const double edge_gap = (zone.position - below.position).norm() - zone.radius - below.radius;
-      LateralBlock& last = blocks.back();
-      if (low < last.high || edge_gap < 2.0 * escape_width) {
-        last.high = std::max(last.high, high);
-        last.zones.push_back(k);
-        if (zone.center + zone.radius > below.center + below.radius) top = k;
-        continue;
+    // The first block that the zone overlaps, or one of whose zones lies closer to it, edge to
+    // edge, than twice the escape turn's reach: it and every block after it join the zone.
+    const auto too_close = [&](const LateralBlock& block) {
+      if (low < block.high) return true;
+      for (const std::size_t other : block.zones) {
+        const LateralZone& z = zones[other];
+        if ((zone.position - z.position).norm() - zone.radius - z.radius < 2.0 * escape_width) {
+          return true;
+        }
+      }
+      return false;
+    };
+    std::size_t first = blocks.size();
+    for (std::size_t j = 0; j < blocks.size(); ++j) {
+      if (too_close(blocks[j])) {
+        first = j;
+        break;
       }
     }
-    blocks.push_back({low, high, {k}});
-    top = k;
+    if (first == blocks.size()) {
+      blocks.push_back({low, high, {k}});
+      continue;
+    }
+    LateralBlock& joined = blocks[first];
+    for (std::size_t j = first + 1; j < blocks.size(); ++j) {
+      joined.high = std::max(joined.high, blocks[j].high);
+      joined.zones.insert(joined.zones.end(), blocks[j].zones.begin(), blocks[j].zones.end());
+    }
+    blocks.resize(first + 1);
+    joined.low = std::min(joined.low, low);
+    joined.high = std::max(joined.high, high);
+    joined.zones.push_back(k);
   }
   return blocks;
 }

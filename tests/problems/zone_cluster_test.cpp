@@ -42,6 +42,15 @@ TEST(ZoneCluster, ZonesCloserThanTheEscapeTurnNeedsMergeIntoOneBlock) {
   EXPECT_EQ(lateral_blocks({ahead, zone(-1700.0)}, escape).size(), 1u);
   ahead.position.x() += 2500.0;
   EXPECT_EQ(lateral_blocks({ahead, zone(-1700.0)}, escape).size(), 2u);
+  // A zone too close to any zone of a block joins it, not only to the one reaching furthest
+  // across: zone 0 (y = -800, 4 km back along the route) overlaps zone 1 (y = -1500) across the
+  // track and reaches further; zone 2 (y = 1500) is 3014 m from zone 0's edge but 1400 m from
+  // zone 1's, abreast of it, so all three are one block.
+  LateralZone back = zone(-800.0);
+  back.position.x() -= 4000.0;
+  b = lateral_blocks({back, zone(-1500.0), zone(1500.0)}, escape);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0].zones.size(), 3u);
   // Overlapping intervals merge whatever the escape turn needs; a third zone far out does not.
   b = lateral_blocks({zone(0.0), zone(1500.0), zone(8000.0)}, 0.0);
   ASSERT_EQ(b.size(), 2u);
