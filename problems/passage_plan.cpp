@@ -447,6 +447,91 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
   return out;
 }
 
+/// The sides of zones passed together (zone_cluster.hpp), per zone and slot (empty for a zone
+/// passed alone): two zones whose circles b are closer along the route, edge to edge, than a
+/// slot needs to change lanes from one's side to the other's (a ramp of the larger of the two
+/// crossings between their lanes, on a straight path), or alongside each other, are passed
+/// together, and so is every zone passed together with one of them. Each such cluster's sides
+/// are decided at once, across the track at each zone's closest approach (`order`: closest
+/// times and zones, in the order the reference passes them); a slot's lateral place is its mean
+/// over the cluster's zones.
+std::vector<std::vector<int>> sides_decided_together(
+    const Scenario& scenario, const PassagePlanSettings& settings,
+    const std::vector<std::pair<double, std::size_t>>& order) {
+  const ReferenceTrajectory& reference = scenario.reference;
+  const double scan = scenario.timing.update_period;
+  const int agents = scenario.num_agents();
+  std::vector<std::vector<int>> cluster_sides(scenario.zones.size());
+  if (order.size() > 1) {
+    const std::size_t count = order.size();
+    std::vector<double> lateral_of(count), speed_of(count);
+    std::vector<Eigen::Vector2d> normal_of(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      const double t = order[k].first;
+      const double h = reference.heading(t);
+      normal_of[k] = {-std::sin(h), std::cos(h)};
+      lateral_of[k] = (scenario.zones[order[k].second].center - reference.position(t))
+                          .dot(normal_of[k]);
+      speed_of[k] = reference_speed(reference, t, scan);
+    }
+    std::vector<std::size_t> cluster(count);
+    std::iota(cluster.begin(), cluster.end(), std::size_t{0});
+    for (std::size_t k = 0; k < count; ++k) {
+      for (std::size_t l = k + 1; l < count; ++l) {
+        const NoFlyZone& a = scenario.zones[order[k].second];
+        const NoFlyZone& c = scenario.zones[order[l].second];
+        const double ba = a.d_safe + settings.margin, bc = c.d_safe + settings.margin;
+        const double v = std::min(speed_of[k], speed_of[l]);
+        const double gap = (order[l].first - order[k].first) * v - ba - bc;
+        const double crossing = std::max(std::abs(lateral_of[k] + ba - (lateral_of[l] - bc)),
+                                         std::abs(lateral_of[l] + bc - (lateral_of[k] - ba)));
+        const double needed = ramp_length(crossing, v, scenario.limits, settings.limit_margin);
+        if (!(gap >= needed)) {
+          const std::size_t from = cluster[l], to = cluster[k];
+          for (std::size_t& c2 : cluster) {
+            if (c2 == from) c2 = to;
+          }
+        }
+      }
+    }
+    for (std::size_t root = 0; root < count; ++root) {
+      std::vector<std::size_t> members;
+      for (std::size_t k = 0; k < count; ++k) {
+        if (cluster[k] == root) members.push_back(k);
+      }
+      if (members.size() < 2) continue;
+      std::vector<LateralZone> lateral_zones;
+      double v = std::numeric_limits<double>::infinity();
+      for (const std::size_t k : members) {
+        const NoFlyZone& zone = scenario.zones[order[k].second];
+        lateral_zones.push_back(
+            {lateral_of[k], zone.radius, zone.d_safe + settings.margin, zone.center});
+        v = std::min(v, speed_of[k]);
+      }
+      const double escape_width =
+          escape_lateral_extent(v, scenario.limits, scan, scenario.timing.quadrature_substeps) +
+          2.0 * scenario.safety.margin;
+      const std::vector<LateralBlock> blocks = lateral_blocks(lateral_zones, escape_width);
+      std::vector<double> lateral(static_cast<std::size_t>(agents), 0.0);
+      for (int i = 0; i < agents; ++i) {
+        for (const std::size_t k : members) {
+          lateral[i] += scenario.offset_at(scenario.slots[i], order[k].first).dot(normal_of[k]);
+        }
+        lateral[i] /= static_cast<double>(members.size());
+      }
+      const ChannelChoice choice = choose_channels(lateral, blocks, kSideTie);
+      for (std::size_t j = 0; j < blocks.size(); ++j) {
+        for (const std::size_t member : blocks[j].zones) {
+          std::vector<int>& sides = cluster_sides[order[members[member]].second];
+          sides.resize(static_cast<std::size_t>(agents));
+          for (int i = 0; i < agents; ++i) sides[i] = side_of_block(choice.channel[i], j);
+        }
+      }
+    }
+  }
+  return cluster_sides;
+}
+
 }  // namespace
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
@@ -534,79 +619,9 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
     order.emplace_back(closest_time(reference, scenario.zones[z].center, duration, scan), z);
   }
   std::stable_sort(order.begin(), order.end());
-  // Zones passed together (zone_cluster.hpp): two zones whose circles b are closer along the
-  // route, edge to edge, than a slot needs to change lanes from one's side to the other's (the
-  // lesser of the two crossings between their lanes, on a straight path), or alongside each
-  // other. Each such cluster's sides are decided at once, across the track at each zone's
-  // closest approach; a slot's lateral place is its mean over the cluster's zones.
-  std::vector<std::vector<int>> cluster_sides(scenario.zones.size());
-  if (joint && order.size() > 1) {
-    const std::size_t count = order.size();
-    std::vector<double> lateral_of(count), speed_of(count);
-    std::vector<Eigen::Vector2d> normal_of(count);
-    for (std::size_t k = 0; k < count; ++k) {
-      const double t = order[k].first;
-      const double h = reference.heading(t);
-      normal_of[k] = {-std::sin(h), std::cos(h)};
-      lateral_of[k] = (scenario.zones[order[k].second].center - reference.position(t))
-                          .dot(normal_of[k]);
-      speed_of[k] = reference_speed(reference, t, scan);
-    }
-    std::vector<std::size_t> cluster(count);
-    std::iota(cluster.begin(), cluster.end(), std::size_t{0});
-    for (std::size_t k = 0; k < count; ++k) {
-      for (std::size_t l = k + 1; l < count; ++l) {
-        const NoFlyZone& a = scenario.zones[order[k].second];
-        const NoFlyZone& c = scenario.zones[order[l].second];
-        const double ba = a.d_safe + settings_.margin, bc = c.d_safe + settings_.margin;
-        const double v = std::min(speed_of[k], speed_of[l]);
-        const double gap = (order[l].first - order[k].first) * v - ba - bc;
-        const double crossing = std::max(std::abs(lateral_of[k] + ba - (lateral_of[l] - bc)),
-                                         std::abs(lateral_of[l] + bc - (lateral_of[k] - ba)));
-        const double needed = ramp_length(crossing, v, scenario.limits, settings_.limit_margin);
-        if (!(gap >= needed)) {
-          const std::size_t from = cluster[l], to = cluster[k];
-          for (std::size_t& c2 : cluster) {
-            if (c2 == from) c2 = to;
-          }
-        }
-      }
-    }
-    for (std::size_t root = 0; root < count; ++root) {
-      std::vector<std::size_t> members;
-      for (std::size_t k = 0; k < count; ++k) {
-        if (cluster[k] == root) members.push_back(k);
-      }
-      if (members.size() < 2) continue;
-      std::vector<LateralZone> lateral_zones;
-      double v = std::numeric_limits<double>::infinity();
-      for (const std::size_t k : members) {
-        const NoFlyZone& zone = scenario.zones[order[k].second];
-        lateral_zones.push_back(
-            {lateral_of[k], zone.radius, zone.d_safe + settings_.margin, zone.center});
-        v = std::min(v, speed_of[k]);
-      }
-      const double escape_width =
-          escape_lateral_extent(v, scenario.limits, scan, scenario.timing.quadrature_substeps) +
-          2.0 * scenario.safety.margin;
-      const std::vector<LateralBlock> blocks = lateral_blocks(lateral_zones, escape_width);
-      std::vector<double> lateral(static_cast<std::size_t>(agents_), 0.0);
-      for (int i = 0; i < agents_; ++i) {
-        for (const std::size_t k : members) {
-          lateral[i] += scenario.offset_at(scenario.slots[i], order[k].first).dot(normal_of[k]);
-        }
-        lateral[i] /= static_cast<double>(members.size());
-      }
-      const ChannelChoice choice = choose_channels(lateral, blocks, kSideTie);
-      for (std::size_t j = 0; j < blocks.size(); ++j) {
-        for (const std::size_t member : blocks[j].zones) {
-          std::vector<int>& sides = cluster_sides[order[members[member]].second];
-          sides.resize(static_cast<std::size_t>(agents_));
-          for (int i = 0; i < agents_; ++i) sides[i] = side_of_block(choice.channel[i], j);
-        }
-      }
-    }
-  }
+  const std::vector<std::vector<int>> cluster_sides =
+      joint ? sides_decided_together(scenario, settings_, order)
+            : std::vector<std::vector<int>>(scenario.zones.size());
   std::vector<std::vector<SlotBound>> bounds(static_cast<std::size_t>(agents_));
   std::vector<int> zone_of;  // [passage]: its zone
   for (const auto& [closest, z] : order) {
