@@ -64,15 +64,16 @@
 //   at all, r <= 1, or turns too fast to leave the ramp any turn rate, the zone gets no
 //   passage and a warning).
 // Afterwards the plan is sampled every sub-step while it moves slots: a slot left inside a
-// d_safe circle, two slots brought within half the least distance between plain slots, and lane
-// changes too quick for the limits are reported as warnings (validate and run print them).
-// Where the plan has any, it is worked out again zone by zone, and where that has any too, zone
-// by zone with the shift weighed against the split by the sum of their pushes instead of the
-// largest (and ties sent to either side, as above); a later try is kept only with fewer
-// problems (first no slot inside d_safe, then none where the escape turn clears neither of two
-// zones, then no two slots too close, then fewer warnings): the
-// largest-push rule sends a formation round a zone on one side when a split would move it less
-// in all, which, with a second zone close by, can leave no lane.
+// d_safe circle, a slot sent between two zones nearer both edges than its escape turn reaches,
+// two slots brought within half the least distance between plain slots, and lane changes too
+// quick for the limits are reported as warnings (validate and run print them). Where the plan
+// has any, it is worked out again zone by zone, and where that has any too, zone by zone with
+// the shift weighed against the split by the sum of their pushes instead of the largest (and
+// ties sent to either side, as above); a later try is kept only with fewer problems (first no
+// slot inside d_safe, then none where the escape turn clears neither of two zones, then no two
+// slots too close, then fewer warnings): the largest-push rule sends a formation round a zone
+// on one side when a split would move it less in all, which, with a second zone close by, can
+// leave no lane.
 #include <memory>
 #include <string>
 #include <tuple>
