@@ -409,8 +409,8 @@ int narrow_gap_warnings(const Scenario& s) {
 TEST(PassagePlan, ZonesNearlyAbreastArePassedTogetherNotThroughTheirNarrowGaps) {
   // The generator's 10-wedge of seed 3 with three zones anywhere across the route: nearly
   // abreast at y = -842, 1204 and 3750 m (closest approaches 72-75 s), 492 m and 946 m apart
-  // edge to edge, where a UAV's escape turn needs 1216 m from a lane between two zones (967 m
-  // for the turn at 150 m/s, the escape margins, and the lane's 250 m from each edge).
+  // edge to edge. The escape turn at 150 m/s reaches 967 m to its side, so anywhere in those
+  // gaps a UAV could turn away from neither zone (a gap would need 1934 m).
   json document = generated_document("wedge", 10, 3, 3, "on-route", "straight", 160.0);
   // Zone by zone, the first zone's split sends slots into both gaps; the plan says so.
   document["passage_plan"] = {{"sides", "zone-by-zone"}};
