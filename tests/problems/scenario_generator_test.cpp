@@ -364,6 +364,33 @@ TEST(GeneratorScenario, TurningReferenceFollowsTheStatedRule) {
   EXPECT_EQ(straight.trigger.at("conditions"), json({"E3", "E4", "E6"}));
 }
 
+// Where the passage plan moves slots, the planned formation changes over the flight and the
+// trigger looks ahead (E3-ahead over K = 8 periods); where no zone needs a passage it keeps the
+// static E3. The plan is worked out again here from the written file, as a flight would.
+TEST(GeneratorScenario, TriggerLooksAheadWhereThePlanMovesSlots) {
+  int moved = 0, still = 0;
+  for (const std::string placement : {"beside", "on-route", "on-track"}) {
+    for (std::int64_t seed = 1; seed <= 3; ++seed) {
+      auto o = options(10, "ring", "knn:3", 2, seed);
+      o.zone_placement = placement;
+      const pr::Scenario s = pr::scenario_from_json(pr::generate_scenario(o));
+      SCOPED_TRACE(placement + " seed " + std::to_string(seed));
+      if (s.plans_passages()) {
+        ++moved;
+        EXPECT_EQ(s.trigger.at("conditions"), json({"E1", "E3-ahead", "E4", "E6"}));
+        EXPECT_EQ(s.trigger.at("lookahead_periods"), 8);
+      } else {
+        ++still;
+        EXPECT_EQ(s.trigger.at("conditions"), json({"E1", "E3", "E4", "E6"}));
+        EXPECT_FALSE(s.trigger.contains("lookahead_periods"));
+      }
+    }
+  }
+  // Both kinds occur (the beside ring of seed 3 passes its zones with no slot moved).
+  EXPECT_GE(moved, 6);
+  EXPECT_GE(still, 1);
+}
+
 // The InputError that generating with `o` raises (a test failure if none).
 InputError error_of(const pr::GeneratorOptions& o) {
   try {
