@@ -454,10 +454,11 @@ std::vector<DisplacementPiece> lay_pieces(const std::vector<SlotHold>& holds,
 /// together, and so is every zone passed together with one of them. Each such cluster's sides
 /// are decided at once, across the track at each zone's closest approach (`order`: closest
 /// times and zones, in the order the reference passes them); a slot's lateral place is its mean
-/// over the cluster's zones.
+/// over the cluster's zones. `as_one_block`: the cluster's zones are one block, every slot
+/// passes all of them on one side.
 std::vector<std::vector<int>> sides_decided_together(
     const Scenario& scenario, const PassagePlanSettings& settings,
-    const std::vector<std::pair<double, std::size_t>>& order) {
+    const std::vector<std::pair<double, std::size_t>>& order, bool as_one_block) {
   const ReferenceTrajectory& reference = scenario.reference;
   const double scan = scenario.timing.update_period;
   const int agents = scenario.num_agents();
@@ -508,9 +509,13 @@ std::vector<std::vector<int>> sides_decided_together(
             {lateral_of[k], zone.radius, zone.d_safe + settings.margin, zone.center});
         v = std::min(v, speed_of[k]);
       }
+      // As one block: no gap between two of the cluster's zones is wide enough.
       const double escape_width =
-          escape_lateral_extent(v, scenario.limits, scan, scenario.timing.quadrature_substeps) +
-          2.0 * scenario.safety.margin;
+          as_one_block
+              ? std::numeric_limits<double>::infinity()
+              : escape_lateral_extent(v, scenario.limits, scan,
+                                      scenario.timing.quadrature_substeps) +
+                    2.0 * scenario.safety.margin;
       const std::vector<LateralBlock> blocks = lateral_blocks(lateral_zones, escape_width);
       std::vector<double> lateral(static_cast<std::size_t>(agents), 0.0);
       for (int i = 0; i < agents; ++i) {
@@ -535,16 +540,26 @@ std::vector<std::vector<int>> sides_decided_together(
 }  // namespace
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings)
-    : PassagePlan(scenario, settings, ShiftRule::kLargestPush, settings.sides_together) {
+    : PassagePlan(scenario, settings, ShiftRule::kLargestPush,
+                  settings.sides_together ? Sides::kTogether : Sides::kZoneByZone) {
   // The tries after the first, each only while the plan kept so far has a warning; a later one
-  // is kept only with fewer problems.
-  const std::pair<ShiftRule, bool> others[] = {{ShiftRule::kLargestPush, false},
-                                               {ShiftRule::kTotalPush, false}};
-  for (const auto& [rule, joint] : others) {
+  // is kept only with fewer problems. The last, round each cluster as one block, is for
+  // clusters on a turn, where the zones' frames differ and lanes between them may ask for
+  // lane changes faster than the limits; it moves slots further (kilometres where the others
+  // move hundreds of metres), so it is kept only where it removes such a shortfall.
+  const std::pair<ShiftRule, Sides> others[] = {{ShiftRule::kLargestPush, Sides::kZoneByZone},
+                                                {ShiftRule::kTotalPush, Sides::kZoneByZone},
+                                                {ShiftRule::kLargestPush, Sides::kRoundTheCluster}};
+  for (const auto& [rule, sides] : others) {
     if (warnings_.empty()) return;
-    if (rule == ShiftRule::kLargestPush && !settings.sides_together) continue;  // the first
-    PassagePlan other(scenario, settings, rule, joint);
-    if (other.problems() < problems()) *this = std::move(other);
+    if (!settings.sides_together && sides != Sides::kZoneByZone) continue;
+    if (!settings.sides_together && rule == ShiftRule::kLargestPush) continue;  // the first
+    PassagePlan other(scenario, settings, rule, sides);
+    const bool removes_shortfall = lane_changes_short_ && !other.lane_changes_short_;
+    if (other.problems() < problems() &&
+        (sides != Sides::kRoundTheCluster || removes_shortfall)) {
+      *this = std::move(other);
+    }
   }
 }
 
@@ -554,7 +569,7 @@ std::tuple<int, int, int, std::size_t> PassagePlan::problems() const {
 }
 
 PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings,
-                         ShiftRule rule, bool joint)
+                         ShiftRule rule, Sides side_choice)
     : settings_(settings), agents_(scenario.num_agents()) {
   least_planned_clearance_ = std::numeric_limits<double>::infinity();
   least_planned_separation_ = std::numeric_limits<double>::infinity();
@@ -620,8 +635,10 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
   }
   std::stable_sort(order.begin(), order.end());
   const std::vector<std::vector<int>> cluster_sides =
-      joint ? sides_decided_together(scenario, settings_, order)
-            : std::vector<std::vector<int>>(scenario.zones.size());
+      side_choice == Sides::kZoneByZone
+          ? std::vector<std::vector<int>>(scenario.zones.size())
+          : sides_decided_together(scenario, settings_, order,
+                                   side_choice == Sides::kRoundTheCluster);
   std::vector<std::vector<SlotBound>> bounds(static_cast<std::size_t>(agents_));
   std::vector<int> zone_of;  // [passage]: its zone
   for (const auto& [closest, z] : order) {
@@ -935,6 +952,7 @@ PassagePlan::PassagePlan(const Scenario& scenario, const PassagePlanSettings& se
       p.exit_time = std::max(p.exit_time, hold.to + hold.ramp_out);
     }
   }
+  lane_changes_short_ = !shortfalls.empty();
   for (const auto& [zones, worst] : shortfalls) {
     std::ostringstream w;
     w << "zones[" << zones.first << "] and zones[" << zones.second

@@ -73,7 +73,10 @@
 // slot inside d_safe, then none where the escape turn clears neither of two zones, then no two
 // slots too close, then fewer warnings): the largest-push rule sends a formation round a zone
 // on one side when a split would move it less in all, which, with a second zone close by, can
-// leave no lane.
+// leave no lane. Where a lane change is still too quick after those, the sides are decided
+// together once more with each cluster's zones as one block (every slot passes all of them on
+// one side), kept only where that removes the shortfall: on a turn the zones' frames differ,
+// and a lane between two zones in one frame is not the same lane in the other's.
 #include <memory>
 #include <string>
 #include <tuple>
@@ -181,13 +184,17 @@ class PassagePlan {
   bool slots_too_close_ = false;  ///< the plan brings two slots within half the plain distance
   /// The plan sends a slot between two zones where its escape turn clears neither.
   bool slots_unescapable_ = false;
+  /// Two zones are too close along the route for some slot to change lanes between them.
+  bool lane_changes_short_ = false;
 
   /// How a zone's shift is weighed against its split (see the header comment).
   enum class ShiftRule { kLargestPush, kTotalPush };
-  /// `joint`: the sides of zones passed together are decided for all of them at once
-  /// (zone_cluster.hpp) rather than zone by zone.
+  /// How the sides of zones passed together are decided: zone by zone, for all of them at once
+  /// (zone_cluster.hpp), or at once with the cluster's zones as one block (every slot passes
+  /// all of them on one side: no slot goes between two of them).
+  enum class Sides { kZoneByZone, kTogether, kRoundTheCluster };
   PassagePlan(const Scenario& scenario, const PassagePlanSettings& settings, ShiftRule rule,
-              bool joint);
+              Sides side_choice);
   /// What is wrong with the plan, worst first, for comparing two: a slot left inside a d_safe
   /// circle, a slot sent between two zones where its escape turn clears neither, two slots
   /// brought within half the least plain distance, the number of warnings.

@@ -441,6 +441,42 @@ TEST(PassagePlan, ZonesNearlyAbreastArePassedTogetherNotThroughTheirNarrowGaps) 
   }
 }
 
+int lane_change_warnings(const Scenario& s) {
+  int short_of_time = 0;
+  for (const std::string& w : s.passage_plan->warnings()) {
+    short_of_time += w.find("too close along the route") != std::string::npos;
+  }
+  return short_of_time;
+}
+
+TEST(PassagePlan, ZonesOnATurnWithNoTimeToChangeLanesBetweenArePassedRoundAsOneBlock) {
+  // The generator's 10-ring of seed 4, two zones anywhere across the route, turning (the ring
+  // keeps its orientation): the zones' closest approaches are 16.7 s apart while the path turns
+  // 24 degrees, so each zone's frame puts the slots elsewhere across the track. Deciding the
+  // sides with one lateral place per slot (their mean over the two frames), and zone by zone,
+  // the ring passes between the two zones: right of the first, left of the second, and UAV 2
+  // would have to cross in 1.0 s where its ramp needs 9.7 s (the planned track reaches 338 m/s).
+  // Round both as one block, no slot goes between them: every slot passes both on one side,
+  // the lane changes fit, and the planned tracks keep within the limits less the margin.
+  json document = generated_document("ring", 10, 2, 4, "on-route", "turning", 200.0);
+  const Scenario s = scenario_from_json(document);
+  ASSERT_TRUE(s.plans_passages());
+  ASSERT_EQ(s.passage_plan->passages().size(), 2u);
+  EXPECT_EQ(lane_change_warnings(s), 0);
+  expect_each_slot_on_one_side(s);
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-6);
+  for (int i = 0; i < 10; ++i) {
+    const TrackExtremes x = track_extremes(s, i, 0.0, 200.0);
+    EXPECT_LE(x.top_speed, 0.9 * 250.0 + 0.01) << i;
+    EXPECT_GE(x.least_speed, 60.0 / 0.9 - 0.01) << i;
+    EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << i;
+    EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << i;
+  }
+  // Zone by zone (that try off), the shortfall stays and the plan says so.
+  document["passage_plan"] = {{"sides", "zone-by-zone"}};
+  EXPECT_EQ(lane_change_warnings(scenario_from_json(document)), 1);
+}
+
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
   document["reference"]["velocity"] = {230.0, 0.0};  // above 0.9 v_max = 225 m/s
