@@ -31,7 +31,9 @@
 //   lower). Offsets: in the world frame (default) or the path frame (--offsets-frame path: the
 //   formation turns with the path; the trigger then uses E3-ahead over the whole horizon, K
 //   periods, instead of E3: measured on turning path-frame families, E3 settles 32 % of runs,
-//   E3-ahead 100 % at the same solve fraction, docs/design.md).
+//   E3-ahead 100 % at the same solve fraction, docs/design.md). The same where the passage
+//   plan moves slots round a zone (worked out from the written scenario, as the flight will):
+//   the planned formation changes there too.
 // - Topology. line: the chain 1-2-...-N. ring: the chain and the edge N-1 (for N = 2 the two
 //   coincide: one edge). knn:K: each agent linked to its K nearest slots, then symmetrised;
 //   distances are compared in micrometres and ties go to the lower id, so rounding noise never
