@@ -1,0 +1,32 @@
+#pragma once
+// `etdmpc view RECORD`: a run record as one self-contained HTML page that replays the flight
+// (docs/viewer.md). This half reads the record strictly and works out what the page draws that
+// the record holds only implicitly (the planned slots and the reference from the scenario, the
+// formation errors, clearances and separations per instant), with the library's own functions,
+// so that the page shows the numbers the summary was computed from. The page's HTML and script
+// are apps/view/; replay_page() puts the data into them.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace etdmpc::bench {
+
+/// The schema of the data the page embeds (its layout: docs/viewer.md, "The embedded data").
+inline constexpr const char* kReplaySchema = "etdmpc.view/1";
+
+/// Reads `file` as a run record (etdmpc.run/1 or /2): a missing or unreadable file, malformed
+/// JSON, JSON Lines (a cells file), another schema, or a record whose scenario or steps do not
+/// read throws InputError naming the file and the field.
+nlohmann::json read_run_record(const std::string& file);
+
+/// The replay's data from a record read by read_run_record (`file` names it in errors and on the
+/// page). Throws InputError naming the field of whatever it cannot show.
+nlohmann::json replay_data(const nlohmann::json& record, const std::string& file);
+
+/// The page: `page_template` with `data` in place of its one marker line
+/// "/*ETDMPC_VIEW_DATA*/", written so that no text inside the data can end the script element
+/// ("</" and "<!--" are escaped) and non-ASCII is escaped as \u. Throws std::logic_error when
+/// the template has no marker (a broken build, not bad input).
+std::string replay_page(const std::string& page_template, const nlohmann::json& data);
+
+}  // namespace etdmpc::bench
