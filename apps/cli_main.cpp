@@ -33,6 +33,7 @@ int run_cli(int argc, char** argv) {
   add_scale_command(app);
   add_suite_command(app);
   add_export_command(app);
+  add_view_command(app);
   try {
     app.parse(argc, argv);
     print_warnings();  // what a command queued and did not print itself

@@ -166,5 +166,7 @@ void add_scale_command(CLI::App& app);
 void add_suite_command(CLI::App& app);
 /// etdmpc export: a result file as one flat CSV table (bench/csv_export.hpp).
 void add_export_command(CLI::App& app);
+/// etdmpc view: a run record as a self-contained HTML replay (bench/replay_view.hpp).
+void add_view_command(CLI::App& app);
 
 }  // namespace etdmpc::apps
