@@ -89,3 +89,10 @@ if(TARGET etdmpc_python)
       TIMEOUT 300)
   endforeach()
 endif()
+# etdmpc view: its replay page in headless Chromium (tests/apps/view_browser.py over the DevTools
+# protocol; the screenshot lands in this folder as view_replay.png), and its refusals of bad input.
+add_test(NAME view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_test.sh $<TARGET_FILE:etdmpc>
+                                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(view_browser PROPERTIES TIMEOUT 300)
+add_test(NAME view_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_input_test.sh $<TARGET_FILE:etdmpc>
+                                 ${PROJECT_SOURCE_DIR})
