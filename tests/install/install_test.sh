@@ -2,7 +2,8 @@
 # cmake --install into a temporary prefix, then use the installed tree as a user would:
 #  - the consumer project (tests/install/consumer) finds the package and solves a Rosenbrock;
 #  - the installed program runs from another folder and finds its data beside itself (not in the
-#    source tree: a file removed from the installed data is missing, though the source has it);
+#    source tree: a file removed from the installed data is missing, though the source has it),
+#    and writes a replay page (etdmpc view) with nothing but itself;
 #  - the installed Python package imports and finds the same data.
 # Usage: install_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
@@ -55,6 +56,9 @@ grep -q '^error: ' "$work/err.txt" || fail "no one-line error for a missing scen
 "$prefix/bin/etdmpc" run paper-example-1 --set timing.duration_s=1 \
   --solver '{"backend":"pso","particles":6,"iterations":3}' --out "$work/elsewhere/r.json" >/dev/null
 [ -s "$work/elsewhere/r.json" ] || fail "no record from the installed program"
+# Its replay page is compiled into the program: nothing beside it is needed.
+"$prefix/bin/etdmpc" view "$work/elsewhere/r.json" >/dev/null || fail "view by the installed program"
+grep -q 'window.etdmpcView' "$work/elsewhere/r.json.html" || fail "no replay page from the installed program"
 
 # The installed Python package (when it was built).
 if [ -d "$prefix/lib/python3/dist-packages/etdmpc" ]; then
