@@ -42,7 +42,7 @@ etdmpc_test(mpc_test
 etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp bench/reproduction_test.cpp
-          bench/ioh_export_test.cpp bench/csv_export_test.cpp
+          bench/ioh_export_test.cpp bench/csv_export_test.cpp bench/replay_view_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
