@@ -7,8 +7,9 @@ Usage: view_browser.py PAGE.html RECORD.json --screenshot OUT.png
 Checks, and exits 1 naming every failure: the page reports no console error and throws no
 exception; after seek(t) at several update instants, drawnPositions() equals the record's states
 at those instants to 1e-6 m; the canvas pixel at each UAV's drawn position (where no other glyph
-is near) is that UAV's colour; a PNG screenshot of the map at the middle of the first zone
-passage (or of the flight) is written. Synchronisation is by polling etdmpcView.ready with a
+is near) is that UAV's colour; play() moves the time on and pause() holds it; a PNG screenshot
+of the page where the formation passes nearest the first passage's zone (or at the middle of
+the flight) is written. Synchronisation is by polling etdmpcView.ready with a
 timeout, never by sleeping a fixed time. Needs Debian's chromium and python3-websocket
 (scripts/bootstrap installs both); without them it fails saying so.
 """
@@ -295,6 +296,20 @@ def main():
                 ey = abs(drawn[i][1] - 0.5 * (s0[1] + s1[1]))
                 check("UAV %s half-way between two instants is drawn half-way" % agent["id"],
                       ex <= 1e-6 and ey <= 1e-6)
+
+        # Playback: from the start, time moves on its own (polled, as everything here), and
+        # pausing holds it.
+        browser.evaluate("window.etdmpcView.seek(%r); window.etdmpcView.play()" % times[0])
+        moved = wait_for("playback to move the time", lambda: browser.evaluate(
+            "window.etdmpcView.time() > %r" % times[0]))
+        browser.evaluate("window.etdmpcView.pause()")
+        held = browser.evaluate("window.etdmpcView.time()")
+        check("play moves the time on", moved)
+        # Two animation frames later (a promise the page resolves, not a sleep).
+        later = browser.evaluate(
+            "new Promise(function (done) { requestAnimationFrame(function () {"
+            " requestAnimationFrame(function () { done(window.etdmpcView.time()); }); }); })")
+        check("the time holds when paused (%r, then %r)" % (held, later), later == held)
 
         if a.screenshot:
             browser.evaluate("window.etdmpcView.seek(%r)" % times[shot])
