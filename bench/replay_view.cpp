@@ -12,6 +12,7 @@
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
+#include "mpc/run_result.hpp"
 #include "mpc/run_summary.hpp"
 #include "problems/scenario.hpp"
 #include "solvers/solver.hpp"
@@ -52,8 +53,13 @@ struct ReadSteps {
 ReadSteps read_steps(const json& record, const problems::Scenario& scenario,
                      const std::string& file) {
   ReadSteps out;
-  const json& agents = expect_array(expect_member(record, "agents", file), "agents");
   const auto at = [&](const std::string& path) { return file + ": " + path; };
+  const auto found = record.find("agents");
+  if (found == record.end()) throw InputError(at("agents"), "missing");
+  if (!found->is_array()) {
+    throw InputError(at("agents"), "expected an array, got " + describe_type(*found));
+  }
+  const json& agents = *found;
   if (agents.size() != scenario.agents.size()) {
     throw InputError(at("agents"), "holds " + std::to_string(agents.size()) +
                                        " UAV(s) but its scenario has " +
@@ -321,14 +327,26 @@ json replay_data(const json& record, const std::string& file) {
   json ids = json::array();
   for (const auto& a : scenario.agents) ids.push_back(a.id);
 
-  // What the summary says that no per-instant field does (messages are only counted in total).
-  const json summary = record.value("summary", json::object());
+  // What the summary says that no per-instant field does (messages are only counted in total),
+  // read by the summary's own strict reader and written again, so that the page meets only the
+  // fields and types it knows. An etdmpc.run/1 summary is laid out otherwise: none is shown.
   json facts = json::object();
-  for (const char* key :
-       {"messages", "network", "settle_time_s", "least_separation", "deferred_decisions",
-        "failed_solves", "faults", "passages", "solves_by_condition"}) {
-    if (summary.is_object() && summary.contains(key)) facts[key] = summary.at(key);
+  if (schema_of(record) == mpc::kRunRecordSchema) {
+    const auto summary = record.find("summary");
+    if (summary == record.end()) throw InputError(file + ": summary", "missing");
+    mpc::RunSummary read;
+    try {
+      read = mpc::RunSummary::from_json(*summary);
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + e.path(), e.reason());
+    }
+    const json written = read.to_json();
+    for (const char* key : {"messages", "network", "settle_time_s", "least_separation",
+                            "deferred_decisions", "failed_solves", "faults", "passages"}) {
+      if (written.contains(key)) facts[key] = written.at(key);
+    }
   }
+  const auto seed = record.find("seed");
   const auto text_field = [&](const char* key) {
     const auto f = record.find(key);
     return f != record.end() && f->is_string() ? f->get<std::string>() : std::string();
@@ -352,7 +370,7 @@ json replay_data(const json& record, const std::string& file) {
           {"scenario", scenario.name},
           {"controller", text_field("controller")},
           {"trigger", trigger},
-          {"seed", record.value("seed", json())},
+          {"seed", seed != record.end() && seed->is_number_integer() ? *seed : json()},
           {"delta", scenario.timing.update_period},
           {"horizon", scenario.timing.prediction_horizon},
           {"duration", duration},

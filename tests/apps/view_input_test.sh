@@ -59,6 +59,11 @@ expect_bad_input "bad scenario" "$work/bad-scenario.json.html" "$etdmpc" view "$
 check "bad scenario: names the field" \
   grep -q 'bad-scenario.json: scenario.timing.update_period_s' "$work/bad.err"
 
+py "import json; d = json.load(open('$work/r.json')); d['summary']['messages'] = 'many'
+json.dump(d, open('$work/bad-summary.json', 'w'))"
+expect_bad_input "bad summary" "$work/bad-summary.json.html" "$etdmpc" view "$work/bad-summary.json"
+check "bad summary: names the field" grep -q 'bad-summary.json: summary.messages' "$work/bad.err"
+
 # The output rules. Default: beside the record; written again over its own page.
 "$etdmpc" view "$work/r.json" >/dev/null; rc=$?
 check "default output" test "$rc" = 0 -a -s "$work/r.json.html"

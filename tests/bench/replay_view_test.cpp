@@ -156,6 +156,14 @@ TEST_F(ReplayData, RefusesStepsItCannotShow) {
   e = error_of([&] { replay_data(r, "r.json"); });
   EXPECT_EQ(e.path(), "r.json: agents[0].id");
   r = *record_;
+  r["agents"] = json::object();
+  e = error_of([&] { replay_data(r, "r.json"); });
+  EXPECT_EQ(e.path(), "r.json: agents");
+  r = *record_;
+  r["summary"]["passages"] = 3;
+  e = error_of([&] { replay_data(r, "r.json"); });
+  EXPECT_EQ(e.path(), "r.json: summary.passages");
+  r = *record_;
   r["scenario"]["zones"][0]["radius"] = -1.0;
   e = error_of([&] { replay_data(r, "r.json"); });
   EXPECT_EQ(e.path().rfind("r.json: scenario.zones[0]", 0), 0u) << e.what();
