@@ -60,6 +60,7 @@ ReadSteps read_steps(const json& record, const problems::Scenario& scenario,
     throw InputError(at("agents"), "expected an array, got " + describe_type(*found));
   }
   const json& agents = *found;
+  if (agents.empty()) throw InputError(at("agents"), "no UAVs");
   if (agents.size() != scenario.agents.size()) {
     throw InputError(at("agents"), "holds " + std::to_string(agents.size()) +
                                        " UAV(s) but its scenario has " +
@@ -142,7 +143,11 @@ ReadSteps read_steps(const json& record, const problems::Scenario& scenario,
         if (s.deferred) f |= kDeferred;
         if (s.fault == "silent") f |= kSilent;
         if (s.fault == "lost") f |= kLost;
-        if ((solved.get<bool>() || s.deferred) && !s.fired.empty()) {
+        if ((solved.get<bool>() || s.deferred) && s.fired.empty()) {
+          // The program never writes this: a solve (or a deferred one) has a deciding condition.
+          throw InputError("fired", "empty, but the step solved or deferred a solve");
+        }
+        if (solved.get<bool>() || s.deferred) {
           const auto [it, added] =
               condition_index.emplace(s.fired.front(), static_cast<int>(out.conditions.size()));
           if (added) out.conditions.push_back(s.fired.front());
@@ -170,15 +175,24 @@ ReadSteps read_steps(const json& record, const problems::Scenario& scenario,
   return out;
 }
 
-/// The least distance between two of `points`, or NaN with fewer than two: a sweep along x,
-/// which meets few pairs when the UAVs are spread out (a thousand UAVs at every instant).
+/// The least distance between two of `points`, or NaN with fewer than two: a sweep along the
+/// axis they spread most along, which meets few pairs when the UAVs are spread out (a thousand
+/// UAVs at every instant; a formation in one column would make a sweep across it quadratic).
 double least_separation(std::vector<Eigen::Vector2d> points) {
   if (points.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(points.begin(), points.end(),
-            [](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return p.x() < q.x(); });
+  Eigen::Vector2d lo = points.front(), hi = points.front();
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const int axis = hi.x() - lo.x() >= hi.y() - lo.y() ? 0 : 1;
+  std::sort(
+      points.begin(), points.end(),
+      [axis](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return p[axis] < q[axis]; });
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    for (std::size_t j = i + 1; j < points.size() && points[j].x() - points[i].x() < best; ++j) {
+    for (std::size_t j = i + 1; j < points.size() && points[j][axis] - points[i][axis] < best;
+         ++j) {
       best = std::min(best, (points[j] - points[i]).norm());
     }
   }

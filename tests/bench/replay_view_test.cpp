@@ -144,6 +144,10 @@ TEST_F(ReplayData, RefusesStepsItCannotShow) {
   EXPECT_EQ(e.path(), "r.json: agents[0].steps[3].fired");
   EXPECT_EQ(e.reason(), "missing");
   r = *record_;
+  r["agents"][0]["steps"][0]["fired"] = json::array();  // it solved at t_0
+  e = error_of([&] { replay_data(r, "r.json"); });
+  EXPECT_EQ(e.path(), "r.json: agents[0].steps[0].fired");
+  r = *record_;
   r["agents"][2]["steps"][1]["t"] = 7.25;
   e = error_of([&] { replay_data(r, "r.json"); });
   EXPECT_EQ(e.path(), "r.json: agents[2].steps[1].t");
