@@ -42,7 +42,7 @@ etdmpc_test(mpc_test
 etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp bench/reproduction_test.cpp
-          bench/ioh_export_test.cpp bench/csv_export_test.cpp
+          bench/ioh_export_test.cpp bench/csv_export_test.cpp bench/replay_view_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
@@ -89,3 +89,10 @@ if(TARGET etdmpc_python)
       TIMEOUT 300)
   endforeach()
 endif()
+# etdmpc view: its replay page in headless Chromium (tests/apps/view_browser.py over the DevTools
+# protocol; the screenshot lands in this folder as view_replay.png), and its refusals of bad input.
+add_test(NAME view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_test.sh $<TARGET_FILE:etdmpc>
+                                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(view_browser PROPERTIES TIMEOUT 300)
+add_test(NAME view_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_input_test.sh $<TARGET_FILE:etdmpc>
+                                 ${PROJECT_SOURCE_DIR})
