@@ -398,12 +398,17 @@ TEST(PassagePlan, AFormationThatTheLargestPushRuleLeavesInAZoneIsPlannedByTheSum
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(b.pushes[i], expected[i], 1.0) << i;
 }
 
-int narrow_gap_warnings(const Scenario& s) {
-  int narrow = 0;
+// How many of the plan's warnings contain `text`.
+int warnings_saying(const Scenario& s, const std::string& text) {
+  int count = 0;
   for (const std::string& w : s.passage_plan->warnings()) {
-    narrow += w.find("could turn it away from neither") != std::string::npos;
+    count += w.find(text) != std::string::npos;
   }
-  return narrow;
+  return count;
+}
+
+int narrow_gap_warnings(const Scenario& s) {
+  return warnings_saying(s, "could turn it away from neither");
 }
 
 TEST(PassagePlan, ZonesNearlyAbreastArePassedTogetherNotThroughTheirNarrowGaps) {
@@ -442,11 +447,7 @@ TEST(PassagePlan, ZonesNearlyAbreastArePassedTogetherNotThroughTheirNarrowGaps) 
 }
 
 int lane_change_warnings(const Scenario& s) {
-  int short_of_time = 0;
-  for (const std::string& w : s.passage_plan->warnings()) {
-    short_of_time += w.find("too close along the route") != std::string::npos;
-  }
-  return short_of_time;
+  return warnings_saying(s, "too close along the route");
 }
 
 TEST(PassagePlan, ZonesOnATurnWithNoTimeToChangeLanesBetweenArePassedRoundAsOneBlock) {
