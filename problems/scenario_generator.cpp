@@ -558,7 +558,8 @@ json generate_scenario(const GeneratorOptions& o) {
   // slots round a zone), the held plans were optimised for the formation as it was planned
   // then, and a static E3 sees the change only once the error has grown: E3-ahead checks the
   // held plans against the planned slots over the whole coming horizon instead. The plan is a
-  // pure function of the scenario, so it is worked out here exactly as the flight will.
+  // pure function of the scenario, so it is worked out here exactly as the flight will (for the
+  // file's own duration: the zones lie 5-12 km ahead, well inside it).
   const bool looks_ahead =
       path_frame || (!centres.empty() && scenario_from_json(document).plans_passages());
   if (looks_ahead) {
