@@ -57,6 +57,9 @@ add_test(NAME one_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/one_path_te
 # The figure scripts on a small record, sweep summary and compare result.
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/plot_test.sh $<TARGET_FILE:etdmpc>
                             ${PROJECT_SOURCE_DIR})
+# tools/animate_run.py: an mp4 and a gif of a short flight, their frame counts and sizes (ffprobe).
+add_test(NAME animate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/animate_test.sh
+                              $<TARGET_FILE:etdmpc> ${PROJECT_SOURCE_DIR})
 # The profile arithmetic of tools/plot_profiles.py on hand-worked examples (no matplotlib needed).
 add_test(NAME profiles_arithmetic COMMAND /usr/bin/python3
                                           ${CMAKE_CURRENT_SOURCE_DIR}/tools/profiles_test.py
