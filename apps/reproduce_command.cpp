@@ -1,6 +1,7 @@
 // etdmpc reproduce: flies every variant of the paper's Tables 3-5 and prints them beside the
 // paper's numbers; with --figures DIR it also draws the paper's Figs. 11-24 from the records
-// (tools/plot_run.py, Python 3 + matplotlib).
+// (tools/plot_run.py, Python 3 + matplotlib) and a GIF of each example's event-triggered flight
+// (tools/animate_run.py).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -54,19 +55,28 @@ constexpr PaperFigureSet kFigureSets[] = {
      "tracks=21,pairwise=22,events=23,controls=24"},  // the paper has no centroid figure here
 };
 
-/// One plot_run.py invocation.
+/// One invocation of a figure tool.
 struct PlotJob {
   std::string description;
   std::vector<std::string> arguments;
   std::vector<std::string> written;  ///< file names, from the script's output
+  std::string script = "plot_run.py";
+  std::string out_file;  ///< "" : --out FOLDER; else --out FOLDER/out_file (animate_run.py)
 };
 
 std::string plot_script() { return tool_path("plot_run.py"); }
+
+/// The animations: a GIF (Pillow, which Debian's matplotlib depends on, so --figures needs
+/// nothing more; an mp4 would need ffmpeg) of 800 x 600 at 10 frames per second, 10 s of flight
+/// per second: 108 frames for a paper example's 108 s.
+const std::vector<std::string> kAnimationArguments = {"--width", "800", "--fps", "10",
+                                                      "--speed", "10"};
 
 /// Before anything is flown: can we draw at all?
 void check_figure_tools(const ReproduceOptions& o) {
   check_output_folder(o.figures, "--figures");
   check_plot_tool("plot_run.py", o.python, "--figures");
+  check_plot_tool("animate_run.py", o.python, "--figures");
 }
 
 std::vector<PlotJob> plot_jobs(const std::vector<bench::ReproductionRun>& runs,
@@ -79,6 +89,14 @@ std::vector<PlotJob> plot_jobs(const std::vector<bench::ReproductionRun>& runs,
       job.description = std::string(set.figures) + ", " + set.example + " " + run.label;
       job.arguments = {run.record_file, "--prefix", set.name, "--paper-figures", set.numbers};
       jobs.push_back(std::move(job));
+      PlotJob animation;
+      animation.description = std::string(set.example) + " " + run.label + ", the flight (GIF)";
+      animation.script = "animate_run.py";
+      animation.arguments = {run.record_file};
+      animation.arguments.insert(animation.arguments.end(), kAnimationArguments.begin(),
+                                 kAnimationArguments.end());
+      animation.out_file = std::string(set.name) + "_flight.gif";
+      jobs.push_back(std::move(animation));
     }
     // The overlay of the variants the paper draws in the same figures.
     PlotJob overlay;
@@ -107,11 +125,15 @@ std::vector<PlotJob> plot_jobs(const std::vector<bench::ReproductionRun>& runs,
 
 /// Runs plot_run.py for `job`, drawing into `folder`; the file names it wrote go to job.written.
 void run_plot_job(const ReproduceOptions& o, const std::string& folder, PlotJob& job) {
+  const std::string script = tool_path(job.script);
   std::string command = shell_quote(o.python);
-  command.append(" ").append(shell_quote(plot_script()));
+  command.append(" ").append(shell_quote(script));
   for (const auto& a : job.arguments) command.append(" ").append(shell_quote(a));
-  command.append(" --out ").append(shell_quote(folder));
-  FILE* pipe = ::popen(command.c_str(), "r");  // stderr passes through: errors reach the user
+  const std::string out =
+      job.out_file.empty() ? folder : (fs::path(folder) / job.out_file).string();
+  command.append(" --out ").append(shell_quote(out));
+  // stderr passes through: errors (and animate_run.py's progress lines) reach the user.
+  FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) throw std::runtime_error("--figures: cannot start " + o.python);
   char line[4096];
   while (std::fgets(line, sizeof line, pipe) != nullptr) {
@@ -121,7 +143,7 @@ void run_plot_job(const ReproduceOptions& o, const std::string& folder, PlotJob&
   }
   const int status = ::pclose(pipe);
   if (status == -1 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw std::runtime_error("--figures: " + plot_script() + " failed for " + job.description);
+    throw std::runtime_error("--figures: " + script + " failed for " + job.description);
   }
 }
 
@@ -214,7 +236,7 @@ void reproduce(const ReproduceOptions& o, const CLI::App& command) {
   if (o.figures.empty()) return;
   std::vector<PlotJob> jobs = plot_jobs(runs, reference);
   std::cerr << "etdmpc reproduce: drawing the paper's figures (" << jobs.size() << " sets) with "
-            << plot_script() << '\n';
+            << plot_script() << " and " << tool_path("animate_run.py") << '\n';
   draw_figures(o, jobs);
   std::cout << "\nfigures in " << o.figures << "/ (figN_*: cf. the paper's Fig. N):\n";
   for (const PlotJob& job : jobs) {
@@ -253,7 +275,9 @@ void add_reproduce_command(CLI::App& app) {
       "Figs. 16-20, Example 3 d_safe=1200 -> Figs. 21-24, as figN_exampleK_KIND.png; and the "
       "variants each of those figures overlays in the paper (Example 1: traditional, eO=20 "
       "ep=30, eO=40 ep=50; Example 2: traditional, dk=1, dk=3; Example 3: d_safe=1200, 1800) "
-      "as figN_exampleK-variants_KIND.png");
+      "as figN_exampleK-variants_KIND.png; and an animation of each of those three "
+      "event-triggered flights as exampleK_flight.gif (tools/animate_run.py: 800 x 600, "
+      "10 frames per second, 10 s of flight per second)");
   cmd->add_option("--python", options.python, "Python 3 interpreter for --figures")
       ->capture_default_str();
   cmd->callback([cmd] { reproduce(options, *cmd); });

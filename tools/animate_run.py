@@ -32,13 +32,17 @@ over the clip, with margin); --view flight shows the whole clip at once instead.
 
 Frames: N = floor((TO - FROM) * FPS / SPEED) + 1, frame k showing the flight at
 t = FROM + k * SPEED / FPS (FROM and TO default to the record's first and last instants), so
-a 90 s flight at the defaults (--fps 20 --speed 10) is 9 s of video, 180 frames... plus the first:
-181. The frame is WIDTH x round(0.75 * WIDTH) pixels (both even, as H.264 wants them).
+a 90 s flight (instants 0 .. 89.5 s) at the defaults (--fps 20 --speed 10) is 180 frames, 9 s of
+video. The frame is WIDTH x round(0.75 * WIDTH) pixels (both even, as H.264 wants them).
+A .gif holds its frames in memory until the end (about WIDTH x HEIGHT bytes each): for long
+clips prefer .mp4.
+
+Not drawn (etdmpc view's page has them): neighbour links, deferred decisions, silent UAVs.
 
 Many UAVs: the same frames are drawn at 1000 UAVs, but above 50 UAVs no ids are written and the
-lines from UAVs to their slots are left out (slots are small dots), and each trail is thinned to
-every k-th instant so that a frame draws at most about 40 000 trail segments; markers and slots
-outside the view are not drawn.
+lines from UAVs to their slots are left out (slots are small dots), glyphs are half the size, and
+each trail is thinned to every k-th instant so that a frame draws at most about 40 000 trail
+segments.
 
 The same record and options give the same frames (nothing random, no wall-clock time in them;
 the mp4 is written with ffmpeg's bit-exact flags and no metadata). A progress line goes to
