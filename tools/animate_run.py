@@ -285,23 +285,22 @@ def formation_errors(run):
     """Centroid and pairwise error at the record's instants against the plain formation, over
     the UAVs not lost (mpc::formation_errors without the passage plan)."""
     targets = slot_targets(run, run.t)                                 # instant, agent, xy
+    alive = ~run.lost                                                  # agent, instant
+    count = alive.sum(axis=0)
+    p = np.where(alive[:, :, None], run.positions, 0.0).sum(axis=0)
+    mean = p / np.maximum(count, 1)[:, None]
+    centroid = np.where(count > 0, np.linalg.norm(mean - run.reference_position(run.t), axis=1),
+                        0.0)
     order = {agent_id: k for k, agent_id in enumerate(run.ids)}
-    centroid = np.zeros(len(run.t))
     pairwise = np.zeros(len(run.t))
-    for k in range(len(run.t)):
-        alive = ~run.lost[:, k]
-        if not alive.any():
-            continue
-        p = run.positions[alive, k]
-        centroid[k] = np.linalg.norm(p.mean(axis=0) - run.reference_position(run.t[k:k + 1])[0])
-        worst = 0.0
-        for a, b, _ in run.edges:
-            i, j = order[a], order[b]
-            if run.lost[i, k] or run.lost[j, k]:
-                continue
-            e = (run.positions[i, k] - run.positions[j, k]) - (targets[k, i] - targets[k, j])
-            worst = max(worst, float(np.hypot(e[0], e[1])))
-        pairwise[k] = worst
+    if run.edges:
+        a = np.array([order[e[0]] for e in run.edges])
+        b = np.array([order[e[1]] for e in run.edges])
+        rel = run.positions[a] - run.positions[b]                      # edge, instant, xy
+        want = np.transpose(targets[:, a] - targets[:, b], (1, 0, 2))  # edge, instant, xy
+        error = np.linalg.norm(rel - want, axis=2)
+        error[~(alive[a] & alive[b])] = 0.0
+        pairwise = error.max(axis=0)
     return centroid, pairwise
 
 
@@ -439,7 +438,9 @@ class Animation:
         ax.set_xlim(self.t_from, self.t_to)
         ax.set_xlabel("t (s)", fontsize=fs * 0.9, labelpad=1)
         ax.set_ylabel("error (m)", fontsize=fs * 0.9)
-        ax.legend(loc="upper right", fontsize=fs * 0.75, ncol=4)
+        # Above the panel, in the gap under the map: the curves fill the panel.
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=fs * 0.75, ncol=4,
+                  borderaxespad=0.2, frameon=False)
         self.cursor = ax.axvline(self.t_from, color="black", linewidth=1.0)
 
     def frame(self, t):

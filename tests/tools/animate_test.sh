@@ -59,6 +59,22 @@ assert len(a.frame_times(0.0, 0.3, 10, 0.1)) == 31
 t = a.frame_times(1.0, 2.0, 10, 1)
 assert abs(t[-1] - 2.0) < 1e-9 and abs(t[1] - 1.1) < 1e-12"
 
+# The slots: centred on the reference, their differences the record's desired offsets; and the
+# errors before the first passage those of plot_run.py (which follow the record's summary).
+check "slots and errors" "$python" -c "
+import sys; sys.path.insert(0, '$src/tools'); import animate_run as a, numpy as np
+run = a.read_record('$work/run.json')
+targets = a.slot_targets(run, run.t[:3])
+assert np.allclose(targets.mean(axis=1), run.reference_position(run.t[:3]), atol=1e-6)
+order = {i: k for k, i in enumerate(run.ids)}
+for i, j, p_ij in run.edges + run.other_pairs:
+    assert np.allclose(run.slots[order[i]] - run.slots[order[j]], p_ij, atol=1e-6), (i, j)
+assert run.passages and run.passages[0][0] > 5, run.passages
+before = run.t < run.passages[0][0]
+centroid, pairwise = a.formation_errors(run)
+assert np.allclose(centroid[before], run.centroid_error[before], atol=1e-9)
+assert np.allclose(pairwise[before], run.pairwise_error[before], atol=1e-9)"
+
 # --- bad input: one line, exit code 2, no file ----------------------------------------------------
 bad="$work/bad.mp4"
 expect_bad_input "missing record" "$bad" "$python" "$tool" "$work/no-such.json" --out "$bad"
