@@ -2,7 +2,7 @@
 # End-to-end checks of tools/animate_run.py: a short generated flight (six UAVs in a ring, a zone
 # on the route, 30 s) rendered as an mp4 and a gif with a small width and few frames; ffprobe
 # (ffmpeg) reads back the frame count, which must be N = floor((TO - FROM) * FPS / SPEED) + 1, and
-# the frame size; the same options give the same gif; bad input gives one line, exit code 2 and
+# the frame size; the same options give the same files; bad input gives one line, exit code 2 and
 # no file.
 # Usage: animate_test.sh ETDMPC_BINARY SOURCE_DIR
 set -u
@@ -38,6 +38,9 @@ check "mp4: exit code 0 (got $rc)" test "$rc" = 0
 check "mp4: prints the file" test "$(cat "$work/stdout")" = "$work/run.mp4"
 check "mp4: 13 frames of 320x240 (got $(probe "$work/run.mp4"))" \
   test "$(probe "$work/run.mp4")" = "13 320 240"
+"$python" "$tool" "$work/run.json" --out "$work/again.mp4" --width 320 --fps 4 --speed 8 \
+  --from 2 --to 26 > /dev/null 2>&1
+check "mp4: the same options give the same file" cmp -s "$work/run.mp4" "$work/again.mp4"
 check "mp4: no temporary left" test -z "$(ls -A "$work" | grep partial)"
 # gif: the whole flight (0 .. 29.5 s, the last instant) at 2 fps and speed 10: floor(5.9) + 1;
 # and a width that is not a multiple of 4 (height round(0.75 * 330) = 248, even).
