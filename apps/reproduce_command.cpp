@@ -235,8 +235,9 @@ void reproduce(const ReproduceOptions& o, const CLI::App& command) {
   std::cout << "\nsummary: " << summary << '\n';
   if (o.figures.empty()) return;
   std::vector<PlotJob> jobs = plot_jobs(runs, reference);
-  std::cerr << "etdmpc reproduce: drawing the paper's figures (" << jobs.size() << " sets) with "
-            << plot_script() << " and " << tool_path("animate_run.py") << '\n';
+  std::cerr << "etdmpc reproduce: drawing the paper's figures and the examples' animations ("
+            << jobs.size() << " jobs) with " << plot_script() << " and "
+            << tool_path("animate_run.py") << '\n';
   draw_figures(o, jobs);
   std::cout << "\nfigures in " << o.figures << "/ (figN_*: cf. the paper's Fig. N):\n";
   for (const PlotJob& job : jobs) {
