@@ -18,6 +18,7 @@ namespace {
 struct ViewCommandOptions {
   std::string record;
   std::string out;
+  std::string data;  ///< --data: the replay's data as JSON (then the page only with --out)
   bool force = false;
 };
 
@@ -66,11 +67,38 @@ void check_view_file(const std::string& out, const std::string& record, bool for
                                 "; give another --out, or --force to replace it");
 }
 
+/// Refuses (InputError at --data) to replace a file that is not the replay data of a record of
+/// this name, unless --force.
+void check_data_file(const std::string& out, const std::string& record, bool force) {
+  check_output_file(out, "--data");
+  std::error_code error;
+  if (force || !std::filesystem::exists(out, error)) return;
+  std::ifstream in(out, std::ios::binary);
+  const nlohmann::json held = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  const std::string name = std::filesystem::path(record).filename().string();
+  if (held.is_object() && held.value("schema", "") == bench::kReplaySchema &&
+      held.value("source", "") == name) {
+    return;
+  }
+  throw InputError("--data", out + " is not the replay data of " + name +
+                                 "; give another --data, or --force to replace it");
+}
+
 void view(const ViewCommandOptions& o) {
-  const std::string out = output_file(o.out, o.record + ".html");
-  check_view_file(out, o.record, o.force);
+  const bool page_wanted = o.data.empty() || !o.out.empty();
+  const std::string out = page_wanted ? output_file(o.out, o.record + ".html") : "";
+  if (page_wanted) check_view_file(out, o.record, o.force);
+  if (!o.data.empty()) check_data_file(o.data, o.record, o.force);
   const nlohmann::json record = bench::read_run_record(o.record);
   const nlohmann::json data = bench::replay_data(record, o.record);
+  if (!o.data.empty()) {
+    print_warnings();
+    write_file_atomically(o.data, data.dump() + "\n");
+    std::cout << o.data << ": replay data (" << bench::kReplaySchema << ") of "
+              << data.at("ids").size() << " UAV(s) over " << data.at("times").size()
+              << " instants\n";
+    if (!page_wanted) return;
+  }
   std::string page(reinterpret_cast<const char*>(kViewerPage), kViewerPageSize);
   const std::string marker = "<!--ETDMPC_VIEW_RECORD-->";
   page.replace(page.find(marker), marker.size(), record_meta(o.record));
@@ -109,7 +137,12 @@ void add_view_command(CLI::App& app) {
                   "The HTML file (default: beside the record, <RECORD>.html; a folder: that name "
                   "inside it); a file that is not a replay of a record of the same name is "
                   "refused unless --force");
-  cmd->add_flag("--force", options.force, "Replace --out whatever it holds");
+  cmd->add_option("--data", options.data,
+                  "Also write what the page draws as JSON (etdmpc.view/1: per UAV and instant the "
+                  "position, heading and planned slot, and the series; docs/viewer.md) to this "
+                  "file, e.g. for tools/animate_run.py --view-data; with --data the page is "
+                  "written only when --out is given too");
+  cmd->add_flag("--force", options.force, "Replace --out (and --data) whatever they hold");
   cmd->callback([] { view(options); });
 }
 

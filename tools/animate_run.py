@@ -23,9 +23,11 @@ problems/scenario.cpp does (centred on zero; turned with the path with offsets_f
 That is the planned slot whenever the scenario's passage plan moves no slot: without zones, with
 passage_plan disabled (the paper's three examples), or outside its passages
 (summary.passages[].entry_s .. exit_s). Inside a passage the plan moves the slots aside, and only
-the C++ library can work that out (etdmpc view draws it; it emits no JSON of it): there the slot
-targets are not drawn and the errors are drawn thin and dotted, measured against the plain
-formation and so not the record's summary's.
+the C++ library works that out: there the slot targets are not drawn and the errors are drawn
+thin and dotted, measured against the plain formation and so not the record's summary's, unless
+--view-data gives what `etdmpc view RECORD --data FILE` wrote for the same record: then the slot
+targets are the planned ones everywhere (linearly between two instants) and the errors are the
+ones the record's summary was computed from.
 
 The view follows the formation's centroid at a fixed scale (the largest extent of the formation
 over the clip, with margin); --view flight shows the whole clip at once instead.
@@ -183,6 +185,34 @@ def read_record(path):
     return run
 
 
+def read_view_data(run, path):
+    """The planned slots and the summary's errors from `etdmpc view RECORD --data FILE`, which
+    must be of this record (the same instants and UAVs); BadInput naming --view-data."""
+    where = f"--view-data {path}"
+    data = pc.load_json(path)
+    if not isinstance(data, dict) or data.get("schema") != "etdmpc.view/1":
+        raise pc.BadInput(f"{where}: not etdmpc.view/1 data; write it with etdmpc view "
+                          f"{run.path} --data {path}")
+    times, ids = data.get("times"), data.get("ids")
+    if (not isinstance(times, list) or len(times) != len(run.t) or ids != list(run.ids)
+            or not np.allclose(np.asarray(times, float), run.t, rtol=0.0, atol=1e-9)):
+        raise pc.BadInput(f"{where}: is not of {run.path} (other instants or UAVs); write it "
+                          f"with etdmpc view {run.path} --data {path}")
+    try:
+        slots = np.stack([np.asarray(data["slot_x"], float), np.asarray(data["slot_y"], float)],
+                         axis=-1)                                        # agent, instant, xy
+        series = data["series"]
+        errors = (np.asarray(series["centroid"], float), np.asarray(series["pairwise"], float))
+    except (KeyError, TypeError, ValueError) as e:
+        raise pc.BadInput(f"{where}: slot_x, slot_y or series unreadable ({e}); write it again "
+                          f"with etdmpc view {run.path} --data {path}")
+    if slots.shape != (len(run.ids), len(run.t), 2) or any(e.shape != run.t.shape for e in errors):
+        raise pc.BadInput(f"{where}: slot_x, slot_y or series do not hold one value per UAV and "
+                          f"instant; write it again with etdmpc view {run.path} --data {path}")
+    run.planned_slots = np.transpose(slots, (1, 0, 2))                  # instant, agent, xy
+    run.view_errors = errors
+
+
 def first_line_schema(path):
     import json
     try:
@@ -217,6 +247,8 @@ def read_extras(run, record, where):
         w = f"{where}.summary.passages[{k}]"
         run.passages.append((pc.number(p, "entry_s", w), pc.number(p, "exit_s", w)))
     run.slots = solve_slots(run, scenario, where + ".scenario")
+    run.planned_slots = None  # [instant, agent, xy] from --view-data
+    run.view_errors = None
     run.positions = np.stack([s[:, :2] for s in run.states])         # agent, instant, xy
     run.solved_matrix = np.stack(run.solved)
     run.headings = np.unwrap(np.stack([s[:, 2] for s in run.states]), axis=1)
@@ -262,8 +294,15 @@ def reference_heading(run, t):
 
 
 def slot_targets(run, t):
-    """p_O^d(t) + s_i (turned with the path in its frame): [instant, agent, xy]."""
+    """p_O^d(t) + s_i (turned with the path in its frame): [instant, agent, xy]; with
+    --view-data the planned slots, linearly between two instants."""
     t = np.atleast_1d(np.asarray(t, float))
+    if run.planned_slots is not None:
+        k = np.clip(np.searchsorted(run.t, t, side="right") - 1, 0, len(run.t) - 1)
+        k1 = np.minimum(k + 1, len(run.t) - 1)
+        span = np.where(k1 > k, run.t[k1] - run.t[k], 1.0)
+        w = np.clip(np.where(k1 > k, (t - run.t[k]) / span, 0.0), 0.0, 1.0)[:, None, None]
+        return run.planned_slots[k] + w * (run.planned_slots[k1] - run.planned_slots[k])
     ref = run.reference_position(t)
     s = np.broadcast_to(run.slots, (len(t),) + run.slots.shape)
     if run.offsets_turn:
@@ -274,8 +313,11 @@ def slot_targets(run, t):
 
 
 def in_passage(run, t):
+    """Where the plain slots are not the planned ones (never, with --view-data)."""
     t = np.atleast_1d(t)
     out = np.zeros(len(t), bool)
+    if run.planned_slots is not None:
+        return out
     for a, b in run.passages:
         out |= (t >= a - 1e-9) & (t <= b + 1e-9)
     return out
@@ -283,7 +325,10 @@ def in_passage(run, t):
 
 def formation_errors(run):
     """Centroid and pairwise error at the record's instants against the plain formation, over
-    the UAVs not lost (mpc::formation_errors without the passage plan)."""
+    the UAVs not lost (mpc::formation_errors without the passage plan); with --view-data the
+    summary's own, against the planned formation."""
+    if run.view_errors is not None:
+        return run.view_errors
     targets = slot_targets(run, run.t)                                 # instant, agent, xy
     alive = ~run.lost                                                  # agent, instant
     count = alive.sum(axis=0)
@@ -432,7 +477,8 @@ class Animation:
                    label=f"thresholds {run.centroid_threshold:g} / {run.pairwise_threshold:g} m")
         for a, b in run.passages:
             ax.axvspan(a, b, color="#fff2a8", alpha=0.8, zorder=0,
-                       label="passage (dotted: vs the plain formation)" if (a, b) ==
+                       label=("passage" if run.planned_slots is not None else
+                              "passage (dotted: vs the plain formation)") if (a, b) ==
                        run.passages[0] else None)
         ax.set_yscale("log")
         ax.set_xlim(self.t_from, self.t_to)
@@ -613,9 +659,14 @@ def main():
     parser.add_argument("--view", default="follow", choices=["follow", "flight"],
                         help="follow: the formation at a fixed scale (default); flight: the "
                              "whole clip at once")
+    parser.add_argument("--view-data", metavar="FILE",
+                        help="what `etdmpc view RECORD --data FILE` wrote for this record: the "
+                             "planned slots (passages included) and the summary's errors")
     args = parser.parse_args()
     options = Options(args)
     run = read_record(args.record)
+    if args.view_data is not None:
+        read_view_data(run, args.view_data)
     t_from, t_to = options.clip(run)
     plt = pc.pyplot()
     started = time.monotonic()

@@ -85,6 +85,23 @@ expect_bad_input "a page of another record" "$work/none" "$etdmpc" view "$work/r
 "$etdmpc" view "$work/r.json" --out "$work/notes.html" --force >/dev/null; rc=$?
 check "--force replaces it" test "$rc" = 0
 check "--force writes a page" grep -q '<meta name="generator" content="etdmpc view">' "$work/notes.html"
+# --data: the page's data as JSON, and then no page unless --out is given too.
+mkdir "$work/data"
+cp "$work/r.json" "$work/data/r.json"
+"$etdmpc" view "$work/data/r.json" --data "$work/data/r.view.json" >/dev/null; rc=$?
+check "--data: exit code 0" test "$rc" = 0
+check "--data: the data, of this record" py "import json; d = json.load(open('$work/data/r.view.json'))
+assert d['schema'] == 'etdmpc.view/1' and d['source'] == 'r.json'
+assert len(d['times']) == len(json.load(open('$work/data/r.json'))['agents'][0]['steps'])"
+check "--data alone: no page" test ! -e "$work/data/r.json.html"
+"$etdmpc" view "$work/data/r.json" --data "$work/data/r.view.json" --out "$work/data" >/dev/null
+check "--data and --out: both" test -s "$work/data/r.json.html" -a -s "$work/data/r.view.json"
+echo "notes" > "$work/data/notes.json"
+expect_bad_input "--data over another kind of file" "$work/none" \
+  "$etdmpc" view "$work/data/r.json" --data "$work/data/notes.json"
+check "--data over another kind of file: left as it was" test "$(cat "$work/data/notes.json")" = notes
+check "--data over another kind of file: says --force" \
+  grep -q -- '--data: .*notes.json is not the replay data of r.json; .*--force' "$work/bad.err"
 check "no temporaries left" test -z "$(find "$work" -name '*.tmp.*')"
 
 out=$("$etdmpc" view --help); rc=$?

@@ -78,6 +78,38 @@ centroid, pairwise = a.formation_errors(run)
 assert np.allclose(centroid[before], run.centroid_error[before], atol=1e-9)
 assert np.allclose(pairwise[before], run.pairwise_error[before], atol=1e-9)"
 
+# --view-data: what etdmpc view --data wrote of this record. The errors are then the summary's,
+# against the planned formation (to the data's 1 mm): before the passage those of plot_run.py,
+# through it their largest the summary's for that passage; and inside the passage the planned
+# slots are not the plain ones (the plan moves them aside by hundreds of metres).
+"$etdmpc" view "$work/run.json" --data "$work/run.view.json" > /dev/null
+check "view --data writes the data" test -s "$work/run.view.json"
+check "view data: planned slots and the record's errors" "$python" -c "
+import sys; sys.path.insert(0, '$src/tools'); import animate_run as a, numpy as np
+run = a.read_record('$work/run.json')
+plain = a.slot_targets(run, run.t)
+a.read_view_data(run, '$work/run.view.json')
+centroid, pairwise = a.formation_errors(run)
+before = run.t < run.passages[0][0]
+assert np.allclose(centroid[before], run.centroid_error[before], atol=1.1e-3)
+assert np.allclose(pairwise[before], run.pairwise_error[before], atol=1.1e-3)
+import json
+passage = json.load(open('$work/run.json'))['summary']['passages'][0]
+through = (run.t >= passage['errors_from_s'] - 1e-9) & (run.t <= passage['exit_s'] + 1e-9)
+assert abs(centroid[through].max() - passage['max_centroid_error_m']) < 1.1e-3
+assert abs(pairwise[through].max() - passage['max_pairwise_error_m']) < 1.1e-3
+planned = a.slot_targets(run, run.t)
+inside = a.in_passage(run, run.t) | ((run.t >= run.passages[0][0]) & (run.t <= run.passages[0][1]))
+moved = np.linalg.norm(planned - plain, axis=2).max(axis=1)
+assert moved[inside].max() > 100.0, moved[inside].max()
+assert moved[run.t < run.passages[0][0]].max() < 0.02, moved[run.t < run.passages[0][0]].max()
+mid = 0.5 * (run.t[3] + run.t[4])
+assert np.allclose(a.slot_targets(run, [mid])[0], 0.5 * (planned[3] + planned[4]), atol=1e-9)"
+"$python" "$tool" "$work/run.json" --out "$work/planned.mp4" --width 320 --fps 4 --speed 8 \
+  --from 2 --to 26 --view-data "$work/run.view.json" > /dev/null 2>&1; rc=$?
+check "mp4 with --view-data: exit code 0 (got $rc)" test "$rc" = 0
+check "mp4 with --view-data: 13 frames of 320x240" test "$(probe "$work/planned.mp4")" = "13 320 240"
+
 # --- bad input: one line, exit code 2, no file ----------------------------------------------------
 bad="$work/bad.mp4"
 expect_bad_input "missing record" "$bad" "$python" "$tool" "$work/no-such.json" --out "$bad"
@@ -114,6 +146,14 @@ check "--to past the flight: says the flight" grep -q 'outside the flight (0 to 
   "$work/bad.err"
 expect_bad_input "--out without a folder" "$work/none/x.gif" \
   "$python" "$tool" "$work/run.json" --out "$work/none/x.gif"
+"$python" -c "import json; d = json.load(open('$work/run.view.json')); d['times'] = d['times'][1:]
+json.dump(d, open('$work/other.view.json', 'w'))"
+expect_bad_input "--view-data of another record" "$bad" "$python" "$tool" "$work/run.json" \
+  --out "$bad" --view-data "$work/other.view.json"
+check "--view-data of another record: says so" grep -q '^error: --view-data .*is not of' \
+  "$work/bad.err"
+expect_bad_input "--view-data not view data" "$bad" "$python" "$tool" "$work/run.json" \
+  --out "$bad" --view-data "$work/run.json"
 # No ffmpeg on PATH: an mp4 is refused (a gif still needs none).
 mkdir -p "$work/bin"
 ln -s "$python" "$work/bin/python3"
