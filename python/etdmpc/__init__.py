@@ -2,7 +2,7 @@
 
 The FHOCP library (Fhocp.load), every solver backend of the suite (solve) and Python optimisers as
 backends (register_solver), the backend comparison (compare), scenarios and the steppable closed
-loop (Scenario, ClosedLoop, fly). See the README's "From Python" section.
+loop (Scenario, ClosedLoop, fly). See docs/install.md, "From Python".
 """
 import os as _os
 
