@@ -224,7 +224,8 @@ TEST_F(Scale, TinyStudyRowsFollowFromTheControllers) {
       for (const json& s : record.at("summary").at("solves")) solves += s.get<std::int64_t>();
       EXPECT_EQ(solves, row->at("solves_total").get<std::int64_t>());
     }
-    // One message per agent and neighbour at every instant but the last (docs/concepts.md, "Run records").
+    // One message per agent and neighbour at every instant but the last (docs/concepts.md,
+    // "Run records").
     EXPECT_EQ(dist.at("messages").get<std::int64_t>(),
               static_cast<std::int64_t>(links) * (instants - 1));
   }
