@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "problems/nearest_in_half_planes.hpp"
 #include "problems/scenario.hpp"
 #include "problems/separation.hpp"
 #include "problems/zone_cluster.hpp"
@@ -301,6 +302,29 @@ GroupPush group_push(const std::vector<SlotBound>& bounds, std::size_t k, std::s
   return {(hard_low + hard_high) / 2.0, false};  // not even the hard bounds can all be met
 }
 
+/// The displacement nearest zero, in the plane, that meets every hard bound of bounds[k .. end)
+/// and the soft ones of the slot's `side` (+1 left, -1 right), each across its own zone's
+/// direction; nothing where they share no point within sqrt(2) times the largest push any one
+/// of them asks for. On a turn the zones' directions differ, and one displacement may meet them
+/// all where none along a single direction does: two bounds of H whose directions are phi
+/// apart are met H / cos(phi / 2) out, on the bisector (within sqrt(2) H up to 90 degrees
+/// apart). Bounds that push opposite ways on nearly parallel directions (two zones that want
+/// the slot on opposite sides) share points too, but far along the track, which no slot can
+/// reach at its speed.
+std::optional<Eigen::Vector2d> push_in_the_plane(const std::vector<SlotBound>& bounds,
+                                                 std::size_t k, std::size_t end, int side) {
+  std::vector<HalfPlane> planes;
+  double largest = 0.0;  // the largest push one bound asks for on its own
+  for (std::size_t j = k; j < end; ++j) {
+    if (!bounds[j].hard && bounds[j].sense != side) continue;
+    planes.push_back({bounds[j].sense * bounds[j].direction, bounds[j].sense * bounds[j].value});
+    largest = std::max(largest, planes.back().offset);
+  }
+  const auto push = nearest_in_half_planes(planes);
+  if (!push || push->norm() > std::numbers::sqrt2 * largest) return std::nullopt;
+  return push;
+}
+
 /// The holds of one slot from its bounds: bounds whose times overlap form one hold, moved by
 /// group_push (along the first bound's direction; the others' directions are projected onto
 /// it). Two holds that both move the slot, too close in time to change between them within the
@@ -356,6 +380,17 @@ std::vector<SlotHold> holds_of(std::vector<SlotBound> bounds, const RampTime& ra
     }
     Group joined{a.k, b.end, a.from, std::max(a.to, b.to)};
     solve(joined);
+    // No push along one zone's direction meets both holds' bounds. Where both push the slot to
+    // the same side, one in the plane may meet the hard bounds and those that keep the gaps on
+    // that side (a lane change faster than the limits is worse than a gap narrowed on the side
+    // the slot is not on).
+    const int side = bounds[a.k].sense;
+    if (!joined.all_met && bounds[b.k].sense == side) {
+      if (const auto push = push_in_the_plane(bounds, joined.k, joined.end, side)) {
+        joined.push = *push;
+        joined.all_met = true;
+      }
+    }
     if (!joined.all_met) {  // one push cannot meet both holds' bounds: keep the lane change
       ++m;
       continue;

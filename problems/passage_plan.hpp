@@ -37,8 +37,13 @@
 //   within all of them, or the hard ones and one side's soft ones, or, where not even the hard
 //   ones can be met (no lane between two zones), half way. Two holds of a slot that both move
 //   it, too close in time to change lanes between within the limits, become one hold where one
-//   push meets every bound of both; the passage whose push that starts early (or ends late)
-//   then starts (ends) as early (late) for every slot, so that no slot crosses a neighbour.
+//   push meets every bound of both: along the first zone's direction, or, where both holds
+//   push the slot to the same side and no push along one direction does, the push nearest zero
+//   in the plane that meets their hard bounds and the soft ones of that side, each across its
+//   own zone's direction (on a turn the zones' frames differ; nearest_in_half_planes.hpp), if
+//   it lies within sqrt(2) times the largest single push. The passage whose push that starts
+//   early (or ends late) then starts (ends) as early (late) for every slot, so that no slot
+//   crosses a neighbour.
 // - A slot reaches and leaves its push on a half-cosine ramp of length L, the same for every
 //   slot of the passage (so gaps hold through it), the shortest a slot can follow within (1 - m)
 //   of the limits (m the plan's limit margin) at the reference's speed v: a ramp of height H over

@@ -478,6 +478,32 @@ TEST(PassagePlan, ZonesOnATurnWithNoTimeToChangeLanesBetweenArePassedRoundAsOneB
   EXPECT_EQ(lane_change_warnings(scenario_from_json(document)), 1);
 }
 
+TEST(PassagePlan, TwoHoldsOnOneSideAcrossATurnAreJoinedByOnePushInThePlane) {
+  // The generator's 10-grid of seed 4, three zones anywhere across the route, turning (the grid
+  // keeps its orientation): the zones' frames are 3, 26 and 50 degrees off the x axis, and three
+  // slots have 0.4-3.6 s between their holds of two zones they pass on the same side. Along one
+  // zone's direction no push meets both holds' bounds, so with one direction per hold UAV 4
+  // had to cross 390 m in 0.4 s (its planned track reached 1764 m/s). Joined by the
+  // push nearest zero in the plane that meets both zones' bounds (each across its own
+  // direction), every slot flies one lane through the cluster, and the planned tracks keep
+  // within the limits less the margin.
+  const Scenario s =
+      scenario_from_json(generated_document("grid", 10, 3, 4, "on-route", "turning", 200.0));
+  ASSERT_TRUE(s.plans_passages());
+  ASSERT_EQ(s.passage_plan->passages().size(), 3u);
+  EXPECT_EQ(lane_change_warnings(s), 0);
+  EXPECT_GE(s.passage_plan->least_planned_clearance(), 50.0 - 1e-6);
+  for (int i = 0; i < 10; ++i) {
+    const auto& pieces = s.passage_plan->pieces(i);
+    ASSERT_EQ(pieces.size(), 3u) << i;  // onto its lane, along it, back
+    EXPECT_EQ(pieces[1].start, pieces[1].end) << i;
+    const TrackExtremes x = track_extremes(s, i, 0.0, 200.0);
+    EXPECT_LE(x.top_speed, 0.9 * 250.0 + 0.01) << i;
+    EXPECT_LE(x.top_turn, 0.9 * 0.15 + 1e-3) << i;
+    EXPECT_LE(x.top_change, 0.9 * 10.0 + 0.05) << i;
+  }
+}
+
 TEST(PassagePlan, AReferenceTooFastToMoveSidewaysPlansNothingAndSaysSo) {
   json document = line_abreast(json::array({zone_at(15000.0, 0.0)}));
   document["reference"]["velocity"] = {230.0, 0.0};  // above 0.9 v_max = 225 m/s
