@@ -1,9 +1,23 @@
 etdmpc_library(studies
   SOURCES reproduction.cpp compare.cpp sweep.cpp suite.cpp sweep_summary.cpp cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
-          ioh_export.cpp csv_export.cpp replay_view.cpp
+          ioh_export.cpp csv_export.cpp replay_view.cpp mcap_writer.cpp mcap_export.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 etdmpc_precompile(etdmpc_studies <nlohmann/json.hpp> <Eigen/Core>)
+# The JSON schemas `export --mcap` writes into its files (mcap_schemas/: Foxglove's, MIT, and
+# ours), compiled in as apps/view/ is: the program needs no data file to write a recording.
+set(ETDMPC_MCAP_SCHEMAS ${CMAKE_CURRENT_SOURCE_DIR}/mcap_schemas/etdmpc.Metrics.json
+    ${CMAKE_CURRENT_SOURCE_DIR}/mcap_schemas/foxglove.PosesInFrame.json
+    ${CMAKE_CURRENT_SOURCE_DIR}/mcap_schemas/foxglove.SceneUpdate.json)
+set(ETDMPC_MCAP_SCHEMAS_HEADER ${PROJECT_BINARY_DIR}/generated/bench/mcap_schemas.hpp)
+add_custom_command(
+  OUTPUT ${ETDMPC_MCAP_SCHEMAS_HEADER}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${ETDMPC_MCAP_SCHEMAS}" -DOUT=${ETDMPC_MCAP_SCHEMAS_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/mcap_schemas/embed.cmake
+  DEPENDS ${ETDMPC_MCAP_SCHEMAS} ${CMAKE_CURRENT_SOURCE_DIR}/mcap_schemas/embed.cmake
+  COMMENT "Embedding the JSON schemas of etdmpc export --mcap"
+  VERBATIM)
+target_sources(etdmpc_studies PRIVATE ${ETDMPC_MCAP_SCHEMAS_HEADER})
 
 # Google Benchmark suites, one executable each (docs/benchmarks.md: how to run, filter, write
 # JSON and compare two builds).

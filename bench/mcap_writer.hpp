@@ -87,7 +87,7 @@ class McapWriter {
   /// Per channel in the open chunk: (log time, offset of the message in the chunk's records).
   std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_messages_;
   std::uint64_t chunk_start_ = 0, chunk_end_ = 0;  // its messages' least and greatest log time
-  std::vector<std::string> chunk_index_records_;  // one per closed chunk, for the summary
+  std::vector<std::string> chunk_index_records_;   // one per closed chunk, for the summary
   std::vector<std::string> metadata_index_records_;
   std::uint64_t message_count_ = 0, start_time_ = 0, end_time_ = 0;
   bool finished_ = false;

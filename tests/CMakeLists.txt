@@ -43,6 +43,7 @@ etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp bench/reproduction_test.cpp
           bench/ioh_export_test.cpp bench/csv_export_test.cpp bench/replay_view_test.cpp
+          bench/mcap_writer_test.cpp bench/mcap_export_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
@@ -99,3 +100,8 @@ add_test(NAME view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_te
 set_tests_properties(view_browser PROPERTIES TIMEOUT 300)
 add_test(NAME view_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_input_test.sh $<TARGET_FILE:etdmpc>
                                  ${PROJECT_SOURCE_DIR})
+# etdmpc export --mcap read by the reference reader @mcap/core (npm ci in tools/mcap-check from its
+# lockfile: needs node, npm and the npm registry), and its refusals of bad input.
+add_test(NAME mcap_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mcap_test.sh $<TARGET_FILE:etdmpc>
+                                  ${PROJECT_SOURCE_DIR})
+set_tests_properties(mcap_export PROPERTIES TIMEOUT 300)

@@ -81,8 +81,8 @@ TEST_F(McapTinyFile, RecordsSitWhereTheirLengthsPutThem) {
     ops.push_back(r.op);
     offsets.push_back(r.offset + 8);
   }
-  EXPECT_EQ(ops, (std::vector<int>{0x01, 0x03, 0x04, 0x06, 0x07, 0x0F, 0x03, 0x04, 0x08, 0x0B,
-                                   0x0E, 0x0E, 0x0E, 0x0E, 0x02}));
+  EXPECT_EQ(ops, (std::vector<int>{0x01, 0x03, 0x04, 0x06, 0x07, 0x0F, 0x03, 0x04, 0x08, 0x0B, 0x0E,
+                                   0x0E, 0x0E, 0x0E, 0x02}));
   EXPECT_EQ(offsets, (std::vector<std::size_t>{8, 26, 62, 93, 213, 260, 273, 309, 340, 423, 488,
                                                514, 540, 566, 592}));
   // The summary repeats the data section's Schema and Channel byte for byte.
