@@ -84,8 +84,8 @@ void add_export_command(CLI::App& app) {
       "Flatten a result file into one CSV table for pandas or a spreadsheet: a run record (one "
       "row per instant and agent), a suite or sweep cells file (one row per cell) or a "
       "comparison (one row per backend, problem and seed); the kind is read from its schema. "
-      "Or write a run record as an MCAP recording (--mcap) for Foxglove, Lichtblick, "
-      "PlotJuggler, rosbag2 or Rerun");
+      "Or write a run record as an MCAP recording (--mcap) for Foxglove, Lichtblick or "
+      "PlotJuggler");
   cmd->footer(
       "Nested fields become dotted columns (solver.status), arrays of numbers one column per "
       "entry (state.0), other arrays their JSON text; quoting as RFC 4180 "

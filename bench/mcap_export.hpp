@@ -1,6 +1,6 @@
 #pragma once
 // `etdmpc export RECORD --mcap OUT.mcap`: a run record as an MCAP recording (bench/mcap_writer.hpp)
-// that Foxglove, Lichtblick, PlotJuggler, rosbag2 and Rerun open (docs/mcap.md). The record is
+// that Foxglove, Lichtblick and PlotJuggler open (docs/mcap.md). The record is
 // read and worked out by the viewer's reader (bench/replay_view.hpp: the planned slots, the
 // errors, clearances and separations with the library's own functions), and each update instant
 // becomes one message on each per-instant topic, JSON-encoded with Foxglove's published JSON

@@ -1,6 +1,6 @@
 #pragma once
 // An MCAP file (https://mcap.dev/spec, major version 0) written in memory: the recording format
-// Foxglove, Lichtblick, PlotJuggler, rosbag2 and Rerun open. Written from the specification:
+// Foxglove, Lichtblick and PlotJuggler open. Written from the specification:
 //
 //   <Magic><Header>
 //   <Metadata>... <Schema>... <Channel>...          (the data section, outside chunks)
