@@ -1,7 +1,7 @@
 etdmpc_library(studies
   SOURCES reproduction.cpp compare.cpp sweep.cpp suite.cpp sweep_summary.cpp cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
-          ioh_export.cpp csv_export.cpp replay_view.cpp
+          ioh_export.cpp csv_export.cpp replay_view.cpp study_report.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 etdmpc_precompile(etdmpc_studies <nlohmann/json.hpp> <Eigen/Core>)
 

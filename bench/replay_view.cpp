@@ -416,10 +416,7 @@ json replay_data(const json& record, const std::string& file) {
           {"summary", facts}};
 }
 
-std::string replay_page(const std::string& page_template, const json& data) {
-  static constexpr std::string_view kMarker = "/*ETDMPC_VIEW_DATA*/";
-  const std::size_t at = page_template.find(kMarker);
-  if (at == std::string::npos) throw std::logic_error("the viewer's page has no data marker");
+std::string script_safe_json(const json& data) {
   // ensure_ascii: no U+2028/U+2029 or bytes a browser might read in another encoding.
   const std::string text = data.dump(-1, ' ', true);
   std::string safe;
@@ -433,7 +430,15 @@ std::string replay_page(const std::string& page_template, const json& data) {
       safe += text[k];
     }
   }
-  return page_template.substr(0, at) + safe + page_template.substr(at + kMarker.size());
+  return safe;
+}
+
+std::string replay_page(const std::string& page_template, const json& data) {
+  static constexpr std::string_view kMarker = "/*ETDMPC_VIEW_DATA*/";
+  const std::size_t at = page_template.find(kMarker);
+  if (at == std::string::npos) throw std::logic_error("the viewer's page has no data marker");
+  return page_template.substr(0, at) + script_safe_json(data) +
+         page_template.substr(at + kMarker.size());
 }
 
 }  // namespace etdmpc::bench

@@ -29,4 +29,8 @@ nlohmann::json replay_data(const nlohmann::json& record, const std::string& file
 /// the template has no marker (a broken build, not bad input).
 std::string replay_page(const std::string& page_template, const nlohmann::json& data);
 
+/// `data` as JSON text that can stand inside a <script> element: "<" escaped as \u003c (so no
+/// "</script>" or "<!--" inside a string ends or confuses the element), non-ASCII as \u.
+std::string script_safe_json(const nlohmann::json& data);
+
 }  // namespace etdmpc::bench

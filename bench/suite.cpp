@@ -11,7 +11,9 @@
 #include <sstream>
 
 #include "bench/statistics.hpp"
+#include "bench/study_report.hpp"
 #include "bench/study_spec.hpp"
+#include "common/atomic_file.hpp"
 #include "common/did_you_mean.hpp"
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
@@ -520,12 +522,14 @@ const std::vector<std::string>& controllers_of(const SuiteSpec& spec, const Suit
   return c.controllers.empty() ? spec.controllers : c.controllers;
 }
 
-json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
+json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell,
+                        const std::string& records_dir) {
   const auto started = std::chrono::steady_clock::now();
   const SuiteScenario& family = spec.scenarios[static_cast<std::size_t>(cell.scenario)];
   const problems::Scenario scenario =
       problems::scenario_from_json(cell_document(spec, cell, "configurations.set"));
-  const mpc::RunSummary s = mpc::fly(scenario, mpc::closed_loop_options(scenario)).summary;
+  const mpc::RunResult run = mpc::fly(scenario, mpc::closed_loop_options(scenario));
+  const mpc::RunSummary& s = run.summary;
   const int agents = scenario.num_agents();
   const int instants = scenario.timing.instants();
   std::int64_t escapes = 0;
@@ -577,6 +581,11 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell) {
     line["configuration_group"] = configuration.group;
     line["varied"] = configuration.varied;
   }
+  // The record is written after the line is made, so keeping it cannot change the line.
+  if (!records_dir.empty()) {
+    write_file_atomically(suite_record_file(records_dir, line),
+                          mpc::run_record(run).dump(1) + "\n");
+  }
   return line;
 }
 
@@ -625,7 +634,8 @@ std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
   measure_cells(
       store, todo, options.threads,
       [&](int cell) {
-        return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)]);
+        return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)],
+                                  options.records);
       },
       [&](int, const json& line) {
         lines.push_back(line);

@@ -71,13 +71,17 @@ SuiteSpec read_suite_spec(const std::string& file);
 /// The controllers configuration `c` is flown under (its own, or the spec's).
 const std::vector<std::string>& controllers_of(const SuiteSpec& spec, const SuiteConfiguration& c);
 
-/// One cell's line (schema etdmpc.suite/1): the run summary's readings of one flight.
-nlohmann::json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell);
+/// One cell's line (schema etdmpc.suite/1): the run summary's readings of one flight. With
+/// `records_dir`, the flight's full record (etdmpc.run/2) is also written there, as
+/// suite_record_file(records_dir, line) (bench/study_report.hpp); the line is the same either way.
+nlohmann::json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell,
+                                  const std::string& records_dir = "");
 
 struct SuiteOptions {
   Shard shard;
   int threads = 1;     ///< cells flown at once
   int stop_after = 0;  ///< > 0: stop after this many cells
+  std::string records;  ///< "" or a folder: each cell flown now keeps its full record there
   std::function<void(int done, int total)> progress;
   /// Called once before the first cell is flown, with (cells of this shard already in the file,
   /// cells this run will fly, cells of this shard): the command's resume notice.
