@@ -1,6 +1,7 @@
 add_library(etdmpc_cli STATIC cli_main.cpp cli_support.cpp parse_error.cpp validate_command.cpp solve_command.cpp fhocp_command.cpp run_command.cpp
             reproduce_command.cpp compare_command.cpp sweep_command.cpp generate_command.cpp
-            scale_command.cpp suite_command.cpp export_command.cpp view_command.cpp)
+            scale_command.cpp suite_command.cpp export_command.cpp view_command.cpp
+            report_support.cpp)
 target_link_libraries(etdmpc_cli PUBLIC etdmpc::studies etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common CLI11::CLI11
                       PRIVATE etdmpc_warnings)
 etdmpc_precompile(etdmpc_cli <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>)
@@ -32,3 +33,17 @@ add_custom_command(
   COMMENT "Embedding the replay page of etdmpc view"
   VERBATIM)
 target_sources(etdmpc_cli PRIVATE ${ETDMPC_VIEWER_PAGE})
+# The study report page (apps/report/) of suite, sweep, merge and compare, embedded the same way.
+set(ETDMPC_REPORT_PAGE ${PROJECT_BINARY_DIR}/generated/apps/report/report_page.hpp)
+set(ETDMPC_REPORT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
+    ${CMAKE_CURRENT_SOURCE_DIR}/report/report.css ${CMAKE_CURRENT_SOURCE_DIR}/report/report.js)
+add_custom_command(
+  OUTPUT ${ETDMPC_REPORT_PAGE}
+  COMMAND ${CMAKE_COMMAND} -DHTML=${CMAKE_CURRENT_SOURCE_DIR}/report/report.html
+          -DSTYLE=${CMAKE_CURRENT_SOURCE_DIR}/report/report.css
+          -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/report/report.js -DOUT=${ETDMPC_REPORT_PAGE}
+          -DNAME=kReportPage -P ${CMAKE_CURRENT_SOURCE_DIR}/view/embed.cmake
+  DEPENDS ${ETDMPC_REPORT_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/view/embed.cmake
+  COMMENT "Embedding the study report page"
+  VERBATIM)
+target_sources(etdmpc_cli PRIVATE ${ETDMPC_REPORT_PAGE})

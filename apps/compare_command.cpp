@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 
 #include "apps/cli_support.hpp"
+#include "apps/report_support.hpp"
 #include "bench/compare.hpp"
+#include "bench/study_report.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
 
@@ -20,6 +22,7 @@ struct CompareCommandOptions {
   bool no_closed_loop = false;
   bool update_best_known = false;
   bool force = false;
+  bool no_report = false;
   std::string figures;
   std::string python = "/usr/bin/python3";
 };
@@ -74,6 +77,10 @@ void compare(const CompareCommandOptions& o, const CLI::App& command) {
     return json_difference("its spec", theirs, ours);
   });
   check_output_folder(ioh_stem(out), "--out");
+  if (!o.no_report) {
+    bench::check_report_file(bench::report_path(out), "--out",
+                             "give another --out, or --no-report");
+  }
   check_output_file(ioh_stem(out) + ".csv", "--out");
   bench::CompareOptions options;
   options.threads = o.threads;
@@ -100,6 +107,10 @@ void compare(const CompareCommandOptions& o, const CLI::App& command) {
   }
   std::cout << "\nresult: " << out << "\nIOHprofiler data: " << ioh_dir << "/ and " << ioh_dir
             << ".csv\n";
+  if (!o.no_report) {
+    const std::string report_file = bench::report_path(out);
+    std::cout << write_study_report(bench::compare_report_data(result, out), report_file) << '\n';
+  }
   if (!o.figures.empty()) {
     draw(o, "plot_compare.py", out);
     draw(o, "plot_profiles.py", out);
@@ -127,6 +138,9 @@ void add_compare_command(CLI::App& app) {
                   "Agents solved in parallel in the closed-loop part (default 1, which keeps "
                   "solver timings free of contention)");
   cmd->add_flag("--no-closed-loop", options.no_closed_loop, "Skip the closed-loop part");
+  cmd->add_flag("--no-report", options.no_report,
+                "Write only the JSON, not the HTML report beside it (<result>.html: sortable "
+                "tables and figures, offline; docs/compare-format.md)");
   cmd->add_flag("--update-best-known", options.update_best_known,
                 "Write points that beat the library's best known cost back into its files");
   cmd->add_option("--figures", options.figures,

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include "apps/cli_support.hpp"
+#include "apps/report_support.hpp"
+#include "bench/study_report.hpp"
 #include "bench/suite.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
@@ -20,6 +22,8 @@ struct SuiteCommandOptions {
   std::string shard = "0/1";
   int threads = 1;
   int stop_after = 0;
+  std::string records;
+  bool no_report = false;
 };
 
 void suite(const SuiteCommandOptions& o, const CLI::App& command) {
@@ -36,7 +40,14 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
                                           : std::string()) +
                  ".jsonl");
   check_output_file(out, "--out");
+  const bool report = !o.no_report && options.shard.count == 1;
   if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
+  if (report) {
+    bench::check_report_file(bench::report_path(summary_path(out)), "--out",
+                             "give another --out, or --no-report");
+  }
+  if (!o.records.empty()) check_output_folder(o.records, "--records");
+  options.records = o.records;
   const auto start = std::chrono::steady_clock::now();
   ProgressLine line(isatty(STDERR_FILENO));
   options.progress = [&](int done, int total) {
@@ -69,6 +80,14 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
   write_file_atomically(summary_file, summary.dump(1) + "\n");
   std::cout << bench::format_suite_summary(summary) << "\ncells: " << out
             << "\nsummary: " << summary_file << '\n';
+  if (!o.records.empty()) std::cout << "records: " << o.records << "/\n";
+  if (report) {
+    const std::string report_file = bench::report_path(summary_file);
+    std::cout << write_study_report(
+                     bench::suite_report_data(summary, lines, summary_file, report_file, o.records),
+                     report_file)
+              << '\n';
+  }
 }
 
 }  // namespace
@@ -93,6 +112,13 @@ void add_suite_command(CLI::App& app) {
   cmd->add_option("--threads", options.threads, "Cells flown at once (default 1)");
   cmd->add_option("--stop-after", options.stop_after,
                   "Stop after this many cells (0: all); rerun to continue");
+  cmd->add_option("--records", options.records,
+                  "Also keep each cell flown now as a full run record (etdmpc.run/2) in this "
+                  "folder, cell<k>-<scenario>-<configuration>-<controller>-s<seed>.json; the "
+                  "report links each run to its replay page (<record>.html, written beside it)");
+  cmd->add_flag("--no-report", options.no_report,
+                "Write only the JSON, not the HTML report beside the summary (.summary.html: "
+                "sortable tables and figures, offline; docs/suite-format.md)");
   cmd->callback([cmd] { suite(options, *cmd); });
 }
 

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include "apps/cli_support.hpp"
+#include "apps/report_support.hpp"
+#include "bench/study_report.hpp"
 #include "bench/sweep.hpp"
 #include "bench/sweep_summary.hpp"
 #include "common/atomic_file.hpp"
@@ -22,12 +24,28 @@ struct SweepCommandOptions {
   int threads = 1;
   int stop_after = 0;
   int progress_every = 5;
+  bool no_report = false;
 };
 
 struct MergeCommandOptions {
   std::vector<std::string> files;
   std::string out;
+  bool no_report = false;
 };
+
+/// The report beside a sweep's summary (bench/study_report.hpp), unless --no-report.
+void check_sweep_report(const std::string& summary_file, bool no_report) {
+  if (no_report) return;
+  bench::check_report_file(bench::report_path(summary_file), "--out",
+                           "give another --out, or --no-report");
+}
+void write_sweep_report(const nlohmann::json& summary, const std::string& summary_file,
+                        bool no_report) {
+  if (no_report) return;
+  std::cout << write_study_report(bench::sweep_report_data(summary, summary_file),
+                                  bench::report_path(summary_file))
+            << '\n';
+}
 
 std::string duration_text(double seconds) {
   char text[32];
@@ -52,6 +70,7 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
                  ".jsonl");
   check_output_file(out, "--out");
   if (options.shard.count == 1) check_output_file(summary_path(out), "--out");
+  if (options.shard.count == 1) check_sweep_report(summary_path(out), o.no_report);
   const bool terminal = isatty(STDERR_FILENO);
   if (command.count("--progress-every") > 0 && terminal) {
     warn_no_effect("--progress-every", "when stderr is a terminal (the progress line is redrawn)");
@@ -88,6 +107,7 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
   write_file_atomically(summary_file, summary.dump(1) + "\n");
   std::cout << bench::format_sweep_summary(summary) << "\ncells: " << out
             << "\nsummary: " << summary_file << '\n';
+  write_sweep_report(summary, summary_file, o.no_report);
 }
 
 void merge(const MergeCommandOptions& o) {
@@ -95,6 +115,7 @@ void merge(const MergeCommandOptions& o) {
   const std::string summary_file = summary_path(out);
   check_output_file(out, "--out");
   check_output_file(summary_file, "--out");
+  check_sweep_report(summary_file, o.no_report);
   const auto lines = bench::merge_sweep_files(o.files);
   std::string text;
   for (const auto& line : lines) text += line.dump() + "\n";
@@ -104,6 +125,7 @@ void merge(const MergeCommandOptions& o) {
   write_file_atomically(out, text);
   write_file_atomically(summary_file, summary.dump(1) + "\n");
   std::cout << table << "\ncells: " << out << "\nsummary: " << summary_file << '\n';
+  write_sweep_report(summary, summary_file, o.no_report);
 }
 
 }  // namespace
@@ -131,6 +153,9 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--progress-every", sweep_options.progress_every,
                   "When stderr is not a terminal, print progress every N cells")
       ->capture_default_str();
+  cmd->add_flag("--no-report", sweep_options.no_report,
+                "Write only the JSON, not the HTML report beside the summary (.summary.html; "
+                "docs/sweep-format.md)");
   cmd->callback([cmd] { sweep(sweep_options, *cmd); });
 
   static MergeCommandOptions merge_options;
@@ -141,6 +166,8 @@ void add_sweep_commands(CLI::App& app) {
                         "Merged cells file (a folder: merged.jsonl inside it; the summary goes "
                         "beside it as .summary.json)")
       ->required();
+  merge_cmd->add_flag("--no-report", merge_options.no_report,
+                      "Write only the JSON, not the HTML report beside the summary");
   merge_cmd->callback([] { merge(merge_options); });
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "apps/cli_support.hpp"
-#include "apps/view/viewer_page.hpp"
+#include "apps/report_support.hpp"
 #include "bench/replay_view.hpp"
 #include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
@@ -21,32 +21,6 @@ struct ViewCommandOptions {
   std::string data;  ///< --data: the replay's data as JSON (then the page only with --out)
   bool force = false;
 };
-
-/// `text` inside an HTML attribute value in double quotes.
-std::string html_attribute(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    if (ch == '&') {
-      out += "&amp;";
-    } else if (ch == '"') {
-      out += "&quot;";
-    } else if (ch == '<') {
-      out += "&lt;";
-    } else if (ch == '>') {
-      out += "&gt;";
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-
-/// The line every page carries near its top, naming the record it replays: what tells a page
-/// this command may replace (a replay of a record of the same name) from any other file.
-std::string record_meta(const std::string& record) {
-  return "<meta name=\"etdmpc-view-record\" content=\"" +
-         html_attribute(std::filesystem::path(record).filename().string()) + "\">";
-}
 
 /// Refuses (InputError at --out) to replace a file that is not a replay of a record of this
 /// name, unless --force: a view is cheap to write again, anything else may not be.
@@ -99,10 +73,7 @@ void view(const ViewCommandOptions& o) {
               << " instants\n";
     if (!page_wanted) return;
   }
-  std::string page(reinterpret_cast<const char*>(kViewerPage), kViewerPageSize);
-  const std::string marker = "<!--ETDMPC_VIEW_RECORD-->";
-  page.replace(page.find(marker), marker.size(), record_meta(o.record));
-  const std::string html = bench::replay_page(page, data);
+  const std::string html = replay_html(o.record, data);
   print_warnings();
   write_file_atomically(out, html);  // a temporary renamed into place: never half a page
   std::cout << out << ": replay of " << data.at("ids").size() << " UAV(s) over "
