@@ -43,6 +43,7 @@ etdmpc_test(bench_test
   SOURCES bench/compare_test.cpp bench/sweep_test.cpp bench/scale_test.cpp bench/statistics_test.cpp
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp bench/reproduction_test.cpp
           bench/ioh_export_test.cpp bench/csv_export_test.cpp bench/replay_view_test.cpp
+          bench/study_report_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
@@ -97,5 +98,10 @@ endif()
 add_test(NAME view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_test.sh $<TARGET_FILE:etdmpc>
                                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(view_browser PROPERTIES TIMEOUT 300)
+# The study reports of suite, compare and sweep in headless Chromium (tests/apps/report_browser.py;
+# the screenshot of the suite's lands in this folder as report_suite.png).
+add_test(NAME report_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/report_test.sh
+                                     $<TARGET_FILE:etdmpc> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(report_browser PROPERTIES TIMEOUT 300)
 add_test(NAME view_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/view_input_test.sh $<TARGET_FILE:etdmpc>
                                  ${PROJECT_SOURCE_DIR})
