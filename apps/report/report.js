@@ -176,7 +176,8 @@
         return out.length >= 3;
       });
       if (out.length < 2) return ticks(lo, hi, false);
-      return out;
+      var every = Math.ceil(out.length / 7);  // no more than 7 labelled decades
+      return out.filter(function (_, k) { return k % every === 0; });
     }
     var step = Math.pow(10, Math.floor(Math.log10((hi - lo) / 5 || 1)));
     [1, 2, 5, 10].some(function (m) {
@@ -271,7 +272,9 @@
         mark.setAttribute('stroke-width', p.big ? 2 : 1.2);
         if (p.title) svgEl('title', { text: p.title }, mark);
         if (p.label) {
-          svgEl('text', { x: x + 5, y: y - 5, text: p.label, 'font-size': 10 }, parent);
+          var right = x + 5 + 6 * String(p.label).length > W - R;  // would leave the plot
+          svgEl('text', { x: right ? x - 5 : x + 5, y: y - 5, text: p.label, 'font-size': 10,
+                          'text-anchor': right ? 'end' : 'start' }, parent);
         }
       });
     });
@@ -299,29 +302,42 @@
   /// A heat map: opts {rows, cols (labels), value(r, c) -> number|null, log, lo, hi, caption,
   /// xlabel, ylabel}.
   function heatmap(opts) {
+    function all() {
+      var v = [];
+      opts.rows.forEach(function (_, r) {
+        opts.cols.forEach(function (_, c) {
+          var x = opts.value(r, c);
+          if (isNum(x) && (!opts.log || x > 0)) v.push(x);
+        });
+      });
+      return v;
+    }
+    function lo0() {
+      var v = all();
+      if (opts.log && v.length) return Math.min.apply(null, v);
+      return opts.lo !== undefined ? opts.lo : Math.min.apply(null, v.concat([0]));
+    }
+    function hi0() {
+      var v = all();
+      if (opts.log && v.length) return Math.max.apply(null, v);
+      return opts.hi !== undefined ? opts.hi : Math.max.apply(null, v.concat([1]));
+    }
     var cw = Math.max(40, Math.min(70, 560 / Math.max(1, opts.cols.length)));
     var ch = 20;
-    var left = 12 + 6.2 * Math.max.apply(null, opts.rows.map(function (r) {
+    var left = 14 + 6.6 * Math.max.apply(null, opts.rows.map(function (r) {
       return String(r).length; }).concat([4]));
     left = Math.min(left, 260);
     var top = 12 + 5.5 * Math.min(48, Math.max.apply(null, opts.cols.map(function (c) {
       return String(c).length; }).concat([4])));
-    // Room on the right for the last column's label, rotated up to the right.
-    var W = left + cw * opts.cols.length + Math.min(120, 0.6 * (top - 12)),
-        H = top + ch * opts.rows.length + 28;
+    // Room on the right for the last column's label, rotated up to the right, and for the
+    // colour scale's line under the map.
+    var scale = (opts.label || '') + ': ' + fmt(lo0()) + ' (dark) to ' + fmt(hi0()) +
+                ' (light)' + (opts.log ? ', log scale' : '');
+    var W = Math.max(left + cw * opts.cols.length + Math.max(0, 0.85 * (top - 12) - cw / 2),
+                     left + 6 * scale.length + 10);
+    var H = top + ch * opts.rows.length + 28;
     var svg = svgEl('svg', { width: W, height: H, viewBox: '0 0 ' + W + ' ' + H });
-    var values = [];
-    opts.rows.forEach(function (_, r) {
-      opts.cols.forEach(function (_, c) {
-        var v = opts.value(r, c);
-        if (isNum(v) && (!opts.log || v > 0)) values.push(v);
-      });
-    });
-    var lo = opts.lo !== undefined ? opts.lo : Math.min.apply(null, values.concat([0]));
-    var hi = opts.hi !== undefined ? opts.hi : Math.max.apply(null, values.concat([1]));
-    if (opts.log && values.length) {
-      lo = Math.min.apply(null, values); hi = Math.max.apply(null, values);
-    }
+    var lo = lo0(), hi = hi0();
     function position(v) {
       if (opts.log) {
         return hi > lo ? (Math.log10(v) - Math.log10(lo)) / (Math.log10(hi) - Math.log10(lo)) : 0.5;
@@ -349,8 +365,7 @@
                         text: v === null || v === undefined ? '\u2014' : fmt(v) }, svg);
       });
     });
-    svgEl('text', { x: left, y: H - 8, text: (opts.label || '') + ': ' + fmt(lo) + ' (dark) to ' +
-                    fmt(hi) + ' (light)' + (opts.log ? ', log scale' : '') }, svg);
+    svgEl('text', { x: left, y: H - 8, text: scale }, svg);
     return figure(svg, opts.caption);
   }
   function figures(parent) {
