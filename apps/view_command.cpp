@@ -97,7 +97,8 @@ void add_view_command(CLI::App& app) {
       "left/right (one update period), speed, follow the formation or one UAV, wheel to zoom, "
       "drag to pan. The page holds the record's data and needs no network "
       "(docs/viewer.md: what is drawn from which field, and window.etdmpcView for scripts).\n"
-      "Reads any etdmpc.run/2 (or /1) record: etdmpc run --out, reproduce, scale --records.\n"
+      "Reads any etdmpc.run/2 (or /1) record: etdmpc run --out, reproduce, scale --records, "
+      "suite --records.\n"
       "Examples:\n"
       "  etdmpc view results/paper-example-3-event.json          (writes ...-event.json.html)\n"
       "  etdmpc view run.json --out replays/                      (replays/run.json.html)");
