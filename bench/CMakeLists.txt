@@ -2,6 +2,7 @@ etdmpc_library(studies
   SOURCES reproduction.cpp compare.cpp sweep.cpp suite.cpp sweep_summary.cpp cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
           ioh_export.cpp csv_export.cpp replay_view.cpp mcap_writer.cpp mcap_export.cpp
+          study_report.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 etdmpc_precompile(etdmpc_studies <nlohmann/json.hpp> <Eigen/Core>)
 # The JSON schemas `export --mcap` writes into its files (mcap_schemas/: Foxglove's, MIT, and
