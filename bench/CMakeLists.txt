@@ -1,5 +1,6 @@
 etdmpc_library(studies
-  SOURCES reproduction.cpp compare.cpp sweep.cpp suite.cpp sweep_summary.cpp cell_store.cpp scale.cpp
+  SOURCES reproduction.cpp compare.cpp sweep.cpp sweep_loop.cpp suite.cpp sweep_summary.cpp
+          cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
           ioh_export.cpp csv_export.cpp replay_view.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)

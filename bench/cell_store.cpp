@@ -162,8 +162,9 @@ std::vector<json> CellStore::read(bool repair) const {
     const std::string where = path_ + ":" + std::to_string(k + 1);
     json line = parse_cell_line(text.lines[k], where, schema_);
     if (digest_of(line) != digest_) {
+      const std::string why = explain_ ? explain_(line) : std::string();
       throw InputError(where, "written by a different spec (digest " + digest_of(line) +
-                                  ", this spec " + digest_ +
+                                  ", this spec " + digest_ + (why.empty() ? "" : "; " + why) +
                                   "); use another --out or the original spec");
     }
     if (cell_index(line) >= cell_count_) {

@@ -49,6 +49,12 @@ class CellStore {
 
   const std::string& path() const { return path_; }
 
+  /// A study's account of what differs in a line of another spec (e.g. "grid changed"), added
+  /// to the refusal's one line; "" adds nothing.
+  void explain_other_specs(std::function<std::string(const nlohmann::json& line)> explain) {
+    explain_ = std::move(explain);
+  }
+
   /// The lines of the cells already in the file, in file order (none when there is no file).
   /// A torn last line is left out and, when `repair` is set, cut off the file. Throws InputError
   /// naming file:line for a line that is not JSON, not of this schema, from another spec, of
@@ -66,6 +72,7 @@ class CellStore {
   std::string digest_;
   int cell_count_;
   nlohmann::json shape_;
+  std::function<std::string(const nlohmann::json& line)> explain_;
 };
 
 /// Measures the cells `todo` (indices into the study's cells) on `threads` threads, each finished

@@ -5,12 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "bench/statistics.hpp"
 #include "bench/study_spec.hpp"
-#include "common/json_path.hpp"
+#include "common/did_you_mean.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/run_result.hpp"
 #include "problems/fhocp_file.hpp"
@@ -54,13 +55,6 @@ std::vector<T> read_axis(JsonObjectReader& grid, std::string_view key, std::vect
     out.push_back(v);
   }
   return out;
-}
-
-problems::Scenario closed_loop_scenario(const SweepSpec& spec) {
-  json document = read_json_file(spec.scenario);
-  apply_overrides(document, spec.overrides, "closed_loop.set");
-  problems::Scenario s = problems::scenario_from_json(document);
-  return spec.variant.empty() ? s : problems::scenario_variant(s, spec.variant);
 }
 
 json library_part(const SweepSpec& spec, const PsoCell& cell) {
@@ -112,33 +106,61 @@ json library_part(const SweepSpec& spec, const PsoCell& cell) {
           {"p95_seconds", percentile(seconds, 95)}};
 }
 
-json closed_loop_part(const SweepSpec& spec, const PsoCell& cell) {
-  if (spec.scenario.empty()) return nullptr;
-  const problems::Scenario base = closed_loop_scenario(spec);
-  std::vector<double> solves, centroid, pairwise, solver_seconds;
-  int within = 0;
-  for (std::uint64_t seed : spec.closed_loop_seeds) {
-    problems::Scenario scenario = base;
-    scenario.solver = cell.settings_json();
-    scenario.seed = seed;
-    const mpc::RunSummary summary = mpc::fly(scenario, mpc::closed_loop_options(scenario)).summary;
-    solves.push_back(static_cast<double>(summary.total_solves()));
-    // The spec reader refused flights that end before their steady window.
-    const double c = summary.centroid_error_m.max_steady.value();
-    const double p = summary.pairwise_error_m.max_steady.value();
-    centroid.push_back(c);
-    pairwise.push_back(p);
-    solver_seconds.push_back(summary.solver_seconds);
-    within += c <= spec.centroid_threshold_m && p <= spec.pairwise_threshold_m;
+/// The one-object form's part ("closed_loop", as it always was) or the named loops' parts.
+void closed_loop_parts(const SweepSpec& spec, const PsoCell& cell, json& line) {
+  const SweepLoops& loops = spec.closed_loops;
+  if (!loops.named) {
+    line["closed_loop"] = loops.loops.empty()
+                              ? json(nullptr)
+                              : measure_loop(loops.loops[0], cell.settings_json(), false);
+    return;
   }
-  return {{"scenario", base.name},
-          {"seeds", spec.closed_loop_seeds.size()},
-          {"median_solves", median(solves)},
-          {"median_centroid_error_m", median(centroid)},
-          {"median_pairwise_error_m", median(pairwise)},
-          {"median_solver_seconds", median(solver_seconds)},
-          {"within_thresholds",
-           static_cast<double>(within) / static_cast<double>(spec.closed_loop_seeds.size())}};
+  line["closed_loop"] = nullptr;
+  line["closed_loops"] = json::array();
+  std::map<std::string, json> flown;  // loops that fly the same flights fly them once
+  for (const SweepLoop& loop : loops.loops) {
+    const std::string key = flight_key(loop);
+    auto it = flown.find(key);
+    if (it == flown.end()) {
+      it = flown.emplace(key, measure_loop(loop, cell.settings_json(), true)).first;
+    }
+    json part = it->second;
+    part["name"] = loop.name;
+    part["scenario"] = loop_scenario(loop).name;
+    line["closed_loops"].push_back(part);
+  }
+}
+
+/// What changed between the spec whose parts are `theirs` (a line's) and `ours`: "grid,
+/// closed_loop (loop 'x' added)"; "" if the parts agree (or a line carries none).
+std::string changed_parts(const json& theirs, const json& ours) {
+  std::vector<std::string> changed;
+  std::set<std::string> keys;
+  for (const json* parts : {&theirs, &ours}) {
+    for (const auto& [key, value] : parts->items()) keys.insert(key);
+  }
+  for (const std::string& key : keys) {
+    if (key == "loops" || theirs.value(key, json()) == ours.value(key, json())) continue;
+    std::string what = key == "library_gaps" ? "the gaps a library cell holds" : key;
+    if (key == "closed_loop" && theirs.contains("loops") && theirs.at("loops").is_object() &&
+        ours.contains("loops")) {
+      std::vector<std::string> loops;
+      for (const auto& [name, digest] : ours.at("loops").items()) {
+        const json theirs_digest = theirs.at("loops").value(name, json());
+        if (theirs_digest.is_null())
+          loops.push_back("'" + name + "' added");
+        else if (theirs_digest != digest)
+          loops.push_back("'" + name + "' changed");
+      }
+      for (const auto& [name, digest] : theirs.at("loops").items()) {
+        if (!ours.at("loops").contains(name)) loops.push_back("'" + name + "' removed");
+      }
+      if (loops.empty()) loops.push_back("the loops' order");
+      what += " (" + name_list(loops) + ")";
+    }
+    changed.push_back(what);
+  }
+  return name_list(changed);
 }
 
 }  // namespace
@@ -196,39 +218,9 @@ SweepSpec read_sweep_spec(const std::string& file) {
   }
   spec.seeds = read_seeds(r.value("seeds"), join_path(file, "seeds"));
   if (const json* loop = r.optional("closed_loop")) {
-    const std::string path = join_path(file, "closed_loop");
-    JsonObjectReader l(*loop, path);
-    spec.scenario = resolve_path(base, l.string("scenario"));
-    spec.variant = l.string_or("variant", "");
-    if (const json* set = l.optional("set")) {
-      if (!set->is_object()) throw InputError(join_path(path, "set"), "expected {\"path\": value}");
-      spec.overrides = *set;
-    }
-    spec.closed_loop_seeds =
-        l.has("seeds") ? read_seeds(l.value("seeds"), join_path(path, "seeds")) : spec.seeds;
-    l.finish();
-    read_spec_path(join_path(path, "scenario"), spec.scenario,
-                   [&] { read_json_file(spec.scenario); });
-    const problems::Scenario s = closed_loop_scenario(spec);
-    try {
-      mpc::closed_loop_options(s);  // the one validation path, before anything flies
-    } catch (const InputError& e) {
-      throw InputError(join_path(path, "scenario"), spec.scenario + ": " + e.what());
-    }
-    const double last_instant = (s.timing.instants() - 1) * s.timing.update_period;
-    if (last_instant < s.metrics.steady_after - 1e-9) {
-      throw InputError(join_path(path, "scenario"),
-                       "the flight (" + json(s.timing.duration).dump() +
-                           " s) ends before its steady window (metrics.steady_after_s = " +
-                           json(s.metrics.steady_after).dump() +
-                           " s), so its errors could not be judged; fly longer or start the "
-                           "window earlier");
-    }
-    // The thresholds default to the scenario's own trigger thresholds (the paper's eps_O, eps_p).
-    if (s.trigger.contains("eps_o")) spec.centroid_threshold_m = s.trigger.at("eps_o");
-    if (s.trigger.contains("eps_p")) spec.pairwise_threshold_m = s.trigger.at("eps_p");
+    spec.closed_loops = read_sweep_loops(*loop, join_path(file, "closed_loop"), base, spec.seeds);
   }
-  if (spec.problems_dir.empty() && spec.scenario.empty()) {
+  if (spec.problems_dir.empty() && spec.closed_loops.loops.empty()) {
     throw InputError(file, "expected \"problems\" and/or \"closed_loop\": nothing to measure");
   }
   spec.normalised_gap = read_normalised_gap(r, file);
@@ -237,9 +229,16 @@ SweepSpec read_sweep_spec(const std::string& file) {
     throw InputError(join_path(file, "gap_tolerance"), "expected a gap > 0");
   }
   if (const json* t = r.optional("thresholds")) {
+    if (spec.closed_loops.named) {
+      throw InputError(join_path(file, "thresholds"),
+                       "named loops carry their own: move it into each closed_loop[k].thresholds");
+    }
+    // The one-object form's loop: judged by the spec's thresholds, defaulting to its trigger's.
+    SweepLoop fallback;
+    SweepLoop& loop = spec.closed_loops.loops.empty() ? fallback : spec.closed_loops.loops[0];
     JsonObjectReader th(*t, join_path(file, "thresholds"));
-    spec.centroid_threshold_m = th.number_or("centroid_m", spec.centroid_threshold_m);
-    spec.pairwise_threshold_m = th.number_or("pairwise_m", spec.pairwise_threshold_m);
+    loop.centroid_threshold_m = th.number_or("centroid_m", loop.centroid_threshold_m);
+    loop.pairwise_threshold_m = th.number_or("pairwise_m", loop.pairwise_threshold_m);
     th.finish();
   }
   r.finish();
@@ -247,24 +246,46 @@ SweepSpec read_sweep_spec(const std::string& file) {
   // not the name, description, tolerance or thresholds: changing how the compromise is chosen
   // keeps the measured cells.
   spec.canonical = json::object();
-  for (const char* key : {"problems", "grid", "seeds", "closed_loop"}) {
+  for (const char* key : {"problems", "grid", "seeds"}) {
     if (document.contains(key)) spec.canonical[key] = document.at(key);
   }
+  // A named loop's thresholds are left out as the top-level ones are (the one-object form's
+  // canonical is the field as given, so its digest, and its cells files, stay what they were).
+  if (!spec.closed_loops.loops.empty()) spec.canonical["closed_loop"] = spec.closed_loops.canonical;
   // What a library cell holds: cells measured before the normalised gap lack it, so they are
   // another spec's.
   if (!spec.problems_dir.empty()) spec.canonical["library_gaps"] = "relative, normalised";
   spec.digest = spec_digest(spec.canonical);
+  spec.part_digests = json::object();
+  for (const auto& [key, value] : spec.canonical.items()) {
+    spec.part_digests[key] = spec_digest(value);
+  }
+  if (spec.closed_loops.named) {
+    json& loops = spec.part_digests["loops"] = json::object();
+    for (std::size_t k = 0; k < spec.closed_loops.loops.size(); ++k) {
+      loops[spec.closed_loops.loops[k].name] = spec_digest(spec.closed_loops.canonical[k]);
+    }
+  }
   return spec;
 }
 
 json sweep_spec_block(const SweepSpec& spec) {
-  return {{"name", spec.name},
-          {"digest", spec.digest},
-          {"cells", spec.cells.size()},
-          {"gap", spec.normalised_gap ? "normalised" : "relative"},
-          {"gap_tolerance", spec.gap_tolerance},
-          {"thresholds",
-           {{"centroid_m", spec.centroid_threshold_m}, {"pairwise_m", spec.pairwise_threshold_m}}}};
+  json block = {{"name", spec.name},
+                {"digest", spec.digest},
+                {"cells", spec.cells.size()},
+                {"gap", spec.normalised_gap ? "normalised" : "relative"},
+                {"gap_tolerance", spec.gap_tolerance},
+                {"parts", spec.part_digests}};
+  const SweepLoops& loops = spec.closed_loops;
+  if (loops.named) {
+    block["thresholds"] = nullptr;
+    block["loops"] = loops_block(loops);
+  } else {
+    const SweepLoop loop = loops.loops.empty() ? SweepLoop{} : loops.loops[0];
+    block["thresholds"] = {{"centroid_m", loop.centroid_threshold_m},
+                           {"pairwise_m", loop.pairwise_threshold_m}};
+  }
+  return block;
 }
 
 json measure_cell(const SweepSpec& spec, const PsoCell& cell) {
@@ -275,7 +296,7 @@ json measure_cell(const SweepSpec& spec, const PsoCell& cell) {
                {"settings", cell.settings_json()},
                {"evaluations_per_solve", cell.evaluations_per_solve()}};
   line["library"] = library_part(spec, cell);
-  line["closed_loop"] = closed_loop_part(spec, cell);
+  closed_loop_parts(spec, cell, line);
   line["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return line;
@@ -288,7 +309,7 @@ const json& sweep_line_shape() {
         {"cells", "integer"},
         {"gap", "string"},
         {"gap_tolerance", "number"},
-        {"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}}},
+        {"thresholds", {{"?", true}, {"centroid_m", "number"}, {"pairwise_m", "number"}}}}},
       {"settings",
        {{"particles", "integer"},
         {"iterations", "integer"},
@@ -310,19 +331,84 @@ const json& sweep_line_shape() {
   return shape;
 }
 
-CellStore sweep_store(const std::string& path, const SweepSpec& spec) {
-  return CellStore(path, kSweepSchema, spec.digest, static_cast<int>(spec.cells.size()),
-                   sweep_line_shape());
+namespace {
+
+/// What a line of another spec changed, for the store's refusal.
+std::string what_changed(const json& line, const SweepSpec& spec) {
+  const json& block = line.at("spec");
+  if (const auto parts = block.find("parts"); parts != block.end() && parts->is_object()) {
+    const std::string changed = changed_parts(*parts, spec.part_digests);
+    return changed.empty() ? std::string() : "changed: " + changed;
+  }
+  if (spec.closed_loops.named && line.contains("closed_loop") && line["closed_loop"].is_object()) {
+    return "its cells hold the one closed loop of a one-object \"closed_loop\", this spec lists " +
+           std::to_string(spec.closed_loops.loops.size()) + " named loops";
+  }
+  return "the line predates the part digests, so what changed is not recorded";
 }
 
+/// The named loops' fields, which the line shape cannot express (a list of objects): the spec
+/// block's "loops" and the line's "closed_loops", one per loop, in the same order.
+void check_named_loops(const json& line, const std::string& where) {
+  const json& block = line.at("spec");
+  const auto loops = block.find("loops");
+  if (loops == block.end()) {
+    check_line_shape(block, {{"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}},
+                     where + " (spec)");
+    return;
+  }
+  const auto refuse = [&](const std::string& what) {
+    throw InputError(where, what +
+                                "; this line was not written by this version of etdmpc, or "
+                                "was edited: remove it and rerun to measure that cell again");
+  };
+  const auto parts = line.find("closed_loops");
+  if (!loops->is_array() || parts == line.end() || !parts->is_array() ||
+      parts->size() != loops->size() || loops->empty()) {
+    refuse("field spec.loops or closed_loops is not a list of one entry per loop");
+  }
+  static const json loop_block_shape = {
+      {"name", "string"},
+      {"label", "string"},
+      {"thresholds", {{"centroid_m", "number"}, {"pairwise_m", "number"}}}};
+  for (std::size_t k = 0; k < loops->size(); ++k) {
+    check_line_shape((*loops)[k], loop_block_shape,
+                     where + " (spec.loops[" + std::to_string(k) + "])");
+    check_line_shape((*parts)[k], named_loop_shape(),
+                     where + " (closed_loops[" + std::to_string(k) + "])");
+    if ((*parts)[k].at("name") != (*loops)[k].at("name")) {
+      refuse("closed_loops[" + std::to_string(k) + "] is not the loop spec.loops names there");
+    }
+  }
+}
+
+CellStore sweep_store(const std::string& path, const SweepSpec& spec) {
+  CellStore store(path, kSweepSchema, spec.digest, static_cast<int>(spec.cells.size()),
+                  sweep_line_shape());
+  store.explain_other_specs([&spec](const json& line) { return what_changed(line, spec); });
+  return store;
+}
+
+/// The store's lines, each checked for its named loops too (file order: line k is k + 1).
+std::vector<json> read_checked(const CellStore& store, bool repair) {
+  std::vector<json> lines = store.read(repair);
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    check_named_loops(lines[k], store.path() + ":" + std::to_string(k + 1));
+  }
+  return lines;
+}
+
+}  // namespace
+
 std::vector<json> read_finished_cells(const std::string& path, const SweepSpec& spec, bool repair) {
-  return sweep_store(path, spec).read(repair);
+  return read_checked(sweep_store(path, spec), repair);
 }
 
 std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
   std::vector<json> lines = merge_cell_files(files, kSweepSchema, sweep_line_shape());
   // The summary lists the missing cells of 0 .. spec.cells - 1: a grid's size, never more.
   for (const json& line : lines) {
+    check_named_loops(line, "merge: cell " + std::to_string(cell_index(line)));
     if (const auto cells = line.at("spec").at("cells").get<std::int64_t>();
         cells < 1 || cells > kMaxCells) {
       throw InputError("merge", "cell " + std::to_string(cell_index(line)) +
@@ -336,7 +422,7 @@ std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
 std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
                             const SweepOptions& options) {
   const CellStore store = sweep_store(path, spec);
-  std::vector<json> lines = store.read(true);  // a torn last line is cut off before appending
+  std::vector<json> lines = read_checked(store, true);  // a torn last line is cut off first
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));
   std::vector<const PsoCell*> todo;

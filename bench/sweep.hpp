@@ -6,9 +6,9 @@
 //   (a) on the FHOCP library (data/fhocp/): median gaps to the best known cost (relative, and
 //       normalised by the warm start's improvable cost) and median solve time over every
 //       problem and seed;
-//   (b) in closed loop on a scenario (Example 1, event-triggered): solves, formation errors after
-//       40 s and solver seconds, medians over seeds, and whether the errors stay within the
-//       thresholds.
+//   (b) in closed loop on one or more named loops (bench/sweep_loop.hpp: Examples 1 and 2 under
+//       the paper's trigger, a predictive capped one and time-triggered): solves, formation
+//       errors after 40 s and solver seconds, medians (and the worst) over seeds.
 // Output is JSON Lines, one line per finished cell, kept in a CellStore (bench/cell_store.hpp):
 // rerunning the same command skips the cells already in the file (a run killed at any moment
 // loses at most the cell in progress; a torn last line is cut off), and never writes a cell
@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/cell_store.hpp"
+#include "bench/sweep_loop.hpp"
 
 namespace etdmpc::bench {
 
@@ -47,18 +48,16 @@ struct SweepSpec {
   std::string problems_dir;    ///< resolved against the spec's folder; "" = no library part
   std::vector<PsoCell> cells;  ///< the grid in a fixed order (particles outermost)
   std::vector<std::uint64_t> seeds;
-  std::string scenario;  ///< closed-loop scenario file; "" = no closed-loop part
-  std::string variant;
-  nlohmann::json overrides = nlohmann::json::object();  ///< "set": {"path": value} on the scenario
-  std::vector<std::uint64_t> closed_loop_seeds;
+  SweepLoops closed_loops;  ///< no loops = no closed-loop part
   /// What gap_tolerance bounds: the median normalised gap (f - f_best) / (f_start - f_best)
   /// (spec "gap": "normalised", the default), or the median relative gap ("relative").
   bool normalised_gap = true;
   double gap_tolerance = 1e-3;
-  double centroid_threshold_m = 20.0;
-  double pairwise_threshold_m = 30.0;
   std::string digest;  ///< of the spec's canonical JSON: every line carries it
   nlohmann::json canonical;
+  /// The digest of each part of `canonical` (and of each named loop): a line carries them, so a
+  /// cells file of another spec is refused naming what changed.
+  nlohmann::json part_digests;
 };
 
 /// The schema of the cells file's lines.
@@ -67,7 +66,9 @@ inline constexpr const char* kSweepSchema = "etdmpc.sweep/1";
 SweepSpec read_sweep_spec(const std::string& file);
 
 /// The "spec" block every line carries: name, digest, number of cells, the compromise's
-/// gap_tolerance and thresholds (the summary of merged shards reads them from there).
+/// gap_tolerance and thresholds (one loop's; null for named loops, whose names, labels and
+/// thresholds are in "loops"), and the part digests (the summary of merged shards reads them
+/// from there).
 nlohmann::json sweep_spec_block(const SweepSpec& spec);
 
 struct SweepOptions {

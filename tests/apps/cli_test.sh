@@ -604,6 +604,19 @@ one_error "sweep with a bad library file: no banner" '^error: .*zz-broken.json' 
 one_error "compare with a bad library file: no banner" '^error: .*zz-broken.json' \
   compare "$work/badlib-compare.json" --out "$work/badlib.json"
 check "neither wrote anything" test ! -e "$work/badlib.jsonl" -a ! -e "$work/badlib.json"
+# A sweep's named closed loops: two of one name, and an unknown controller, refused before
+# anything flies or is written.
+printf '{"schema": "etdmpc.sweep/1", "name": "loops", "grid": {"particles": [5]}, "seeds": 1,
+ "closed_loop": [{"name": "a", "scenario": "%s"}, {"name": "a", "scenario": "%s",
+ "variant": "ahead-capped"}]}' "$ex1" "$ex1" > "$work/loops-sweep.json"
+one_error "sweep loops of one name" '^error: .*loops-sweep.json.closed_loop\[1\].name: "a" names an earlier loop' \
+  sweep "$work/loops-sweep.json" --out "$work/loops.jsonl"
+printf '{"schema": "etdmpc.sweep/1", "name": "loops", "grid": {"particles": [5]}, "seeds": 1,
+ "closed_loop": [{"name": "a", "scenario": "%s", "controller": "centralised"}]}' "$ex1" \
+  > "$work/loops-ctl.json"
+one_error "sweep loop controller" '^error: .*loops-ctl.json.closed_loop\[0\].controller: unknown controller "centralised"' \
+  sweep "$work/loops-ctl.json" --out "$work/loops.jsonl"
+check "a refused sweep writes nothing" test ! -e "$work/loops.jsonl" -a ! -e "$work/loops.summary.json"
 one_error "scale --max-agents below the spec: no banner" '^error: --max-agents: 2 is below' \
   scale "$work/scale.json" --max-agents 2 --out "$work/scale-never.json"
 echo '{"schema": "etdmpc.suite/1", "spec": 7}' > "$work/malformed-cells.jsonl"
