@@ -17,6 +17,13 @@ and these figures show it:
              loop, the median centroid and pairwise errors after 40 s (cells above the
              threshold hatched); one figure per (w, c1, c2) combination.
 
+A summary of named loops (its "loops": several closed loops, each judged by its median and worst
+errors over the seeds against its own thresholds) draws every loop: the pareto figure gains a
+second panel, each loop's largest error-to-threshold ratio against solve time (at most 1: the
+loop holds), each cell's label counts the loops it holds, and every loop's compromise is starred
+and named; the heat maps show, per loop, that ratio. The paper's M = 40, NIT = 100 (the
+summary's "paper_cell") is marked with a diamond in both figures.
+
 A gap <= 0 (at or below the best known cost) is drawn at the bottom of the log axis with a 'v'
 marker; a cell without a usable gap (every run infeasible) at the top with an 'x'.
 
@@ -36,8 +43,15 @@ SCHEMA = "etdmpc.sweep-summary/1"
 COMBO_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"]
 
 
+# A named loop's errors, each judged against its threshold (bench/sweep_summary.cpp).
+JUDGED = (("median_centroid_error_m", "centroid_m"), ("median_pairwise_error_m", "pairwise_m"),
+          ("worst_centroid_error_m", "centroid_m"), ("worst_pairwise_error_m", "pairwise_m"))
+LOOP_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+                "#7f7f7f", "#bcbd22", "#17becf"]
+
+
 class Cell:
-    def __init__(self, c, where, thresholds, normalised=False):
+    def __init__(self, c, where, thresholds, normalised=False, loops=None):
         self.id = pc.field(c, "cell", where, int)
         s = pc.field(c, "settings", where, dict)
         w = where + ".settings"
@@ -54,6 +68,19 @@ class Cell:
             self.gap = pc.number(lib, "median_" + key, where + ".library", allow_null=True)
             self.p90 = pc.number(lib, "p90_" + key, where + ".library", allow_null=True)
             self.seconds = pc.number(lib, "median_seconds", where + ".library")
+        self.ratios = None  # named loops: each loop's largest error / threshold
+        if loops is not None:
+            parts = pc.field(c, "closed_loops", where, list)
+            if len(parts) != len(loops):
+                raise pc.BadInput(f"{where}.closed_loops: {len(parts)} loops, the summary "
+                                  f"has {len(loops)}")
+            self.ratios = []
+            for k, (part, loop) in enumerate(zip(parts, loops)):
+                w = f"{where}.closed_loops[{k}]"
+                if not isinstance(part, dict):
+                    raise pc.BadInput(f"{w}: expected an object")
+                self.ratios.append(max(pc.number(part, e, w) / loop["thresholds"][t]
+                                       for e, t in JUDGED))
         loop = pc.field(c, "closed_loop", where, (dict, type(None)))
         self.loop = None
         if loop is not None:
@@ -65,8 +92,13 @@ class Cell:
             self.loop["ok"] = (self.loop["median_centroid_error_m"] <= thresholds[0]
                                and self.loop["median_pairwise_error_m"] <= thresholds[1])
 
+    def held(self):
+        """How many named loops the cell holds."""
+        return sum(r <= 1.0 for r in self.ratios)
+
     def name(self):
-        return f"{self.m}×{self.nit}"
+        held = f" ({self.held()}/{len(self.ratios)})" if self.ratios is not None else ""
+        return f"{self.m}×{self.nit}{held}"
 
     def long_name(self, several_combos):
         combo = f", w={self.combo[0]:g}, c1={self.combo[1]:g}, c2={self.combo[2]:g}"
@@ -81,9 +113,13 @@ def read_summary(path):
                           f"{schema if schema is not None else 'none'})")
     name = pc.field(s, "name", path, str)
     tolerance = pc.number(s, "gap_tolerance", path)
-    th = pc.field(s, "thresholds", path, dict)
-    thresholds = (pc.number(th, "centroid_m", path + ".thresholds"),
-                  pc.number(th, "pairwise_m", path + ".thresholds"))
+    loops = read_loops(s, path) if "loops" in s else None
+    if loops is None:
+        th = pc.field(s, "thresholds", path, dict)
+        thresholds = (pc.number(th, "centroid_m", path + ".thresholds"),
+                      pc.number(th, "pairwise_m", path + ".thresholds"))
+    else:
+        thresholds = None
     cells_json = pc.field(s, "cells", path, list)
     if not cells_json:
         raise pc.BadInput(f"{path}.cells: empty; nothing to plot")
@@ -91,7 +127,7 @@ def read_summary(path):
     if measure not in ("relative", "normalised"):
         raise pc.BadInput(f"{path}.gap: expected \"normalised\" or \"relative\", got {measure!r}")
     normalised = measure == "normalised"
-    cells = [Cell(c, f"{path}.cells[{k}]", thresholds, normalised)
+    cells = [Cell(c, f"{path}.cells[{k}]", thresholds, normalised, loops)
              for k, c in enumerate(cells_json)]
     by_id = {c.id: c for c in cells}
     if len(by_id) != len(cells):
@@ -108,11 +144,38 @@ def read_summary(path):
         if cid is not None and cid not in by_id:
             raise pc.BadInput(f"{path}.{key}: no cell {cid}")
         compromise[key] = by_id.get(cid) if cid is not None else None
+    paper = s.get("paper_cell")
+    if paper is not None and paper not in by_id:
+        raise pc.BadInput(f"{path}.paper_cell: no cell {paper}")
+    for k, loop in enumerate(loops or []):
+        cid = loop["compromise"]
+        if cid is not None and cid not in by_id:
+            raise pc.BadInput(f"{path}.loops[{k}].compromise: no cell {cid}")
+        loop["compromise"] = by_id.get(cid)
     return {"name": name, "tolerance": tolerance, "thresholds": thresholds, "cells": cells,
-            "normalised": normalised,
+            "normalised": normalised, "loops": loops, "paper": by_id.get(paper),
             "front": [by_id[c] for c in front], "compromise": compromise.get("compromise"),
             "compromise_library": compromise.get("compromise_library_only"),
             "missing": s.get("missing_cells") or []}
+
+
+def read_loops(s, path):
+    """A named-loop summary's loops: name, label, thresholds and compromise (a cell id)."""
+    loops = []
+    for k, loop in enumerate(pc.field(s, "loops", path, list)):
+        w = f"{path}.loops[{k}]"
+        if not isinstance(loop, dict):
+            raise pc.BadInput(f"{w}: expected an object")
+        th = pc.field(loop, "thresholds", w, dict)
+        thresholds = {t: pc.number(th, t, w + ".thresholds") for t in ("centroid_m", "pairwise_m")}
+        if min(thresholds.values()) <= 0:
+            raise pc.BadInput(f"{w}.thresholds: expected distances > 0 m")
+        loops.append({"name": pc.field(loop, "name", w, str),
+                      "label": pc.field(loop, "label", w, str), "thresholds": thresholds,
+                      "compromise": pc.field(loop, "compromise", w, (int, type(None)))})
+    if not loops:
+        raise pc.BadInput(f"{path}.loops: empty")
+    return loops
 
 
 def combos_of(cells):
@@ -124,6 +187,8 @@ def combo_text(combo):
 
 
 def figure_pareto(plt, study):
+    if study["loops"] is not None:
+        return figure_pareto_loops(plt, study)
     from matplotlib.lines import Line2D
     cells = [c for c in study["cells"] if c.has_library]
     combos = combos_of(study["cells"])
@@ -173,6 +238,8 @@ def figure_pareto(plt, study):
                     (cell.seconds, y_of(cell)), textcoords="offset points", xytext=(14, -22),
                     fontsize=8, arrowprops={"arrowstyle": "-", "color": "#555555"},
                     bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "#aaaaaa"})
+    if study["paper"] is not None and study["paper"].has_library:
+        mark_paper(ax, study["paper"], y_of(study["paper"]))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_ylim(floor / 1.6, ceiling * 1.6)
@@ -214,6 +281,112 @@ def figure_pareto(plt, study):
     return fig
 
 
+def mark_paper(ax, cell, y):
+    """The paper's M = 40, NIT = 100: a diamond, wherever it lies."""
+    ax.scatter([cell.seconds], [y], s=170, marker="D", facecolors="none", edgecolors="#b22222",
+               linewidths=1.6, zorder=5)
+    ax.annotate("paper's 40 × 100", (cell.seconds, y), textcoords="offset points",
+                xytext=(-10, 12), ha="right", fontsize=8, color="#b22222")
+
+
+def figure_pareto_loops(plt, study):
+    """Named loops: the library's front (filled: the cell holds every loop) and, below, each
+    loop's largest error-to-threshold ratio against solve time."""
+    from matplotlib.lines import Line2D
+    cells = sorted((c for c in study["cells"] if c.has_library), key=lambda c: c.seconds)
+    loops = study["loops"]
+    positive = [c.gap for c in cells if c.gap is not None and c.gap > 0] + [study["tolerance"]]
+    floor = min(positive) / (3.0 if any(c.gap is not None and c.gap <= 0 for c in cells) else 1.0)
+    ceiling = max(positive) * (3.0 if any(c.gap is None for c in cells) else 1.0)
+
+    def y_of(c):
+        return ceiling if c.gap is None else (c.gap if c.gap > 0 else floor)
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(12.0, 11.0), sharex=True,
+                                      gridspec_kw={"height_ratios": [1.1, 1.0]})
+    front = [c for c in study["front"] if c.has_library]
+    top.plot([c.seconds for c in front], [y_of(c) for c in front], color="black",
+             linewidth=1.2, zorder=2, label="Pareto front (time, gap)")
+    for c in cells:
+        every = c.held() == len(loops)
+        marker = "o" if c.gap is not None and c.gap > 0 else ("v" if c.gap is not None else "x")
+        top.plot([c.seconds], [y_of(c)], linestyle="", marker=marker, markersize=7,
+                 markerfacecolor="#1f77b4" if every else "white", markeredgecolor="#1f77b4",
+                 markeredgewidth=1.3, zorder=3)
+        top.annotate(c.name(), (c.seconds, y_of(c)), textcoords="offset points", xytext=(5, 3),
+                     fontsize=7, color="#1f77b4")
+    top.axhline(study["tolerance"], color="#b22222", linestyle="--", linewidth=1.0,
+                label=f"gap tolerance {study['tolerance']:g}")
+    # Each loop's compromise, starred; the loops sharing a cell named together.
+    chosen = {}
+    for k, loop in enumerate(loops):
+        if loop["compromise"] is not None:
+            chosen.setdefault(loop["compromise"].id, (loop["compromise"], []))[1].append(k)
+    for n, (cell, ks) in enumerate(chosen.values()):
+        top.scatter([cell.seconds], [y_of(cell)], s=380, marker="*", facecolors="#ffd700",
+                    edgecolors="black", linewidths=1.2, zorder=4)
+        names = ", ".join(loops[k]["name"] for k in ks)
+        top.annotate(f"compromise of {names}:\n{cell.long_name(False)} ({cell.evaluations} "
+                     f"evaluations)", (cell.seconds, y_of(cell)), textcoords="offset points",
+                     xytext=(14, -26 - 30 * n), fontsize=8,
+                     arrowprops={"arrowstyle": "-", "color": "#555555"},
+                     bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "#aaaaaa"})
+    if study["paper"] is not None and study["paper"].has_library:
+        mark_paper(top, study["paper"], y_of(study["paper"]))
+    top.set_xscale("log")
+    top.set_yscale("log")
+    top.set_ylim(floor / 1.6, ceiling * 1.6)
+    top.set_ylabel("median normalised gap, (f − f_best)/(f_start − f_best)" if study["normalised"]
+                   else "median gap to the best known cost, (f − f_best)/|f_best|")
+    handles, _ = top.get_legend_handles_labels()
+    handles += [
+        Line2D([], [], marker="o", linestyle="", markerfacecolor="#1f77b4", color="#1f77b4",
+               label="holds every loop"),
+        Line2D([], [], marker="o", linestyle="", markerfacecolor="white", color="#1f77b4",
+               label="misses a loop (label: loops held)"),
+        Line2D([], [], marker="*", linestyle="", markersize=14, markerfacecolor="#ffd700",
+               color="black", label="a loop's compromise"),
+        Line2D([], [], marker="D", linestyle="", markerfacecolor="none", color="#b22222",
+               label="the paper's M = 40, NIT = 100"),
+    ]
+    top.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    missing = f"; {len(study['missing'])} cells missing" if study["missing"] else ""
+    top.set_title(f"PSO parameter compromise, quality against time: {study['name']} "
+                  f"({len(study['cells'])} cells, {len(loops)} closed loops{missing})\na loop's "
+                  f"compromise: fewest evaluations with median "
+                  f"{'normalised ' if study['normalised'] else ''}gap ≤ {study['tolerance']:g} "
+                  f"and its errors, median and worst over the seeds, within its thresholds",
+                  loc="left")
+    front_ids = {c.id for c in front}
+    for k, loop in enumerate(loops):
+        colour = LOOP_COLOURS[k % len(LOOP_COLOURS)]
+        bottom.plot([c.seconds for c in cells], [c.ratios[k] for c in cells], linestyle="",
+                    marker="o", markersize=4, color=colour, alpha=0.45)
+        on_front = [c for c in cells if c.id in front_ids]
+        th = loop["thresholds"]
+        bottom.plot([c.seconds for c in on_front], [c.ratios[k] for c in on_front], color=colour,
+                    linewidth=1.4, marker="o", markersize=5,
+                    label=f"{loop['name']} ({th['centroid_m']:g} m / {th['pairwise_m']:g} m)")
+        if loop["compromise"] is not None:
+            cell = loop["compromise"]
+            bottom.scatter([cell.seconds], [cell.ratios[k]], s=260, marker="*",
+                           facecolors="#ffd700", edgecolors=colour, linewidths=1.4, zorder=4)
+        if study["paper"] is not None and study["paper"].has_library:
+            bottom.scatter([study["paper"].seconds], [study["paper"].ratios[k]], s=110,
+                           marker="D", facecolors="none", edgecolors="#b22222", linewidths=1.3,
+                           zorder=5)
+    bottom.axhline(1.0, color="#b22222", linestyle="--", linewidth=1.0,
+                   label="threshold (≤ 1: the loop holds)")
+    bottom.set_yscale("log")
+    bottom.set_xlabel("median solve time per FHOCP (s)")
+    bottom.set_ylabel("largest error / threshold (centre, pairwise; median, worst seed)")
+    bottom.set_title("every loop against the same solve times (lines: the library's front)",
+                     loc="left", fontsize=10)
+    bottom.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def grid_of(cells, value):
     """(M values, NIT values, grid of values (NaN where none), grid of 'the cell exists')."""
     ms = sorted({c.m for c in cells})
@@ -229,7 +402,7 @@ def grid_of(cells, value):
 
 
 def heat_panel(plt, fig, ax, cells, value, title, log, fmt, unit, limit=None, highlight=None,
-               none_text="none"):
+               none_text="none", highlight_colour="#ffd700"):
     from matplotlib.colors import LogNorm, Normalize
     from matplotlib.patches import Rectangle
     ms, nits, grid, present = grid_of(cells, value)
@@ -265,7 +438,7 @@ def heat_panel(plt, fig, ax, cells, value, title, log, fmt, unit, limit=None, hi
                                        zorder=2))
     if highlight is not None and highlight in cells:
         a, b = ms.index(highlight.m), nits.index(highlight.nit)
-        ax.add_patch(Rectangle((b - 0.5, a - 0.5), 1, 1, fill=False, edgecolor="#ffd700",
+        ax.add_patch(Rectangle((b - 0.5, a - 0.5), 1, 1, fill=False, edgecolor=highlight_colour,
                                linewidth=3.0))
     ax.set_xticks(range(len(nits)))
     ax.set_xticklabels([str(n) for n in nits])
@@ -285,7 +458,44 @@ def seconds_text(v):
     return f"{v * 1e3:.2g} ms" if v < 1 else f"{v:.2g} s"
 
 
+def figure_heatmaps_loops(plt, study, combo, several):
+    """Named loops: the library's gap and time, then each loop's largest error / threshold."""
+    cells = [c for c in study["cells"] if c.combo == combo]
+    loops = study["loops"]
+    rows = 1 + (len(loops) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(12.5, 4.3 * rows + 0.8), squeeze=False)
+    tol = study["tolerance"]
+    paper = study["paper"] if study["paper"] in cells else None
+    heat_panel(plt, fig, axes[0][0], cells, lambda c: c.gap,
+               f"median {'normalised gap' if study['normalised'] else 'gap to the best known cost'}"
+               f" (hatched: above the tolerance {tol:g}; red: the paper's 40 × 100)",
+               True, gap_text, "gap", limit=tol, highlight=paper, none_text="infeasible",
+               highlight_colour="#b22222")
+    heat_panel(plt, fig, axes[0][1], cells, lambda c: c.seconds,
+               "median solve time per FHOCP", True, seconds_text, "s", highlight=paper,
+               highlight_colour="#b22222")
+    for k, loop in enumerate(loops):
+        ax = axes[1 + k // 2][k % 2]
+        th = loop["thresholds"]
+        chosen = loop["compromise"]
+        heat_panel(plt, fig, ax, cells, lambda c, k=k: c.ratios[k],
+                   f"{loop['name']}: largest error / threshold ({th['centroid_m']:g} m, "
+                   f"{th['pairwise_m']:g} m; hatched: > 1)\ncompromise (gold): "
+                   f"{chosen.long_name(several) if chosen else 'none'}",
+                   True, lambda v: f"{v:.2f}", "ratio", limit=1.0,
+                   highlight=chosen if chosen in cells else None)
+    if len(loops) % 2:
+        axes[-1][1].axis("off")
+    fig.suptitle(f"PSO parameter sweep {study['name']} over M × NIT, {combo_text(combo)}"
+                 f"{' (one of several combinations)' if several else ''}: {len(loops)} loops",
+                 x=0.01, ha="left", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 def figure_heatmaps(plt, study, combo, several):
+    if study["loops"] is not None:
+        return figure_heatmaps_loops(plt, study, combo, several)
     cells = [c for c in study["cells"] if c.combo == combo]
     with_loop = any(c.loop is not None for c in cells)
     rows = 2 if with_loop else 1

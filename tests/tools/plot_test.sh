@@ -145,6 +145,34 @@ json.dump(s, open('$work/bad-sweep.json', 'w'))"
 expect_bad_input "plot_sweep unknown compromise cell" "$work/bad-figs" \
   "$python" "$tools/plot_sweep.py" "$work/bad-sweep.json" --out "$work/bad-figs"
 check "plot_sweep names the field" grep -q 'compromise: no cell 5' "$work/bad.err"
+# A summary of named loops (three loops, the paper's cell among the cells): every loop drawn.
+"$python" - "$work/sweepnorm.summary.json" "$work/loops.summary.json" <<'EOF'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["name"], s["thresholds"], s["paper_cell"] = "fakeloops", None, 6
+s["loops"] = [{"name": n, "label": "paper-example-1, event",
+               "thresholds": {"centroid_m": 20, "pairwise_m": 30}, "compromise": c}
+              for n, c in (("a", 2), ("b", None), ("c", 2))]
+for c in s["cells"]:
+    loop = c.pop("closed_loop") or {"median_centroid_error_m": 50, "median_pairwise_error_m": 50}
+    c["closed_loop"] = None
+    c["closed_loops"] = [
+        dict(loop, name=n, worst_centroid_error_m=loop["median_centroid_error_m"] * f,
+             worst_pairwise_error_m=loop["median_pairwise_error_m"] * f)
+        for n, f in (("a", 1.0), ("b", 3.0), ("c", 1.1))]
+json.dump(s, open(sys.argv[2], "w"), indent=1)
+s["loops"][1]["compromise"] = 5
+json.dump(s, open(sys.argv[2].replace("loops.summary", "bad-loops"), "w"))
+EOF
+"$python" "$tools/plot_sweep.py" "$work/loops.summary.json" --out "$work/loops-figs" \
+  > "$work/stdout"; rc=$?
+check "plot_sweep on named loops: exit code" test "$rc" = 0
+expect_pngs "plot_sweep (named loops)" "$work/stdout" "$work/loops-figs" fakeloops_pareto.png \
+  fakeloops_heatmaps_w0.5_c1-1.49618_c2-1.49618.png \
+  fakeloops_heatmaps_w0.7298_c1-1.49618_c2-1.49618.png
+expect_bad_input "plot_sweep unknown loop compromise cell" "$work/bad-figs" \
+  "$python" "$tools/plot_sweep.py" "$work/bad-loops.json" --out "$work/bad-figs"
+check "plot_sweep names the loop" grep -q 'loops\[1\].compromise: no cell 5' "$work/bad.err"
 
 # --- plot_compare.py on a real, small comparison: 2 library problems, 1 seed, 2 backends ----------
 mkdir -p "$work/fhocp"
