@@ -309,9 +309,29 @@ std::string format_named_loops(const json& summary, const std::map<int, const js
         << (lib.is_null() ? "-" : scientific(lib.value("median_normalised_gap", json(nullptr))))
         << " | " << (lib.is_null() ? "-" : fixed(1e3 * seconds(id), 2)) << " | " << mark << " |\n";
   }
+  // A loop whose flights are an earlier loop's (the same numbers in every cell) is not printed
+  // twice.
+  const auto same_flights = [&](std::size_t k, std::size_t j) {
+    for (const auto& [id, cell] : by_cell) {
+      json a = cell->at("closed_loops").at(k), b = cell->at("closed_loops").at(j);
+      for (json* part : {&a, &b}) {
+        for (const char* label : {"name", "scenario", "median_solver_seconds"}) part->erase(label);
+      }
+      if (a != b) return false;
+    }
+    return true;
+  };
   for (std::size_t k = 0; k < loops.size(); ++k) {
     const json& loop = loops.at(k);
     const json& th = loop.at("thresholds");
+    std::size_t twin = 0;
+    while (twin < k && !(loops.at(twin).at("thresholds") == th && same_flights(k, twin))) ++twin;
+    if (twin < k) {
+      out << "\nLoop " << loop.at("name").get<std::string>() << " ("
+          << loop.at("label").get<std::string>() << "): the same flights and thresholds as "
+          << loops.at(twin).at("name").get<std::string>() << ", whose table it is\n";
+      continue;
+    }
     out << "\nLoop " << loop.at("name").get<std::string>() << " ("
         << loop.at("label").get<std::string>() << "; thresholds "
         << plain(th.at("centroid_m").get<double>()) << " m centre / "
@@ -343,7 +363,17 @@ std::string format_named_loops(const json& summary, const std::map<int, const js
       out << describe(chosen) << ", " << gap_name << " "
           << scientific(by_cell.at(chosen.get<int>())->at("library").at(gap_field)) << ": centroid "
           << median_worst(part, "centroid") << " m, pairwise " << median_worst(part, "pairwise")
-          << " m, " << fixed(part.at("median_solves").get<double>(), 0) << " solves\n";
+          << " m, " << fixed(part.at("median_solves").get<double>(), 0) << " solves";
+      const json& alone = loop.at("compromise_loop_only");
+      if (alone != chosen) {
+        // The gap tolerance decided, not the loop: say from where the loop alone holds.
+        out << "; the loop alone is held from " << describe(alone) << " ("
+            << by_cell.at(alone.get<int>())->at("evaluations_per_solve").get<std::int64_t>()
+            << " evaluations, " << gap_name << " "
+            << scientific(by_cell.at(alone.get<int>())->at("library").value(gap_field, json()))
+            << ")";
+      }
+      out << "\n";
       continue;
     }
     unheld.push_back(name);
