@@ -68,6 +68,10 @@ void export_file(const ExportCommandOptions& o) {
   if (!o.mcap.empty()) return export_mcap_file(o);
   if (o.force) warn_no_effect("--force", "with --csv (a CSV file is always replaced)");
   check_output_file(o.csv, "--csv");
+  std::error_code error;
+  if (std::filesystem::equivalent(o.csv, o.file, error)) {  // the table would replace its source
+    throw InputError("--csv", o.csv + " is the file being exported; give another --csv");
+  }
   const bench::CsvExport table = bench::export_csv(o.file);
   print_warnings();
   write_file_atomically(o.csv, bench::csv_text(table.rows));

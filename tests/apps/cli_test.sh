@@ -554,6 +554,10 @@ one_error "run --out under a file" '^error: --out: .*a-file is a file, so .* can
   run "$ex1" --out "$work/a-file/x.json"
 one_error "export --csv a device" '^error: --csv: /dev/null is not a regular file' \
   export "$work/seeds-s3.json" --csv /dev/null
+cp "$work/seeds-s3.json" "$work/seeds-s3.copy.json"
+one_error "export --csv onto the record" '^error: --csv: .*seeds-s3.copy.json is the file being exported; give another --csv$' \
+  export "$work/seeds-s3.copy.json" --csv "$work/seeds-s3.copy.json"
+check "export --csv onto the record: the record is kept" cmp -s "$work/seeds-s3.json" "$work/seeds-s3.copy.json"
 one_error "a folder as a scenario" '^error: .*: is a folder; expected a JSON file$' validate "$work"
 # Control characters from input are spelt out, never sent to the terminal.
 one_error "control characters escaped" '^error: .*bad\\x1b\[31mname\\n.json: cannot open file' \
