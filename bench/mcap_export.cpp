@@ -21,14 +21,7 @@ namespace {
 
 using nlohmann::json;
 
-// The replay data's step flags (bench/replay_view.cpp, docs/viewer.md).
-constexpr int kSolved = 1;
-constexpr int kAvoiding = 2;
-constexpr int kDeferred = 4;
-constexpr int kSilent = 8;
-constexpr int kLost = 16;
-constexpr int kFailed = 32;
-constexpr int kConditionShift = 8;
+using namespace replay_flags;  // a step's flags, as the page reads them (replay_view.hpp)
 
 std::string_view schema_text(const std::string& name) {
   for (const McapSchemaFile& f : kMcapSchemaFiles) {

@@ -22,15 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-// Bits of a step's flags on the page (docs/viewer.md); the deciding condition's index into
-// "conditions", plus one, sits above them (0: nothing fired).
-constexpr int kSolved = 1;
-constexpr int kAvoiding = 2;
-constexpr int kDeferred = 4;
-constexpr int kSilent = 8;
-constexpr int kLost = 16;
-constexpr int kFailed = 32;
-constexpr int kConditionShift = 8;
+using namespace replay_flags;  // a step's flags, as the page reads them (replay_view.hpp)
 
 std::string schema_of(const json& document) {
   if (!document.is_object()) return "";

@@ -14,6 +14,18 @@ namespace etdmpc::bench {
 /// The schema of the data the page embeds (its layout: docs/viewer.md, "The embedded data").
 inline constexpr const char* kReplaySchema = "etdmpc.view/1";
 
+/// Bits of a step's flags in the replay data (docs/viewer.md); the deciding condition's index
+/// into "conditions", plus one, sits above kConditionShift (0: nothing fired).
+namespace replay_flags {
+inline constexpr int kSolved = 1;
+inline constexpr int kAvoiding = 2;
+inline constexpr int kDeferred = 4;
+inline constexpr int kSilent = 8;
+inline constexpr int kLost = 16;
+inline constexpr int kFailed = 32;
+inline constexpr int kConditionShift = 8;
+}  // namespace replay_flags
+
 /// Reads `file` as a run record (etdmpc.run/1 or /2): a missing or unreadable file, malformed
 /// JSON, JSON Lines (a cells file), another schema, or a record whose scenario or steps do not
 /// read throws InputError naming the file and the field.

@@ -13,6 +13,7 @@
 #include "common/json_path.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/run_result.hpp"
+#include "tests/bench/example_flight_support.hpp"
 #include "tests/input_error_support.hpp"
 
 namespace etdmpc::bench {
@@ -20,15 +21,7 @@ namespace {
 
 using nlohmann::json;
 
-/// Example 3 (three UAVs past two zones) flown a short while with a cheap solver.
-mpc::RunResult example_flight(double seconds) {
-  json document =
-      read_json_file(std::string(ETDMPC_SOURCE_DIR) + "/data/scenarios/paper-example-3.json");
-  apply_override(document, R"(solver={"backend":"pso","particles":6,"iterations":3})");
-  apply_override(document, "timing.duration_s=" + std::to_string(seconds));
-  const problems::Scenario scenario = problems::scenario_from_json(document);
-  return mpc::fly(scenario, mpc::closed_loop_options(scenario));
-}
+using test_support::example_flight;
 
 class ReplayData : public ::testing::Test {
  protected:
