@@ -273,7 +273,9 @@ class SweepLoops : public Sweep {
             {"set", {{"timing.duration_s", 2}, {"metrics", {{"steady_after_s", 1}}}}},
             {"thresholds", {{"centroid_m", threshold_m}, {"pairwise_m", threshold_m}}}};
   }
-  json two_loops() { return loops_document({loop("loose", 1e6), loop("tight", 1e-3)}); }
+  json two_loops() {
+    return loops_document(json::array({loop("loose", 1e6), loop("tight", 1e-3)}));
+  }
   SweepSpec read(const json& document, const std::string& name = "loops.json") {
     std::ofstream(file(name)) << document.dump();
     return read_sweep_spec(file(name));
@@ -357,7 +359,7 @@ TEST_F(SweepLoops, LoopsThatFlyTheSameFlightsReportTheSameNumbers) {
   // Example 2 is Example 1's flight under another trigger: time-triggered, they are one flight.
   json a = loop("tt-1", 1e6, 1), b = loop("tt-2", 1e6, 2);
   a["variant"] = b["variant"] = "time-triggered";
-  json document = loops_document({a, b});
+  json document = loops_document(json::array({a, b}));
   document["grid"]["particles"] = {4};
   const SweepSpec s = read(document);
   EXPECT_EQ(flight_key(s.closed_loops.loops[0]), flight_key(s.closed_loops.loops[1]));
@@ -371,7 +373,8 @@ TEST_F(SweepLoops, LoopsThatFlyTheSameFlightsReportTheSameNumbers) {
   }
   EXPECT_EQ(one, two);
   // ... and flown independently, the second loop gives the same (the key changes nothing).
-  const SweepSpec alone = read(loops_document({b}), "alone.json");
+  // (json::array: a braced list of one json is that json itself under Clang, an array under GCC)
+  const SweepSpec alone = read(loops_document(json::array({b})), "alone.json");
   json solo = measure_cell(alone, alone.cells[0]).at("closed_loops")[0];
   for (const char* label : {"name", "scenario", "median_solver_seconds"}) solo.erase(label);
   EXPECT_EQ(solo, one);
