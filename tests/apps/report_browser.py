@@ -83,16 +83,7 @@ def main():
     kind, expected = expected_rows(summary)
 
     browser = vb.Browser()
-    failures = []
-    passes = 0
-
-    def check(name, ok):
-        nonlocal passes
-        if ok:
-            passes += 1
-        else:
-            failures.append(name)
-            print("FAILED: " + name)
+    check = vb.Checks()
 
     try:
         open_report(browser, a.page)
@@ -171,8 +162,7 @@ def main():
                       not browser.problems)
     finally:
         browser.close()
-    print("%d passed, %d failed" % (passes, len(failures)))
-    return 0 if not failures else 1
+    return check.summary()
 
 
 if __name__ == "__main__":

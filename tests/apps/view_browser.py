@@ -153,6 +153,26 @@ class Browser:
         shutil.rmtree(self.profile, ignore_errors=True)
 
 
+class Checks:
+    """Named pass/fail checks: each failure is printed as it happens; summary() prints the counts
+    and returns the exit code (0: all passed)."""
+
+    def __init__(self):
+        self.passes = 0
+        self.failures = []
+
+    def __call__(self, name, ok):
+        if ok:
+            self.passes += 1
+        else:
+            self.failures.append(name)
+            print("FAILED: " + name)
+
+    def summary(self):
+        print("%d passed, %d failed" % (self.passes, len(self.failures)))
+        return 0 if not self.failures else 1
+
+
 def open_page(browser, page):
     browser.call("Runtime.enable")
     browser.call("Log.enable")
@@ -189,16 +209,7 @@ def main():
     a = parser.parse_args()
 
     browser = Browser()
-    failures = []
-    passes = 0
-
-    def check(name, ok):
-        nonlocal passes
-        if ok:
-            passes += 1
-        else:
-            failures.append(name)
-            print("FAILED: " + name)
+    check = Checks()
 
     try:
         started = time.monotonic()
@@ -217,7 +228,7 @@ def main():
             if a.screenshot:
                 save_screenshot(browser, a.screenshot)
             check("no console error or exception: %s" % browser.problems, not browser.problems)
-            return 0 if not failures else 1
+            return 0 if not check.failures else 1
 
         with open(a.record) as f:
             record = json.load(f)
@@ -322,8 +333,7 @@ def main():
         check("no console error or exception: %s" % browser.problems, not browser.problems)
     finally:
         browser.close()
-    print("%d passed, %d failed" % (passes, len(failures)))
-    return 0 if not failures else 1
+    return check.summary()
 
 
 if __name__ == "__main__":
