@@ -176,8 +176,10 @@ void PsoSolver::prepare(const Problem& problem) {
   s.best_fitness.resize(m);
   s.best_cost.resize(m);
   s.best_violation.resize(m);
-  s.r1.resize(n, m);
-  s.r2.resize(n, m);
+  if (settings_.bound_handling != BoundHandling::kStop) {  // the one-pass move needs neither
+    s.r1.resize(n, m);
+    s.r2.resize(n, m);
+  }
   s.lower_box.resize(n, m);
   s.upper_box.resize(n, m);
   s.span_box.resize(n, m);
@@ -252,6 +254,68 @@ void PsoSolver::leave_the_walls(Xoshiro256pp& rng) {
   }
 }
 
+// (12), (11), (13) and the absorbing wall for every coordinate in one pass, particle by particle
+// and dimension by dimension, drawing r1 then r2 for each as the whole-array form
+// (move_then_leave_the_walls) draws them all first: the same numbers meet the same operations in
+// the same order (std::min and std::max are what Eigen's packed min and max compute), so the
+// swarm is the same bit for bit, without the two n x M arrays of random numbers.
+void PsoSolver::move_with_stop(double w, double c1, double c2, Eigen::Index global,
+                               Xoshiro256pp& rng) {
+  Swarm& s = swarm_;
+  const Eigen::Index n = s.position.rows();
+  const double* gbest = s.best_position.col(global).data();
+  for (Eigen::Index k = 0; k < s.position.cols(); ++k) {
+    double* x = s.position.col(k).data();
+    double* v = s.velocity.col(k).data();
+    const double* pbest = s.best_position.col(k).data();
+    const double* lo = s.lower_box.col(k).data();
+    const double* hi = s.upper_box.col(k).data();
+    const double* span = s.span_box.col(k).data();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double r1 = rng.uniform();
+      const double r2 = rng.uniform();
+      double vi = w * v[i] + c1 * r1 * (pbest[i] - x[i]) - c2 * r2 * (x[i] - gbest[i]);
+      vi = std::max(std::min(vi, span[i]), -span[i]);  // (11), as below
+      const double xi = x[i] + vi;                      // (13), as below
+      // (11): la_i <= x_i <= lb_i. A particle that hits a wall stops there in that coordinate
+      // (absorbing wall, our choice): keeping the velocity would push it into the wall again on
+      // the next update.
+      v[i] = (xi < lo[i] || xi > hi[i]) ? 0.0 : vi;
+      x[i] = std::min(std::max(xi, lo[i]), hi[i]);
+    }
+  }
+}
+
+// The same move with the random numbers drawn first, then the walls the bound handling asks
+// for (which may draw more).
+void PsoSolver::move_then_leave_the_walls(double w, double c1, double c2, Eigen::Index global,
+                                          Xoshiro256pp& rng) {
+  Swarm& s = swarm_;
+  for (Eigen::Index k = 0; k < s.position.cols(); ++k) {
+    for (Eigen::Index i = 0; i < s.position.rows(); ++i) {
+      s.r1(i, k) = rng.uniform();
+      s.r2(i, k) = rng.uniform();
+    }
+  }
+  auto x = s.position.array();
+  auto v = s.velocity.array();
+  // (12): v^(j+1) = w v^(j) + c1 r1 (pbest - x^(j)) + c2 r2 (gbest - x^(j)), written with
+  // -(x - gbest) so that gbest broadcasts over the columns without a temporary.
+  v = w * v + c1 * s.r1.array() * (s.best_position.array() - x) -
+      c2 * s.r2.array() * (x.colwise() - s.best_position.col(global).array());
+  // (11): |v_i| <= |lb_i - la_i| (times max_velocity; span_box holds the product). With the
+  // absorbing wall this limit rarely binds (a larger |v_i| would leave the box from anywhere
+  // and be zeroed); it differs only when a particle on one wall jumps exactly onto the other.
+  // Kept because (11) says so.
+  v = v.min(s.span_box.array()).max(-s.span_box.array());
+  // (13) prints x^(j+1) = x^(j) + v^(j); like the standard algorithm (Kennedy & Eberhart,
+  // Shi & Eberhart) we move by the velocity just computed, v^(j+1): with v^(j) the new
+  // velocity would act one iteration late and the first move of a zero-velocity swarm
+  // would be no move at all.
+  x += v;
+  leave_the_walls(rng);
+}
+
 Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
   // PSO's search is strict (an infeasible particle is +inf) and its stopping tests are its own;
   // the guard counts, checks the evaluation and time budgets, times, and judges the answer
@@ -315,36 +379,10 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
         // particle by particle and dimension by dimension (r1 then r2), so that the arithmetic
         // below runs as whole-array operations that the compiler vectorises.
         const double w = settings_.inertia + inertia_step * static_cast<double>(iteration - 1);
-        for (Eigen::Index k = 0; k < particles; ++k) {
-          for (Eigen::Index i = 0; i < n; ++i) {
-            s.r1(i, k) = rng.uniform();
-            s.r2(i, k) = rng.uniform();
-          }
-        }
-        auto x = s.position.array();
-        auto v = s.velocity.array();
-        // (12): v^(j+1) = w v^(j) + c1 r1 (pbest - x^(j)) + c2 r2 (gbest - x^(j)), written with
-        // -(x - gbest) so that gbest broadcasts over the columns without a temporary.
-        v = w * v + c1 * s.r1.array() * (s.best_position.array() - x) -
-            c2 * s.r2.array() * (x.colwise() - s.best_position.col(global).array());
-        // (11): |v_i| <= |lb_i - la_i| (times max_velocity; span_box holds the product). With the
-        // absorbing wall below this limit rarely binds
-        // (a larger |v_i| would leave the box from anywhere and be zeroed); it differs only
-        // when a particle on one wall jumps exactly onto the other. Kept because (11) says so.
-        v = v.min(s.span_box.array()).max(-s.span_box.array());
-        // (13) prints x^(j+1) = x^(j) + v^(j); like the standard algorithm (Kennedy & Eberhart,
-        // Shi & Eberhart) we move by the velocity just computed, v^(j+1): with v^(j) the new
-        // velocity would act one iteration late and the first move of a zero-velocity swarm
-        // would be no move at all.
-        x += v;
-        // (11): la_i <= x_i <= lb_i. A particle that hits a wall stops there in that coordinate
-        // (absorbing wall, our choice): keeping the velocity would push it into the wall again
-        // on the next update.
         if (settings_.bound_handling == BoundHandling::kStop) {
-          v = (x < s.lower_box.array() || x > s.upper_box.array()).select(0.0, v);
-          x = x.max(s.lower_box.array()).min(s.upper_box.array());
+          move_with_stop(w, c1, c2, global, rng);
         } else {
-          leave_the_walls(rng);
+          move_then_leave_the_walls(w, c1, c2, global, rng);
         }
       }
 

@@ -118,6 +118,12 @@ class PsoSolver final : public Solver {
   /// Evaluates the whole swarm at its current positions: fitness, violation, and zero velocity
   /// for inequality-violating particles.
   void evaluate(const Problem& problem);
+  /// One move of the swarm, (12) then (11) and (13), with w the iteration's inertia: with the
+  /// absorbing wall (kStop) in one pass that draws r1 and r2 as it goes (r1 and r2 unused) ...
+  void move_with_stop(double w, double c1, double c2, Eigen::Index global, Xoshiro256pp& rng);
+  /// ... and with the other bound handlings, which draw after the move.
+  void move_then_leave_the_walls(double w, double c1, double c2, Eigen::Index global,
+                                 Xoshiro256pp& rng);
   /// Bound handling other than kStop, for every coordinate that left the box after a move.
   void leave_the_walls(Xoshiro256pp& rng);
 
