@@ -63,6 +63,7 @@ problems::LocalFhocp AgentController::local_problem(const FlightState& flight, i
   const problems::Scenario& scenario = flight.scenario;
   problems::OwnPlan own;
   own.previous_control = flight.applied[i];
+  own.keep_others_sum = static_cast<bool>(on_local_solve_);  // a captured problem is complete
   std::vector<Eigen::Vector2d> held_track;
   if (problems::needs_held_track(scenario)) {
     held_track = problems::node_positions(

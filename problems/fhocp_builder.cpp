@@ -85,6 +85,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   }
   OwnPlan own;
   own.previous_control = previous_control;
+  own.keep_others_sum = true;  // the convenience path (tools, tests): the data complete
   std::vector<Eigen::Vector2d> held;
   if (needs_held_track(scenario)) {
     const AgentEstimate& me = estimates[agent];
@@ -148,7 +149,8 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   }
   d.others_sum.assign(static_cast<std::size_t>(nodes), Eigen::Vector2d::Zero());
   // The centroid term's sum over all others, in index order (the order fixes the rounding).
-  for (int j = 0; j < n_agents; ++j) {
+  const bool sum_others = d.needs_others_sum() || own.keep_others_sum;
+  for (int j = 0; j < n_agents && sum_others; ++j) {
     if (j == agent) continue;
     const std::vector<Eigen::Vector2d>& track = track_of(j);
     if (static_cast<int>(track.size()) != nodes) {

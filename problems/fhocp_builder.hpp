@@ -33,6 +33,10 @@ std::vector<Eigen::Vector2d> reference_nodes(const Scenario& scenario, double t_
 struct OwnPlan {
   const std::vector<Eigen::Vector2d>* held_track = nullptr;  ///< [node], from the measured state
   UnicycleControl<double> previous_control{0.0, 0.0};
+  /// Whether to sum the others' tracks (LocalFhocpData::others_sum) even where the cost does not
+  /// read them (LocalFhocpData::needs_others_sum): for a problem that is written to a file. The
+  /// sum is O(N) per agent, O(N^2) per instant: at N = 1000 it was 7 % of a flight's time.
+  bool keep_others_sum = false;
 };
 
 /// Problem 2 for `agent` at t_c. estimates[agent] is its measured state and the plan it holds

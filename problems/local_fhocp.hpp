@@ -51,7 +51,8 @@ struct LocalFhocpData {
   int num_agents = 1;                             ///< N, for the centroid term of (21)
   std::vector<Eigen::Vector2d> neighbor_offsets;  ///< p_ij^d for each j in N_i
   std::vector<std::vector<Eigen::Vector2d>> neighbor_positions;  ///< [j][node]: p^_j
-  std::vector<Eigen::Vector2d> others_sum;  ///< [node]: sum over all j != i of p^_j
+  /// [node]: sum over all j != i of p^_j; required by needs_others_sum(), else may be all zero.
+  std::vector<Eigen::Vector2d> others_sum;
   std::vector<Eigen::Vector2d> reference;   ///< [node]: p_O^d (the planned centre, see slot_shift)
   /// [node]: (cos, sin) of the angle the offsets and the slot are turned by at the node (the
   /// scenario's path frame); empty: as given (the world frame).
@@ -82,6 +83,8 @@ struct LocalFhocpData {
   UnicycleControl<double> previous_control{0.0, 0.0};
 
   int num_nodes() const { return intervals * substeps + 1; }
+  /// Whether others_sum is read: by (21)'s centre term and the own-share term, not the slot term.
+  bool needs_others_sum() const { return centroid_term != CentroidTerm::kSlot; }
   /// Whether own_track is used (and so required).
   bool needs_own_track() const {
     return centroid_term == CentroidTerm::kOwnShare || weights.consistency > 0.0;
