@@ -16,10 +16,20 @@ option(ETDMPC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(ETDMPC_BUILD_PYTHON "Build the Python module etdmpc (on when pybind11 is found)" ON)
 option(ETDMPC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; instruments every library)" OFF)
 option(ETDMPC_UNITY_APPS "Compile the command files of apps/ a few per unit (faster: CLI11 is header-only)" ON)
+option(ETDMPC_FAST_KERNELS "Opt-in speed at the price of bit-stable records: AVX2 (-march=x86-64-v3) and the heading carried across the prediction's intervals by recurrence; results differ from the default build's in the last digits (docs/benchmarks.md, \"The fast-kernels build\")" OFF)
 option(ETDMPC_PRECOMPILED_HEADERS "Precompile the heavy third-party headers once per target (docs/benchmarks.md, \"Build time\")" ON)
 if(ETDMPC_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ETDMPC_BUILD_FUZZERS needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
                       "configure with -DCMAKE_CXX_COMPILER=clang++-14, or use the preset: cmake --preset fuzz")
+endif()
+
+# The default build is the portable x86-64 baseline (SSE2) without floating-point contraction, so
+# that every record is bit-identical on every x86-64 machine. The fast-kernels build gives that up.
+set(ETDMPC_BUILD_TYPE_TEXT "${CMAKE_BUILD_TYPE}")
+if(ETDMPC_FAST_KERNELS)
+  add_compile_options(-march=x86-64-v3 -ffp-contract=off)
+  add_compile_definitions(ETDMPC_HEADING_RECURRENCE=1)
+  set(ETDMPC_BUILD_TYPE_TEXT "${CMAKE_BUILD_TYPE}, fast kernels (x86-64-v3, heading recurrence)")
 endif()
 
 # The libraries also go into the Python module (a shared object): compile them position-independent.

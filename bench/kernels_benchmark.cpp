@@ -141,6 +141,47 @@ void BM_CostBatch(benchmark::State& state, const char* name) {
 BENCHMARK_CAPTURE(BM_CostBatch, ex1, kEx1);
 BENCHMARK_CAPTURE(BM_CostBatch, ex3_zone, kEx3);
 
+/// Floating-point operations of rollout_lanes per candidate with a visitor that accumulates one
+/// weighted squared distance per node (7): the cost's prediction part, cost_flops without the
+/// control term and the total.
+constexpr double rollout_flops(int intervals, int substeps) {
+  const int kHorner = 2 * 4 * (problems::detail::kSeriesTerms - 1);
+  return static_cast<double>(intervals *
+                             (1 + (1 + kHorner + 2 + 1 + 2) + 5 + substeps * (20 + 7) + 2));
+}
+
+/// The batched prediction alone (8 lanes, Example 1's 40 candidates), with the heading taken from
+/// libm at every interval start (CarryHeading false: the default build, bit-stable) or carried by
+/// the rotation recurrence (true: the fast-kernels build's arithmetic, here on this build's
+/// instruction set). The two GFLOP_per_s against BM_PeakPackedMulAdd say how much of the gap to
+/// the peak is the interval-start sin/cos.
+template <bool CarryHeading>
+void BM_RolloutLanes(benchmark::State& state) {
+  const problems::LocalFhocp& problem = library_problem(kEx1).problem;
+  const problems::LocalFhocpData& d = problem.data();
+  const Eigen::MatrixXd points = candidates(problem);
+  const Eigen::Index stride = points.outerStride();
+  for (auto _ : state) {
+    for (int k = 0; k + 8 <= kBatch; k += 8) {
+      problems::Lanes<8> sum = problems::Lanes<8>::Zero();
+      problems::rollout_lanes<8, CarryHeading>(
+          d.state, points.data() + k * stride, stride, d.intervals, d.delta, d.substeps,
+          [&](int node, const problems::LaneNodes<8>& s) {
+            const Eigen::Vector2d& target = d.reference[node];
+            sum += 0.5 * ((s.px - target.x()).square() + (s.py - target.y()).square());
+          });
+      benchmark::DoNotOptimize(sum.data());
+    }
+  }
+  count_evaluations(state, kBatch);
+  const double flops = rollout_flops(d.intervals, d.substeps);
+  state.counters["GFLOP_per_s"] =
+      benchmark::Counter(flops * kBatch * static_cast<double>(state.iterations()) * 1e-9,
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK_TEMPLATE(BM_RolloutLanes, false)->Name("BM_RolloutLanes/ex1/libm_heading");
+BENCHMARK_TEMPLATE(BM_RolloutLanes, true)->Name("BM_RolloutLanes/ex1/carried_heading");
+
 /// Problem 2's cost computed literally from its data, the baseline for LocalFhocp::cost (which
 /// folds (21) into one quadratic per node and rolls out in closed form): every quadrature sub-step
 /// by RK4, (21) summed term by term over the neighbours, the trapezoid rule, the penalty (28) at

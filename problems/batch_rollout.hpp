@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "problems/prediction.hpp"
 #include "problems/scenario.hpp"
 #include "problems/unicycle.hpp"
 
@@ -92,8 +93,10 @@ inline LaneCoefficients<L> lane_interval_coefficients(const Lanes<L>& phi) {
 /// Per lane the arithmetic is rollout_nodes' own: closed-form sub-steps, the heading's cosine and
 /// sine advanced by the rotation recurrence within an interval and taken from std::cos/std::sin of
 /// theta at each interval start (one scalar sincos per lane and interval after the first: libm has
-/// no packed version that rounds like the scalar one).
-template <int L, typename Visit>
+/// no packed version that rounds like the scalar one), or carried on by the recurrence where
+/// kHeadingRecurrence (prediction.hpp) says so, as rollout_nodes does. CarryHeading other than
+/// kHeadingRecurrence is for benchmarks and tests that compare the two in one build.
+template <int L, bool CarryHeading = kHeadingRecurrence, typename Visit>
 inline void rollout_lanes(const UnicycleState<double>& z0, const double* columns,
                           Eigen::Index stride, int intervals, double delta, int substeps,
                           Visit&& visit) {
@@ -120,7 +123,7 @@ inline void rollout_lanes(const UnicycleState<double>& z0, const double* columns
     if (k == 0) {  // every lane starts from z0.theta: one sincos for all
       s.cos_theta.setConstant(std::cos(z0.theta));
       s.sin_theta.setConstant(std::sin(z0.theta));
-    } else {
+    } else if constexpr (!CarryHeading) {
       for (int l = 0; l < L; ++l) {
         s.cos_theta[l] = std::cos(theta_start[l]);
         s.sin_theta[l] = std::sin(theta_start[l]);

@@ -3,7 +3,9 @@
 // length delta, each cut into `substeps` quadrature sub-steps. Every sub-step is propagated in
 // closed form (exact for constant control); within an interval the heading's cosine and sine
 // advance by a rotation recurrence (no trig call per sub-step), and are recomputed from theta at
-// each interval start so that rounding cannot drift.
+// each interval start so that rounding cannot drift. The fast-kernels build (kHeadingRecurrence)
+// carries the recurrence across intervals too: no libm call after the first interval, and the
+// node states move by a few ulps (docs/benchmarks.md, "The fast-kernels build").
 //
 // Controls are interleaved, [a_0, omega_0, a_1, omega_1, ...]: the layout of a plan and of the
 // FHOCP decision vector.
@@ -15,6 +17,14 @@
 #include "problems/unicycle.hpp"
 
 namespace etdmpc::problems {
+
+#ifndef ETDMPC_HEADING_RECURRENCE
+#define ETDMPC_HEADING_RECURRENCE 0
+#endif
+/// Whether the prediction's heading cosine and sine are carried across intervals by recurrence
+/// (the ETDMPC_FAST_KERNELS build) rather than taken from libm at every interval start (the
+/// default: records bit-identical on every x86-64 machine).
+inline constexpr bool kHeadingRecurrence = ETDMPC_HEADING_RECURRENCE != 0;
 
 /// The state at a prediction node, with the heading's cosine and sine at hand.
 struct NodeState {
@@ -34,8 +44,10 @@ inline void rollout_nodes(const UnicycleState<double>& z0, const double* control
     const double omega = controls[2 * k + 1];
     const IntervalCoefficients<double> c = interval_coefficients(omega * h);
     const double theta_start = s.theta;
-    s.cos_theta = std::cos(theta_start);
-    s.sin_theta = std::sin(theta_start);
+    if (!kHeadingRecurrence || k == 0) {
+      s.cos_theta = std::cos(theta_start);
+      s.sin_theta = std::sin(theta_start);
+    }
     const double a_h2_c2 = a * h * h * c.c2, a_h2_s2 = a * h * h * c.s2;
     for (int j = 1; j <= substeps; ++j) {
       const double along =

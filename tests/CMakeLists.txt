@@ -31,6 +31,7 @@ etdmpc_test(problems_test
           problems/fhocp_slsqp_start_test.cpp
           problems/fhocp_gap_test.cpp problems/zone_barrier_test.cpp
           problems/separation_barrier_test.cpp problems/nearest_in_half_planes_test.cpp
+          problems/batch_rollout_heading_test.cpp
   LIBS etdmpc::problems)
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp

@@ -3,6 +3,7 @@
 // numerical quadrature. Relative error = max_i |g_i - fd_i| / max_i |fd_i|.
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 #include "problems/fhocp_builder.hpp"
 #include "problems/fhocp_file.hpp"
 #include "problems/local_fhocp.hpp"
+#include "problems/prediction.hpp"
 #include "problems/scenario.hpp"
 
 namespace etdmpc::problems {
@@ -188,14 +190,27 @@ TEST(FhocpGradient, CentralProblemGradientAndJacobianForBothZoneModels) {
 namespace etdmpc::problems {
 namespace {
 
-TEST(FhocpLibrary, EveryShippedProblemEvaluatesToItsRecordedCostsExactly) {
+// The costs the library's files record were computed by the default build: it reproduces them
+// bit for bit. The fast-kernels build (prediction.hpp's kHeadingRecurrence) may not, and states
+// how far it may be off: kFastKernelsCostTolerance, relative (docs/benchmarks.md).
+constexpr double kFastKernelsCostTolerance = 1e-9;
+
+void expect_recorded_cost(double cost, double recorded, const std::string& name) {
+  if constexpr (kHeadingRecurrence) {
+    EXPECT_LE(std::abs(cost - recorded), kFastKernelsCostTolerance * std::abs(recorded)) << name;
+  } else {
+    EXPECT_EQ(cost, recorded) << name;
+  }
+}
+
+TEST(FhocpLibrary, EveryShippedProblemEvaluatesToItsRecordedCosts) {
   const auto files = fhocp_files_in(std::string(ETDMPC_SOURCE_DIR) + "/data/fhocp");
   ASSERT_GE(files.size(), 30u);
   for (const std::string& name : files) {
     const FhocpFile f = read_fhocp_file(name);
     const LocalFhocp p(f.data);
-    EXPECT_EQ(p.cost(f.recorded.x), f.recorded.cost) << name;
-    EXPECT_EQ(p.cost(f.best_known.x), f.best_known.cost) << name;
+    expect_recorded_cost(p.cost(f.recorded.x), f.recorded.cost, name);
+    expect_recorded_cost(p.cost(f.best_known.x), f.best_known.cost, name);
     EXPECT_LE(f.best_known.cost, f.recorded.cost) << name;
     EXPECT_LE(p.max_violation(f.best_known.x), 1e-6) << name;
     EXPECT_FALSE(f.best_known.found_by.empty()) << name;

@@ -9,6 +9,7 @@
 #include "problems/fhocp_file.hpp"
 #include "problems/fhocp_point.hpp"
 #include "problems/local_fhocp.hpp"
+#include "problems/prediction.hpp"
 #include "solvers/nlopt/nlopt_solver.hpp"
 
 namespace etdmpc::problems {
@@ -33,9 +34,14 @@ TEST(FhocpSlsqpStart, SaturatedWarmStartIsLeftWithTheDefaultsOnly) {
       gap_to_best_known(LocalFhocp(file.data).cost(file.start), file.best_known.cost);
   ASSERT_GT(start_gap, 1e-3);
 
-  const solvers::Result raw = solve(file, false);
-  EXPECT_EQ(raw.evaluations, 1) << raw.message;  // NLopt's SLSQP never moved
-  EXPECT_DOUBLE_EQ(gap_to_best_known(raw.cost, file.best_known.cost), start_gap);
+  // The default build's fact: NLopt's SLSQP never moves from this start. The fast-kernels build's
+  // last digits differ (prediction.hpp's kHeadingRecurrence), and from this degenerate start
+  // SLSQP's first step then happens to be taken; nothing else below depends on it.
+  if constexpr (!kHeadingRecurrence) {
+    const solvers::Result raw = solve(file, false);
+    EXPECT_EQ(raw.evaluations, 1) << raw.message;  // NLopt's SLSQP never moved
+    EXPECT_DOUBLE_EQ(gap_to_best_known(raw.cost, file.best_known.cost), start_gap);
+  }
 
   const solvers::Result fixed = solve(file, true);
   EXPECT_EQ(fixed.status, solvers::Status::kConverged) << fixed.message;
