@@ -9,6 +9,7 @@
 #include "apps/cli_support.hpp"
 #include "common/build_info.hpp"
 #include "common/input_error.hpp"
+#include "common/mpi_world.hpp"
 #include "common/printable.hpp"
 
 namespace etdmpc::apps {
@@ -48,7 +49,8 @@ int run_cli(int argc, char** argv) {
     return report_parse_error(app, e);
   } catch (const InputError& e) {
     drop_warnings();  // bad input ends in one line: the error
-    std::cerr << "error: " << printable(e.what()) << '\n';
+    // Under --mpi every rank read the same input and failed alike: rank 0 says it for all.
+    if (!mpi::quiet_rank()) std::cerr << "error: " << printable(e.what()) << '\n';
     return 2;
   } catch (const std::exception& e) {
     print_warnings();  // a failure of ours: keep everything that was said

@@ -167,6 +167,17 @@ void add_seed_option(CLI::App& command, std::int64_t& seed, const std::string& h
       help);
 }
 
+void add_mpi_flag(CLI::App& command, bool& mpi) {
+  command.add_flag("--mpi", mpi,
+                   "Run the cells over the ranks of mpirun or srun: rank 0 hands them out, "
+                   "largest first, and writes the cells file; --threads per rank "
+                   "(docs/cluster.md)");
+}
+
+std::unique_ptr<mpi::World> join_world(bool mpi) {
+  return mpi ? std::make_unique<mpi::World>() : nullptr;
+}
+
 void check_threads(int threads) {
   if (threads < 1 || threads > kMaxThreads) {
     throw InputError("--threads", "expected a whole number in 1.." + std::to_string(kMaxThreads) +

@@ -2,6 +2,7 @@
 // What every subcommand of `etdmpc` shares: reading JSON arguments, loading a scenario with
 // overrides, printing. Subcommands are registered by one function each (add_*_command).
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/mpi_world.hpp"
 #include "mpc/run_result.hpp"
 #include "problems/scenario.hpp"
 
@@ -114,6 +116,13 @@ void add_seed_option(CLI::App& command, std::int64_t& seed, const std::string& h
 inline constexpr int kMaxThreads = 1024;
 /// Throws InputError at "--threads" unless 1 <= threads <= kMaxThreads.
 void check_threads(int threads);
+
+/// The --mpi flag of the study commands (docs/cluster.md).
+void add_mpi_flag(CLI::App& command, bool& mpi);
+/// With --mpi, this process's place among the ranks mpirun or srun started (the world lives as
+/// long as the pointer); without it, none. Throws InputError at "--mpi" when this build has no MPI
+/// or the process was not started by a launcher.
+std::unique_ptr<mpi::World> join_world(bool mpi);
 
 /// The repeatable --set path=value option (one assignment per flag, so it never swallows the
 /// positional file name).

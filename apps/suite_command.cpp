@@ -24,9 +24,11 @@ struct SuiteCommandOptions {
   int stop_after = 0;
   std::string records;
   bool no_report = false;
+  bool mpi = false;
 };
 
 void suite(const SuiteCommandOptions& o, const CLI::App& command) {
+  const std::unique_ptr<mpi::World> world = join_world(o.mpi);
   check_threads(o.threads);
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   const bench::SuiteSpec spec = bench::read_suite_spec(o.spec);
@@ -48,6 +50,10 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
   }
   if (!o.records.empty()) check_output_folder(o.records, "--records");
   options.records = o.records;
+  options.ranks.world = world.get();
+  options.ranks.done = [](const std::vector<bench::RankShare>& shares) {
+    std::cerr << "ranks: " << bench::format_rank_shares(shares) << '\n';
+  };
   const auto start = std::chrono::steady_clock::now();
   ProgressLine line(isatty(STDERR_FILENO));
   options.progress = [&](int done, int total) {
@@ -70,6 +76,7 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
     print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   const auto lines = bench::run_suite(spec, out, options);
+  if (world && !world->root()) return;  // rank 0 reports for all
   line.end();
   if (options.shard.count > 1) {
     std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out << '\n';
@@ -119,6 +126,7 @@ void add_suite_command(CLI::App& app) {
   cmd->add_flag("--no-report", options.no_report,
                 "Write only the JSON, not the HTML report beside the summary (.summary.html: "
                 "sortable tables and figures, offline; docs/suite-format.md)");
+  add_mpi_flag(*cmd, options.mpi);
   cmd->callback([cmd] { suite(options, *cmd); });
 }
 

@@ -25,6 +25,7 @@ struct SweepCommandOptions {
   int stop_after = 0;
   int progress_every = 5;
   bool no_report = false;
+  bool mpi = false;
 };
 
 struct MergeCommandOptions {
@@ -55,6 +56,7 @@ std::string duration_text(double seconds) {
 }
 
 void sweep(const SweepCommandOptions& o, const CLI::App& command) {
+  const std::unique_ptr<mpi::World> world = join_world(o.mpi);
   check_threads(o.threads);
   if (o.stop_after < 0) throw InputError("--stop-after", "expected a whole number >= 0");
   if (o.progress_every < 1) throw InputError("--progress-every", "expected a whole number >= 1");
@@ -63,6 +65,10 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
   options.shard = bench::parse_shard(o.shard);
   options.threads = o.threads;
   options.stop_after = o.stop_after;
+  options.ranks.world = world.get();
+  options.ranks.done = [](const std::vector<bench::RankShare>& shares) {
+    std::cerr << "ranks: " << bench::format_rank_shares(shares) << '\n';
+  };
   const std::string out = output_file(
       o.out, "results/sweep-" + spec.name +
                  (options.shard.count > 1 ? "-shard" + std::to_string(options.shard.index)
@@ -96,6 +102,7 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
     print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   const auto lines = bench::run_sweep(spec, out, options);
+  if (world && !world->root()) return;  // rank 0 reports for all
   line.end();
   const nlohmann::json summary = bench::sweep_summary(spec, lines);
   if (options.shard.count > 1) {
@@ -156,6 +163,7 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_flag("--no-report", sweep_options.no_report,
                 "Write only the JSON, not the HTML report beside the summary (.summary.html; "
                 "docs/sweep-format.md)");
+  add_mpi_flag(*cmd, sweep_options.mpi);
   cmd->callback([cmd] { sweep(sweep_options, *cmd); });
 
   static MergeCommandOptions merge_options;

@@ -3,7 +3,7 @@ etdmpc_library(studies
           cell_store.cpp scale.cpp
           study_spec.cpp statistics.cpp machine_info.cpp
           ioh_export.cpp csv_export.cpp replay_view.cpp mcap_writer.cpp mcap_export.cpp
-          study_report.cpp
+          study_report.cpp mpi_cells.cpp
   DEPS etdmpc::mpc etdmpc::problems etdmpc::solvers etdmpc::common)
 etdmpc_precompile(etdmpc_studies <nlohmann/json.hpp> <Eigen/Core>)
 # The JSON schemas `export --mcap` writes into its files (mcap_schemas/: Foxglove's, MIT, and

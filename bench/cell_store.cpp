@@ -20,6 +20,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "bench/machine_info.hpp"
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 
@@ -230,7 +231,8 @@ void measure_cells(const CellStore& store, const std::vector<int>& todo, int thr
       const std::size_t k = next.fetch_add(1);
       if (k >= todo.size()) return;
       try {
-        const json line = measure(todo[k]);
+        json line = measure(todo[k]);
+        line["provenance"] = cell_provenance(0, 1, threads);
         const std::lock_guard lock(mutex);
         store.append(line);
         if (finished) finished(todo[k], line);

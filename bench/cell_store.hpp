@@ -76,7 +76,8 @@ class CellStore {
 };
 
 /// Measures the cells `todo` (indices into the study's cells) on `threads` threads, each finished
-/// line appended to `store` at once (one at a time, under a lock) and handed to `finished` (also
+/// line given its "provenance" (cell_provenance, bench/machine_info.hpp: where and how it ran),
+/// appended to `store` at once (one at a time, under a lock) and handed to `finished` (also
 /// under the lock, e.g. for a progress line). The first exception stops the others from taking
 /// new cells and is rethrown once every thread is done; the lines finished before it are kept.
 void measure_cells(const CellStore& store, const std::vector<int>& todo, int threads,

@@ -1,5 +1,8 @@
 #include "bench/machine_info.hpp"
 
+#include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -28,6 +31,20 @@ std::string host_name() {
   return gethostname(name, sizeof name - 1) == 0 ? std::string(name) : "unknown";
 }
 
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  const auto millis =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03dZ", text, static_cast<int>(millis));
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json machine_info() {
@@ -39,6 +56,15 @@ nlohmann::json machine_info() {
             {"git_commit", build_info::kGitCommit},
             {"compiler", build_info::kCompiler},
             {"build_type", build_info::kBuildType}}}};
+}
+
+nlohmann::json cell_provenance(int rank, int ranks, int threads) {
+  nlohmann::json provenance = machine_info();
+  provenance["rank"] = rank;
+  provenance["ranks"] = ranks;
+  provenance["threads"] = threads;
+  provenance["finished_at"] = utc_now();
+  return provenance;
 }
 
 }  // namespace etdmpc::bench

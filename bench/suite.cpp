@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "bench/statistics.hpp"
 #include "bench/study_report.hpp"
@@ -493,6 +494,7 @@ SuiteSpec read_suite_spec(const std::string& file) {
   // Everything must fly before anything does: each scenario under each configuration and
   // controller goes through the one validation path (mpc::closed_loop_options) as its cells fly
   // it (the seeds change nothing of that; a cell flies no variant of its scenario).
+  std::map<std::tuple<int, int, std::string>, double> costs;  // the seeds' cells cost the same
   for (const SuiteCell& cell : spec.cells) {
     if (cell.seed != spec.seeds.front()) continue;
     const std::string where =
@@ -502,12 +504,18 @@ SuiteSpec read_suite_spec(const std::string& file) {
       const problems::Scenario scenario =
           problems::scenario_from_json(cell_document(spec, cell, where + ".set"));
       mpc::closed_loop_options(scenario);
+      const double agents = scenario.num_agents();
+      costs[{cell.scenario, cell.configuration, cell.controller}] =
+          agents * scenario.timing.instants() * (cell.controller == "centralized" ? agents : 1.0);
     } catch (const InputError& e) {
       throw InputError(join_path(file, "scenarios"),
                        spec.scenarios[static_cast<std::size_t>(cell.scenario)].label + " under " +
                            spec.configurations[static_cast<std::size_t>(cell.configuration)].label +
                            " (" + cell.controller + "): " + e.what());
     }
+  }
+  for (SuiteCell& cell : spec.cells) {
+    cell.expected_cost = costs.at({cell.scenario, cell.configuration, cell.controller});
   }
   // The digest covers what a cell's measurement depends on, not the name or the targets.
   spec.canonical = json::object();
@@ -613,7 +621,22 @@ std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
                             const SuiteOptions& options) {
   const CellStore store(path, kLineSchema, spec.digest, static_cast<int>(spec.cells.size()),
                         suite_line_shape());
-  std::vector<json> lines = store.read(true);
+  const auto measure = [&](int cell) {
+    return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)], options.records);
+  };
+  const mpi::World* world = options.ranks.world;
+  if (world != nullptr && !world->root()) {
+    // Rank 0 reads (and repairs) the file and hands out the cells; this rank only flies them.
+    measure_cells_mpi(*world, store, {}, {}, options.threads, measure, {});
+    return {};
+  }
+  std::vector<json> lines;
+  try {
+    lines = store.read(true);
+  } catch (...) {
+    if (world != nullptr) dismiss_ranks(*world);
+    throw;
+  }
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));
   std::vector<int> todo;
@@ -631,17 +654,21 @@ std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
     todo.resize(static_cast<std::size_t>(options.stop_after));
   }
   if (options.starting) options.starting(finished, static_cast<int>(todo.size()), in_shard);
-  measure_cells(
-      store, todo, options.threads,
-      [&](int cell) {
-        return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)],
-                                  options.records);
-      },
-      [&](int, const json& line) {
-        lines.push_back(line);
-        ++finished;
-        if (options.progress) options.progress(finished, in_shard);
-      });
+  const auto keep = [&](int, const json& line) {
+    lines.push_back(line);
+    ++finished;
+    if (options.progress) options.progress(finished, in_shard);
+  };
+  if (world == nullptr) {
+    measure_cells(store, todo, options.threads, measure, keep);
+    return lines;
+  }
+  const auto cost = [&](int cell) {
+    return spec.cells[static_cast<std::size_t>(cell)].expected_cost;
+  };
+  const std::vector<RankShare> shares =
+      measure_cells_mpi(*world, store, todo, cost, options.threads, measure, keep);
+  if (options.ranks.done) options.ranks.done(shares);
   return lines;
 }
 

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/cell_store.hpp"
+#include "bench/mpi_cells.hpp"
 
 namespace etdmpc::bench {
 
@@ -46,6 +47,10 @@ struct SuiteCell {
   int configuration = 0;  ///< into SuiteSpec::configurations
   std::string controller;
   std::uint64_t seed = 1;
+  /// What a flight's time is roughly proportional to, for handing out the largest cells first
+  /// (bench/mpi_cells.hpp): agents x instants, x agents again for the centralized controller
+  /// (its one problem grows with N). Only the order of the hand-out depends on it.
+  double expected_cost = 1.0;
 };
 
 struct SuiteSpec {
@@ -82,6 +87,9 @@ struct SuiteOptions {
   int threads = 1;     ///< cells flown at once
   int stop_after = 0;  ///< > 0: stop after this many cells
   std::string records;  ///< "" or a folder: each cell flown now keeps its full record there
+  /// With a world: the ranks fly the cells (bench/mpi_cells.hpp); on a rank other than 0,
+  /// run_suite reads and writes nothing and returns no lines.
+  Ranks ranks;
   std::function<void(int done, int total)> progress;
   /// Called once before the first cell is flown, with (cells of this shard already in the file,
   /// cells this run will fly, cells of this shard): the command's resume notice.

@@ -422,7 +422,22 @@ std::vector<json> merge_sweep_files(const std::vector<std::string>& files) {
 std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
                             const SweepOptions& options) {
   const CellStore store = sweep_store(path, spec);
-  std::vector<json> lines = read_checked(store, true);  // a torn last line is cut off first
+  const auto measure = [&](int cell) {
+    return measure_cell(spec, spec.cells[static_cast<std::size_t>(cell)]);
+  };
+  const mpi::World* world = options.ranks.world;
+  if (world != nullptr && !world->root()) {
+    // Rank 0 reads (and repairs) the file and hands out the cells; this rank only measures them.
+    measure_cells_mpi(*world, store, {}, {}, options.threads, measure, {});
+    return {};
+  }
+  std::vector<json> lines;
+  try {
+    lines = read_checked(store, true);  // a torn last line is cut off first
+  } catch (...) {
+    if (world != nullptr) dismiss_ranks(*world);
+    throw;
+  }
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));
   std::vector<const PsoCell*> todo;
@@ -440,21 +455,28 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
     todo.resize(static_cast<std::size_t>(options.stop_after));
   }
   if (options.starting) options.starting(skipped, static_cast<int>(todo.size()), in_shard);
+  // A cell's time is proportional to its evaluations per solve (M * NIT).
+  const auto cost = [&](int cell) {
+    return static_cast<double>(spec.cells[static_cast<std::size_t>(cell)].evaluations_per_solve());
+  };
   double work_total = 0.0, work_done = 0.0;
-  for (const PsoCell* c : todo) work_total += static_cast<double>(c->evaluations_per_solve());
+  for (const PsoCell* c : todo) work_total += cost(c->index);
   std::vector<int> cells;
   for (const PsoCell* c : todo) cells.push_back(c->index);
   int finished = skipped;
-  measure_cells(
-      store, cells, options.threads,
-      [&](int cell) { return measure_cell(spec, spec.cells[static_cast<std::size_t>(cell)]); },
-      [&](int cell, const json& line) {
-        lines.push_back(line);
-        ++finished;
-        work_done +=
-            static_cast<double>(spec.cells[static_cast<std::size_t>(cell)].evaluations_per_solve());
-        if (options.progress) options.progress(finished, in_shard, work_done / work_total);
-      });
+  const auto keep = [&](int cell, const json& line) {
+    lines.push_back(line);
+    ++finished;
+    work_done += cost(cell);
+    if (options.progress) options.progress(finished, in_shard, work_done / work_total);
+  };
+  if (world == nullptr) {
+    measure_cells(store, cells, options.threads, measure, keep);
+    return lines;
+  }
+  const std::vector<RankShare> shares =
+      measure_cells_mpi(*world, store, cells, cost, options.threads, measure, keep);
+  if (options.ranks.done) options.ranks.done(shares);
   return lines;
 }
 

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/cell_store.hpp"
+#include "bench/mpi_cells.hpp"
 #include "bench/sweep_loop.hpp"
 
 namespace etdmpc::bench {
@@ -75,6 +76,9 @@ struct SweepOptions {
   Shard shard;
   int threads = 1;     ///< cells measured at once (each cell single-threaded)
   int stop_after = 0;  ///< > 0: stop after finishing this many cells (time-limited job slots)
+  /// With a world: the ranks measure the cells (bench/mpi_cells.hpp); on a rank other than 0,
+  /// run_sweep reads and writes nothing and returns no lines.
+  Ranks ranks;
   /// Called after each finished cell with (cells done, cells of this shard, the fraction of this
   /// run's work done): the command prints the progress line. Work is counted in evaluations per
   /// solve (M * NIT), which is what a cell's time is proportional to, so the estimate of the time

@@ -11,7 +11,7 @@ endfunction()
 
 etdmpc_test(common_test
   SOURCES common/did_you_mean_test.cpp common/json_reader_test.cpp common/json_path_test.cpp
-          common/printable_test.cpp common/atomic_file_test.cpp
+          common/printable_test.cpp common/atomic_file_test.cpp common/mpi_world_test.cpp
   LIBS etdmpc::common)
 etdmpc_test(solvers_test
   SOURCES solvers/pso_solver_test.cpp solvers/registry_test.cpp solvers/test_problems.cpp
@@ -44,11 +44,19 @@ etdmpc_test(bench_test
           bench/cell_store_test.cpp bench/study_spec_test.cpp bench/suite_test.cpp bench/reproduction_test.cpp
           bench/ioh_export_test.cpp bench/csv_export_test.cpp bench/replay_view_test.cpp
           bench/mcap_writer_test.cpp bench/mcap_export_test.cpp bench/study_report_test.cpp
+          bench/mpi_cells_test.cpp
   LIBS etdmpc::studies)
 
 # The program end to end (exit codes, one-line errors, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_test.sh $<TARGET_FILE:etdmpc>
                           ${PROJECT_SOURCE_DIR})
+# Studies over MPI ranks (docs/cluster.md): mpirun -n 2 and -n 3 against one process, a rank
+# killed mid-study, bad use. Only where the build has MPI and a launcher is installed.
+if(ETDMPC_WITH_MPI AND ETDMPC_MPIEXEC)
+  add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/mpi_test.sh $<TARGET_FILE:etdmpc>
+                            ${PROJECT_SOURCE_DIR} ${ETDMPC_MPIEXEC})
+  set_tests_properties(mpi PROPERTIES TIMEOUT 300)
+endif()
 # The one validation path: what `validate` refuses, every command refuses in the same words.
 if(TARGET etdmpc_python)
   set(ETDMPC_PYTHON_MODULE_DIR ${PROJECT_BINARY_DIR}/python)

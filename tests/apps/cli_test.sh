@@ -440,6 +440,13 @@ printf '{"schema": "etdmpc.suite/1", "name": "f", "scenarios": [{"file": "missin
 one_error "suite file path resolved" \
   "^error: $work/specs/suite-file.json.scenarios\[0\].file: $work/specs/missing.json: cannot open file" \
   suite "$work/specs/suite-file.json"
+# --mpi outside mpirun or srun: with MPI built, that it needs a launcher; without, which packages
+# to install. Either way one line, and no cells file.
+mpi_refusal='^error: --mpi: \(this process was not started by mpirun or srun'
+mpi_refusal+='\|this etdmpc was built without MPI; install Debian.s libopenmpi-dev\)'
+one_error "--mpi outside a launcher" "$mpi_refusal" \
+  suite "$work/suite.json" --out "$work/mpi-never.jsonl" --mpi
+check "--mpi outside a launcher writes nothing" test ! -e "$work/mpi-never.jsonl"
 
 # A resumed study says how much it found done; a terminal's progress line is ended before the
 # summary.

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -217,6 +218,28 @@ TEST_F(CellStoreTest, MergeRefusesACellPastItsSpecsCellCountAndAnotherShape) {
   e = error_of([&] { merge_cell_files({file("b.jsonl")}, kSchema, {{"missing", "number"}}); });
   EXPECT_EQ(e.path(), file("b.jsonl") + ":1");
   EXPECT_EQ(e.reason().substr(0, 25), "field missing is missing;");
+}
+
+TEST_F(CellStoreTest, MeasuredCellsCarryWhereAndHowTheyRan) {
+  const CellStore store(file("cells.jsonl"), kSchema, "d1", 4);
+  std::vector<json> finished;
+  measure_cells(store, {0, 1, 2}, 2, [](int cell) { return line(cell); },
+                [&](int, const json& l) { finished.push_back(l); });
+  ASSERT_EQ(finished.size(), 3u);
+  const std::vector<json> lines = store.read(false);
+  ASSERT_EQ(lines.size(), 3u);
+  for (const json& l : lines) {
+    const json& p = l.at("provenance");
+    EXPECT_EQ(p.at("rank"), 0);  // one process: rank 0 of 1
+    EXPECT_EQ(p.at("ranks"), 1);
+    EXPECT_EQ(p.at("threads"), 2);
+    EXPECT_FALSE(p.at("host").get<std::string>().empty());
+    EXPECT_FALSE(p.at("build").at("git_commit").get<std::string>().empty());
+    // ISO 8601, UTC, to the millisecond: 2026-01-31T12:34:56.789Z
+    EXPECT_EQ(p.at("finished_at").get<std::string>().size(), 24u);
+    EXPECT_EQ(p.at("finished_at").get<std::string>().back(), 'Z');
+    EXPECT_EQ(l.at("value"), 10 * l.at("cell").get<int>());  // the measurement as it was
+  }
 }
 
 }  // namespace

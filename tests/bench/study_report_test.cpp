@@ -110,6 +110,8 @@ TEST_F(StudyReport, SuiteTablesAreTheSummarysRowsAndEachKeptRecordIsLinked) {
       json a = line, b = other;
       a.erase("wall_seconds");
       b.erase("wall_seconds");
+      a.erase("provenance");
+      b.erase("provenance");
       a["result"].erase("solver_seconds");
       b["result"].erase("solver_seconds");
       EXPECT_EQ(a, b) << "cell " << line.at("cell");

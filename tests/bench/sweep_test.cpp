@@ -51,6 +51,7 @@ class Sweep : public test_support::ScratchFolderTest {
   static json deterministic(const json& line) {
     json l = line;
     l.erase("wall_seconds");
+    l.erase("provenance");
     l["library"].erase("median_seconds");
     l["library"].erase("p95_seconds");
     l["closed_loop"].erase("median_solver_seconds");
