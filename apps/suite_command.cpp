@@ -76,7 +76,10 @@ void suite(const SuiteCommandOptions& o, const CLI::App& command) {
     print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   const auto lines = bench::run_suite(spec, out, options);
-  if (world && !world->root()) return;  // rank 0 reports for all
+  if (world && !world->root()) {  // rank 0 reports for all, its warnings too
+    drop_warnings();
+    return;
+  }
   line.end();
   if (options.shard.count > 1) {
     std::cout << "shard " << o.shard << " done: " << lines.size() << " cells in " << out << '\n';

@@ -102,7 +102,10 @@ void sweep(const SweepCommandOptions& o, const CLI::App& command) {
     print_resume_notice(done, todo, total, out, o.threads, command.count("--threads") > 0);
   };
   const auto lines = bench::run_sweep(spec, out, options);
-  if (world && !world->root()) return;  // rank 0 reports for all
+  if (world && !world->root()) {  // rank 0 reports for all, its warnings too
+    drop_warnings();
+    return;
+  }
   line.end();
   const nlohmann::json summary = bench::sweep_summary(spec, lines);
   if (options.shard.count > 1) {
