@@ -7,6 +7,7 @@ etdmpc_library(mpc
           triggers/dynamic_threshold.cpp triggers/e3_dynamic_relative_position.cpp
           triggers/e4_dynamic_centroid.cpp triggers/self_triggered.cpp
           solve_cap.cpp step_record.cpp flight_size.cpp flight_state.cpp controller.cpp agent_controller.cpp
+          committed_plan.cpp delay_compensation.cpp
           centralized_controller.cpp avoidance.cpp closed_loop.cpp run_summary.cpp run_result.cpp fhocp_capture.cpp
   DEPS etdmpc::problems etdmpc::solvers etdmpc::common Threads::Threads)
 etdmpc_precompile(etdmpc_mpc <nlohmann/json.hpp> <Eigen/Core>)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "mpc/committed_plan.hpp"
 #include "problems/fhocp_builder.hpp"
 #include "problems/prediction.hpp"
 #include "solvers/random.hpp"
@@ -188,7 +189,20 @@ StepRecord AgentController::conclude(FlightState& flight, int i, const Pending& 
     request.starts = {pending.held};  // warm start: the shifted previous plan
     request.seed =
         solvers::stream_seed(seed_, static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(c));
-    const solvers::Result result = solvers_[i]->solve(problem, request);
+    // Under a delay, the first intervals of the held plan are what the neighbours may still fly
+    // this UAV by: keep them, optimise the rest (committed_plan.hpp).
+    const int committed = committed_periods(flight.scenario);
+    solvers::Result result;
+    if (committed == 0) {
+      result = solvers_[i]->solve(problem, request);
+    } else {
+      const Eigen::Index fixed = 2 * committed;
+      const CommittedPrefixProblem rest(problem, pending.held.head(fixed));
+      solvers::SolveRequest request_rest = request;
+      request_rest.starts = {pending.held.tail(pending.held.size() - fixed)};
+      result = solvers_[i]->solve(rest, request_rest);
+      if (result.x.size() == rest.dimension()) result.x = rest.expand(result.x);
+    }
     if (on_local_solve_) on_local_solve_({i, c, t, rec.trigger, problem, request, result});
     record_solve(rec, result);
     if (solvers::is_usable(result.status) && result.x.size() == problem.dimension()) {

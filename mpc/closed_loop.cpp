@@ -6,12 +6,14 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "common/input_error.hpp"
 #include "common/json_reader.hpp"
 #include "mpc/agent_controller.hpp"
 #include "mpc/avoidance.hpp"
 #include "mpc/centralized_controller.hpp"
+#include "mpc/delay_compensation.hpp"
 #include "mpc/flight_size.hpp"
 #include "problems/no_fly_zone.hpp"
 #include "solvers/registry.hpp"
@@ -129,6 +131,15 @@ ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
       throw InputError(index_path("zones", unsafe.front().zone) + ".d_safe", unsafe.front().reason);
     }
   }
+  // A re-solve must leave some of the horizon to optimise (committed_plan.hpp).
+  if (const int commit = scenario.network.commit_periods;
+      commit >= scenario.timing.intervals()) {
+    throw InputError("network.commit_periods",
+                     std::to_string(commit) + " keeps the whole horizon of K = " +
+                         std::to_string(scenario.timing.intervals()) +
+                         " intervals; expected at most " +
+                         std::to_string(scenario.timing.intervals() - 1));
+  }
   ClosedLoopOptions options;
   options.controller = controller_from_string(scenario.controller, "controller");
   check_faults(scenario, options.controller);
@@ -141,9 +152,12 @@ ClosedLoopOptions closed_loop_options(const problems::Scenario& scenario) {
 
 ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions options)
     : scenario_(scenario),
+      // The centralized controller exchanges nothing: no message of it is late.
+      flown_(options.controller == ControllerKind::kCentralized ? scenario
+                                                                : delay_compensated(scenario)),
       options_(std::move(options)),
       instants_(scenario_.timing.instants()),
-      flight_(scenario_, options_.per_receiver_information, options_.seed),
+      flight_(flown_, options_.per_receiver_information, options_.seed),
       plant_(flight_.states),
       wind_(scenario_.wind, options_.seed, scenario_.num_agents(), scenario_.timing.substep()),
       sending_(static_cast<std::size_t>(scenario_.num_agents()), 1) {

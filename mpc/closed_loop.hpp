@@ -123,6 +123,9 @@ class ClosedLoop {
   void begin_instant();
 
   const problems::Scenario scenario_;  ///< a copy: the loop outlives the caller's scenario
+  /// The scenario as the agents fly it (their local problems): scenario_ with the delay
+  /// compensation's cost terms where the network asks for them (delay_compensation.hpp).
+  const problems::Scenario flown_;
   ClosedLoopOptions options_;
   int instants_ = 0;
   FlightState flight_;

@@ -65,6 +65,10 @@ const std::vector<std::pair<std::string, Transmit>> kTransmitNames = {
     {"every-instant", Transmit::kEveryInstant}, {"on-change", Transmit::kOnChange}};
 const std::vector<std::pair<std::string, Relay>> kRelayNames = {{"immediate", Relay::kImmediate},
                                                                 {"with-own", Relay::kWithOwn}};
+const std::vector<std::pair<std::string, NetworkModel::DelayCompensation>> kCompensationNames = {
+    {"auto", NetworkModel::DelayCompensation::kAuto},
+    {"on", NetworkModel::DelayCompensation::kOn},
+    {"off", NetworkModel::DelayCompensation::kOff}};
 const std::vector<std::pair<std::string, BandwidthScope>> kScopeNames = {
     {"receiver", BandwidthScope::kReceiver}, {"network", BandwidthScope::kNetwork}};
 const std::vector<std::pair<std::string, BandwidthPriority>> kPriorityNames = {
@@ -126,7 +130,8 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
   auto r = open_object(*value, "network",
                        {"loss", "outages", "burst", "delay_periods", "delay_jitter_periods",
                         "bandwidth", "bandwidth_scope", "priority", "transmit", "heartbeat_periods",
-                        "relay", "change_tolerance_m"});
+                        "relay", "change_tolerance_m", "delay_compensation",
+                        "commit_periods"});
   n.loss = probability(r, "loss", 0.0);
   if (const json* outages = r.optional("outages")) {
     n.outages = read_outages(*outages, agent_ids, neighbors);
@@ -152,6 +157,9 @@ NetworkModel read_network(const json* value, const std::vector<int>& agent_ids,
   n.heartbeat_periods = periods(r, "heartbeat_periods", n.heartbeat_periods, 1);
   n.relay = named(r, "relay", "relay policy", kRelayNames, n.relay);
   n.change_tolerance = non_negative(r, "change_tolerance_m", 0.0, "m");
+  n.delay_compensation = named(r, "delay_compensation", "delay compensation",
+                               kCompensationNames, n.delay_compensation);
+  n.commit_periods = periods(r, "commit_periods", 0, 0);
   return n;
 }
 
@@ -210,7 +218,7 @@ json to_json(const NetworkModel& n, const std::vector<int>& agent_ids) {
                        {"start_s", o.start_s},
                        {"end_s", o.end_s}});
   }
-  return {{"loss", n.loss},
+  json out = {{"loss", n.loss},
           {"outages", outages},
           {"burst",
            {{"enter", n.burst.enter}, {"leave", n.burst.leave}, {"loss_bad", n.burst.loss_bad}}},
@@ -223,6 +231,13 @@ json to_json(const NetworkModel& n, const std::vector<int>& agent_ids) {
           {"heartbeat_periods", n.heartbeat_periods},
           {"relay", name_of(kRelayNames, n.relay)},
           {"change_tolerance_m", n.change_tolerance}};
+  // Written only when not the default, so that the records of flights without them stay as
+  // they were.
+  if (n.delay_compensation != NetworkModel::DelayCompensation::kAuto) {
+    out["delay_compensation"] = name_of(kCompensationNames, n.delay_compensation);
+  }
+  if (n.commit_periods != 0) out["commit_periods"] = n.commit_periods;
+  return out;
 }
 
 json to_json(const Wind& w) {

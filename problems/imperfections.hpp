@@ -65,6 +65,20 @@ struct NetworkModel {
   /// was last sent departs from the track the UAV will now fly by more than this at some node of
   /// the horizon, m; 0: any new plan is news.
   double change_tolerance = 0.0;
+  /// Delay compensation (mpc/delay_compensation.hpp), "auto": on when messages can be late
+  /// (delay_periods + delay_jitter_periods > 0). On, the agents fly the slot centroid term and a
+  /// consistency term (they keep near the track their neighbours predict of them).
+  enum class DelayCompensation { kAuto, kOn, kOff };
+  DelayCompensation delay_compensation = DelayCompensation::kAuto;
+  /// Commitment (mpc/committed_plan.hpp): a re-solve keeps this many intervals of the held plan
+  /// (0: none, the default; measured to hurt here, offered for study).
+  int commit_periods = 0;
+  /// Whether delay compensation applies to a flight on this network.
+  bool compensates_delay() const {
+    return delay_compensation == DelayCompensation::kOn ||
+           (delay_compensation == DelayCompensation::kAuto &&
+            delay_periods + delay_jitter_periods > 0);
+  }
 
   /// Every message arrives, on time, every instant: the paper's exchange (18)-(20).
   bool ideal() const {
