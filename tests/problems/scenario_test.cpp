@@ -642,7 +642,9 @@ TEST(ScenarioImperfections, EverySettingReadsBackFromItsJson) {
                   {"transmit", "on-change"},
                   {"heartbeat_periods", 4},
                   {"relay", "with-own"},
-                  {"change_tolerance_m", 2.5}};
+                  {"change_tolerance_m", 2.5},
+                  {"delay_compensation", "off"},
+                  {"commit_periods", 2}};
   d["wind"] = {{"speed_mps", 8}, {"direction_deg", 45}, {"gust_mps", 2}, {"gust_time_s", 3}};
   d["sensor_noise"] = {{"position_m", 1.5}, {"heading_rad", 0.01}, {"speed_mps", 0.5}};
   d["faults"] = {{{"agent", 3}, {"at_s", 50}, {"kind", "lost"}}};
@@ -651,6 +653,9 @@ TEST(ScenarioImperfections, EverySettingReadsBackFromItsJson) {
   EXPECT_EQ(s.network.outages[0].from, s.index_of(1));
   EXPECT_EQ(s.network.transmit, pr::Transmit::kOnChange);
   EXPECT_EQ(s.network.bandwidth_scope, pr::BandwidthScope::kNetwork);
+  EXPECT_EQ(s.network.delay_compensation, pr::NetworkModel::DelayCompensation::kOff);
+  EXPECT_FALSE(s.network.compensates_delay());
+  EXPECT_EQ(s.network.commit_periods, 2);
   EXPECT_EQ(s.faults[0].agent, s.index_of(3));
   EXPECT_EQ(s.faults[0].kind, pr::FaultKind::kLost);
   const json out = pr::to_json(s);
