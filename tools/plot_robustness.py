@@ -20,7 +20,8 @@ Writes, in OUT:
                        loss, per controller; a group "P, loss" starts from "P, ideal network")
   PREFIX_loss.FMT      per family (a column): worst and median error against network.loss, one
                        line per loss group x controller; the least zone clearance below
-  PREFIX_delay.FMT     the same against network.delay_periods (group "delay")
+  PREFIX_delay.FMT     the same against network.delay_periods (groups "delay", "delay with
+                       jitter" and "delay, no compensation")
   PREFIX_messages.FMT  per family: median messages and kB sent, "ideal network" against
                        "on-change" at loss 0 (event controller), the median error above the bars
   PREFIX_wind.FMT      the same as loss against wind.speed_mps (group "wind")
@@ -47,7 +48,8 @@ FAILED = math.inf         # the ratio of a cell without a steady window
 # The loss figure draws every group that varies the loss (loss_groups), found in the input.
 SWEEPS = {
     "loss": ([], "loss", "message loss probability (network.loss)", {"loss"}),
-    "delay": (["delay"], "delay_periods", "delay (periods, network.delay_periods)", {"delay"}),
+    "delay": (["delay", "delay with jitter", "delay, no compensation"], "delay_periods",
+              "delay (periods, network.delay_periods)", {"delay"}),
     "wind": (["wind"], "speed_mps", "wind speed (m/s, wind.speed_mps)", {"wind"}),
 }
 CONTROLLER_MARKERS = {"event": "o", "distributed": "s"}
