@@ -1,5 +1,5 @@
 etdmpc_library(mpc
-  SOURCES plan.cpp network.cpp disturbances.cpp passage_metrics.cpp information.cpp thread_pool.cpp trigger.cpp trigger_registry.cpp
+  SOURCES plan.cpp network.cpp disturbances.cpp passage_metrics.cpp information.cpp topology_repair.cpp thread_pool.cpp trigger.cpp trigger_registry.cpp
           triggers/e1_no_fly_zone.cpp triggers/e2_saturation.cpp triggers/e3_relative_position.cpp
           triggers/e4_centroid.cpp triggers/e5_cost_increase.cpp triggers/e6_horizon_used.cpp
           triggers/e4_age_aware_centroid.cpp

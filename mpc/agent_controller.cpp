@@ -70,12 +70,20 @@ problems::LocalFhocp AgentController::local_problem(const FlightState& flight, i
         scenario.timing.quadrature_substeps);
     own.held_track = &held_track;
   }
+  const InformationExchange& info = flight.information;
+  problems::FormationView view;
+  if (info.detects()) {  // the formation as i sees it, without the UAVs it holds as lost
+    view.lost = info.lost_view(i);
+    view.neighbors = &info.formation_neighbors(i);
+    view.age.resize(static_cast<std::size_t>(scenario.num_agents()), 0.0);
+    for (int g = 0; g < scenario.num_agents(); ++g) {
+      if (g != i) view.age[g] = info.information_age(i, g) * scenario.timing.update_period;
+    }
+  }
   return problems::LocalFhocp(problems::local_fhocp_data(
       scenario, i, flight.t(), flight.states[i],
-      [&](int j) -> const std::vector<Eigen::Vector2d>& {
-        return flight.information.known(i, j).track;
-      },
-      own));
+      [&](int j) -> const std::vector<Eigen::Vector2d>& { return info.known(i, j).track; }, own,
+      view));
 }
 
 TriggerContext AgentController::trigger_context(const FlightState& flight, int i,
@@ -94,8 +102,12 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
   ctx.planned_control = {held[0], held[1]};
   ctx.limits = scenario.limits;
   Eigen::Vector2d sum(ctx.state.px, ctx.state.py);
+  // With failure detection, the formation as i sees it: the UAVs it holds as lost left out.
+  const auto lost = [&](int g) { return info.considers_lost(i, g); };
+  int remaining = scenario.num_agents();
+  for (int g = 0; g < scenario.num_agents(); ++g) remaining -= lost(g) ? 1 : 0;
   for (int g = 0; g < scenario.num_agents(); ++g) {
-    if (g == i) continue;
+    if (g == i || lost(g)) continue;
     const auto& s = info.known(i, g).estimate.state;
     sum += Eigen::Vector2d(s.px, s.py);
     // What i knows of g was sent hops(i, g) periods ago on an ideal network (as long ago as it
@@ -103,13 +115,24 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
     const double age = info.information_age(i, g) * ctx.delta;
     ctx.oldest_information_age = std::max(ctx.oldest_information_age, age);
   }
-  ctx.estimated_centroid = sum / scenario.num_agents();
-  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
-    const auto& s = info.known(i, me.neighbors[k]).estimate.state;
+  ctx.estimated_centroid = sum / remaining;
+  const std::vector<int>& neighbors = info.formation_neighbors(i);
+  // p_ij^d at t: the topology's offset, or on a link a repair added the slots' difference.
+  const auto offset = [&](int j, double t) -> Eigen::Vector2d {
+    const auto k = std::find(me.neighbors.begin(), me.neighbors.end(), j) - me.neighbors.begin();
+    if (k < static_cast<std::ptrdiff_t>(me.neighbors.size())) {
+      return scenario.planned_offset(i, static_cast<std::size_t>(k), t);
+    }
+    return scenario.planned_slot_difference(i, j, t);
+  };
+  for (const int j : neighbors) {
+    const auto& s = info.known(i, j).estimate.state;
     ctx.neighbor_positions.emplace_back(s.px, s.py);
-    ctx.neighbor_offsets.push_back(scenario.planned_offset(i, k, ctx.t));  // p_ij^d at t
+    ctx.neighbor_offsets.push_back(offset(j, ctx.t));
   }
-  ctx.reference = scenario.formation_center(ctx.t);  // p_O^d, moved by the passage plan
+  // p_O^d, moved by the passage plan (and to the remaining UAVs' slots when some are lost).
+  ctx.reference = info.detects() ? problems::remaining_center(scenario, ctx.t, info.lost_view(i))
+                                 : scenario.formation_center(ctx.t);
   ctx.zones = scenario.zones;
   ctx.predicted_cost = predicted;
   ctx.cost_history = flight.costs[i];
@@ -120,12 +143,11 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
   ctx.substeps = timing.quadrature_substeps;
   ctx.own_track = problems::node_positions(ctx.state, held.data(), timing.intervals(),
                                            timing.update_period, timing.quadrature_substeps);
-  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
-    ctx.neighbor_tracks.push_back(info.known(i, me.neighbors[k]).track);
+  for (const int j : neighbors) {
+    ctx.neighbor_tracks.push_back(info.known(i, j).track);
     std::vector<Eigen::Vector2d> offsets(ctx.own_track.size());
     for (std::size_t n = 0; n < offsets.size(); ++n) {
-      offsets[n] =
-          scenario.planned_offset(i, k, ctx.t + static_cast<double>(n) * timing.substep());
+      offsets[n] = offset(j, ctx.t + static_cast<double>(n) * timing.substep());
     }
     ctx.offsets_ahead.push_back(std::move(offsets));
   }
@@ -133,12 +155,18 @@ TriggerContext AgentController::trigger_context(const FlightState& flight, int i
   // The centre the known plans fly, summed in the order of estimated_centroid (own, then g).
   ctx.centroid_ahead = ctx.own_track;
   for (int g = 0; g < scenario.num_agents(); ++g) {
-    if (g == i) continue;
+    if (g == i || lost(g)) continue;
     const std::vector<Eigen::Vector2d>& track = info.known(i, g).track;
     for (std::size_t n = 0; n < ctx.centroid_ahead.size(); ++n) ctx.centroid_ahead[n] += track[n];
   }
-  for (Eigen::Vector2d& c : ctx.centroid_ahead) c /= scenario.num_agents();
+  for (Eigen::Vector2d& c : ctx.centroid_ahead) c /= remaining;
   ctx.reference_ahead = problems::reference_nodes(scenario, ctx.t);
+  if (info.detects()) {
+    for (std::size_t n = 0; n < ctx.reference_ahead.size(); ++n) {
+      ctx.reference_ahead[n] = problems::remaining_center(
+          scenario, ctx.t + static_cast<double>(n) * timing.substep(), info.lost_view(i));
+    }
+  }
   return ctx;
 }
 

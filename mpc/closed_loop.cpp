@@ -33,7 +33,8 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
                     const std::vector<AgentStatus>& status, WindField& wind,
                     std::vector<problems::UnicycleState<double>>& states,
                     std::vector<double>& clearance, double t_c, problems::SeparationMonitor& separation,
-                    std::vector<Eigen::Vector2d>& positions, std::vector<char>& flying) {
+                    std::vector<Eigen::Vector2d>& positions, std::vector<char>& flying,
+                    double& to_silent) {
   const int substeps = scenario.timing.quadrature_substeps;
   const double h = scenario.timing.substep();
   positions.resize(states.size());
@@ -56,6 +57,13 @@ void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRe
       positions[i] = {z.px, z.py};
     }
     separation.observe(positions, flying, t_c + (j + 1) * h);
+    for (std::size_t a = 0; a < states.size(); ++a) {
+      if (status[a] != AgentStatus::kSilent) continue;
+      for (std::size_t b = 0; b < states.size(); ++b) {
+        if (status[b] != AgentStatus::kFlying) continue;
+        to_silent = std::min(to_silent, (positions[a] - positions[b]).norm());
+      }
+    }
   }
 }
 
@@ -70,13 +78,20 @@ void check_faults(const problems::Scenario& scenario, ControllerKind controller)
   // A flight in which nobody is left flying has no formation to judge: its errors over no UAV
   // would read 0 m and count as settled.
   const double end = scenario.timing.duration;
-  std::size_t lost = 0;
+  std::size_t lost = 0, failing = 0;
   double last = 0.0;
   for (const problems::Fault& f : scenario.faults) {
+    if (f.at_s < end) ++failing;
     if (f.kind == problems::FaultKind::kLost && f.at_s < end) {
       ++lost;
       last = std::max(last, f.at_s);
     }
+  }
+  // With detection, a silent UAV leaves the formation too: somebody must stay in it.
+  if (scenario.fault_detection.enabled && failing == scenario.agents.size()) {
+    throw InputError("faults",
+                     "every UAV has a fault during the flight, so with fault_detection on no "
+                     "formation is left to judge; keep at least one UAV free of faults");
   }
   if (lost == scenario.agents.size()) {
     std::ostringstream what;
@@ -193,9 +208,16 @@ ClosedLoop::ClosedLoop(const problems::Scenario& scenario, ClosedLoopOptions opt
     result_.least_separation = separation_.least();
   }
   instant_.resize(static_cast<std::size_t>(n));
+  if (flight_.information.detects()) {
+    result_.first_declared_s.assign(static_cast<std::size_t>(n),
+                                    std::numeric_limits<double>::quiet_NaN());
+    result_.all_declared_s = result_.first_declared_s;
+    held_lost_.assign(static_cast<std::size_t>(n) * n, 0);
+  }
   if (!done()) {
     begin_instant();
     controller_->prepare(flight_);
+    observe_declarations();
   }
   result_.wall_seconds += seconds_since(started);
 }
@@ -214,6 +236,29 @@ void ClosedLoop::begin_instant() {
   for (std::size_t i = 0; i < plant_.size(); ++i) {
     flight_.states[i] = measured_state(scenario_.sensor_noise, options_.seed, static_cast<int>(i),
                                        flight_.instant, plant_[i]);
+  }
+}
+
+void ClosedLoop::observe_declarations() {
+  const InformationExchange& info = flight_.information;
+  if (!info.detects()) return;
+  const int n = flight_.num_agents();
+  const double t = flight_.t();
+  for (int g = 0; g < n; ++g) {
+    bool any = false, all = true;
+    for (int i = 0; i < n; ++i) {
+      if (i == g || flight_.status[i] != AgentStatus::kFlying) continue;
+      const bool held = info.considers_lost(i, g);
+      char& before = held_lost_[static_cast<std::size_t>(i) * n + g];
+      if (held && !before && flight_.status[g] == AgentStatus::kFlying) {
+        ++result_.false_declarations;
+      }
+      before = held ? 1 : 0;
+      any = any || held;
+      all = all && held;
+    }
+    if (any && std::isnan(result_.first_declared_s[g])) result_.first_declared_s[g] = t;
+    if (any && all && std::isnan(result_.all_declared_s[g])) result_.all_declared_s[g] = t;
   }
 }
 
@@ -258,12 +303,13 @@ void ClosedLoop::step() {
     flight_.information.publish(flight_.instant, flight_.states, flight_.plans, sending_);
   }
   fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance,
-                 t, separation_, positions_, flying_);
+                 t, separation_, positions_, flying_, result_.least_separation_to_silent);
   result_.least_separation = separation_.least();
   ++flight_.instant;
   if (!done()) {
     begin_instant();
     controller_->prepare(flight_);
+    observe_declarations();
   }
   if (!centralized) result_.network = flight_.information.counts();
   result_.messages = result_.network.sent;

@@ -14,6 +14,7 @@
 // agent keeps its shifted plan. mpc/run_result.hpp's fly() runs a whole flight and summarises it.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,6 +71,15 @@ struct ClosedLoopResult {
   problems::LeastSeparation least_separation;            ///< between any two UAVs, over every sub-step
   std::int64_t messages = 0;
   NetworkCounts network;  ///< what the network did (zero for the centralized controller)
+  /// Failure detection (scenario.fault_detection), per agent: the first instant some UAV still
+  /// flying held it as lost, and the first at which every UAV still flying did (NaN: never).
+  std::vector<double> first_declared_s, all_declared_s;
+  /// Declarations begun (a UAV still flying coming to hold another as lost) about a UAV that was
+  /// flying then: false alarms.
+  std::int64_t false_declarations = 0;
+  /// The least distance between a silent UAV and one still in the formation, over every sub-step
+  /// (inf: none silent).
+  double least_separation_to_silent = std::numeric_limits<double>::infinity();
   double wall_seconds = 0.0;
   nlohmann::json solver_settings;
 };
@@ -121,6 +131,8 @@ class ClosedLoop {
   const AgentController& agent_controller() const;
   /// Faults that start at this instant, and every agent's measurement of its own state.
   void begin_instant();
+  /// Failure detection: who holds whom as lost at the coming instant (after prepare()).
+  void observe_declarations();
 
   const problems::Scenario scenario_;  ///< a copy: the loop outlives the caller's scenario
   ClosedLoopOptions options_;
@@ -136,6 +148,7 @@ class ClosedLoop {
   problems::SeparationMonitor separation_;
   std::vector<Eigen::Vector2d> positions_;  ///< the plant's positions at a sub-step
   std::vector<char> flying_;                ///< [agent]: not lost
+  std::vector<char> held_lost_;             ///< [i * n + g]: i held g as lost last instant
 };
 
 }  // namespace etdmpc::mpc

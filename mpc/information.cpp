@@ -9,6 +9,7 @@
 
 #include "common/input_error.hpp"
 #include "mpc/flight_size.hpp"
+#include "mpc/topology_repair.hpp"
 #include "problems/local_fhocp.hpp"
 #include "problems/prediction.hpp"
 
@@ -41,7 +42,8 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
       intervals_(scenario.timing.intervals()),
       substeps_(scenario.timing.quadrature_substeps),
       zero_plan_{0.0, problems::zero_plan(scenario.timing.intervals())},
-      per_receiver_(per_receiver || !scenario.network.ideal() || !scenario.faults.empty()),
+      per_receiver_(per_receiver || !scenario.network.ideal() || !scenario.faults.empty() ||
+                    scenario.fault_detection.enabled),
       n_(static_cast<std::size_t>(scenario.num_agents())),
       instants_(scenario.timing.instants()),
       network_(scenario.network) {
@@ -66,10 +68,19 @@ InformationExchange::InformationExchange(const problems::Scenario& scenario, boo
     k.estimate.controls.setZero(2 * intervals_);
     k.track.assign(static_cast<std::size_t>(intervals_ * substeps_ + 1), Eigen::Vector2d::Zero());
   };
+  for (const auto& agent : scenario.agents) neighbors_.push_back(agent.neighbors);
+  partners_ = neighbors_;
   if (per_receiver_) {
-    std::vector<std::vector<int>> neighbors;
-    for (const auto& agent : scenario.agents) neighbors.push_back(agent.neighbors);
-    link_model_.emplace(network_, seed, neighbors, delta_);
+    if (scenario.fault_detection.enabled) {
+      detect_after_ = std::max(1, scenario.fault_detection.after_periods);
+      bridges_ = bridge_candidates(neighbors_);
+      // Nothing can arrive before the delay has passed: the clocks start then.
+      last_heard_.assign(n_ * n_, network_.delay_periods);
+      declared_.assign(n_ * n_, kNoDeclaration);
+      last_sent_declaration_.assign(n_ * n_, kNoDeclaration);
+      lost_view_.assign(n_ * n_, 0);
+    }
+    link_model_.emplace(network_, seed, neighbors_, delta_, bridges_);
     entries_.resize(n_);
     for (std::size_t g = 0; g < n_; ++g) {  // the t_0 knowledge (Algorithm 1, line 4)
       Entry& e = entries_[g][kInitialKnowledge];
@@ -316,22 +327,55 @@ void InformationExchange::publish_per_receiver(
       entries.emplace_back(static_cast<int>(g), o);
       last_sent_[j * n_ + g] = o;
     }
-    if (entries.empty()) {
+    // Its declarations go with everything it sends; on-change, a new one is news.
+    auto& declarations = packets_[p].declarations;
+    declarations.clear();
+    for (std::size_t g = 0; g < n_ && detect_after_ > 0; ++g) {
+      if (!lost_view_[j * n_ + g]) continue;
+      const int o = declared_[j * n_ + g];
+      if (on_change && entries.empty() && o <= last_sent_declaration_[j * n_ + g]) continue;
+      declarations.emplace_back(static_cast<int>(g), o);
+    }
+    if (on_change && !declarations.empty() && entries.empty()) {
+      // Sending for the news: every declaration it holds goes (as with its own plan).
+      declarations.clear();
+      for (std::size_t g = 0; g < n_; ++g) {
+        if (lost_view_[j * n_ + g]) declarations.emplace_back(static_cast<int>(g), declared_[j * n_ + g]);
+      }
+    }
+    for (const auto& [g, o] : declarations) last_sent_declaration_[j * n_ + g] = o;
+    if (entries.empty() && declarations.empty()) {
       free_packets_.push_back(p);
       continue;
     }
-    for (std::size_t k = 0; k < static_cast<std::size_t>(degree_[j]); ++k) {
-      const int link = link_model_->link(static_cast<int>(j), static_cast<int>(k));
+    // To its neighbours, then (with detection) to the UAVs its repaired topology adds.
+    const std::size_t own_links = static_cast<std::size_t>(degree_[j]);
+    const std::size_t links = detect_after_ > 0 ? partners_[j].size() + own_links : own_links;
+    for (std::size_t k = 0; k < links; ++k) {
+      int link = 0;
+      if (k < own_links) {
+        link = link_model_->link(static_cast<int>(j), static_cast<int>(k));
+      } else {
+        const int b = partners_[j][k - own_links];
+        const auto& bridges = bridges_[j];
+        const auto at = std::lower_bound(bridges.begin(), bridges.end(), b);
+        if (at == bridges.end() || *at != b) continue;  // a neighbour of its own: sent above
+        link = link_model_->bridge_link(static_cast<int>(j), static_cast<int>(at - bridges.begin()));
+      }
       const int receiver = link_model_->receiver(link);
       // What the receiver would be told of itself is left out; a message with nothing else in
       // it is not sent.
       const auto about_receiver = std::count_if(entries.begin(), entries.end(),
                                                 [&](const auto& e) { return e.first == receiver; });
       const int carried = static_cast<int>(entries.size() - about_receiver);
-      if (carried == 0) continue;
+      const auto declared_receiver =
+          std::count_if(declarations.begin(), declarations.end(),
+                        [&](const auto& e) { return e.first == receiver; });
+      const int declared = static_cast<int>(declarations.size() - declared_receiver);
+      if (carried == 0 && declared == 0) continue;
       const MessageFate fate = link_model_->fate(link, instant);
       ++counts_.sent;
-      counts_.bytes += message_bytes(carried, intervals_);
+      counts_.bytes += message_bytes(carried, intervals_) + declaration_bytes(declared);
       if (fate.lost) {
         ++counts_.lost;
         continue;
@@ -389,6 +433,12 @@ void InformationExchange::deliver(int instant) {
       for (const auto& [g, o] : packet.entries) {
         if (g != msg.receiver && o > origin_[row + g]) origin_[row + g] = o;
       }
+      if (detect_after_ > 0) {
+        last_heard_[row + msg.sender] = instant;
+        for (const auto& [g, o] : packet.declarations) {
+          if (g != msg.receiver) declared_[row + g] = std::max(declared_[row + g], o);
+        }
+      }
     } else {
       ++counts_.dropped;
     }
@@ -441,6 +491,7 @@ void InformationExchange::prepare_per_receiver(int instant, ThreadPool* pool) {
         "InformationExchange: prepare instants in order, after publishing the one before");
   }
   deliver(instant);
+  if (detect_after_ > 0) detect(instant);
   collect_garbage();
   // Each estimate some receiver holds, rolled on to t_c one period per instant exactly as the
   // ideal exchange rolls its snapshots, then shifted and held.
@@ -466,6 +517,41 @@ void InformationExchange::prepare_per_receiver(int instant, ThreadPool* pool) {
     }
   }
   prepared_ = instant;
+}
+
+}  // namespace etdmpc::mpc
+
+namespace etdmpc::mpc {
+
+void InformationExchange::detect(int instant) {
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t row = i * n_;
+    // Not heard from directly for the window: lost, as of the newest i knows of it.
+    const auto check = [&](int j) {
+      if (instant - last_heard_[row + j] >= detect_after_) {
+        declared_[row + j] = std::max(declared_[row + j], origin_[row + j]);
+      }
+    };
+    for (int j : neighbors_[i]) check(j);
+    for (int j : partners_[i]) check(j);  // own neighbours checked twice: no matter
+    // Held as lost while the declaration is no older than the newest heard of it.
+    std::vector<char> lost(n_, 0);
+    for (std::size_t g = 0; g < n_; ++g) {
+      lost[g] = g != i && declared_[row + g] != kNoDeclaration &&
+                declared_[row + g] >= origin_[row + g];
+      lost_view_[row + g] = lost[g];
+    }
+    std::vector<int> partners = repaired_neighbors(neighbors_, static_cast<int>(i), lost);
+    for (int b : partners) {  // a new link: its clock starts now
+      const auto& own = neighbors_[i];
+      const auto& before = partners_[i];
+      if (std::find(own.begin(), own.end(), b) == own.end() &&
+          std::find(before.begin(), before.end(), b) == before.end()) {
+        last_heard_[row + b] = instant;
+      }
+    }
+    partners_[i] = std::move(partners);
+  }
 }
 
 }  // namespace etdmpc::mpc

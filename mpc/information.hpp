@@ -27,6 +27,7 @@
 // flown this way gives the ideal exchange's records bit for bit (tested).
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
 #include <span>
@@ -100,6 +101,22 @@ class InformationExchange {
   /// while it is still the t_0 knowledge).
   int information_age(int i, int g) const;
 
+  /// Failure detection (problems::FaultDetection; per-receiver exchange only): whether agent i,
+  /// after prepare(), holds agent g as lost — it holds a declaration that g is lost as of an
+  /// origin no older than the newest it knows of g.
+  bool detects() const { return detect_after_ > 0; }
+  bool considers_lost(int i, int g) const {
+    return detect_after_ > 0 && lost_view_[static_cast<std::size_t>(i) * n_ + g] != 0;
+  }
+  /// [g]: whether i holds g as lost (all zero without detection), after prepare().
+  std::span<const char> lost_view(int i) const {
+    if (detect_after_ == 0) return {};
+    return {lost_view_.data() + static_cast<std::size_t>(i) * n_, n_};
+  }
+  /// Agent i's neighbours in the topology repaired round the UAVs it holds as lost
+  /// (mpc/topology_repair.hpp), after prepare(); its own neighbours without detection.
+  const std::vector<int>& formation_neighbors(int i) const { return partners_[i]; }
+
   /// Messages sent so far: one per sending agent and neighbour at each published instant that
   /// has a successor (the last instant's transmission reaches nobody in time).
   std::int64_t messages() const { return counts().sent; }
@@ -158,6 +175,8 @@ class InformationExchange {
   /// One sender's transmission at one instant: (agent, origin instant) pairs.
   struct Packet {
     std::vector<std::pair<int, int>> entries;
+    /// (agent, origin): "agent is lost; the newest I know of it is from origin".
+    std::vector<std::pair<int, int>> declarations;
     int pending = 0;  ///< messages carrying it still in flight
   };
   struct Message {
@@ -205,6 +224,20 @@ class InformationExchange {
   bool departs_from_sent(int j, int instant, const problems::UnicycleState<double>& state,
                          const Plan& plan);
   NetworkCounts counts_;
+
+  // Failure detection (detect_after_ > 0).
+  static constexpr int kNoDeclaration = std::numeric_limits<int>::min();
+  /// Declares, per receiver, the neighbours not heard from directly for detect_after_ periods,
+  /// then works out who each agent holds as lost and its repaired neighbours.
+  void detect(int instant);
+  int detect_after_ = 0;
+  std::vector<std::vector<int>> neighbors_;  ///< N_i
+  std::vector<std::vector<int>> bridges_;    ///< the links a repair may add (sorted per agent)
+  std::vector<int> last_heard_;              ///< [i * n + j]: instant i last heard j directly
+  std::vector<int> declared_;                ///< [i * n + g]: origin g is declared lost as of
+  std::vector<int> last_sent_declaration_;   ///< [j * n + g] (on-change)
+  std::vector<char> lost_view_;              ///< [i * n + g]
+  std::vector<std::vector<int>> partners_;   ///< [i]: repaired neighbours
 };
 
 }  // namespace etdmpc::mpc

@@ -24,7 +24,8 @@ double uniform(std::uint64_t seed, int link, int instant) {
 }  // namespace
 
 LinkModel::LinkModel(const problems::NetworkModel& model, std::uint64_t seed,
-                     const std::vector<std::vector<int>>& neighbors, double update_period)
+                     const std::vector<std::vector<int>>& neighbors, double update_period,
+                     const std::vector<std::vector<int>>& bridges)
     : model_(model),
       loss_seed_(solvers::stream_seed(seed, kLossKey)),
       burst_seed_(solvers::stream_seed(seed, kBurstKey)),
@@ -33,6 +34,13 @@ LinkModel::LinkModel(const problems::NetworkModel& model, std::uint64_t seed,
   for (std::size_t j = 0; j < neighbors.size(); ++j) {
     first_link_.push_back(static_cast<int>(senders_.size()));
     for (int i : neighbors[j]) {
+      senders_.push_back(static_cast<int>(j));
+      receivers_.push_back(i);
+    }
+  }
+  for (std::size_t j = 0; j < bridges.size(); ++j) {
+    first_bridge_.push_back(static_cast<int>(senders_.size()));
+    for (int i : bridges[j]) {
       senders_.push_back(static_cast<int>(j));
       receivers_.push_back(i);
     }

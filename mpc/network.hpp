@@ -18,15 +18,21 @@ struct MessageFate {
   int delay_periods = 0;  ///< arrives at instant sent + 1 + delay_periods
 };
 
-/// The directed links j -> N_j[k], numbered in order of (j, k), with their burst-loss states.
+/// The directed links j -> N_j[k], numbered in order of (j, k), with their burst-loss states;
+/// then, numbered after all of them in the same order, the links j -> B_j[k] a topology repair
+/// may add (mpc/topology_repair.hpp; none unless given), so that the topology's own links draw
+/// the same fates with or without them.
 class LinkModel {
  public:
   LinkModel(const problems::NetworkModel& model, std::uint64_t seed,
-            const std::vector<std::vector<int>>& neighbors, double update_period);
+            const std::vector<std::vector<int>>& neighbors, double update_period,
+            const std::vector<std::vector<int>>& bridges = {});
 
   int links() const { return static_cast<int>(receivers_.size()); }
   /// The number of sender j's link to its neighbour in slot k of N_j.
   int link(int sender, int slot) const { return first_link_[sender] + slot; }
+  /// The number of sender j's added link to B_j[k].
+  int bridge_link(int sender, int slot) const { return first_bridge_[sender] + slot; }
   int sender(int link) const { return senders_[link]; }
   int receiver(int link) const { return receivers_[link]; }
 
@@ -44,7 +50,7 @@ class LinkModel {
   std::uint64_t burst_seed_ = 0;
   std::uint64_t delay_seed_ = 0;
   double delta_ = 0.5;
-  std::vector<int> first_link_, senders_, receivers_;
+  std::vector<int> first_link_, first_bridge_, senders_, receivers_;
   std::vector<char> bad_;
   int advanced_ = -1;
 };
@@ -68,5 +74,8 @@ std::vector<char> admitted(const problems::NetworkModel& model, std::span<const 
 /// agent's id (4 bytes), the time it is from, its state (4 numbers) and its plan (2K numbers),
 /// 8 bytes a number.
 std::int64_t message_bytes(int entries, int intervals);
+/// Bytes for `declarations` lost-UAV declarations carried (failure detection): the agent's id
+/// (4 bytes) and the origin instant it is declared lost as of (8 bytes) each.
+inline std::int64_t declaration_bytes(int declarations) { return 12 * std::int64_t{declarations}; }
 
 }  // namespace etdmpc::mpc

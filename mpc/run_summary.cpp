@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/json_reader.hpp"
 
@@ -131,14 +132,82 @@ std::vector<RunSummary::FaultEvent> faults_from_json(const json& value, const st
   return faults;
 }
 
+RunSummary::Detection detection_summary(const problems::Scenario& scenario,
+                                        const ClosedLoopResult& run, const FormationErrors& f) {
+  RunSummary::Detection d;
+  const auto seen = [](double t) { return std::isnan(t) ? std::nullopt : std::optional<double>(t); };
+  for (std::size_t g = 0; g < run.first_declared_s.size(); ++g) {
+    if (std::isnan(run.first_declared_s[g])) continue;
+    d.declared.push_back({scenario.agents[g].id, seen(run.first_declared_s[g]),
+                          seen(run.all_declared_s[g])});
+  }
+  d.false_declarations = run.false_declarations;
+  double declared = std::numeric_limits<double>::infinity();
+  for (const problems::Fault& fault : scenario.faults) {
+    const double t = run.first_declared_s[fault.agent];
+    if (!std::isnan(t)) declared = std::min(declared, t);
+  }
+  if (std::isfinite(declared)) {
+    std::size_t k = f.t.size();
+    while (k > 0 && f.t[k - 1] >= declared &&
+           f.centroid[k - 1] <= 2.0 * scenario.metrics.centroid_threshold &&
+           f.pairwise[k - 1] <= 2.0 * scenario.metrics.pairwise_threshold) {
+      --k;
+    }
+    if (k < f.t.size()) d.reformed_after_s = f.t[k] - declared;
+  }
+  if (std::isfinite(run.least_separation_to_silent)) {
+    d.least_separation_to_silent_m = run.least_separation_to_silent;
+  }
+  return d;
+}
+
+json detection_json(const RunSummary::Detection& d) {
+  json declared = json::array();
+  for (const auto& e : d.declared) {
+    declared.push_back(
+        {{"agent", e.agent}, {"first_s", optional_json(e.first_s)}, {"all_s", optional_json(e.all_s)}});
+  }
+  return {{"declared", declared},
+          {"false_declarations", d.false_declarations},
+          {"reformed_after_s", optional_json(d.reformed_after_s)},
+          {"least_separation_to_silent_m", optional_json(d.least_separation_to_silent_m)}};
+}
+
+RunSummary::Detection detection_from_json(const json& value, const std::string& path) {
+  JsonObjectReader r(value, path);
+  RunSummary::Detection d;
+  const std::string p = join_path(path, "declared");
+  const json& array = expect_array(r.value("declared"), p);
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string q = index_path(p, k);
+    JsonObjectReader e(array[k], q);
+    RunSummary::Detection::Declared entry;
+    entry.agent = static_cast<int>(e.integer("agent"));
+    entry.first_s = optional_number(e.value("first_s"), join_path(q, "first_s"));
+    entry.all_s = optional_number(e.value("all_s"), join_path(q, "all_s"));
+    e.finish();
+    d.declared.push_back(entry);
+  }
+  d.false_declarations = r.integer("false_declarations");
+  d.reformed_after_s =
+      optional_number(r.value("reformed_after_s"), join_path(path, "reformed_after_s"));
+  d.least_separation_to_silent_m = optional_number(r.value("least_separation_to_silent_m"),
+                                                   join_path(path, "least_separation_to_silent_m"));
+  r.finish();
+  return d;
+}
+
 }  // namespace
 
 FormationErrors formation_errors(const problems::Scenario& scenario, const ClosedLoopResult& run) {
   FormationErrors f;
   const std::size_t instants = run.steps.empty() ? 0 : run.steps.front().size();
   const auto edges = scenario.edges();
+  const bool silent_leaves = scenario.fault_detection.enabled;
   const auto in_formation = [&](std::size_t i, std::size_t c) {
-    return run.steps[i][c].fault != "lost";
+    const std::string& fault = run.steps[i][c].fault;
+    return fault != "lost" && !(silent_leaves && fault == "silent");
   };
   for (std::size_t c = 0; c < instants; ++c) {
     const double t = run.steps.front()[c].t;
@@ -302,6 +371,7 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
     s.least_separation =
         RunSummary::Separation{l.distance, scenario.agents[l.first].id, scenario.agents[l.second].id, l.t};
   }
+  if (scenario.fault_detection.enabled) s.fault_detection = detection_summary(scenario, run, errors);
   s.wall_seconds = run.wall_seconds;
   return s;
 }
@@ -320,7 +390,7 @@ std::vector<std::string> RunSummary::warnings() const {
 json RunSummary::to_json() const {
   json clearance = json::array();
   for (const auto& c : min_zone_clearance_m) clearance.push_back(optional_json(c));
-  return {{"solves", solves},
+  json out = {{"solves", solves},
           {"solves_by_condition", solves_by_condition},
           {"instants_by_agents_solving", instants_by_agents_solving},
           {"inter_solve_periods", inter_solve_periods},
@@ -346,6 +416,9 @@ json RunSummary::to_json() const {
           {"evaluations", evaluations},
           {"wall_seconds", wall_seconds},
           {"warnings", warnings()}};
+  // Only with failure detection on: a record without it reads as it did before it existed.
+  if (fault_detection) out["fault_detection"] = detection_json(*fault_detection);
+  return out;
 }
 
 RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
@@ -412,6 +485,11 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
     s.passages = passage_metrics_from_json(r.value("passages"), join_path(path, "passages"));
   }
   r.allow("passages");
+  if (r.has("fault_detection") && !r.value("fault_detection").is_null()) {
+    s.fault_detection =
+        detection_from_json(r.value("fault_detection"), join_path(path, "fault_detection"));
+  }
+  r.allow("fault_detection");
   s.solver_seconds = r.number("solver_seconds");
   s.evaluations = r.integer("evaluations");
   s.wall_seconds = r.number("wall_seconds");

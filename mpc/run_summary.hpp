@@ -23,8 +23,8 @@
 namespace etdmpc::mpc {
 
 /// Formation errors along the flight, from the recorded true states at each update instant, over
-/// the agents still in the formation (a lost agent leaves it; the centroid's target is then the
-/// reference plus the mean slot of those left).
+/// the agents still in the formation (a lost agent leaves it, and with fault detection on a silent
+/// one too; the centroid's target is then the reference plus the mean slot of those left).
 struct FormationErrors {
   std::vector<double> t;         ///< instants, s
   std::vector<double> centroid;  ///< ||(1/N) sum p_i - p_O^d|| per instant, m
@@ -85,6 +85,21 @@ struct RunSummary {
     double t_s = 0.0;
   };
   std::optional<Separation> least_separation;
+  /// Failure detection (scenario.fault_detection; absent when it is off).
+  struct Detection {
+    struct Declared {
+      int agent = 0;                 ///< the UAV's id
+      std::optional<double> first_s;  ///< first instant some UAV still flying held it as lost
+      std::optional<double> all_s;    ///< first instant every UAV still flying did
+    };
+    std::vector<Declared> declared;  ///< the UAVs some UAV held as lost, in agent order
+    std::int64_t false_declarations = 0;  ///< declarations begun about a UAV still flying
+    /// From the first declaration of a faulty UAV to the first instant from which both errors
+    /// stay within twice their thresholds to the end, s; empty if they never do (or none).
+    std::optional<double> reformed_after_s;
+    std::optional<double> least_separation_to_silent_m;  ///< empty: no UAV went silent
+  };
+  std::optional<Detection> fault_detection;
   /// How the flight went through each passage of the scenario's passage plan (empty without).
   std::vector<PassageMetrics> passages;
   double solver_seconds = 0.0;

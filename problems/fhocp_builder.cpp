@@ -1,5 +1,6 @@
 #include "problems/fhocp_builder.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "problems/prediction.hpp"
@@ -61,7 +62,22 @@ std::vector<AgentEstimate> initial_estimates(const Scenario& scenario) {
 
 bool needs_held_track(const Scenario& scenario) {
   return scenario.centroid_term == CentroidTerm::kOwnShare || scenario.weights.consistency > 0.0 ||
-         scenario.separation.enabled;
+         scenario.separation.enabled || scenario.fault_detection.enabled;
+}
+
+Eigen::Vector2d remaining_center(const Scenario& scenario, double t, std::span<const char> lost) {
+  const Eigen::Vector2d planned = scenario.formation_center(t);
+  if (std::none_of(lost.begin(), lost.end(), [](char l) { return l != 0; })) return planned;
+  Eigen::Vector2d slots = Eigen::Vector2d::Zero(), shifts = Eigen::Vector2d::Zero();
+  int left = 0;
+  for (int g = 0; g < scenario.num_agents(); ++g) {
+    if (lost[g]) continue;
+    slots += scenario.slots[g];
+    if (scenario.plans_passages()) shifts += scenario.slot_shift(g, t);
+    ++left;
+  }
+  if (left == 0) return planned;
+  return planned + scenario.offset_at(slots / left, t) + shifts / left;
 }
 
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
@@ -102,7 +118,7 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
 
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
                                 const UnicycleState<double>& own_state, const TrackOf& track_of,
-                                const OwnPlan& own) {
+                                const OwnPlan& own, const FormationView& view) {
   const int n_agents = scenario.num_agents();
   if (agent < 0 || agent >= n_agents) {
     throw std::invalid_argument("local_fhocp_data: agent index out of range");
@@ -135,6 +151,9 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     }
     if (d.needs_own_track()) d.own_track = *own.held_track;
   }
+  const bool some_lost =
+      std::any_of(view.lost.begin(), view.lost.end(), [](char l) { return l != 0; });
+  const auto is_lost = [&](int j) { return some_lost && view.lost[j] != 0; };
   if (scenario.separation.enabled) {
     // The UAVs whose tracks, as this agent knows them, come within min + buffer of its own held
     // plan (separation_barrier.hpp); each could fly at most `reach` over the horizon.
@@ -143,13 +162,44 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     for (const int j : conflicting_agents(agent, n_agents, *own.held_track, track_of,
                                           scenario.separation.min + scenario.separation.buffer,
                                           reach)) {
-      d.separation_tracks.push_back(track_of(j));
+      if (!is_lost(j)) d.separation_tracks.push_back(track_of(j));
+    }
+  }
+  if (some_lost) {
+    if (own.held_track == nullptr || static_cast<int>(own.held_track->size()) != nodes) {
+      throw std::invalid_argument("local_fhocp_data: keeping clear of lost UAVs needs the held track");
+    }
+    // Each lost UAV is an obstacle: its known track, kept clear of by a distance that grows with
+    // the track's age, once it comes within that distance + the buffer of the held plan.
+    const FaultDetection& fd = scenario.fault_detection;
+    d.separation_mins.assign(d.separation_tracks.size(), scenario.separation.min);
+    for (int j = 0; j < n_agents; ++j) {
+      if (j == agent || !is_lost(j)) continue;
+      const double age = j < static_cast<int>(view.age.size()) ? view.age[j] : 0.0;
+      const double keep = fd.keep_clear_m + fd.uncertainty_mps * (age + timing.prediction_horizon);
+      const std::vector<Eigen::Vector2d>& track = track_of(j);
+      const double near = keep + scenario.separation.buffer;
+      for (std::size_t n = 0; n < track.size() && n < own.held_track->size(); ++n) {
+        if ((track[n] - (*own.held_track)[n]).squaredNorm() < near * near) {
+          d.separation_tracks.push_back(track);
+          d.separation_mins.push_back(keep);
+          break;
+        }
+      }
+    }
+    int left = 0;
+    for (int j = 0; j < n_agents; ++j) left += is_lost(j) ? 0 : 1;
+    d.num_agents = left;
+    if (d.centroid_term != CentroidTerm::kSlot) {
+      for (int n = 0; n < nodes; ++n) {
+        d.reference[n] = remaining_center(scenario, t_c + n * timing.substep(), view.lost);
+      }
     }
   }
   d.others_sum.assign(static_cast<std::size_t>(nodes), Eigen::Vector2d::Zero());
   // The centroid term's sum over all others, in index order (the order fixes the rounding).
   for (int j = 0; j < n_agents; ++j) {
-    if (j == agent) continue;
+    if (j == agent || is_lost(j)) continue;
     const std::vector<Eigen::Vector2d>& track = track_of(j);
     if (static_cast<int>(track.size()) != nodes) {
       throw std::invalid_argument("local_fhocp_data: a track has the wrong number of nodes");
@@ -157,15 +207,20 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
     for (int n = 0; n < nodes; ++n) d.others_sum[n] += track[n];
   }
   const AgentSpec& me = scenario.agents[agent];
-  for (std::size_t k = 0; k < me.neighbors.size(); ++k) {
-    d.neighbor_offsets.push_back(me.offsets[k]);
-    d.neighbor_positions.push_back(track_of(me.neighbors[k]));
+  const std::vector<int>& neighbors = view.neighbors != nullptr ? *view.neighbors : me.neighbors;
+  for (const int j : neighbors) {
+    // A neighbour of the topology: its offset as given; one a repair linked: the slots' difference.
+    const auto k = std::find(me.neighbors.begin(), me.neighbors.end(), j) - me.neighbors.begin();
+    d.neighbor_offsets.push_back(k < static_cast<std::ptrdiff_t>(me.neighbors.size())
+                                     ? me.offsets[k]
+                                     : Eigen::Vector2d(scenario.slots[agent] - scenario.slots[j]));
+    d.neighbor_positions.push_back(track_of(j));
   }
   // The passage plan's moved slots, only over horizons where it moves any (elsewhere the
   // problem is the plain formation's, bit for bit).
   if (plan_moves_slots(scenario, t_c)) {
     d.slot_shift = slot_shift_nodes(scenario, agent, t_c);
-    for (int j : me.neighbors) d.neighbor_slot_shifts.push_back(slot_shift_nodes(scenario, j, t_c));
+    for (int j : neighbors) d.neighbor_slot_shifts.push_back(slot_shift_nodes(scenario, j, t_c));
   }
   return d;
 }

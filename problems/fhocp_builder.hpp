@@ -3,6 +3,7 @@
 // states an agent knows of the others (shift-and-hold (19), relays (20)) is mpc/'s business; this
 // only turns that knowledge into the problem data.
 #include <functional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,21 @@ struct OwnPlan {
   UnicycleControl<double> previous_control{0.0, 0.0};
 };
 
+/// The formation as an agent sees it once it holds UAVs as lost (failure detection,
+/// docs/network.md): the lost UAVs leave its centroid term (whose target becomes the reference
+/// plus the mean slot of the UAVs left), its neighbours are those of the repaired topology (a new
+/// link's desired offset the slots' difference), and it keeps clear of each lost UAV's known track
+/// by keep_clear_m + uncertainty_mps * (the track's age + the horizon).
+struct FormationView {
+  std::span<const char> lost;                   ///< [g] != 0: held as lost; empty: nobody
+  const std::vector<int>* neighbors = nullptr;  ///< the repaired N_i; null: the scenario's
+  std::vector<double> age;                      ///< [g], s: how old what is known of g is
+};
+
+/// The remaining formation's centre target at t: p_O^d(t) (the planned centre) plus the mean slot
+/// (and passage shift) of the UAVs not in `lost`; p_O^d(t) itself when nobody is lost.
+Eigen::Vector2d remaining_center(const Scenario& scenario, double t, std::span<const char> lost);
+
 /// Problem 2 for `agent` at t_c. estimates[agent] is its measured state and the plan it holds
 /// (shifted to t_c); the others' entries are what `agent` believes of them.
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
@@ -50,7 +66,7 @@ using TrackOf = std::function<const std::vector<Eigen::Vector2d>&(int j)>;
 /// same data, bit for bit, as the estimates overload with those tracks.
 LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
                                 const UnicycleState<double>& own_state, const TrackOf& track_of,
-                                const OwnPlan& own = {});
+                                const OwnPlan& own = {}, const FormationView& view = {});
 /// Whether the scenario's cost needs the agent's held track (OwnPlan::held_track).
 bool needs_held_track(const Scenario& scenario);
 

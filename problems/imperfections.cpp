@@ -232,6 +232,45 @@ json to_json(const Wind& w) {
           {"gust_time_s", w.gust_time}};
 }
 
+int longest_quiet_periods(const NetworkModel& network) {
+  const int between_sends = network.transmit == Transmit::kOnChange ? network.heartbeat_periods : 1;
+  return between_sends + network.delay_jitter_periods;
+}
+
+int default_detect_after_periods(const NetworkModel& network) {
+  int misses = 2;
+  if (network.loss > 0.0) {
+    const double needed = std::ceil(std::log(1e-6) / std::log(network.loss) - 1e-9);
+    misses = std::max(misses, static_cast<int>(std::min(needed, 1000.0)));
+  }
+  return std::min(10000, longest_quiet_periods(network) * misses);
+}
+
+FaultDetection read_fault_detection(const json* value, const NetworkModel& network) {
+  FaultDetection d;
+  if (value == nullptr) return d;
+  auto r = open_object(*value, "fault_detection",
+                       {"enabled", "after_periods", "keep_clear_m", "uncertainty_mps"});
+  d.enabled = r.boolean_or("enabled", true);
+  const int quiet = longest_quiet_periods(network);
+  d.after_periods = periods(r, "after_periods", default_detect_after_periods(network), 1);
+  if (d.after_periods < quiet) {
+    fail("fault_detection.after_periods", d.after_periods,
+         " is shorter than the longest a working neighbour may stay quiet (", quiet,
+         " periods: the heartbeat under on-change, plus the delay jitter); expected >= ", quiet);
+  }
+  d.keep_clear_m = non_negative(r, "keep_clear_m", d.keep_clear_m, "m");
+  d.uncertainty_mps = non_negative(r, "uncertainty_mps", d.uncertainty_mps, "m/s");
+  return d;
+}
+
+json to_json(const FaultDetection& d) {
+  return {{"enabled", d.enabled},
+          {"after_periods", d.after_periods},
+          {"keep_clear_m", d.keep_clear_m},
+          {"uncertainty_mps", d.uncertainty_mps}};
+}
+
 json to_json(const SensorNoise& s) {
   return {{"position_m", s.position}, {"heading_rad", s.heading}, {"speed_mps", s.speed}};
 }

@@ -105,6 +105,28 @@ struct Fault {
   FaultKind kind = FaultKind::kSilent;
 };
 
+/// Failure detection and re-forming (docs/network.md, "Failure detection"): each UAV declares a
+/// neighbour lost when it has heard nothing from it directly for `after_periods` update periods;
+/// declarations spread with the relayed information and are taken back by anything newer heard
+/// of the UAV. A UAV that holds a declaration drops the declared UAV from its formation (the
+/// topology repaired round it, the centre over the UAVs left) and keeps clear of its last known
+/// plan, shifted and held, by `keep_clear_m` plus `uncertainty_mps` times the plan's age.
+struct FaultDetection {
+  bool enabled = false;
+  int after_periods = 0;         ///< K; 0 in a file: derived (default_detect_after_periods)
+  double keep_clear_m = 100.0;   ///< m: the least distance kept to a declared UAV's known track
+  double uncertainty_mps = 2.0;  ///< m/s: how fast the kept distance grows with the plan's age
+};
+
+/// The longest a working neighbour may go unheard on a lossless link, in periods: one period
+/// between two sends (every instant) or the heartbeat (on-change), plus the delay jitter.
+int longest_quiet_periods(const NetworkModel& network);
+/// The default window: longest_quiet_periods times the least m >= 2 with loss^m <= 1e-6 (m sends
+/// in a row lost on a link, per link and instant), so that a Bernoulli loss alone declares a
+/// working neighbour lost with probability at most 1e-6 per link and instant. Bursts and outages
+/// are not covered (they lose messages in runs): set the window by hand for them.
+int default_detect_after_periods(const NetworkModel& network);
+
 /// Readers: `value` may be null (absent: the default). `agent_ids` maps a UAV id as written in the
 /// file (a fault's "agent", an outage's "from" and "to") to an index; `neighbors` are the
 /// topology's N_i as indices. Throw InputError naming the field.
@@ -113,10 +135,14 @@ NetworkModel read_network(const nlohmann::json* value, const std::vector<int>& a
 Wind read_wind(const nlohmann::json* value);
 SensorNoise read_sensor_noise(const nlohmann::json* value);
 std::vector<Fault> read_faults(const nlohmann::json* value, const std::vector<int>& agent_ids);
+/// Reads "fault_detection" against the network it listens on (the window must outlast the longest
+/// quiet a working neighbour keeps); absent: off.
+FaultDetection read_fault_detection(const nlohmann::json* value, const NetworkModel& network);
 
 nlohmann::json to_json(const NetworkModel& network, const std::vector<int>& agent_ids);
 nlohmann::json to_json(const Wind& wind);
 nlohmann::json to_json(const SensorNoise& noise);
 nlohmann::json to_json(const std::vector<Fault>& faults, const std::vector<int>& agent_ids);
+nlohmann::json to_json(const FaultDetection& detection);
 
 }  // namespace etdmpc::problems

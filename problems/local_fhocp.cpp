@@ -94,6 +94,9 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   for (const auto& track : data_.separation_tracks) {
     check_size(track.size(), nodes, "a separation track");
   }
+  if (!data_.separation_mins.empty()) {
+    check_size(data_.separation_mins.size(), data_.separation_tracks.size(), "separation_mins");
+  }
   if (data_.num_agents < 1 || data_.substeps < 1 || data_.delta <= 0.0) {
     throw std::invalid_argument("LocalFhocpData: need num_agents, substeps >= 1 and delta > 0");
   }
@@ -223,9 +226,9 @@ LocalFhocp::LocalFhocp(LocalFhocpData data)
   }
   // The separation barrier (separation_barrier.hpp): h_0 from the measured position.
   separation_keep_ = 1.0 - barrier_substep_gamma(data_.separation.gamma, data_.substeps);
-  for (const auto& track : data_.separation_tracks) {
-    separation_h0_.push_back(
-        separation_distance(data_.state.px, data_.state.py, track[0], data_.separation.min));
+  for (std::size_t c = 0; c < data_.separation_tracks.size(); ++c) {
+    separation_h0_.push_back(separation_distance(data_.state.px, data_.state.py,
+                                                 data_.separation_tracks[c][0], separation_min(c)));
   }
 }
 
@@ -254,7 +257,7 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
   std::copy(barrier_h0_.begin(), barrier_h0_.end(), before.begin());
   std::copy(separation_h0_.begin(), separation_h0_.end(), before.begin() + barrier_zones_.size());
   const bool has_separation = uses_separation();
-  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
+  const double separation_weight = data_.separation.weight;
   rollout_nodes(
       data_.state, x, data_.intervals, data_.delta, data_.substeps,
       [&](int node, const NodeState& s) {
@@ -287,7 +290,7 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
           const std::size_t first = barrier_zones_.size();
           for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
             const double h =
-                separation_distance(s.px, s.py, data_.separation_tracks[c][node], min_separation);
+                separation_distance(s.px, s.py, data_.separation_tracks[c][node], separation_min(c));
             terms.separation +=
                 separation_weight * barrier_violation(separation_keep_, before[first + c], h);
             before[first + c] = h;
@@ -316,7 +319,7 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
   const double mu = data_.weights.mu, barrier_weight = data_.zone_barrier.weight;
   Lanes<L> separation = Lanes<L>::Zero();
   const bool has_separation = uses_separation();
-  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
+  const double separation_weight = data_.separation.weight;
   const std::size_t first = barrier_zones_.size();
   std::vector<Lanes<L>>& before = lane_barrier_before<L>(first + separation_h0_.size());
   for (std::size_t b = 0; b < first; ++b) before[b].setConstant(barrier_h0_[b]);
@@ -345,7 +348,7 @@ void LocalFhocp::cost_lanes(const double* columns, Eigen::Index stride, double* 
                      if (has_separation) {
                        for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
                          const Lanes<L> h = lane_separation_distance<L>(
-                             s, data_.separation_tracks[c][node], min_separation);
+                             s, data_.separation_tracks[c][node], separation_min(c));
                          separation += separation_weight * lane_barrier_violation<L>(
                                                                separation_keep_, before[first + c], h);
                          before[first + c] = h;
@@ -400,7 +403,7 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
   }
   double separation = 0.0;
   const bool has_separation = uses_separation();
-  const double min_separation = data_.separation.min, separation_weight = data_.separation.weight;
+  const double separation_weight = data_.separation.weight;
   for (int n = 1; n < nodes; ++n) {
     const NodeState& s = b.tape[n];
     const Eigen::Vector2d p(s.px, s.py);
@@ -447,7 +450,7 @@ double LocalFhocp::cost_and_gradient(const ConstVectorRef& x, VectorRef gradient
         const Eigen::Vector2d& q = data_.separation_tracks[c][n];
         const double dx = s.px - q.x(), dy = s.py - q.y();
         const double distance = std::sqrt(dx * dx + dy * dy);
-        TurnClearance hc{distance - min_separation, 0.0, 0.0, 0.0};
+        TurnClearance hc{distance - separation_min(c), 0.0, 0.0, 0.0};
         if (distance > 0.0) hc.d_px = dx / distance, hc.d_py = dy / distance;
         TurnClearance& earlier_h = before[first + c];
         const double violation = barrier_violation(separation_keep_, earlier_h.value, hc.value);

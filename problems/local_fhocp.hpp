@@ -66,6 +66,9 @@ struct LocalFhocpData {
   /// the UAVs it keeps clear of (those a conflict is predicted with). No tracks: no term.
   SeparationBarrier separation;
   std::vector<std::vector<Eigen::Vector2d>> separation_tracks;
+  /// [c]: the distance kept from separation track c (a declared-lost UAV's grows with the age of
+  /// its known plan); empty: separation.min for every track.
+  std::vector<double> separation_mins;
   CentroidTerm centroid_term = CentroidTerm::kPaper;
   ZoneDetour zone_detour = ZoneDetour::kNone;  ///< targets moved round the zones (zone_detour.hpp)
   Eigen::Vector2d slot{0.0, 0.0};              ///< s_i, this agent's slot about the centre (kSlot)
@@ -138,6 +141,9 @@ class LocalFhocp final : public solvers::Problem {
     return data_.zone_model == ZoneModel::kPaperPenalty && !barrier_zones_.empty();
   }
   bool uses_separation() const { return !data_.separation_tracks.empty(); }
+  double separation_min(std::size_t track) const {
+    return data_.separation_mins.empty() ? data_.separation.min : data_.separation_mins[track];
+  }
   bool uses_barrier_constraints() const {
     return data_.zone_model == ZoneModel::kClearanceConstraint && data_.zone_barrier.enabled;
   }

@@ -621,6 +621,7 @@ Scenario scenario_from_json(const json& document) {
                           "wind",
                           "sensor_noise",
                           "faults",
+                          "fault_detection",
                           "solver",
                           "seed",
                           "controller",
@@ -675,6 +676,7 @@ Scenario scenario_from_json(const json& document) {
   s.wind = read_wind(top.optional("wind"));
   s.sensor_noise = read_sensor_noise(top.optional("sensor_noise"));
   s.faults = read_faults(top.optional("faults"), s.agent_ids());
+  s.fault_detection = read_fault_detection(top.optional("fault_detection"), s.network);
   // The controller's name is checked where controllers are made (mpc/controller.hpp).
   s.controller = top.string_or("controller", "event");
   s.trigger = read_spec(top.optional("trigger"), "trigger", {{"policy", "always"}});
@@ -833,6 +835,7 @@ json to_json(const Scenario& s) {
     out["sensor_noise"] = noise;
   }
   if (!s.faults.empty()) out["faults"] = to_json(s.faults, s.agent_ids());
+  if (s.fault_detection.enabled) out["fault_detection"] = to_json(s.fault_detection);
   // A Scenario built in code may leave these unset: write the defaults the reader would use.
   out["solver"] = s.solver.is_null() ? json{{"backend", "pso"}} : s.solver;
   out["seed"] = s.seed;

@@ -215,6 +215,7 @@ struct Scenario {
   Wind wind;
   SensorNoise sensor_noise;
   std::vector<Fault> faults;
+  FaultDetection fault_detection;  ///< off by default: nobody notices a silent or lost UAV
   nlohmann::json solver;  ///< solver spec (validated by solvers::make_solver)
   std::uint64_t seed = 1;
   std::string controller;   ///< the controller's name (validated by mpc/; default "event")

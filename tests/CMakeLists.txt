@@ -35,7 +35,7 @@ etdmpc_test(problems_test
 etdmpc_test(mpc_test
   SOURCES mpc/plan_test.cpp mpc/information_test.cpp mpc/thread_pool_test.cpp mpc/trigger_test.cpp
           mpc/trigger_memory_test.cpp mpc/solve_cap_test.cpp mpc/network_test.cpp
-          mpc/disturbances_test.cpp mpc/closed_loop_network_test.cpp
+          mpc/disturbances_test.cpp mpc/closed_loop_network_test.cpp mpc/topology_repair_test.cpp
           mpc/closed_loop_test.cpp mpc/run_summary_test.cpp mpc/avoidance_test.cpp mpc/separation_test.cpp mpc/passage_metrics_test.cpp
           mpc/fhocp_capture_test.cpp mpc/flight_size_test.cpp
   LIBS etdmpc::mpc)

@@ -24,6 +24,12 @@ Writes, in OUT:
   PREFIX_messages.FMT  per family: median messages and kB sent, "ideal network" against
                        "on-change" at loss 0 (event controller), the median error above the bars
   PREFIX_wind.FMT      the same as loss against wind.speed_mps (group "wind")
+  PREFIX_faults.md     one row per family x controller x configuration with a fault or failure
+                       detection: cells, the cells within 2x, the cells whose remaining
+                       formation is back within 2x within 30 s of the first declaration of a
+                       faulty UAV (reformed_after_s), the median and worst time from the fault
+                       to that declaration, the least distance to a silent UAV, the false
+                       declarations, the cells that entered a zone
 A figure whose configurations are not in the input (e.g. a study still being flown) is written
 all the same, with a note in its panels.
 
@@ -88,8 +94,13 @@ def read_cell(line, where):
     for k, v in judge.items():
         if v <= 0:
             raise pc.BadInput(f"{w}.thresholds_m.{k}: expected a threshold > 0 m")
-    pc.field(r, "faults", w, list)
+    faults = pc.field(r, "faults", w, list)
+    detection = r.get("fault_detection")
+    if detection is not None:
+        detection = read_detection(detection, w + ".fault_detection", faults)
     return {
+        "faults": len(faults),
+        "detection": detection,
         "family": pc.field(line, "family", where, str),
         "scenario": pc.field(line, "scenario", where, str),
         "configuration": configuration,
@@ -107,6 +118,28 @@ def read_cell(line, where):
         "delivered": pc.number(network, "delivered", w + ".network"),
         "bytes": pc.number(network, "bytes", w + ".network"),
         "failed_solves": pc.number(r, "failed_solves", w),
+    }
+
+
+def read_detection(d, where, faults):
+    """A cell's failure-detection readings: the first declaration of each faulty UAV after its
+    fault (None: never declared), the re-forming time, the least distance to a silent UAV and the
+    false declarations."""
+    declared = {}
+    for k, e in enumerate(pc.field(d, "declared", where, list)):
+        w = f"{where}.declared[{k}]"
+        declared[pc.field(e, "agent", w, int)] = pc.number(e, "first_s", w, allow_null=True)
+    delays = []
+    for k, f in enumerate(faults):
+        w = f"{where[: -len('.fault_detection')]}.faults[{k}]"
+        agent = pc.field(f, "agent", w, int)
+        first = declared.get(agent)
+        delays.append(None if first is None else first - pc.number(f, "from_s", w))
+    return {
+        "delays": delays,
+        "reformed": pc.number(d, "reformed_after_s", where, allow_null=True),
+        "to_silent": pc.number(d, "least_separation_to_silent_m", where, allow_null=True),
+        "false": pc.number(d, "false_declarations", where),
     }
 
 
@@ -298,6 +331,50 @@ def table(rows):
             f"{fmt_number(r['entered'])} | {fmt_count(r['solves'])} | {fmt_count(r['sent'])} | "
             f"{fmt_number(r['delivered_share'], 3)} | {fmt_number(r['kb'], 1)} | "
             f"{fmt_number(r['failed_solves'])} |")
+    return "\n".join(lines) + "\n"
+
+
+REFORM_WITHIN_S = 30.0  # the remaining formation is back within 2x this soon after a declaration
+
+
+def faults_table(cells):
+    """The Markdown text of the faults table (module docstring), or a note without such cells."""
+    grouped = {}
+    for c in cells:
+        if c["faults"] or c["detection"] is not None:
+            grouped.setdefault((c["family"], c["controller"], c["configuration"]), []).append(c)
+    if not grouped:
+        return "No cell in the input has a fault or failure detection.\n"
+    lines = ["Within 2x: both steady maxima (over the UAVs that remain, with detection on) within "
+             "twice their thresholds. Reformed: back within 2x, to the end, within "
+             f"{REFORM_WITHIN_S:g} s of the first declaration of a faulty UAV. Declared after: "
+             "from the fault to its first declaration (median, worst; \"never\" counts as worst). "
+             "\"-\": detection off, or nothing to report.", "",
+             "| family | controller | configuration | cells | within 2x | reformed within 30 s | "
+             "declared after s median | declared after s worst | least distance to silent m | "
+             "false declarations | entered a zone |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (family, controller, configuration), group in grouped.items():
+        detected = [c["detection"] for c in group if c["detection"] is not None]
+        reformed = "-"
+        delays_median = delays_worst = to_silent = false = "-"
+        if detected:
+            ok = sum(1 for d in detected if d["reformed"] is not None
+                     and d["reformed"] <= REFORM_WITHIN_S)
+            reformed = f"{ok}/{len(detected)}" if any(c["faults"] for c in group) else "-"
+            delays = [x for d in detected for x in d["delays"]]
+            if delays:
+                known = [x for x in delays if x is not None]
+                never = len(known) < len(delays)
+                delays_median = fmt_number(statistics.median(known), 1) if known else "never"
+                delays_worst = "never" if never else fmt_number(max(known), 1)
+            distances = [d["to_silent"] for d in detected if d["to_silent"] is not None]
+            to_silent = fmt_number(min(distances), 1) if distances else "-"
+            false = fmt_number(sum(d["false"] for d in detected))
+        entered = sum(1 for c in group if c["clearance"] is not None and c["clearance"] < 0)
+        lines.append(f"| {family} | {controller} | {configuration} | {len(group)} | "
+                     f"{sum(1 for c in group if holds(c))}/{len(group)} | {reformed} | "
+                     f"{delays_median} | {delays_worst} | {to_silent} | {false} | {entered} |")
     return "\n".join(lines) + "\n"
 
 
@@ -501,13 +578,16 @@ def main():
                         help="figure format (default: png)")
     args = parser.parse_args()
     # Everything is read and checked before the output folder is made.
-    rows = rows_of(read_cells(args.cells))
+    cells = read_cells(args.cells)
+    rows = rows_of(cells)
     families = ordered(r["family"] for r in rows)
     text = table(rows)
+    faults_text = faults_table(cells)
     plt = pc.pyplot()
     pc.make_out_dir(args.out)
     written = []
     write_text(args.out, f"{args.prefix}_table.md", text, written)
+    write_text(args.out, f"{args.prefix}_faults.md", faults_text, written)
     titles = {"loss": "Message loss", "delay": "Message delay", "wind": "Wind"}
     for name in ("loss", "delay"):
         pc.save(sweep_figure(plt, rows, families, name, titles[name]), args.out,

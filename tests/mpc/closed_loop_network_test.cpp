@@ -216,5 +216,74 @@ TEST(ClosedLoopNetwork, AnImperfectWorldReproducesFromItsSeed) {
   EXPECT_GT(one["summary"]["network"]["dropped"].get<int>(), 0);
 }
 
+
+// Failure detection with a window of 4 periods: UAV 2, the middle of the line, goes silent at
+// 5 s (instant 10); its last message, of instant 9, arrives at 10, so both its neighbours declare
+// it lost at instant 14 (7 s) and link to each other across it. Nobody else is ever declared;
+// the formation errors are over UAVs 1 and 3 from the fault on; the least distance to the
+// silent UAV is measured.
+TEST(ClosedLoopNetwork, DetectionDeclaresASilentUavAfterTheWindowAndReformsWithoutIt) {
+  const auto scenario = example1({"timing.duration_s=15", "controller=distributed",
+                                  R"(faults=[{"agent": 2, "at_s": 5, "kind": "silent"}])",
+                                  R"(fault_detection={"after_periods": 4})"});
+  ClosedLoop loop(scenario, closed_loop_options(scenario));
+  const int a = scenario.index_of(1), silent = scenario.index_of(2), b = scenario.index_of(3);
+  while (loop.instant() < 14) {
+    EXPECT_FALSE(loop.flight().information.considers_lost(a, silent)) << loop.instant();
+    loop.step();
+  }
+  EXPECT_TRUE(loop.flight().information.considers_lost(a, silent));
+  EXPECT_TRUE(loop.flight().information.considers_lost(b, silent));
+  EXPECT_EQ(loop.flight().information.formation_neighbors(a), std::vector<int>{b});
+  // The repaired link's desired offset is the slots' difference; the centre is over 1 and 3.
+  const TriggerContext ctx = loop.trigger_context(a);
+  ASSERT_EQ(ctx.neighbor_offsets.size(), 1u);
+  EXPECT_NEAR((ctx.neighbor_offsets[0] - (scenario.slots[a] - scenario.slots[b])).norm(), 0.0,
+              1e-12);
+  const Eigen::Vector2d target = scenario.reference.position(ctx.t) +
+                                 0.5 * (scenario.slots[a] + scenario.slots[b]);
+  EXPECT_NEAR((ctx.reference - target).norm(), 0.0, 1e-9);
+  loop.run();
+  const RunSummary s = finish(std::move(loop)).summary;
+  ASSERT_TRUE(s.fault_detection.has_value());
+  ASSERT_EQ(s.fault_detection->declared.size(), 1u);
+  EXPECT_EQ(s.fault_detection->declared[0].agent, 2);
+  EXPECT_DOUBLE_EQ(*s.fault_detection->declared[0].first_s, 7.0);
+  EXPECT_DOUBLE_EQ(*s.fault_detection->declared[0].all_s, 7.0);
+  EXPECT_EQ(s.fault_detection->false_declarations, 0);
+  ASSERT_TRUE(s.fault_detection->least_separation_to_silent_m.has_value());
+  EXPECT_GT(*s.fault_detection->least_separation_to_silent_m, 0.0);
+  // The summary's JSON reads back as it was written.
+  const RunSummary back = RunSummary::from_json(s.to_json());
+  EXPECT_EQ(back.to_json(), s.to_json());
+}
+
+// Detection on, but nothing to detect (an ideal network, no fault): the flight is the one without
+// it, bit for bit; only the summary's fault_detection block and the scenario say it was on.
+TEST(ClosedLoopNetwork, DetectionWithNothingToDetectFliesTheSameRecord) {
+  const auto off = example1({"timing.duration_s=10"});
+  const auto on = example1({"timing.duration_s=10", R"(fault_detection={"after_periods": 2})"});
+  json a = without_wall_times(run_record(fly(off, closed_loop_options(off))));
+  json b = without_wall_times(run_record(fly(on, closed_loop_options(on))));
+  EXPECT_TRUE(b["summary"]["fault_detection"]["declared"].empty());
+  EXPECT_EQ(b["summary"]["fault_detection"]["false_declarations"], 0);
+  EXPECT_FALSE(a["summary"].contains("fault_detection"));
+  b["summary"].erase("fault_detection");
+  b["scenario"].erase("fault_detection");
+  EXPECT_EQ(a, b);
+}
+
+// With detection a silent UAV leaves the formation too: a fault on every UAV is refused.
+TEST(ClosedLoopNetwork, WithDetectionAFaultOnEveryUavIsRefused) {
+  const json all = json::array({{{"agent", 1}, {"at_s", 0}, {"kind", "silent"}},
+                                {{"agent", 2}, {"at_s", 10}, {"kind", "lost"}},
+                                {{"agent", 3}, {"at_s", 20}, {"kind", "silent"}}});
+  const auto scenario = example1({"faults=" + all.dump(), R"(fault_detection={"enabled": true})"});
+  const InputError e = etdmpc::test_support::error_of([&] { closed_loop_options(scenario); });
+  EXPECT_EQ(e.path(), "faults");
+  EXPECT_NE(e.reason().find("every UAV has a fault"), std::string::npos) << e.reason();
+  EXPECT_NO_THROW(closed_loop_options(example1({"faults=" + all.dump()})));  // without: as before
+}
+
 }  // namespace
 }  // namespace etdmpc::mpc

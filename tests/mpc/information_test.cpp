@@ -485,5 +485,63 @@ TEST(InformationExchange, ASilentAgentSendsAndRelaysNothing) {
   EXPECT_EQ(info.counts().sent, (1 + 2 + 1) * 6);
 }
 
+
+// Failure detection with a window of 3 periods, by hand. Link 1 -> 0 is out over [1.0 s, 2.5 s)
+// (instants 2, 3, 4 lost): agent 0 last hears agent 1 at instant 2 (its message of instant 1),
+// so at instant 5 it has heard nothing from it for 3 periods and declares it lost, as of
+// origin 1; the message of instant 5 arrives at 6 and takes it back. While it holds 1 lost, 0's
+// repaired neighbour is 2 (the link across 1), and the one message it sends there tells 2 of a
+// declaration older than what 2 knows of 1: 2 never holds 1 lost.
+TEST(InformationExchange, ANeighbourUnheardForTheWindowIsDeclaredLostAndTakenBack) {
+  problems::NetworkModel network;
+  network.outages.push_back({1, 0, 1.0, 2.5});
+  problems::Scenario s = line_with(network);
+  s.fault_detection.enabled = true;
+  s.fault_detection.after_periods = 3;
+  InformationExchange info(s);
+  ASSERT_TRUE(info.detects());
+  std::vector<Plan> plans(4);
+  const std::vector<char> expected = {0, 0, 0, 0, 0, 1, 0, 0};
+  for (int c = 0; c < 8; ++c) {
+    info.prepare(c);
+    EXPECT_EQ(info.considers_lost(0, 1), expected[c] != 0) << c;
+    EXPECT_EQ(info.formation_neighbors(0), expected[c] ? std::vector<int>{2} : std::vector<int>{1})
+        << c;
+    for (int i = 1; i < 4; ++i) {
+      for (int g = 0; g < 4; ++g) EXPECT_FALSE(info.considers_lost(i, g)) << c << i << g;
+    }
+    publish_tagged(info, c, plans);
+  }
+  EXPECT_EQ(info.counts().lost, 3);
+  EXPECT_EQ(info.counts().sent, 6 * 8 + 1);  // the one message across the gap, at instant 5
+}
+
+// Agent 1 goes silent from instant 3 (its last message, of instant 2, arrives at 3). With a
+// window of 2 its neighbours 0 and 2 declare it at instant 5, as of origin 2; agent 3 hears of
+// it from 2 at instant 6, when what it knows of 1 is no newer (origin 2): it holds 1 lost from
+// then. 0 and 2 link across the gap; 2's repaired neighbours are 3 (its own) then 0.
+TEST(InformationExchange, ASilentAgentIsDeclaredAndTheDeclarationSpreads) {
+  problems::Scenario s = line_of_four();
+  s.fault_detection.enabled = true;
+  s.fault_detection.after_periods = 2;
+  InformationExchange info(s);
+  std::vector<Plan> plans(4);
+  for (int c = 0; c < 9; ++c) {
+    info.prepare(c);
+    EXPECT_EQ(info.considers_lost(0, 1), c >= 5) << c;
+    EXPECT_EQ(info.considers_lost(2, 1), c >= 5) << c;
+    EXPECT_EQ(info.considers_lost(3, 1), c >= 6) << c;
+    if (c >= 5) {
+      EXPECT_EQ(info.formation_neighbors(0), (std::vector<int>{2})) << c;
+      EXPECT_EQ(info.formation_neighbors(2), (std::vector<int>{3, 0})) << c;
+    }
+    if (c >= 6) {  // 0 hears 2 (and so 3) across the gap: their information is fresh again
+      EXPECT_LE(info.information_age(0, 2), 1) << c;
+    }
+    const std::vector<char> sending = {1, static_cast<char>(c < 3 ? 1 : 0), 1, 1};
+    publish_tagged(info, c, plans, sending);
+  }
+}
+
 }  // namespace
 }  // namespace etdmpc::mpc

@@ -336,7 +336,9 @@ check "plot_robustness exit code" test "$rc" = 0
 for name in loss delay messages wind; do
   check "plot_robustness: $name is a PNG" is_png "$work/rob-figs/robustness_$name.png"
 done
-check "plot_robustness prints the five files" test "$(wc -l < "$work/stdout")" = 5
+check "plot_robustness prints the six files" test "$(wc -l < "$work/stdout")" = 6
+check "plot_robustness faults table: none in this study" \
+  grep -q "No cell in the input has a fault" "$work/rob-figs/robustness_faults.md"
 check "plot_robustness table: a header and 16 rows" \
   test "$(grep -c '^| ' "$work/rob-figs/robustness_table.md")" = 17
 check "plot_robustness table: a sentence per family" \
