@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/json_reader.hpp"
+#include "mpc/topology_repair.hpp"
 
 namespace etdmpc::mpc {
 namespace {
@@ -205,6 +206,8 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
   const std::size_t instants = run.steps.empty() ? 0 : run.steps.front().size();
   const auto edges = scenario.edges();
   const bool silent_leaves = scenario.fault_detection.enabled;
+  std::vector<std::vector<int>> neighbors;
+  for (const auto& a : scenario.agents) neighbors.push_back(a.neighbors);
   const auto in_formation = [&](std::size_t i, std::size_t c) {
     const std::string& fault = run.steps[i][c].fault;
     return fault != "lost" && !(silent_leaves && fault == "silent");
@@ -237,12 +240,27 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
     }
     centroid /= static_cast<double>(std::max<std::size_t>(flying, 1));
     double pair = 0.0;
-    for (const auto& [i, j] : edges) {
-      if (!in_formation(i, c) || !in_formation(j, c)) continue;
+    const auto pair_error = [&](int i, int j) {
       const auto& zi = run.steps[i][c].state;
       const auto& zj = run.steps[j][c].state;
       const Eigen::Vector2d desired = scenario.planned_slot_difference(i, j, t);
       pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
+    };
+    if (silent_leaves && flying < run.steps.size()) {
+      // With detection, over the topology repaired round the UAVs out of the formation (as the
+      // UAVs left fly it once they all hold them lost: mpc/topology_repair.hpp).
+      std::vector<char> out(run.steps.size(), 0);
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = in_formation(i, c) ? 0 : 1;
+      for (int i = 0; i < static_cast<int>(out.size()); ++i) {
+        if (out[i]) continue;
+        for (const int j : repaired_neighbors(neighbors, i, out)) {
+          if (j > i) pair_error(i, j);
+        }
+      }
+    } else {
+      for (const auto& [i, j] : edges) {
+        if (in_formation(i, c) && in_formation(j, c)) pair_error(i, j);
+      }
     }
     f.t.push_back(t);
     f.centroid.push_back(flying == 0 ? 0.0 : (centroid - target).norm());

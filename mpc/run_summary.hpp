@@ -24,7 +24,8 @@ namespace etdmpc::mpc {
 
 /// Formation errors along the flight, from the recorded true states at each update instant, over
 /// the agents still in the formation (a lost agent leaves it, and with fault detection on a silent
-/// one too; the centroid's target is then the reference plus the mean slot of those left).
+/// one too; the centroid's target is then the reference plus the mean slot of those left; with
+/// detection on, the pairwise error runs over the topology repaired round those out of it).
 struct FormationErrors {
   std::vector<double> t;         ///< instants, s
   std::vector<double> centroid;  ///< ||(1/N) sum p_i - p_O^d|| per instant, m

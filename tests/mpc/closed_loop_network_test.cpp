@@ -244,7 +244,21 @@ TEST(ClosedLoopNetwork, DetectionDeclaresASilentUavAfterTheWindowAndReformsWitho
                                  0.5 * (scenario.slots[a] + scenario.slots[b]);
   EXPECT_NEAR((ctx.reference - target).norm(), 0.0, 1e-9);
   loop.run();
-  const RunSummary s = finish(std::move(loop)).summary;
+  const RunResult run = finish(std::move(loop));
+  const RunSummary& s = run.summary;
+  // The last instant's errors by hand: over UAVs 1 and 3 and the link between them.
+  const std::size_t c = run.loop.steps[a].size() - 1;
+  const double t = run.loop.steps[a][c].t;
+  const auto& za = run.loop.steps[a][c].state;
+  const auto& zb = run.loop.steps[b][c].state;
+  const Eigen::Vector2d pair =
+      Eigen::Vector2d(za.px - zb.px, za.py - zb.py) - (scenario.slots[a] - scenario.slots[b]);
+  EXPECT_NEAR(s.pairwise_error_m.final, pair.norm(), 1e-9);
+  const Eigen::Vector2d centre = 0.5 * Eigen::Vector2d(za.px + zb.px, za.py + zb.py);
+  EXPECT_NEAR(s.centroid_error_m.final,
+              (centre - scenario.reference.position(t) -
+               0.5 * (scenario.slots[a] + scenario.slots[b])).norm(),
+              1e-9);
   ASSERT_TRUE(s.fault_detection.has_value());
   ASSERT_EQ(s.fault_detection->declared.size(), 1u);
   EXPECT_EQ(s.fault_detection->declared[0].agent, 2);
