@@ -561,7 +561,8 @@ json measure_suite_cell(const SuiteSpec& spec, const SuiteCell& cell,
       {"escape_turns", escapes},
       {"solver_seconds", s.solver_seconds}};
   // Only with failure detection on: a cell without it reads as before it existed.
-  if (summary.contains("fault_detection")) result["fault_detection"] = summary.at("fault_detection");
+  if (summary.contains("fault_detection"))
+    result["fault_detection"] = summary.at("fault_detection");
   const SuiteConfiguration& configuration =
       spec.configurations[static_cast<std::size_t>(cell.configuration)];
   json line = {{"schema", kLineSchema},

@@ -32,7 +32,8 @@ double seconds_since(Clock::time_point start) {
 void fly_one_period(const problems::Scenario& scenario, const std::vector<StepRecord>& instant,
                     const std::vector<AgentStatus>& status, WindField& wind,
                     std::vector<problems::UnicycleState<double>>& states,
-                    std::vector<double>& clearance, double t_c, problems::SeparationMonitor& separation,
+                    std::vector<double>& clearance, double t_c,
+                    problems::SeparationMonitor& separation,
                     std::vector<Eigen::Vector2d>& positions, std::vector<char>& flying,
                     double& to_silent) {
   const int substeps = scenario.timing.quadrature_substeps;
@@ -302,8 +303,8 @@ void ClosedLoop::step() {
   if (!centralized) {  // the centralized controller exchanges nothing
     flight_.information.publish(flight_.instant, flight_.states, flight_.plans, sending_);
   }
-  fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance,
-                 t, separation_, positions_, flying_, result_.least_separation_to_silent);
+  fly_one_period(scenario_, instant_, flight_.status, wind_, plant_, result_.min_zone_clearance, t,
+                 separation_, positions_, flying_, result_.least_separation_to_silent);
   result_.least_separation = separation_.least();
   ++flight_.instant;
   if (!done()) {

@@ -24,12 +24,12 @@
 #include "mpc/controller.hpp"
 #include "mpc/disturbances.hpp"
 #include "mpc/flight_state.hpp"
-#include "problems/separation.hpp"
 #include "mpc/step_record.hpp"
 #include "mpc/thread_pool.hpp"
 #include "mpc/trigger.hpp"
 #include "problems/local_fhocp.hpp"
 #include "problems/scenario.hpp"
+#include "problems/separation.hpp"
 
 namespace etdmpc::mpc {
 

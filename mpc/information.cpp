@@ -340,7 +340,8 @@ void InformationExchange::publish_per_receiver(
       // Sending for the news: every declaration it holds goes (as with its own plan).
       declarations.clear();
       for (std::size_t g = 0; g < n_; ++g) {
-        if (lost_view_[j * n_ + g]) declarations.emplace_back(static_cast<int>(g), declared_[j * n_ + g]);
+        if (lost_view_[j * n_ + g])
+          declarations.emplace_back(static_cast<int>(g), declared_[j * n_ + g]);
       }
     }
     for (const auto& [g, o] : declarations) last_sent_declaration_[j * n_ + g] = o;
@@ -360,7 +361,8 @@ void InformationExchange::publish_per_receiver(
         const auto& bridges = bridges_[j];
         const auto at = std::lower_bound(bridges.begin(), bridges.end(), b);
         if (at == bridges.end() || *at != b) continue;  // a neighbour of its own: sent above
-        link = link_model_->bridge_link(static_cast<int>(j), static_cast<int>(at - bridges.begin()));
+        link =
+            link_model_->bridge_link(static_cast<int>(j), static_cast<int>(at - bridges.begin()));
       }
       const int receiver = link_model_->receiver(link);
       // What the receiver would be told of itself is left out; a message with nothing else in
@@ -537,8 +539,8 @@ void InformationExchange::detect(int instant) {
     // Held as lost while the declaration is no older than the newest heard of it.
     std::vector<char> lost(n_, 0);
     for (std::size_t g = 0; g < n_; ++g) {
-      lost[g] = g != i && declared_[row + g] != kNoDeclaration &&
-                declared_[row + g] >= origin_[row + g];
+      lost[g] =
+          g != i && declared_[row + g] != kNoDeclaration && declared_[row + g] >= origin_[row + g];
       lost_view_[row + g] = lost[g];
     }
     std::vector<int> partners = repaired_neighbors(neighbors_, static_cast<int>(i), lost);

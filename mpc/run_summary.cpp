@@ -136,11 +136,13 @@ std::vector<RunSummary::FaultEvent> faults_from_json(const json& value, const st
 RunSummary::Detection detection_summary(const problems::Scenario& scenario,
                                         const ClosedLoopResult& run, const FormationErrors& f) {
   RunSummary::Detection d;
-  const auto seen = [](double t) { return std::isnan(t) ? std::nullopt : std::optional<double>(t); };
+  const auto seen = [](double t) {
+    return std::isnan(t) ? std::nullopt : std::optional<double>(t);
+  };
   for (std::size_t g = 0; g < run.first_declared_s.size(); ++g) {
     if (std::isnan(run.first_declared_s[g])) continue;
-    d.declared.push_back({scenario.agents[g].id, seen(run.first_declared_s[g]),
-                          seen(run.all_declared_s[g])});
+    d.declared.push_back(
+        {scenario.agents[g].id, seen(run.first_declared_s[g]), seen(run.all_declared_s[g])});
   }
   d.false_declarations = run.false_declarations;
   double declared = std::numeric_limits<double>::infinity();
@@ -166,8 +168,9 @@ RunSummary::Detection detection_summary(const problems::Scenario& scenario,
 json detection_json(const RunSummary::Detection& d) {
   json declared = json::array();
   for (const auto& e : d.declared) {
-    declared.push_back(
-        {{"agent", e.agent}, {"first_s", optional_json(e.first_s)}, {"all_s", optional_json(e.all_s)}});
+    declared.push_back({{"agent", e.agent},
+                        {"first_s", optional_json(e.first_s)},
+                        {"all_s", optional_json(e.all_s)}});
   }
   return {{"declared", declared},
           {"false_declarations", d.false_declarations},
@@ -389,7 +392,8 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
     s.least_separation =
         RunSummary::Separation{l.distance, scenario.agents[l.first].id, scenario.agents[l.second].id, l.t};
   }
-  if (scenario.fault_detection.enabled) s.fault_detection = detection_summary(scenario, run, errors);
+  if (scenario.fault_detection.enabled)
+    s.fault_detection = detection_summary(scenario, run, errors);
   s.wall_seconds = run.wall_seconds;
   return s;
 }
@@ -408,32 +412,33 @@ std::vector<std::string> RunSummary::warnings() const {
 json RunSummary::to_json() const {
   json clearance = json::array();
   for (const auto& c : min_zone_clearance_m) clearance.push_back(optional_json(c));
-  json out = {{"solves", solves},
-          {"solves_by_condition", solves_by_condition},
-          {"instants_by_agents_solving", instants_by_agents_solving},
-          {"inter_solve_periods", inter_solve_periods},
-          {"deferred_decisions", deferred_decisions},
-          {"failed_solves", failed_solves},
-          {"avoidance_steps", avoidance_steps},
-          {"messages", messages},
-          {"network", network_json(network)},
-          {"faults", faults_json(faults)},
-          {"steady_after_s", steady_after_s},
-          {"settle_time_s", optional_json(settle_time_s)},
-          {"chattering_index", optional_json(chattering_index)},
-          {"centroid_error_m", error_json(centroid_error_m)},
-          {"pairwise_error_m", error_json(pairwise_error_m)},
-          {"min_zone_clearance_m", clearance},
-          {"least_separation",
-           least_separation ? json{{"m", least_separation->m},
-                                   {"agents", {least_separation->first, least_separation->second}},
-                                   {"t_s", least_separation->t_s}}
-                            : json(nullptr)},
-          {"passages", mpc::to_json(passages)},
-          {"solver_seconds", solver_seconds},
-          {"evaluations", evaluations},
-          {"wall_seconds", wall_seconds},
-          {"warnings", warnings()}};
+  json out = {
+      {"solves", solves},
+      {"solves_by_condition", solves_by_condition},
+      {"instants_by_agents_solving", instants_by_agents_solving},
+      {"inter_solve_periods", inter_solve_periods},
+      {"deferred_decisions", deferred_decisions},
+      {"failed_solves", failed_solves},
+      {"avoidance_steps", avoidance_steps},
+      {"messages", messages},
+      {"network", network_json(network)},
+      {"faults", faults_json(faults)},
+      {"steady_after_s", steady_after_s},
+      {"settle_time_s", optional_json(settle_time_s)},
+      {"chattering_index", optional_json(chattering_index)},
+      {"centroid_error_m", error_json(centroid_error_m)},
+      {"pairwise_error_m", error_json(pairwise_error_m)},
+      {"min_zone_clearance_m", clearance},
+      {"least_separation",
+       least_separation ? json{{"m", least_separation->m},
+                               {"agents", {least_separation->first, least_separation->second}},
+                               {"t_s", least_separation->t_s}}
+                        : json(nullptr)},
+      {"passages", mpc::to_json(passages)},
+      {"solver_seconds", solver_seconds},
+      {"evaluations", evaluations},
+      {"wall_seconds", wall_seconds},
+      {"warnings", warnings()}};
   // Only with failure detection on: a record without it reads as it did before it existed.
   if (fault_detection) out["fault_detection"] = detection_json(*fault_detection);
   return out;

@@ -89,11 +89,11 @@ struct RunSummary {
   /// Failure detection (scenario.fault_detection; absent when it is off).
   struct Detection {
     struct Declared {
-      int agent = 0;                 ///< the UAV's id
+      int agent = 0;                  ///< the UAV's id
       std::optional<double> first_s;  ///< first instant some UAV still flying held it as lost
       std::optional<double> all_s;    ///< first instant every UAV still flying did
     };
-    std::vector<Declared> declared;  ///< the UAVs some UAV held as lost, in agent order
+    std::vector<Declared> declared;       ///< the UAVs some UAV held as lost, in agent order
     std::int64_t false_declarations = 0;  ///< declarations begun about a UAV still flying
     /// From the first declaration of a faulty UAV to the first instant from which both errors
     /// stay within twice their thresholds to the end, s; empty if they never do (or none).

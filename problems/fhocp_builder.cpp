@@ -167,7 +167,8 @@ LocalFhocpData local_fhocp_data(const Scenario& scenario, int agent, double t_c,
   }
   if (some_lost) {
     if (own.held_track == nullptr || static_cast<int>(own.held_track->size()) != nodes) {
-      throw std::invalid_argument("local_fhocp_data: keeping clear of lost UAVs needs the held track");
+      throw std::invalid_argument(
+          "local_fhocp_data: keeping clear of lost UAVs needs the held track");
     }
     // Each lost UAV is an obstacle: its known track, kept clear of by a distance that grows with
     // the track's age, once it comes within that distance + the buffer of the held plan.

@@ -289,8 +289,8 @@ LocalCostTerms LocalFhocp::evaluate(const double* x) const {
         if (has_separation) {
           const std::size_t first = barrier_zones_.size();
           for (std::size_t c = 0; c < separation_h0_.size(); ++c) {
-            const double h =
-                separation_distance(s.px, s.py, data_.separation_tracks[c][node], separation_min(c));
+            const double h = separation_distance(s.px, s.py, data_.separation_tracks[c][node],
+                                                 separation_min(c));
             terms.separation +=
                 separation_weight * barrier_violation(separation_keep_, before[first + c], h);
             before[first + c] = h;

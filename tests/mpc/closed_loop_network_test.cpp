@@ -216,7 +216,6 @@ TEST(ClosedLoopNetwork, AnImperfectWorldReproducesFromItsSeed) {
   EXPECT_GT(one["summary"]["network"]["dropped"].get<int>(), 0);
 }
 
-
 // Failure detection with a window of 4 periods: UAV 2, the middle of the line, goes silent at
 // 5 s (instant 10); its last message, of instant 9, arrives at 10, so both its neighbours declare
 // it lost at instant 14 (7 s) and link to each other across it. Nobody else is ever declared;
@@ -240,8 +239,8 @@ TEST(ClosedLoopNetwork, DetectionDeclaresASilentUavAfterTheWindowAndReformsWitho
   ASSERT_EQ(ctx.neighbor_offsets.size(), 1u);
   EXPECT_NEAR((ctx.neighbor_offsets[0] - (scenario.slots[a] - scenario.slots[b])).norm(), 0.0,
               1e-12);
-  const Eigen::Vector2d target = scenario.reference.position(ctx.t) +
-                                 0.5 * (scenario.slots[a] + scenario.slots[b]);
+  const Eigen::Vector2d target =
+      scenario.reference.position(ctx.t) + 0.5 * (scenario.slots[a] + scenario.slots[b]);
   EXPECT_NEAR((ctx.reference - target).norm(), 0.0, 1e-9);
   loop.run();
   const RunResult run = finish(std::move(loop));
@@ -255,10 +254,11 @@ TEST(ClosedLoopNetwork, DetectionDeclaresASilentUavAfterTheWindowAndReformsWitho
       Eigen::Vector2d(za.px - zb.px, za.py - zb.py) - (scenario.slots[a] - scenario.slots[b]);
   EXPECT_NEAR(s.pairwise_error_m.final, pair.norm(), 1e-9);
   const Eigen::Vector2d centre = 0.5 * Eigen::Vector2d(za.px + zb.px, za.py + zb.py);
-  EXPECT_NEAR(s.centroid_error_m.final,
-              (centre - scenario.reference.position(t) -
-               0.5 * (scenario.slots[a] + scenario.slots[b])).norm(),
-              1e-9);
+  EXPECT_NEAR(
+      s.centroid_error_m.final,
+      (centre - scenario.reference.position(t) - 0.5 * (scenario.slots[a] + scenario.slots[b]))
+          .norm(),
+      1e-9);
   ASSERT_TRUE(s.fault_detection.has_value());
   ASSERT_EQ(s.fault_detection->declared.size(), 1u);
   EXPECT_EQ(s.fault_detection->declared[0].agent, 2);

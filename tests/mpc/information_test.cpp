@@ -485,7 +485,6 @@ TEST(InformationExchange, ASilentAgentSendsAndRelaysNothing) {
   EXPECT_EQ(info.counts().sent, (1 + 2 + 1) * 6);
 }
 
-
 // Failure detection with a window of 3 periods, by hand. Link 1 -> 0 is out over [1.0 s, 2.5 s)
 // (instants 2, 3, 4 lost): agent 0 last hears agent 1 at instant 2 (its message of instant 1),
 // so at instant 5 it has heard nothing from it for 3 periods and declares it lost, as of

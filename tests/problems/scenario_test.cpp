@@ -699,7 +699,6 @@ TEST(ScenarioImperfections, BadSettingsNameTheFieldAndTheFix) {
   expect_error(with(d, R"(faults={"agent": 1})"), "faults", {"array"});
 }
 
-
 // Failure detection: off unless asked for; its window derived from the heartbeat and the loss
 // when not given (the least m >= 2 with loss^m <= 1e-6 quiet spells of one send each).
 TEST(ScenarioImperfections, FaultDetectionDefaultsAndItsDerivedWindow) {
@@ -714,9 +713,9 @@ TEST(ScenarioImperfections, FaultDetectionDefaultsAndItsDerivedWindow) {
                 .fault_detection.after_periods,
             6);
   json onchange = with(with(d, "network.loss=0.1"), "network.transmit=\"on-change\"");
-  EXPECT_EQ(pr::scenario_from_json(with(onchange, "fault_detection={}"))
-                .fault_detection.after_periods,
-            48);
+  EXPECT_EQ(
+      pr::scenario_from_json(with(onchange, "fault_detection={}")).fault_detection.after_periods,
+      48);
   // 30 % loss: 0.3^11 = 1.8e-6, 0.3^12 = 5.3e-7.
   EXPECT_EQ(pr::scenario_from_json(with(with(d, "network.loss=0.3"), "fault_detection={}"))
                 .fault_detection.after_periods,
@@ -730,8 +729,9 @@ TEST(ScenarioImperfections, BadFaultDetectionSettingsNameTheField) {
   json onchange = with(d, "network.transmit=\"on-change\"");
   expect_error(with(onchange, R"(fault_detection={"after_periods": 5})"),
                "fault_detection.after_periods", {"shorter than", "heartbeat", ">= 8"});
-  expect_error(with(with(d, "network.delay_jitter_periods=2"), R"(fault_detection={"after_periods": 2})"),
-               "fault_detection.after_periods", {">= 3"});
+  expect_error(
+      with(with(d, "network.delay_jitter_periods=2"), R"(fault_detection={"after_periods": 2})"),
+      "fault_detection.after_periods", {">= 3"});
   expect_error(with(d, R"(fault_detection={"after_periods": 0})"), "fault_detection.after_periods",
                {"[1, 10000]"});
   expect_error(with(d, R"(fault_detection={"keep_clear_m": -1})"), "fault_detection.keep_clear_m",
