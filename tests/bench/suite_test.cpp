@@ -187,7 +187,7 @@ TEST_F(Suite, EveryShippedSuiteSpecReads) {
   // read and checked under every configuration and controller) and enumerate its cells.
   const std::map<std::string, std::size_t> cells = {
       {"zone-detour", 576},     {"trigger-study", 840}, {"trigger-scale", 40},
-      {"trigger-family", 1056}, {"robustness", 1260},   {"robustness-family", 144},
+      {"trigger-family", 1056}, {"robustness", 1560},   {"robustness-family", 240},
       {"communication", 510},   {"on-route-held-out", 434}};
   int suites = 0;
   for (const auto& entry :
