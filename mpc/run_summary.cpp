@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/json_reader.hpp"
+#include "mpc/topology_repair.hpp"
 
 namespace etdmpc::mpc {
 namespace {
@@ -131,14 +133,87 @@ std::vector<RunSummary::FaultEvent> faults_from_json(const json& value, const st
   return faults;
 }
 
+RunSummary::Detection detection_summary(const problems::Scenario& scenario,
+                                        const ClosedLoopResult& run, const FormationErrors& f) {
+  RunSummary::Detection d;
+  const auto seen = [](double t) {
+    return std::isnan(t) ? std::nullopt : std::optional<double>(t);
+  };
+  for (std::size_t g = 0; g < run.first_declared_s.size(); ++g) {
+    if (std::isnan(run.first_declared_s[g])) continue;
+    d.declared.push_back(
+        {scenario.agents[g].id, seen(run.first_declared_s[g]), seen(run.all_declared_s[g])});
+  }
+  d.false_declarations = run.false_declarations;
+  double declared = std::numeric_limits<double>::infinity();
+  for (const problems::Fault& fault : scenario.faults) {
+    const double t = run.first_declared_s[fault.agent];
+    if (!std::isnan(t)) declared = std::min(declared, t);
+  }
+  if (std::isfinite(declared)) {
+    std::size_t k = f.t.size();
+    while (k > 0 && f.t[k - 1] >= declared &&
+           f.centroid[k - 1] <= 2.0 * scenario.metrics.centroid_threshold &&
+           f.pairwise[k - 1] <= 2.0 * scenario.metrics.pairwise_threshold) {
+      --k;
+    }
+    if (k < f.t.size()) d.reformed_after_s = f.t[k] - declared;
+  }
+  if (std::isfinite(run.least_separation_to_silent)) {
+    d.least_separation_to_silent_m = run.least_separation_to_silent;
+  }
+  return d;
+}
+
+json detection_json(const RunSummary::Detection& d) {
+  json declared = json::array();
+  for (const auto& e : d.declared) {
+    declared.push_back({{"agent", e.agent},
+                        {"first_s", optional_json(e.first_s)},
+                        {"all_s", optional_json(e.all_s)}});
+  }
+  return {{"declared", declared},
+          {"false_declarations", d.false_declarations},
+          {"reformed_after_s", optional_json(d.reformed_after_s)},
+          {"least_separation_to_silent_m", optional_json(d.least_separation_to_silent_m)}};
+}
+
+RunSummary::Detection detection_from_json(const json& value, const std::string& path) {
+  JsonObjectReader r(value, path);
+  RunSummary::Detection d;
+  const std::string p = join_path(path, "declared");
+  const json& array = expect_array(r.value("declared"), p);
+  for (std::size_t k = 0; k < array.size(); ++k) {
+    const std::string q = index_path(p, k);
+    JsonObjectReader e(array[k], q);
+    RunSummary::Detection::Declared entry;
+    entry.agent = static_cast<int>(e.integer("agent"));
+    entry.first_s = optional_number(e.value("first_s"), join_path(q, "first_s"));
+    entry.all_s = optional_number(e.value("all_s"), join_path(q, "all_s"));
+    e.finish();
+    d.declared.push_back(entry);
+  }
+  d.false_declarations = r.integer("false_declarations");
+  d.reformed_after_s =
+      optional_number(r.value("reformed_after_s"), join_path(path, "reformed_after_s"));
+  d.least_separation_to_silent_m = optional_number(r.value("least_separation_to_silent_m"),
+                                                   join_path(path, "least_separation_to_silent_m"));
+  r.finish();
+  return d;
+}
+
 }  // namespace
 
 FormationErrors formation_errors(const problems::Scenario& scenario, const ClosedLoopResult& run) {
   FormationErrors f;
   const std::size_t instants = run.steps.empty() ? 0 : run.steps.front().size();
   const auto edges = scenario.edges();
+  const bool silent_leaves = scenario.fault_detection.enabled;
+  std::vector<std::vector<int>> neighbors;
+  for (const auto& a : scenario.agents) neighbors.push_back(a.neighbors);
   const auto in_formation = [&](std::size_t i, std::size_t c) {
-    return run.steps[i][c].fault != "lost";
+    const std::string& fault = run.steps[i][c].fault;
+    return fault != "lost" && !(silent_leaves && fault == "silent");
   };
   for (std::size_t c = 0; c < instants; ++c) {
     const double t = run.steps.front()[c].t;
@@ -168,12 +243,27 @@ FormationErrors formation_errors(const problems::Scenario& scenario, const Close
     }
     centroid /= static_cast<double>(std::max<std::size_t>(flying, 1));
     double pair = 0.0;
-    for (const auto& [i, j] : edges) {
-      if (!in_formation(i, c) || !in_formation(j, c)) continue;
+    const auto pair_error = [&](int i, int j) {
       const auto& zi = run.steps[i][c].state;
       const auto& zj = run.steps[j][c].state;
       const Eigen::Vector2d desired = scenario.planned_slot_difference(i, j, t);
       pair = std::max(pair, (Eigen::Vector2d(zi.px - zj.px, zi.py - zj.py) - desired).norm());
+    };
+    if (silent_leaves && flying < run.steps.size()) {
+      // With detection, over the topology repaired round the UAVs out of the formation (as the
+      // UAVs left fly it once they all hold them lost: mpc/topology_repair.hpp).
+      std::vector<char> out(run.steps.size(), 0);
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] = in_formation(i, c) ? 0 : 1;
+      for (int i = 0; i < static_cast<int>(out.size()); ++i) {
+        if (out[i]) continue;
+        for (const int j : repaired_neighbors(neighbors, i, out)) {
+          if (j > i) pair_error(i, j);
+        }
+      }
+    } else {
+      for (const auto& [i, j] : edges) {
+        if (in_formation(i, c) && in_formation(j, c)) pair_error(i, j);
+      }
     }
     f.t.push_back(t);
     f.centroid.push_back(flying == 0 ? 0.0 : (centroid - target).norm());
@@ -302,6 +392,8 @@ RunSummary summarize(const problems::Scenario& scenario, const ClosedLoopResult&
     s.least_separation =
         RunSummary::Separation{l.distance, scenario.agents[l.first].id, scenario.agents[l.second].id, l.t};
   }
+  if (scenario.fault_detection.enabled)
+    s.fault_detection = detection_summary(scenario, run, errors);
   s.wall_seconds = run.wall_seconds;
   return s;
 }
@@ -320,32 +412,36 @@ std::vector<std::string> RunSummary::warnings() const {
 json RunSummary::to_json() const {
   json clearance = json::array();
   for (const auto& c : min_zone_clearance_m) clearance.push_back(optional_json(c));
-  return {{"solves", solves},
-          {"solves_by_condition", solves_by_condition},
-          {"instants_by_agents_solving", instants_by_agents_solving},
-          {"inter_solve_periods", inter_solve_periods},
-          {"deferred_decisions", deferred_decisions},
-          {"failed_solves", failed_solves},
-          {"avoidance_steps", avoidance_steps},
-          {"messages", messages},
-          {"network", network_json(network)},
-          {"faults", faults_json(faults)},
-          {"steady_after_s", steady_after_s},
-          {"settle_time_s", optional_json(settle_time_s)},
-          {"chattering_index", optional_json(chattering_index)},
-          {"centroid_error_m", error_json(centroid_error_m)},
-          {"pairwise_error_m", error_json(pairwise_error_m)},
-          {"min_zone_clearance_m", clearance},
-          {"least_separation",
-           least_separation ? json{{"m", least_separation->m},
-                                   {"agents", {least_separation->first, least_separation->second}},
-                                   {"t_s", least_separation->t_s}}
-                            : json(nullptr)},
-          {"passages", mpc::to_json(passages)},
-          {"solver_seconds", solver_seconds},
-          {"evaluations", evaluations},
-          {"wall_seconds", wall_seconds},
-          {"warnings", warnings()}};
+  json out = {
+      {"solves", solves},
+      {"solves_by_condition", solves_by_condition},
+      {"instants_by_agents_solving", instants_by_agents_solving},
+      {"inter_solve_periods", inter_solve_periods},
+      {"deferred_decisions", deferred_decisions},
+      {"failed_solves", failed_solves},
+      {"avoidance_steps", avoidance_steps},
+      {"messages", messages},
+      {"network", network_json(network)},
+      {"faults", faults_json(faults)},
+      {"steady_after_s", steady_after_s},
+      {"settle_time_s", optional_json(settle_time_s)},
+      {"chattering_index", optional_json(chattering_index)},
+      {"centroid_error_m", error_json(centroid_error_m)},
+      {"pairwise_error_m", error_json(pairwise_error_m)},
+      {"min_zone_clearance_m", clearance},
+      {"least_separation",
+       least_separation ? json{{"m", least_separation->m},
+                               {"agents", {least_separation->first, least_separation->second}},
+                               {"t_s", least_separation->t_s}}
+                        : json(nullptr)},
+      {"passages", mpc::to_json(passages)},
+      {"solver_seconds", solver_seconds},
+      {"evaluations", evaluations},
+      {"wall_seconds", wall_seconds},
+      {"warnings", warnings()}};
+  // Only with failure detection on: a record without it reads as it did before it existed.
+  if (fault_detection) out["fault_detection"] = detection_json(*fault_detection);
+  return out;
 }
 
 RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
@@ -412,6 +508,11 @@ RunSummary RunSummary::from_json(const json& summary, const std::string& path) {
     s.passages = passage_metrics_from_json(r.value("passages"), join_path(path, "passages"));
   }
   r.allow("passages");
+  if (r.has("fault_detection") && !r.value("fault_detection").is_null()) {
+    s.fault_detection =
+        detection_from_json(r.value("fault_detection"), join_path(path, "fault_detection"));
+  }
+  r.allow("fault_detection");
   s.solver_seconds = r.number("solver_seconds");
   s.evaluations = r.integer("evaluations");
   s.wall_seconds = r.number("wall_seconds");
