@@ -218,6 +218,13 @@ std::vector<RankShare> measure_cells_mpi(const mpi::World& world, const CellStor
   return HandOut(world, store, std::move(order), threads, measure, finished).run();
 }
 
+bool serve_cells(const mpi::World* world, const CellStore& store, int threads,
+                 const std::function<nlohmann::json(int)>& measure) {
+  if (world == nullptr || world->root()) return false;
+  measure_cells_mpi(*world, store, {}, {}, threads, measure, {});
+  return true;
+}
+
 void dismiss_ranks(const mpi::World& world) {
   const CellStore none("", "", "", 0);
   HandOut(world, none, {}, 0, {}, {}).run();

@@ -48,6 +48,24 @@ std::vector<RankShare> measure_cells_mpi(
 /// other rank's call of measure_cells_mpi is answered "no cells", so that they end, not wait.
 void dismiss_ranks(const mpi::World& world);
 
+/// A study's first step on every rank. On a rank other than 0: measures the cells rank 0 hands
+/// out and returns true (rank 0 reads and writes the cells file; this rank has nothing more to
+/// do). Without MPI, or on rank 0: returns false at once.
+bool serve_cells(const mpi::World* world, const CellStore& store, int threads,
+                 const std::function<nlohmann::json(int)>& measure);
+
+/// read() on rank 0 (or without MPI). If it throws (a refused cells file), the other ranks are
+/// dismissed first, so that they end rather than wait for cells.
+template <typename Read>
+std::vector<nlohmann::json> read_or_dismiss(const mpi::World* world, Read&& read) {
+  try {
+    return read();
+  } catch (...) {
+    if (world != nullptr) dismiss_ranks(*world);
+    throw;
+  }
+}
+
 /// "rank 0: 12 cells, last at 30.1 s; rank 1: ...; tail 0.9 s": the shares, for the command's
 /// closing line (the tail is the last rank's last finish minus the first rank's).
 std::string format_rank_shares(const std::vector<RankShare>& shares);

@@ -628,18 +628,8 @@ std::vector<json> run_suite(const SuiteSpec& spec, const std::string& path,
     return measure_suite_cell(spec, spec.cells[static_cast<std::size_t>(cell)], options.records);
   };
   const mpi::World* world = options.ranks.world;
-  if (world != nullptr && !world->root()) {
-    // Rank 0 reads (and repairs) the file and hands out the cells; this rank only flies them.
-    measure_cells_mpi(*world, store, {}, {}, options.threads, measure, {});
-    return {};
-  }
-  std::vector<json> lines;
-  try {
-    lines = store.read(true);
-  } catch (...) {
-    if (world != nullptr) dismiss_ranks(*world);
-    throw;
-  }
+  if (serve_cells(world, store, options.threads, measure)) return {};
+  std::vector<json> lines = read_or_dismiss(world, [&] { return store.read(true); });
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));
   std::vector<int> todo;

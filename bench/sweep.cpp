@@ -426,18 +426,9 @@ std::vector<json> run_sweep(const SweepSpec& spec, const std::string& path,
     return measure_cell(spec, spec.cells[static_cast<std::size_t>(cell)]);
   };
   const mpi::World* world = options.ranks.world;
-  if (world != nullptr && !world->root()) {
-    // Rank 0 reads (and repairs) the file and hands out the cells; this rank only measures them.
-    measure_cells_mpi(*world, store, {}, {}, options.threads, measure, {});
-    return {};
-  }
-  std::vector<json> lines;
-  try {
-    lines = read_checked(store, true);  // a torn last line is cut off first
-  } catch (...) {
-    if (world != nullptr) dismiss_ranks(*world);
-    throw;
-  }
+  if (serve_cells(world, store, options.threads, measure)) return {};
+  // A torn last line is cut off first.
+  std::vector<json> lines = read_or_dismiss(world, [&] { return read_checked(store, true); });
   std::set<int> done;
   for (const json& l : lines) done.insert(cell_index(l));
   std::vector<const PsoCell*> todo;
