@@ -275,8 +275,8 @@ void PsoSolver::move_with_stop(double w, double c1, double c2, Eigen::Index glob
       const double r1 = rng.uniform();
       const double r2 = rng.uniform();
       double vi = w * v[i] + c1 * r1 * (pbest[i] - x[i]) - c2 * r2 * (x[i] - gbest[i]);
-      vi = std::max(std::min(vi, span[i]), -span[i]);  // (11), as below
-      const double xi = x[i] + vi;                      // (13), as below
+      vi = std::max(std::min(vi, span[i]), -span[i]);  // (11), see the form below
+      const double xi = x[i] + vi;                     // (13), see the form below
       // (11): la_i <= x_i <= lb_i. A particle that hits a wall stops there in that coordinate
       // (absorbing wall, our choice): keeping the velocity would push it into the wall again on
       // the next update.
@@ -375,9 +375,7 @@ Result PsoSolver::solve(const Problem& problem, const SolveRequest& request) {
 
     while (true) {
       if (iteration > 0) {
-        // Move the swarm: iteration j + 1 from iteration j. The random numbers are drawn first,
-        // particle by particle and dimension by dimension (r1 then r2), so that the arithmetic
-        // below runs as whole-array operations that the compiler vectorises.
+        // Move the swarm: iteration j + 1 from iteration j.
         const double w = settings_.inertia + inertia_step * static_cast<double>(iteration - 1);
         if (settings_.bound_handling == BoundHandling::kStop) {
           move_with_stop(w, c1, c2, global, rng);

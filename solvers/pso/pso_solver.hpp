@@ -107,7 +107,8 @@ class PsoSolver final : public Solver {
     Eigen::VectorXd fitness;        ///< J' of (14), or +inf for an inequality violation
     Eigen::VectorXd violation;      ///< sum of max(0, c_i(x)) (+inf if some c_i is NaN)
     Eigen::VectorXd best_fitness, best_cost, best_violation;  ///< the same at pbest(m)
-    Eigen::MatrixXd r1, r2;                                   ///< the random factors of (12), n x M
+    /// The random factors of (12), n x M; only the bound handlings other than kStop keep them.
+    Eigen::MatrixXd r1, r2;
     /// la, lb and the velocity limit max_velocity (lb - la) of (11), n x M.
     Eigen::MatrixXd lower_box, upper_box, span_box;
     Eigen::VectorXd inequality;  ///< scratch c(x), num_inequalities()
