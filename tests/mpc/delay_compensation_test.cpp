@@ -93,7 +93,8 @@ TEST(DelayCompensation, WithoutADelayNothingChanges) {
 TEST(DelayCompensation, UnderADelayTheAgentsFlyTheSlotAndConsistencyTerms) {
   const auto late = example1({"timing.duration_s=4", "network.delay_jitter_periods=1"});
   ClosedLoop loop(late, closed_loop_options(late));
-  const problems::LocalFhocpData& flown = loop.local_problem(0).data();
+  const problems::LocalFhocp problem = loop.local_problem(0);  // held: data() refers into it
+  const problems::LocalFhocpData& flown = problem.data();
   EXPECT_EQ(flown.centroid_term, problems::CentroidTerm::kSlot);
   EXPECT_EQ(flown.weights.consistency, kDelayConsistency);
   EXPECT_EQ(loop.scenario().centroid_term, problems::CentroidTerm::kPaper);  // as given
